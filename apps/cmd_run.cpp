@@ -1,0 +1,181 @@
+/// `dem run` and `dem info`: load a scene, drive the loop, write outputs, report.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "core/error.hpp"
+#include "core/io/vtk.hpp"
+#include "core/scenes/scene_file.hpp"
+#include "core/world.hpp"
+#include "frame_hooks.hpp"
+#include "run_loop.hpp"
+
+namespace dem::app {
+
+namespace {
+
+struct RunOptions {
+  std::string scene;
+  std::string out;
+  std::string restart;
+  double until = -1.0;
+  double dt = -1.0;
+  int threads = -1;
+  FrameOptions frames;
+};
+
+void applyOverrides(SceneSpec& s, const RunOptions& o) {
+  if (o.dt != -1.0) {
+    if (!(o.dt > 0.0) || !std::isfinite(o.dt)) throw Error(fmt::format("--dt must be > 0, got {}", o.dt));
+    s.simulation.dt = o.dt;
+  }
+  if (o.until != -1.0) {
+    if (!(o.until > 0.0) || !std::isfinite(o.until)) throw Error(fmt::format("--until must be > 0, got {}", o.until));
+    s.simulation.until = o.until;
+  }
+  if (o.threads >= 0) s.simulation.threads = o.threads;
+}
+
+void run(const RunOptions& o) {
+  // Everything is validated before the first byte is written.
+  std::optional<World> world;
+  bool restarted = !o.restart.empty();
+  double until = 0.0;
+  if (restarted) {
+    world.emplace(World::readCheckpoint(o.restart));
+    if (o.dt != -1.0) throw Error("--dt cannot change on --restart (the run would not continue bit for bit)");
+    until = o.until != -1.0 ? o.until : world->spec().simulation.until;
+    if (o.threads >= 0) world->setThreads(o.threads);
+    if (!(until > world->time())) throw Error(fmt::format("--until {} s is not after the checkpoint's time {} s", until, world->time()));
+  } else {
+    if (o.scene.empty()) throw Error("dem run: a SCENE file (or --restart CHECKPOINT) is required");
+    SceneSpec spec = loadScene(o.scene);
+    applyOverrides(spec, o);
+    until = spec.simulation.until;
+    world.emplace(std::move(spec));
+  }
+  World& w = *world;
+  std::string out = o.out.empty() ? fmt::format("out/{}", w.spec().name) : o.out;
+  prepareOutputDir(out, o.out.empty());
+  std::unique_ptr<FrameHooks> frames = makeFrameHooks(o.frames, w);
+
+  const OutputSpec& os = w.spec().output;
+  SeriesWriter series(out + "/series.csv", restarted);
+  auto due = [&](double every, double t) { return every > 0.0 ? std::floor(t / every + 1e-9) : -1.0; };
+  double lastSeries = restarted ? due(os.seriesEvery, w.time()) : -1.0;
+  double lastVtk = restarted ? due(os.vtkEvery, w.time()) : -1.0;
+  double lastCkpt = due(os.checkpointEvery, w.time());
+  int vtkCount = 0;
+  auto emit = [&]() {
+    double t = w.time();
+    if (double k = due(os.seriesEvery, t); k > lastSeries) { series.row(w); lastSeries = k; }
+    if (double k = due(os.vtkEvery, t); os.vtkEvery > 0.0 && k > lastVtk) {
+      writeVtp(w, fmt::format("{}/snapshot_{:05d}.vtp", out, static_cast<int>(k)));
+      lastVtk = k;
+      ++vtkCount;
+    }
+    if (double k = due(os.checkpointEvery, t); os.checkpointEvery > 0.0 && k > lastCkpt) {
+      w.writeCheckpoint(out + "/checkpoint.bin");
+      lastCkpt = k;
+    }
+  };
+
+  Progress progress(until);
+  double t0 = nowSeconds();
+  double simWall = 0.0;
+  std::uint64_t steps0 = w.steps();
+  double particleSteps = 0.0;
+  std::size_t overlapWarnings = 0;
+  emit();
+  if (frames) frames->frame(w);
+  while (w.time() + 0.5 * w.timeStep().dt < until) {
+    double s0 = nowSeconds();
+    StepStatus st = w.step();
+    simWall += nowSeconds() - s0;
+    particleSteps += static_cast<double>(w.particles().size());
+    if (any(st, StepStatus::NonFinite))
+      throw Error(fmt::format("state became non-finite at t = {:.6f} s (step {}); reduce simulation.dt", w.time(), w.steps()));
+    if (any(st, StepStatus::LargeOverlap)) ++overlapWarnings;
+    emit();
+    if (frames) frames->frame(w);
+    progress.update(w.time(), w.steps());
+  }
+  progress.done();
+  if (frames) frames->finish();
+  w.writeCheckpoint(out + "/checkpoint.bin");
+  double wall = nowSeconds() - t0;
+  std::uint64_t steps = w.steps() - steps0;
+  Diagnostics d = w.diagnostics();
+  std::printf("scene %s: t = %.4f s, %llu steps (dt = %.3g s), %zu grains, %zu discharged\n", w.spec().name.c_str(), w.time(),
+              static_cast<unsigned long long>(steps), w.timeStep().dt, w.particles().size(), w.exits().size());
+  std::printf("speed: %.0f steps/s, %.3g particle-steps/s on %d threads (%s kernels)\n", steps / std::max(simWall, 1e-9),
+              particleSteps / std::max(simWall, 1e-9), w.threads(), archName());
+  std::printf("wall time %.1f s: simulation %.0f %%", wall, 100.0 * simWall / std::max(wall, 1e-9));
+  if (frames) frames->printShares(wall);
+  std::printf(", output %.0f %%\n", 100.0 * (wall - simWall - (frames ? frames->seconds() : 0.0)) / std::max(wall, 1e-9));
+  std::printf("final: kinetic energy %.4g J, max overlap %.3g m, %zu contacts\n", d.kineticEnergy, d.maxOverlap, d.contacts);
+  if (overlapWarnings)
+    std::printf("warning: %zu steps had an overlap above 10 %% of a radius (stiffness too low or dt too large?)\n", overlapWarnings);
+  std::printf("wrote %s/series.csv, %d VTK snapshots (%s/snapshot_*.vtp), %s/checkpoint.bin\n", out.c_str(), vtkCount,
+              out.c_str(), out.c_str());
+  if (frames) frames->printOutputs();
+}
+
+void info(const std::string& path, bool json) {
+  SceneSpec spec = loadScene(path);
+  World w(spec);
+  const TimeStepInfo& ts = w.timeStep();
+  std::size_t planned = w.plannedParticles();
+  double perParticle = w.particles().size() ? static_cast<double>(w.stateBytes()) / static_cast<double>(w.particles().size()) : 0.0;
+  auto names = effectNames(w.effects());
+  if (json) {
+    std::string list;
+    for (std::size_t k = 0; k < names.size(); ++k) list += fmt::format("{}\"{}\"", k ? ", " : "", names[k]);
+    std::printf("{\"scene\": \"%s\", \"particles\": %zu, \"effects\": [%s], \"dt\": %.6g, \"dt_stable\": %.6g, "
+                "\"contact_time\": %.6g, \"walls\": %zu, \"dimension\": %d, \"arch\": \"%s\", \"threads\": %d, "
+                "\"bytes_per_particle\": %.1f, \"memory_bytes\": %.0f, \"rotation_columns\": %s}\n",
+                spec.name.c_str(), planned, list.c_str(), ts.dt, ts.dtStable, ts.contactTime, w.walls().size(),
+                static_cast<int>(spec.simulation.dimension), archName(), w.threads(), perParticle, perParticle * planned,
+                w.particles().hasRotation() ? "true" : "false");
+    return;
+  }
+  std::string list;
+  for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+  std::printf("scene        %s (%s)\n", spec.name.c_str(), path.c_str());
+  std::printf("particles    %zu planned (%zu in the first batches)\n", planned, w.particles().size());
+  std::printf("walls        %zu\n", w.walls().size());
+  std::printf("effects      %s\n", list.empty() ? "(none)" : list.c_str());
+  std::printf("contact time %.4g s (shortest family)\n", ts.contactTime);
+  std::printf("dt           %.4g s (stable limit %.4g s, %.1f steps per contact)\n", ts.dt, ts.dtStable, ts.contactTime / ts.dt);
+  std::printf("memory       ~%.0f bytes per particle, ~%.1f MB in all\n", perParticle, perParticle * planned / 1e6);
+  std::printf("kernels      %s, %d threads\n", archName(), w.threads());
+}
+
+}  // namespace
+
+void addRunCommands(CLI::App& app) {
+  auto o = std::make_shared<RunOptions>();
+  CLI::App* r = app.add_subcommand("run", "Run a scene: series.csv, VTK snapshots, checkpoint (and frames/video)");
+  r->add_option("scene", o->scene, "Scene file (TOML)");
+  r->add_option("--out", o->out, "Output folder (default out/<scene name>)");
+  r->add_option("--until", o->until, "End time, s (default: simulation.until)");
+  r->add_option("--dt", o->dt, "Time step, s (default: the scene's, or derived)");
+  r->add_option("--restart", o->restart, "Continue from a checkpoint written by dem run");
+  r->add_option("--threads", o->threads, "Threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  addFrameOptions(*r, o->frames);
+  r->callback([o]() { run(*o); });
+
+  auto path = std::make_shared<std::string>();
+  auto json = std::make_shared<bool>(false);
+  CLI::App* i = app.add_subcommand("info", "Describe a scene: particles, contact time, dt, effects, memory");
+  i->add_option("scene", *path, "Scene file (TOML)")->required();
+  i->add_flag("--json", *json, "Machine-readable output");
+  i->callback([path, json]() { info(*path, *json); });
+}
+
+}  // namespace dem::app

@@ -1,0 +1,20 @@
+#pragma once
+/// Subcommands of the `dem` program; each file registers its own on the CLI11 app.
+#include <CLI/CLI.hpp>
+
+namespace dem::app {
+
+/// Usage errors (bad flags) exit 2; every other failure exits 1 with one line on stderr.
+inline constexpr int kExitFailure = 1;
+inline constexpr int kExitUsage = 2;
+
+/// `dem run`, `dem info`: scenes (cmd_run.cpp).
+void addRunCommands(CLI::App& app);
+/// `dem bench pack` (cmd_bench.cpp).
+void addBenchCommands(CLI::App& bench);
+/// `dem render CHECKPOINT` (cmd_render.cpp).
+void addRenderCommands(CLI::App& app);
+/// `dem bench render` (cmd_render.cpp).
+void addBenchRenderCommands(CLI::App& bench);
+
+}  // namespace dem::app

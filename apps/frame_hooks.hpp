@@ -1,0 +1,43 @@
+#pragma once
+/// What `dem run` needs from the renderer: options, and a sink called after every step.
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "core/world.hpp"
+
+namespace dem::app {
+
+/// Picture and video options of `dem run`.
+struct FrameOptions {
+  std::string video;       ///< MP4 path; empty: no video
+  std::string framesDir;   ///< PNG frames folder; empty: none
+  int every = 1;           ///< PNG: every Nth video frame
+  int fps = 30;
+  std::string size = "1280x720";
+  std::string color = "layers";
+  double frameInterval = 0.0;  ///< s of simulated time per frame; 0: the whole run in ~10 s of video
+  bool colorBlind = false;
+};
+
+/// Receives the world after each step and decides itself when a frame is due.
+class FrameHooks {
+ public:
+  virtual ~FrameHooks() = default;
+  virtual void frame(const World& world) = 0;
+  virtual void finish() = 0;
+  /// Wall seconds spent drawing and encoding so far.
+  virtual double seconds() const = 0;
+  /// Appends ", drawing X %, encoding Y %" to the summary line.
+  virtual void printShares(double wall) const = 0;
+  /// Prints the paths it wrote.
+  virtual void printOutputs() const = 0;
+};
+
+/// Registers --video, --frames, --every, --fps, --size, --color, ... on `run`.
+void addFrameOptions(CLI::App& run, FrameOptions& o);
+/// A sink for the options, or null when no picture was asked for (validates first).
+std::unique_ptr<FrameHooks> makeFrameHooks(const FrameOptions& o, const World& world);
+
+}  // namespace dem::app

@@ -1,0 +1,61 @@
+#include "run_loop.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+
+namespace dem::app {
+
+double nowSeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+void prepareOutputDir(const std::string& dir, bool createParents) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::path p(dir);
+  if (!fs::exists(p, ec)) {
+    fs::path parent = p.parent_path();
+    if (!createParents && !parent.empty() && !fs::is_directory(parent, ec))
+      throw Error(fmt::format("--out {}: parent folder '{}' does not exist", dir, parent.string()));
+    if (createParents ? !fs::create_directories(p, ec) : !fs::create_directory(p, ec))
+      throw Error(fmt::format("--out {}: cannot create folder: {}", dir, ec.message()));
+  } else if (!fs::is_directory(p, ec)) {
+    throw Error(fmt::format("--out {}: exists and is not a folder", dir));
+  }
+  fs::path probe = p / ".dem-write-test";
+  {
+    std::ofstream f(probe);
+    if (!f) throw Error(fmt::format("--out {}: folder is not writable", dir));
+  }
+  fs::remove(probe, ec);
+}
+
+Progress::Progress(double until) : tty_(isatty(STDERR_FILENO) != 0), until_(until), start_(nowSeconds()) {}
+
+void Progress::update(double time, unsigned long long steps) {
+  if (!tty_) return;
+  double now = nowSeconds();
+  if (startTime_ < 0.0) { startTime_ = time; startSteps_ = steps; }
+  if (now - last_ < 0.25) return;
+  last_ = now;
+  double wall = now - start_;
+  double rate = wall > 0.0 ? static_cast<double>(steps - startSteps_) / wall : 0.0;
+  double done = (time - startTime_) / std::max(1e-12, until_ - startTime_);
+  double eta = done > 0.0 ? wall * (1.0 - done) / done : 0.0;
+  std::fprintf(stderr, "\r  t = %.4f / %.4f s  %8.0f steps/s  ETA %5.0f s   ", time, until_, rate, eta);
+  std::fflush(stderr);
+}
+
+void Progress::done() {
+  if (tty_) std::fprintf(stderr, "\n");
+}
+
+}  // namespace dem::app

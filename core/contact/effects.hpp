@@ -1,0 +1,35 @@
+#pragma once
+/// The effects a scene calls for. The stepper is instantiated per set and picked once per
+/// run, so a frictionless scene runs code with no tangential or rotational work at all.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace dem {
+
+/// One effect; the bits of an EffectSet.
+enum class Effect : std::uint32_t {
+  Gravity = 1u << 0,        ///< a body force g on every particle (gravity != 0)
+  NormalDamping = 1u << 1,  ///< the viscous term of Eq. 3 (mu_n > 0 or restitution < 1)
+  Friction = 1u << 2,       ///< Eq. 4: tangential history, Coulomb cap and rotation (friction > 0)
+  Planar2D = 1u << 3,       ///< disks: motion confined to the xy plane (dimension = 2)
+  MovingWalls = 1u << 4,    ///< some wall has a velocity (the metering bottom)
+};
+
+/// A set of effects, usable as a template argument.
+struct EffectSet {
+  std::uint32_t bits = 0;
+  constexpr bool has(Effect e) const { return (bits & static_cast<std::uint32_t>(e)) != 0; }
+  constexpr EffectSet with(Effect e) const { return {bits | static_cast<std::uint32_t>(e)}; }
+  constexpr bool operator==(const EffectSet&) const = default;
+};
+
+/// Bits that select a kernel specialisation (MovingWalls only changes wall data, not code).
+inline constexpr std::uint32_t kKernelEffectMask = 0xF;
+/// Number of kernel specialisations (every combination of the kernel bits is built).
+inline constexpr std::size_t kKernelVariants = 16;
+
+/// Names of the effects in a set, in bit order ("gravity", "normal_damping", ...).
+std::vector<std::string> effectNames(EffectSet set);
+
+}  // namespace dem

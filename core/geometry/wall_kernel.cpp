@@ -1,0 +1,167 @@
+#include "core/geometry/wall_kernel.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+
+namespace dem {
+
+namespace {
+
+void set3(double* d, const Eigen::Vector3d& s) { d[0] = s.x(); d[1] = s.y(); d[2] = s.z(); }
+
+SurfaceDistance fromVector(double dx, double dy, double dz) {
+  double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+  if (d <= 0.0) return {0.0, 0.0, 1.0, 0.0};
+  return {d, dx / d, dy / d, dz / d};
+}
+
+SurfaceDistance planeDistance(const WallKernel& w, double cx, double cy, double cz) {
+  double rx = cx - w.p[0], ry = cy - w.p[1], rz = cz - w.p[2];
+  double s = rx * w.n[0] + ry * w.n[1] + rz * w.n[2];
+  double a = rx * w.u[0] + ry * w.u[1] + rz * w.u[2];
+  double b = rx * w.v[0] + ry * w.v[1] + rz * w.v[2];
+  if (std::abs(a) <= w.hu && std::abs(b) <= w.hv) return {s, w.n[0], w.n[1], w.n[2]};
+  // Outside the rectangle: the closest point lies on its rim (edge or corner).
+  double ca = std::clamp(a, -w.hu, w.hu), cb = std::clamp(b, -w.hv, w.hv);
+  double qx = w.p[0] + ca * w.u[0] + cb * w.v[0];
+  double qy = w.p[1] + ca * w.u[1] + cb * w.v[1];
+  double qz = w.p[2] + ca * w.u[2] + cb * w.v[2];
+  return fromVector(cx - qx, cy - qy, cz - qz);
+}
+
+// A prism is polygon x interval, so its closest point is the pair of closest points.
+SurfaceDistance prismDistance(const WallKernel& w, double cx, double cy, double cz, DepthMode depth) {
+  std::size_t m = w.vx.size();
+  double worst = -std::numeric_limits<double>::infinity();
+  std::size_t worstEdge = 0;
+  for (std::size_t e = 0; e < m; ++e) {
+    double s = w.enx[e] * cx + w.eny[e] * cy - w.eoff[e];
+    if (s > worst) { worst = s; worstEdge = e; }
+  }
+  bool useZ = depth == DepthMode::Use;
+  double qz = useZ ? std::clamp(cz, w.z0, w.z1) : cz;
+  if (worst <= 0.0 && qz == cz) {
+    // Inside the solid: leave through the nearest face (an edge face or a z cap).
+    double depthXY = -worst;
+    double best = depthXY;
+    SurfaceDistance out{-depthXY, w.enx[worstEdge], w.eny[worstEdge], 0.0};
+    if (useZ) {
+      if (cz - w.z0 < best) { best = cz - w.z0; out = {-best, 0.0, 0.0, -1.0}; }
+      if (w.z1 - cz < best) { best = w.z1 - cz; out = {-best, 0.0, 0.0, 1.0}; }
+    }
+    return out;
+  }
+  double qx = cx, qy = cy;
+  if (worst > 0.0) {
+    // Outside the polygon: nearest point on its boundary (an edge or a vertex).
+    double bestD2 = std::numeric_limits<double>::infinity();
+    for (std::size_t e = 0; e < m; ++e) {
+      std::size_t f = e + 1 == m ? 0 : e + 1;
+      double ex = w.vx[f] - w.vx[e], ey = w.vy[f] - w.vy[e];
+      double t = ((cx - w.vx[e]) * ex + (cy - w.vy[e]) * ey) / (ex * ex + ey * ey);
+      t = std::clamp(t, 0.0, 1.0);
+      double px = w.vx[e] + t * ex, py = w.vy[e] + t * ey;
+      double d2 = (cx - px) * (cx - px) + (cy - py) * (cy - py);
+      if (d2 < bestD2) { bestD2 = d2; qx = px; qy = py; }
+    }
+  }
+  return fromVector(cx - qx, cy - qy, cz - qz);
+}
+
+SurfaceDistance cylinderDistance(const WallKernel& w, double cx, double cy, double cz, DepthMode depth) {
+  double rx = cx - w.p[0], ry = cy - w.p[1], rz = cz - w.p[2];
+  double h = rx * w.n[0] + ry * w.n[1] + rz * w.n[2];
+  double ax = rx - h * w.n[0], ay = ry - h * w.n[1], az = rz - h * w.n[2];
+  double rho = std::sqrt(ax * ax + ay * ay + az * az);
+  double len = w.hu, rad = w.hv;
+  bool capsMatter = depth == DepthMode::Use;
+  double ux = 0, uy = 0, uz = 0;  // unit radial direction
+  if (rho > 0.0) { ux = ax / rho; uy = ay / rho; uz = az / rho; }
+  else { ux = w.u[0]; uy = w.u[1]; uz = w.u[2]; }
+  bool insideAxial = !capsMatter || (h > 0.0 && h < len);
+  if (rho < rad && insideAxial) {
+    double best = rad - rho;
+    SurfaceDistance out{-best, ux, uy, uz};
+    if (capsMatter) {
+      if (h < best) { best = h; out = {-best, -w.n[0], -w.n[1], -w.n[2]}; }
+      if (len - h < best) { best = len - h; out = {-best, w.n[0], w.n[1], w.n[2]}; }
+    }
+    return out;
+  }
+  double hq = capsMatter ? std::clamp(h, 0.0, len) : h;
+  double rq = std::min(rho, rad);
+  double qx = w.p[0] + hq * w.n[0] + rq * ux;
+  double qy = w.p[1] + hq * w.n[1] + rq * uy;
+  double qz = w.p[2] + hq * w.n[2] + rq * uz;
+  return fromVector(cx - qx, cy - qy, cz - qz);
+}
+
+}  // namespace
+
+WallKernel makeWallKernel(const Wall& wall, const ContactCoefficients& coeff) {
+  WallKernel w;
+  w.coeff = coeff;
+  w.active = wall.active;
+  set3(w.disp, wall.displacement);
+  set3(w.vel, wall.velocity);
+  if (const auto* pl = std::get_if<Plane>(&wall.shape)) {
+    w.kind = WallKernel::Kind::Plane;
+    if (pl->normal.norm() <= 0.0)
+      throw Error(fmt::format("wall '{}': normal must be non-zero", wall.name));
+    Eigen::Vector3d n = pl->normal.normalized();
+    Eigen::Vector3d u = pl->u - pl->u.dot(n) * n;
+    if (u.norm() < 1e-9) u = n.unitOrthogonal();
+    u.normalize();
+    Eigen::Vector3d v = n.cross(u);
+    set3(w.p, pl->point); set3(w.n, n); set3(w.u, u); set3(w.v, v);
+    w.hu = pl->halfU; w.hv = pl->halfV;
+    if (!(w.hu > 0.0) || !(w.hv > 0.0))
+      throw Error(fmt::format("wall '{}': half sizes must be > 0, got {} and {}", wall.name, w.hu, w.hv));
+  } else if (const auto* pr = std::get_if<Prism>(&wall.shape)) {
+    w.kind = WallKernel::Kind::Prism;
+    std::size_t m = pr->polygon.size();
+    if (m < 3) throw Error(fmt::format("wall '{}': a prism polygon needs >= 3 vertices, got {}", wall.name, m));
+    if (!(pr->z1 > pr->z0)) throw Error(fmt::format("wall '{}': z range [{}, {}] is empty", wall.name, pr->z0, pr->z1));
+    for (std::size_t e = 0; e < m; ++e) {
+      const Eigen::Vector2d& a = pr->polygon[e];
+      const Eigen::Vector2d& b = pr->polygon[(e + 1) % m];
+      const Eigen::Vector2d& c = pr->polygon[(e + 2) % m];
+      Eigen::Vector2d ab = b - a, bc = c - b;
+      if (ab.x() * bc.y() - ab.y() * bc.x() <= 0.0)
+        throw Error(fmt::format("wall '{}': polygon must be convex and counter-clockwise (vertex {})", wall.name, (e + 1) % m));
+      Eigen::Vector2d nrm(ab.y(), -ab.x());
+      nrm.normalize();
+      w.vx.push_back(a.x()); w.vy.push_back(a.y());
+      w.enx.push_back(nrm.x()); w.eny.push_back(nrm.y()); w.eoff.push_back(nrm.dot(a));
+    }
+    w.z0 = pr->z0; w.z1 = pr->z1;
+  } else {
+    const auto& cy = std::get<Cylinder>(wall.shape);
+    w.kind = WallKernel::Kind::Cylinder;
+    Eigen::Vector3d axis = cy.b - cy.a;
+    if (axis.norm() <= 0.0) throw Error(fmt::format("wall '{}': cylinder ends a and b coincide", wall.name));
+    if (!(cy.radius > 0.0)) throw Error(fmt::format("wall '{}': radius must be > 0, got {}", wall.name, cy.radius));
+    Eigen::Vector3d n = axis.normalized();
+    set3(w.p, cy.a); set3(w.n, n); set3(w.u, n.unitOrthogonal());
+    w.hu = axis.norm(); w.hv = cy.radius;
+  }
+  return w;
+}
+
+SurfaceDistance surfaceDistance(const WallKernel& w, double cx, double cy, double cz, DepthMode depth) {
+  // Move the point into the wall's rest frame instead of moving the wall.
+  cx -= w.disp[0]; cy -= w.disp[1]; cz -= w.disp[2];
+  switch (w.kind) {
+    case WallKernel::Kind::Plane: return planeDistance(w, cx, cy, cz);
+    case WallKernel::Kind::Prism: return prismDistance(w, cx, cy, cz, depth);
+    case WallKernel::Kind::Cylinder: return cylinderDistance(w, cx, cy, cz, depth);
+  }
+  return {std::numeric_limits<double>::infinity(), 0, 1, 0};
+}
+
+}  // namespace dem

@@ -1,0 +1,63 @@
+#pragma once
+/// The step kernels, one instantiation per effect set (see kernel_table.cpp). Each
+/// particle sums the forces on itself over its full neighbour list, so a thread writes only
+/// the particles it owns and the sums run in list order: results do not depend on threads.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include "core/contact/effects.hpp"
+#include "core/contact/hooke_law.hpp"
+#include "core/geometry/wall_kernel.hpp"
+#include "core/spatial/cell_grid.hpp"
+#include "core/state/particles.hpp"
+
+namespace dem {
+
+/// Everything a step kernel reads or writes, as raw views.
+struct StepContext {
+  Particles* p = nullptr;
+  NeighborList* list = nullptr;
+  const std::uint32_t* wallStart = nullptr;  // CSR over particles
+  const std::uint16_t* wallIndex = nullptr;
+  float* wsx = nullptr;  // wall tangential history per wall slot (friction only)
+  float* wsy = nullptr;
+  float* wsz = nullptr;
+  const WallKernel* walls = nullptr;
+  ContactCoefficients pp;
+  float dt = 0.0f;         // s
+  float gravity[3] = {0, 0, 0};
+  int threads = 1;
+};
+
+/// Reductions of one force pass, summed over fixed chunks in a fixed order.
+struct ForceTotals {
+  double maxOverlap = 0.0;     // m
+  std::size_t pairSlots = 0;   // touching list slots (each pair appears twice)
+  std::size_t wallContacts = 0;
+  double wallForce[3] = {0, 0, 0};  // N
+};
+
+/// Fixed chunk of particles whose partial sums are reduced in order (thread-count independent).
+inline constexpr std::size_t kChunk = 1024;
+
+/// First half kick and drift; returns the largest displacement from x0 (m).
+template <EffectSet E>
+double kickDrift(StepContext& c);
+/// Second half kick.
+template <EffectSet E>
+void kick(StepContext& c);
+/// Zeroes and accumulates forces (and torques) from particle and wall contacts.
+template <EffectSet E>
+ForceTotals computeForces(StepContext& c);
+
+/// One entry per kernel variant, picked once from the scene's effect set.
+struct KernelEntry {
+  double (*kickDrift)(StepContext&);
+  void (*kick)(StepContext&);
+  ForceTotals (*forces)(StepContext&);
+};
+/// The table of variants, indexed by EffectSet.bits & kKernelEffectMask.
+const KernelEntry& kernelFor(EffectSet set);
+
+}  // namespace dem

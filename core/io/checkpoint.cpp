@@ -1,0 +1,146 @@
+/// Checkpoints: the scene text plus every allocated column and the loop state, so that a
+/// restart continues bit for bit. The neighbour list is not stored: it is a pure function of
+/// x0 and the storage order, both stored, and is rebuilt identically on load.
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <type_traits>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+#include "core/scenes/scene_file.hpp"
+#include "core/world.hpp"
+
+namespace dem {
+
+namespace {
+
+constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '1'};
+
+class Writer {
+ public:
+  explicit Writer(const std::string& path) : out_(path, std::ios::binary) {}
+  bool ok() const { return static_cast<bool>(out_); }
+  template <class T>
+  void pod(const T& v) { static_assert(std::is_trivially_copyable_v<T>); out_.write(reinterpret_cast<const char*>(&v), sizeof(T)); }
+  template <class V>
+  void vec(const V& v) {
+    std::uint64_t n = v.size();
+    pod(n);
+    out_.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(v[0])));
+  }
+  void str(const std::string& s) { vec(s); }
+  void close() { out_.close(); }
+
+ private:
+  std::ofstream out_;
+};
+
+class Reader {
+ public:
+  Reader(const std::string& path) : in_(path, std::ios::binary), path_(path) {
+    if (!in_) throw Error(fmt::format("{}: cannot open checkpoint", path));
+  }
+  template <class T>
+  void pod(T& v) {
+    in_.read(reinterpret_cast<char*>(&v), sizeof(T));
+    if (!in_) throw Error(fmt::format("{}: checkpoint is truncated", path_));
+  }
+  template <class V>
+  void vec(V& v) {
+    std::uint64_t n = 0;
+    pod(n);
+    if (n > (1ull << 34)) throw Error(fmt::format("{}: checkpoint is corrupt (array of {} elements)", path_, n));
+    v.resize(n);
+    in_.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(v[0])));
+    if (!in_) throw Error(fmt::format("{}: checkpoint is truncated", path_));
+  }
+  void str(std::string& s) { vec(s); }
+
+ private:
+  std::ifstream in_;
+  std::string path_;
+};
+
+}  // namespace
+
+void World::writeCheckpoint(const std::string& path) const {
+  if (spec_.source.empty()) throw Error(fmt::format("{}: this world was not built from a scene file, so it cannot be checkpointed", path));
+  std::string tmp = path + ".tmp";
+  {
+    Writer w(tmp);
+    if (!w.ok()) throw Error(fmt::format("{}: cannot write checkpoint: {}", tmp, std::strerror(errno)));
+    w.pod(kMagic);
+    w.str(spec_.source);
+    w.pod(time_); w.pod(steps_); w.pod(rebuilds_); w.pod(released_);
+    w.vec(batchesDone_);
+    w.vec(exits_);
+    w.vec(wallDisp0_);
+    std::uint64_t nw = walls_.size();
+    w.pod(nw);
+    for (const Wall& wall : walls_) {
+      w.pod(wall.active);
+      for (int a = 0; a < 3; ++a) { w.pod(wall.velocity[a]); w.pod(wall.displacement[a]); }
+    }
+    std::uint64_t n = p_.size();
+    w.pod(n);
+    std::uint32_t next = p_.nextId();
+    w.pod(next);
+    const_cast<Particles&>(p_).forEachColumn([&](auto& c) { w.vec(c); });
+    w.vec(list_.sx); w.vec(list_.sy); w.vec(list_.sz);
+    w.vec(wsx_); w.vec(wsy_); w.vec(wsz_);
+    w.pod(lastMaxOverlap_); w.pod(lastContacts_); w.pod(lastWallContacts_); w.pod(lastWallForce_);
+    w.close();
+    if (!w.ok()) throw Error(fmt::format("{}: writing checkpoint failed: {}", tmp, std::strerror(errno)));
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw Error(fmt::format("{}: cannot rename checkpoint into place: {}", path, ec.message()));
+}
+
+World World::readCheckpoint(const std::string& path) {
+  Reader r(path);
+  char magic[8];
+  r.pod(magic);
+  if (std::memcmp(magic, kMagic, 8) != 0) throw Error(fmt::format("{}: not a dem checkpoint (bad magic)", path));
+  std::string source;
+  r.str(source);
+  World w(parseScene(source, path + " (embedded scene)"), RestoreTag{});
+  r.pod(w.time_); r.pod(w.steps_);
+  std::uint64_t rebuilds = 0;
+  r.pod(rebuilds);
+  r.pod(w.released_);
+  r.vec(w.batchesDone_);
+  r.vec(w.exits_);
+  r.vec(w.wallDisp0_);
+  std::uint64_t nw = 0;
+  r.pod(nw);
+  if (nw != w.walls_.size()) throw Error(fmt::format("{}: checkpoint has {} walls, its scene {}", path, nw, w.walls_.size()));
+  for (Wall& wall : w.walls_) {
+    r.pod(wall.active);
+    for (int a = 0; a < 3; ++a) { r.pod(wall.velocity[a]); r.pod(wall.displacement[a]); }
+  }
+  std::uint64_t n = 0;
+  r.pod(n);
+  std::uint32_t next = 0;
+  r.pod(next);
+  w.p_.resize(n);
+  w.p_.setNextId(next);
+  w.p_.forEachColumn([&](auto& c) {
+    r.vec(c);
+    if (c.size() != padded(n)) throw Error(fmt::format("{}: checkpoint column has {} entries, expected {}", path, c.size(), padded(n)));
+  });
+  w.refreshWallKernels();
+  w.rebuild(false);
+  w.rebuilds_ = rebuilds;
+  r.vec(w.list_.sx); r.vec(w.list_.sy); r.vec(w.list_.sz);
+  r.vec(w.wsx_); r.vec(w.wsy_); r.vec(w.wsz_);
+  if (w.effects_.has(Effect::Friction) && (w.list_.sx.size() != w.list_.slots() || w.wsx_.size() != w.wallIndex_.size()))
+    throw Error(fmt::format("{}: checkpoint history does not match the rebuilt neighbour list", path));
+  r.pod(w.lastMaxOverlap_); r.pod(w.lastContacts_); r.pod(w.lastWallContacts_); r.pod(w.lastWallForce_);
+  return w;
+}
+
+}  // namespace dem

@@ -1,0 +1,29 @@
+#pragma once
+/// Output files of a run: VTK PolyData snapshots (ParaView, OVITO) and the CSV time series.
+#include <cstdio>
+#include <string>
+
+#include "core/world.hpp"
+
+namespace dem {
+
+/// Writes the grains as a .vtp file (points with radius, tag, id, velocity), atomically.
+void writeVtp(const World& world, const std::string& path);
+
+/// series.csv: one row per call, flushed, so an interrupted run keeps what it wrote.
+class SeriesWriter {
+ public:
+  /// Opens (truncating, or appending on a restart) and writes the header when new.
+  SeriesWriter(const std::string& path, bool append);
+  ~SeriesWriter();
+  SeriesWriter(const SeriesWriter&) = delete;
+  SeriesWriter& operator=(const SeriesWriter&) = delete;
+  /// time, particles, kinetic energy, discharged, max overlap, contacts.
+  void row(const World& world);
+
+ private:
+  std::FILE* f_ = nullptr;
+  std::string path_;
+};
+
+}  // namespace dem

@@ -1,0 +1,96 @@
+#pragma once
+/// A scene: everything a run needs, in SI units. Parsed from TOML (scene_file.hpp) or built
+/// in code (packing.hpp); World validates and derives the rest.
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "core/geometry/shapes.hpp"
+#include "core/spatial/cell_grid.hpp"
+
+namespace dem {
+
+/// Time stepping and global parameters.
+struct SimulationSpec {
+  Dimension dimension = Dimension::Three;
+  double dt = 0.0;          // s; 0 derives dt = dtSafety * contact time
+  double dtSafety = 0.1;    // fraction of the shortest contact time when dt is derived
+  double until = 1.0;       // s, end time of `dem run`
+  Eigen::Vector3d gravity{0.0, -9.81, 0.0};  // m/s^2
+  double skin = 0.0;        // m, Verlet skin; 0 means 0.2 * grain diameter
+  int threads = 0;          // 0: all hardware threads
+};
+
+/// Grain material and the particle-particle contact family (paper Table 1: k_np, k_sp, mu_p).
+struct GrainSpec {
+  double density = 1000.0;   // kg/m^3
+  double kn = 5.5e5;         // N/m
+  double ks = 5.5e5;         // N/m
+  double muN = 0.0;          // 1/s, Eq. 3 damping; ignored when restitution is set
+  double restitution = -1.0; // (0, 1]; < 0: use muN
+  double muS = 0.0;          // 1/s, Eq. 4 viscous tangential coefficient
+  double friction = 0.0;     // Coulomb mu
+};
+
+/// Default particle-wall contact family (Table 1: k_nw, k_sw, mu_w); walls may override.
+struct WallDefaults {
+  double kn = 3e6;
+  double ks = 3e6;
+  double muN = 0.0;
+  double restitution = -1.0;
+  double muS = 0.0;
+  double friction = 0.0;
+};
+
+/// Fills a box with grains in batches, each batch its own tag (colour layer).
+struct EmitterSpec {
+  Eigen::Vector3d min{0, 0, 0}, max{0, 0, 0};  // m, region
+  double radius = 0.005;   // m
+  int batches = 1;
+  double start = 0.0;      // s, time of the first batch
+  double interval = 0.1;   // s, between batches
+  int perBatch = 0;        // most grains per batch; 0 = as many as fit
+  double spacing = 1.05;   // lattice pitch in diameters (> 1: no initial overlap)
+  double jitter = 0.02;    // random offset in diameters (keeps the pack from being a crystal)
+  Eigen::Vector3d velocity{0, 0, 0};  // m/s, initial
+  int firstTag = 0;        // tag of the first batch
+};
+
+/// The discharge: at `time` the named wall is removed or starts moving.
+struct ReleaseSpec {
+  enum class Action { None, Remove, Move };
+  Action action = Action::None;
+  double time = 0.0;       // s
+  std::string wall;
+  Eigen::Vector3d velocity{0, 0, 0};  // m/s (Move)
+};
+
+/// Grains whose centre falls below y are removed and their exit time recorded.
+struct OutletSpec {
+  bool enabled = false;
+  double y = 0.0;  // m
+};
+
+/// What `dem run` writes and how often.
+struct OutputSpec {
+  double seriesEvery = 0.01;   // s, series.csv rows
+  double vtkEvery = 0.1;       // s, VTK snapshots (0: none)
+  double checkpointEvery = 0;  // s, 0: only at the end
+};
+
+/// A whole scene.
+struct SceneSpec {
+  std::string name = "scene";
+  SimulationSpec simulation;
+  GrainSpec grain;
+  WallDefaults wallDefaults;
+  std::vector<Wall> walls;
+  std::vector<EmitterSpec> emitters;
+  ReleaseSpec release;
+  OutletSpec outlet;
+  OutputSpec output;
+  std::string source;  ///< TOML text the scene came from (kept in checkpoints)
+};
+
+}  // namespace dem

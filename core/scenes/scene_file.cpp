@@ -1,0 +1,344 @@
+#include "core/scenes/scene_file.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <initializer_list>
+#include <numbers>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include "core/error.hpp"
+
+namespace dem {
+
+namespace {
+
+// A view of one TOML table that remembers its dotted path for messages.
+class Fields {
+ public:
+  Fields(const toml::table& t, std::string path, const std::string& origin) : t_(t), path_(std::move(path)), origin_(origin) {}
+
+  std::string name(std::string_view key) const { return path_.empty() ? std::string(key) : fmt::format("{}.{}", path_, key); }
+  [[noreturn]] void fail(std::string_view key, const std::string& what) const {
+    throw Error(fmt::format("{}: {}: {}", origin_, name(key), what));
+  }
+  bool has(std::string_view key) const { return t_.contains(key); }
+
+  // Refuses keys that are not in `allowed` (typos must not pass silently).
+  void only(std::initializer_list<std::string_view> allowed) const {
+    for (auto&& [k, v] : t_) {
+      bool ok = false;
+      for (std::string_view a : allowed) ok = ok || k.str() == a;
+      if (!ok) fail(k.str(), "unknown field");
+    }
+  }
+
+  double number(std::string_view key, double fallback) const {
+    const toml::node* n = t_.get(key);
+    if (!n) return fallback;
+    if (auto v = n->value<double>(); v && (n->is_floating_point() || n->is_integer())) {
+      if (!std::isfinite(*v)) fail(key, fmt::format("must be finite, got {}", *v));
+      return *v;
+    }
+    fail(key, "must be a number");
+  }
+  double positive(std::string_view key, double fallback) const {
+    double v = number(key, fallback);
+    if (!(v > 0.0)) fail(key, fmt::format("must be > 0, got {}", v));
+    return v;
+  }
+  double nonNegative(std::string_view key, double fallback) const {
+    double v = number(key, fallback);
+    if (!(v >= 0.0)) fail(key, fmt::format("must be >= 0, got {}", v));
+    return v;
+  }
+  int integer(std::string_view key, int fallback) const {
+    const toml::node* n = t_.get(key);
+    if (!n) return fallback;
+    if (!n->is_integer()) fail(key, "must be an integer");
+    return static_cast<int>(*n->value<std::int64_t>());
+  }
+  std::string string(std::string_view key, const std::string& fallback) const {
+    const toml::node* n = t_.get(key);
+    if (!n) return fallback;
+    if (!n->is_string()) fail(key, "must be a string");
+    return *n->value<std::string>();
+  }
+  std::vector<double> numbers(std::string_view key, std::size_t count) const {
+    const toml::node* n = t_.get(key);
+    if (!n) fail(key, "is required");
+    const toml::array* a = n->as_array();
+    if (!a || a->size() != count) fail(key, fmt::format("must be an array of {} numbers", count));
+    std::vector<double> out;
+    for (const toml::node& e : *a) {
+      auto v = e.value<double>();
+      if (!v || !std::isfinite(*v)) fail(key, fmt::format("must be an array of {} finite numbers", count));
+      out.push_back(*v);
+    }
+    return out;
+  }
+  Eigen::Vector3d vec3(std::string_view key, const Eigen::Vector3d& fallback) const {
+    if (!has(key)) return fallback;
+    auto v = numbers(key, 3);
+    return {v[0], v[1], v[2]};
+  }
+  Eigen::Vector3d vec3(std::string_view key) const {
+    auto v = numbers(key, 3);
+    return {v[0], v[1], v[2]};
+  }
+  Fields sub(std::string_view key) const {
+    const toml::node* n = t_.get(key);
+    static const toml::table kEmpty;
+    if (!n) return {kEmpty, name(key), origin_};
+    if (!n->is_table()) fail(key, "must be a table");
+    return {*n->as_table(), name(key), origin_};
+  }
+  const toml::table& table() const { return t_; }
+  const std::string& origin() const { return origin_; }
+
+ private:
+  const toml::table& t_;
+  std::string path_;
+  const std::string& origin_;
+};
+
+// Tables of an array of tables ([[wall]], [[emitter]]).
+std::vector<Fields> tablesOf(const Fields& root, std::string_view key) {
+  std::vector<Fields> out;
+  const toml::node* n = root.table().get(key);
+  if (!n) return out;
+  const toml::array* a = n->as_array();
+  if (!a) root.fail(key, "must be an array of tables ([[" + std::string(key) + "]])");
+  for (std::size_t k = 0; k < a->size(); ++k) {
+    const toml::table* t = (*a)[k].as_table();
+    if (!t) root.fail(key, "must be an array of tables");
+    out.emplace_back(*t, fmt::format("{}[{}]", key, k), root.origin());
+  }
+  return out;
+}
+
+WallMaterial wallMaterial(const Fields& f, const WallDefaults& d) {
+  WallMaterial m;
+  m.kn = f.positive("kn", d.kn);
+  m.ks = f.nonNegative("ks", d.ks);
+  m.damping = f.nonNegative("damping", d.muN);
+  m.restitution = f.has("restitution") ? f.number("restitution", 1.0) : d.restitution;
+  if (f.has("restitution") && !(m.restitution > 0.0 && m.restitution <= 1.0))
+    f.fail("restitution", fmt::format("must be in (0, 1], got {}", m.restitution));
+  m.friction = f.nonNegative("friction", d.friction);
+  return m;
+}
+
+std::pair<double, double> zRange(const Fields& f) {
+  if (!f.has("z")) return {-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  auto z = f.numbers("z", 2);
+  if (!(z[1] > z[0])) f.fail("z", fmt::format("must be [z0, z1] with z1 > z0, got [{}, {}]", z[0], z[1]));
+  return {z[0], z[1]};
+}
+
+// A lozenge (square turned 45 degrees) of half-diagonal a centred at (cx, cy), counter-clockwise.
+std::vector<Eigen::Vector2d> lozenge(double cx, double cy, double a) {
+  return {{cx, cy - a}, {cx + a, cy}, {cx, cy + a}, {cx - a, cy}};
+}
+
+void parseWall(const Fields& f, const WallDefaults& defaults, std::vector<Wall>& walls) {
+  std::string type = f.string("type", "");
+  Wall w;
+  w.name = f.string("name", fmt::format("wall{}", walls.size()));
+  w.material = wallMaterial(f, defaults);
+  w.velocity = f.vec3("velocity", Eigen::Vector3d::Zero());
+  const std::initializer_list<std::string_view> kCommon = {"type", "name", "kn", "ks", "damping", "restitution", "friction", "velocity"};
+  auto allow = [&](std::initializer_list<std::string_view> extra) {
+    std::vector<std::string_view> all(kCommon);
+    all.insert(all.end(), extra.begin(), extra.end());
+    for (auto&& [k, v] : f.table())
+      if (std::find(all.begin(), all.end(), k.str()) == all.end()) f.fail(k.str(), fmt::format("unknown field for a {}", type));
+  };
+  if (type == "plane") {
+    allow({"point", "normal", "u", "half_size"});
+    Plane p;
+    p.point = f.vec3("point");
+    p.normal = f.vec3("normal");
+    if (p.normal.norm() <= 0.0) f.fail("normal", "must be non-zero");
+    p.normal.normalize();
+    p.u = f.vec3("u", p.normal.unitOrthogonal());
+    if (f.has("half_size")) {
+      auto h = f.numbers("half_size", 2);
+      if (!(h[0] > 0.0 && h[1] > 0.0)) f.fail("half_size", fmt::format("must be > 0, got [{}, {}]", h[0], h[1]));
+      p.halfU = h[0]; p.halfV = h[1];
+    }
+    w.shape = p;
+    walls.push_back(w);
+  } else if (type == "box") {
+    allow({"min", "max"});
+    Eigen::Vector3d lo = f.vec3("min"), hi = f.vec3("max");
+    for (int a = 0; a < 3; ++a)
+      if (!(hi[a] > lo[a])) f.fail("max", fmt::format("max[{}] = {} must exceed min[{}] = {}", a, hi[a], a, lo[a]));
+    w.shape = Prism{{{lo.x(), lo.y()}, {hi.x(), lo.y()}, {hi.x(), hi.y()}, {lo.x(), hi.y()}}, lo.z(), hi.z()};
+    walls.push_back(w);
+  } else if (type == "prism") {
+    allow({"vertices", "z"});
+    const toml::node* n = f.table().get("vertices");
+    const toml::array* a = n ? n->as_array() : nullptr;
+    if (!a || a->size() < 3) f.fail("vertices", "must be an array of >= 3 [x, y] pairs");
+    Prism pr;
+    for (const toml::node& v : *a) {
+      const toml::array* xy = v.as_array();
+      if (!xy || xy->size() != 2 || !(*xy)[0].value<double>() || !(*xy)[1].value<double>())
+        f.fail("vertices", "each vertex must be [x, y]");
+      pr.polygon.emplace_back(*(*xy)[0].value<double>(), *(*xy)[1].value<double>());
+    }
+    std::tie(pr.z0, pr.z1) = zRange(f);
+    w.shape = pr;
+    walls.push_back(w);
+  } else if (type == "cylinder") {
+    allow({"a", "b", "radius"});
+    Cylinder c;
+    c.a = f.vec3("a");
+    c.b = f.vec3("b");
+    c.radius = f.positive("radius", 0.0);
+    w.shape = c;
+    walls.push_back(w);
+  } else if (type == "lozenge_array") {
+    // Staggered rows of lozenge pipes. Diagonal neighbours face each other across the gap L:
+    // horizontal pitch p = 2a + sqrt(2) L, row spacing p / 2, odd rows shifted by p / 2.
+    allow({"origin", "half_diagonal", "gap", "rows", "columns", "z"});
+    auto o = f.numbers("origin", 2);
+    double a = f.positive("half_diagonal", 0.0);
+    double gap = f.positive("gap", 0.0);
+    int rows = f.integer("rows", 1), cols = f.integer("columns", 1);
+    if (rows < 1) f.fail("rows", fmt::format("must be >= 1, got {}", rows));
+    if (cols < 1) f.fail("columns", fmt::format("must be >= 1, got {}", cols));
+    auto [z0, z1] = zRange(f);
+    double pitch = 2.0 * a + std::numbers::sqrt2 * gap;
+    for (int r = 0; r < rows; ++r) {
+      int n = r % 2 == 0 ? cols : cols + 1;
+      double shift = r % 2 == 0 ? 0.5 * pitch : 0.0;
+      for (int c = 0; c < n; ++c) {
+        Wall pipe = w;
+        pipe.name = fmt::format("{}[{},{}]", w.name, r, c);
+        pipe.shape = Prism{lozenge(o[0] + shift + c * pitch, o[1] + r * 0.5 * pitch, a), z0, z1};
+        walls.push_back(pipe);
+      }
+    }
+  } else {
+    f.fail("type", fmt::format("must be plane, box, prism, cylinder or lozenge_array, got '{}'", type));
+  }
+}
+
+}  // namespace
+
+SceneSpec parseScene(const std::string& text, const std::string& origin) {
+  toml::table root;
+  try {
+    root = toml::parse(text, origin);
+  } catch (const toml::parse_error& e) {
+    throw Error(fmt::format("{}:{}:{}: malformed TOML: {}", origin, e.source().begin.line, e.source().begin.column, e.description()));
+  }
+  Fields top(root, "", origin);
+  top.only({"name", "simulation", "grain", "walls", "wall", "emitter", "release", "outlet", "output"});
+  SceneSpec s;
+  s.source = text;
+  s.name = top.string("name", "scene");
+
+  Fields sim = top.sub("simulation");
+  sim.only({"dimension", "dt", "dt_safety", "until", "gravity", "skin", "threads"});
+  int dim = sim.integer("dimension", 3);
+  if (dim != 2 && dim != 3) sim.fail("dimension", fmt::format("must be 2 or 3, got {}", dim));
+  s.simulation.dimension = dim == 2 ? Dimension::Two : Dimension::Three;
+  if (sim.has("dt")) s.simulation.dt = sim.positive("dt", 0.0);
+  s.simulation.dtSafety = sim.positive("dt_safety", s.simulation.dtSafety);
+  s.simulation.until = sim.positive("until", s.simulation.until);
+  s.simulation.gravity = sim.vec3("gravity", s.simulation.gravity);
+  if (sim.has("skin")) s.simulation.skin = sim.positive("skin", 0.0);
+  s.simulation.threads = sim.integer("threads", 0);
+  if (s.simulation.threads < 0) sim.fail("threads", fmt::format("must be >= 0, got {}", s.simulation.threads));
+
+  Fields g = top.sub("grain");
+  g.only({"density", "kn", "ks", "damping", "restitution", "tangential_damping", "friction"});
+  s.grain.density = g.positive("density", s.grain.density);
+  s.grain.kn = g.positive("kn", s.grain.kn);
+  s.grain.ks = g.nonNegative("ks", s.grain.ks);
+  s.grain.muN = g.nonNegative("damping", 0.0);
+  if (g.has("restitution")) {
+    s.grain.restitution = g.number("restitution", 1.0);
+    if (!(s.grain.restitution > 0.0 && s.grain.restitution <= 1.0))
+      g.fail("restitution", fmt::format("must be in (0, 1], got {}", s.grain.restitution));
+  }
+  s.grain.muS = g.nonNegative("tangential_damping", 0.0);
+  s.grain.friction = g.nonNegative("friction", 0.0);
+
+  Fields wd = top.sub("walls");
+  wd.only({"kn", "ks", "damping", "restitution", "friction", "tangential_damping"});
+  s.wallDefaults.kn = wd.positive("kn", s.wallDefaults.kn);
+  s.wallDefaults.ks = wd.nonNegative("ks", s.wallDefaults.ks);
+  s.wallDefaults.muN = wd.nonNegative("damping", 0.0);
+  if (wd.has("restitution")) {
+    s.wallDefaults.restitution = wd.number("restitution", 1.0);
+    if (!(s.wallDefaults.restitution > 0.0 && s.wallDefaults.restitution <= 1.0))
+      wd.fail("restitution", fmt::format("must be in (0, 1], got {}", s.wallDefaults.restitution));
+  }
+  s.wallDefaults.friction = wd.nonNegative("friction", 0.0);
+  s.wallDefaults.muS = wd.nonNegative("tangential_damping", 0.0);
+
+  for (const Fields& w : tablesOf(top, "wall")) parseWall(w, s.wallDefaults, s.walls);
+
+  int nextTag = 0;
+  for (const Fields& e : tablesOf(top, "emitter")) {
+    e.only({"min", "max", "radius", "batches", "start", "interval", "per_batch", "spacing", "jitter", "velocity", "first_tag"});
+    EmitterSpec em;
+    em.min = e.vec3("min");
+    em.max = e.vec3("max");
+    em.radius = e.positive("radius", 0.0);
+    em.batches = e.integer("batches", 1);
+    if (em.batches < 1) e.fail("batches", fmt::format("must be >= 1, got {}", em.batches));
+    em.start = e.nonNegative("start", 0.0);
+    em.interval = e.nonNegative("interval", 0.1);
+    em.perBatch = e.integer("per_batch", 0);
+    if (em.perBatch < 0) e.fail("per_batch", fmt::format("must be >= 0, got {}", em.perBatch));
+    em.spacing = e.number("spacing", em.spacing);
+    if (!(em.spacing >= 1.0)) e.fail("spacing", fmt::format("must be >= 1 (diameters), got {}", em.spacing));
+    em.jitter = e.nonNegative("jitter", std::min(em.jitter, 0.5 * (em.spacing - 1.0)));
+    em.velocity = e.vec3("velocity", em.velocity);
+    em.firstTag = e.integer("first_tag", nextTag);
+    nextTag = em.firstTag + em.batches;
+    s.emitters.push_back(em);
+  }
+
+  if (top.has("release")) {
+    Fields r = top.sub("release");
+    r.only({"time", "wall", "action", "velocity"});
+    s.release.time = r.nonNegative("time", 0.0);
+    s.release.wall = r.string("wall", "");
+    if (s.release.wall.empty()) r.fail("wall", "is required (the name of the wall to remove or move)");
+    std::string action = r.string("action", "move");
+    if (action == "move") s.release.action = ReleaseSpec::Action::Move;
+    else if (action == "remove") s.release.action = ReleaseSpec::Action::Remove;
+    else r.fail("action", fmt::format("must be move or remove, got '{}'", action));
+    s.release.velocity = r.vec3("velocity", Eigen::Vector3d::Zero());
+  }
+  if (top.has("outlet")) {
+    Fields o = top.sub("outlet");
+    o.only({"y"});
+    s.outlet.enabled = true;
+    s.outlet.y = o.number("y", 0.0);
+  }
+  Fields out = top.sub("output");
+  out.only({"series_every", "vtk_every", "checkpoint_every"});
+  s.output.seriesEvery = out.positive("series_every", s.output.seriesEvery);
+  s.output.vtkEvery = out.nonNegative("vtk_every", s.output.vtkEvery);
+  s.output.checkpointEvery = out.nonNegative("checkpoint_every", 0.0);
+  return s;
+}
+
+SceneSpec loadScene(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(fmt::format("{}: cannot open scene file", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parseScene(ss.str(), path);
+}
+
+}  // namespace dem

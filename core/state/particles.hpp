@@ -1,0 +1,87 @@
+#pragma once
+/// Particle state as a structure of arrays: one aligned, padded column per quantity.
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/simd/wide.hpp"
+
+namespace dem {
+
+/// Stable identity of a particle: never changes, survives sorting and removal.
+enum class ParticleId : std::uint32_t {};
+/// Storage position of a particle: changes whenever the spatial sort permutes the columns.
+using ParticleIndex = std::uint32_t;
+
+/// Which optional column groups exist. Frictionless scenes never allocate rotation.
+enum class RotationColumns : std::uint8_t { Absent, Present };
+
+/// A new particle's initial state.
+struct ParticleInit {
+  double x = 0, y = 0, z = 0;     // m
+  float vx = 0, vy = 0, vz = 0;   // m/s
+  float radius = 0.005f;          // m
+  float density = 1000.0f;        // kg/m^3
+  std::int32_t tag = 0;           // fill batch (colour layer)
+};
+
+/// Structure-of-arrays particle storage.
+///
+/// Positions are double: an fp32 absolute coordinate in a 1 m tower rounds to ~6e-8 m, which is
+/// ~6 % of a deep bed's 1e-6 m overlap (see README, "Precision"). Everything else is fp32.
+/// Padding lanes (size() .. capacity()) hold radius 0 and inverse mass 0, so they are inert.
+class Particles {
+ public:
+  explicit Particles(RotationColumns rotation = RotationColumns::Absent);
+
+  /// Number of live particles.
+  std::size_t size() const { return count_; }
+  /// Allocated length of every column (a multiple of kPadding).
+  std::size_t paddedSize() const { return padded(count_); }
+  /// Whether angular velocity, torque and inverse inertia columns exist.
+  bool hasRotation() const { return rotation_ == RotationColumns::Present; }
+
+  /// Appends a particle with a fresh stable id; returns its index.
+  ParticleIndex add(const ParticleInit& init);
+  /// Removes the particles whose flag is non-zero, keeping the order of the rest.
+  void removeFlagged(std::span<const std::uint8_t> flags);
+  /// Reorders every column so that new index k holds old index order[k].
+  void permute(std::span<const ParticleIndex> order);
+  /// The next id add() will hand out (stored in checkpoints).
+  std::uint32_t nextId() const { return nextId_; }
+  void setNextId(std::uint32_t next) { nextId_ = next; }
+  /// Bytes held by the columns (capacity, not size).
+  std::size_t bytes() const;
+  /// Resizes every column for n live particles (padding refilled inert); used by checkpoints.
+  void resize(std::size_t n);
+
+  /// Calls f(column) for every allocated column, in a fixed order (sort, checkpoint, hash).
+  template <class F>
+  void forEachColumn(F&& f) {
+    f(x); f(y); f(z); f(x0); f(y0); f(z0);
+    f(vx); f(vy); f(vz); f(fx); f(fy); f(fz);
+    f(radius); f(invMass); f(tag); f(id);
+    if (hasRotation()) { f(wx); f(wy); f(wz); f(tx); f(ty); f(tz); f(invInertia); }
+  }
+
+  // Hot columns, public like Box2D's solver arrays: kernels index them directly.
+  Column<double> x, y, z;          ///< position, m
+  Column<float> x0, y0, z0;        ///< position at the last neighbour-list build, m
+  Column<float> vx, vy, vz;        ///< velocity, m/s
+  Column<float> fx, fy, fz;        ///< force, N
+  Column<float> radius;            ///< m (0 in padding)
+  Column<float> invMass;           ///< 1/kg (0 in padding: inert lanes)
+  Column<std::int32_t> tag;        ///< fill batch
+  Column<std::uint32_t> id;        ///< stable ParticleId value
+  Column<float> wx, wy, wz;        ///< angular velocity, rad/s (rotation only)
+  Column<float> tx, ty, tz;        ///< torque, N m (rotation only)
+  Column<float> invInertia;        ///< 1/(kg m^2) (rotation only)
+
+ private:
+  RotationColumns rotation_;
+  std::size_t count_ = 0;
+  std::uint32_t nextId_ = 0;
+};
+
+}  // namespace dem

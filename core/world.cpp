@@ -1,0 +1,489 @@
+#include "core/world.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <unordered_map>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+#include "core/integrate/stepper.hpp"
+
+namespace dem {
+
+namespace {
+
+double sphereMass(double density, double r) { return density * 4.0 / 3.0 * std::numbers::pi * r * r * r; }
+
+// Deterministic uniform in [-0.5, 0.5) from two integers (emitter jitter: no RNG state to save).
+double hashUniform(std::uint64_t a, std::uint64_t b) {
+  std::uint64_t h = a * 0x9E3779B97F4A7C15ull ^ (b + 0x632BE59BD9B4E019ull + (a << 6) + (a >> 2));
+  h ^= h >> 33; h *= 0xff51afd7ed558ccdull; h ^= h >> 33; h *= 0xc4ceb9fe1a85ec53ull; h ^= h >> 33;
+  return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0) - 0.5;
+}
+
+void requirePositive(double v, const std::string& field) {
+  if (!(v > 0.0) || !std::isfinite(v)) throw Error(fmt::format("{} must be a positive number, got {}", field, v));
+}
+void requireNonNegative(double v, const std::string& field) {
+  if (!(v >= 0.0) || !std::isfinite(v)) throw Error(fmt::format("{} must be >= 0, got {}", field, v));
+}
+
+// mu_n of one contact family from either the paper's coefficient or a restitution.
+double familyMuN(double muN, double restitution, double kn, double mEff, const std::string& field) {
+  if (restitution < 0.0) return muN;
+  if (!(restitution > 0.0 && restitution <= 1.0))
+    throw Error(fmt::format("{}.restitution must be in (0, 1], got {}", field, restitution));
+  return restitution == 1.0 ? 0.0 : muNFromRestitution(restitution, kn, mEff);
+}
+
+}  // namespace
+
+World::World(SceneSpec spec) : World(std::move(spec), RestoreTag{}) {
+  // Place the batches due at t = 0, then the first neighbour list and forces.
+  for (std::size_t e = 0; e < spec_.emitters.size(); ++e) {
+    const EmitterSpec& em = spec_.emitters[e];
+    while (batchesDone_[e] < em.batches && em.start + batchesDone_[e] * em.interval <= 0.0) {
+      emitBatch(em, batchesDone_[e]);
+      ++batchesDone_[e];
+    }
+  }
+  rebuild(true);
+  computeForces();
+}
+
+World::World(SceneSpec spec, RestoreTag) : spec_(std::move(spec)) { setup(); }
+
+void World::setup() {
+  const SimulationSpec& sim = spec_.simulation;
+  const GrainSpec& g = spec_.grain;
+  requirePositive(g.density, "grain.density");
+  requirePositive(g.kn, "grain.kn");
+  requireNonNegative(g.ks, "grain.ks");
+  requireNonNegative(g.muN, "grain.damping");
+  requireNonNegative(g.muS, "grain.tangential_damping");
+  requireNonNegative(g.friction, "grain.friction");
+  if (!std::isfinite(sim.dt) || sim.dt < 0.0) throw Error(fmt::format("simulation.dt must be > 0, got {}", sim.dt));
+  requirePositive(sim.dtSafety, "simulation.dt_safety");
+  requirePositive(sim.until, "simulation.until");
+  for (int a = 0; a < 3; ++a)
+    if (!std::isfinite(sim.gravity[a])) throw Error("simulation.gravity must be finite");
+  if (spec_.emitters.empty()) throw Error("scene has no [[emitter]]: nothing to simulate");
+
+  // Reference grain: the smallest (lightest) one gives the shortest contact.
+  double rMin = std::numeric_limits<double>::infinity(), rMax = 0.0;
+  for (std::size_t e = 0; e < spec_.emitters.size(); ++e) {
+    const EmitterSpec& em = spec_.emitters[e];
+    std::string f = fmt::format("emitter[{}]", e);
+    requirePositive(em.radius, f + ".radius");
+    if (em.batches < 1) throw Error(fmt::format("{}.batches must be >= 1, got {}", f, em.batches));
+    if (em.perBatch < 0) throw Error(fmt::format("{}.per_batch must be >= 0, got {}", f, em.perBatch));
+    requireNonNegative(em.start, f + ".start");
+    requireNonNegative(em.interval, f + ".interval");
+    if (!(em.spacing >= 1.0)) throw Error(fmt::format("{}.spacing must be >= 1 diameter, got {}", f, em.spacing));
+    if (!(em.jitter >= 0.0 && em.jitter < em.spacing - 1.0 + 1e-12))
+      throw Error(fmt::format("{}.jitter must be in [0, spacing - 1) = [0, {}), got {}", f, em.spacing - 1.0, em.jitter));
+    for (int a = 0; a < 3; ++a)
+      if (!(em.max[a] > em.min[a]) && !(a == 2 && sim.dimension == Dimension::Two))
+        throw Error(fmt::format("{}.region: max[{}] = {} must exceed min[{}] = {}", f, a, em.max[a], a, em.min[a]));
+    rMin = std::min(rMin, em.radius);
+    rMax = std::max(rMax, em.radius);
+  }
+  maxRadius_ = static_cast<float>(rMax);
+  double mRef = sphereMass(g.density, rMin);
+  double mEffPP = 0.5 * mRef;
+
+  // Contact families: particle-particle and one per wall.
+  pp_.kn = static_cast<float>(g.kn);
+  pp_.ks = static_cast<float>(g.ks);
+  pp_.muN = static_cast<float>(familyMuN(g.muN, g.restitution, g.kn, mEffPP, "grain"));
+  pp_.muS = static_cast<float>(g.muS);
+  pp_.friction = static_cast<float>(g.friction);
+  double tc = contactTime(g.kn, pp_.muN, mEffPP);
+  double stable = stableStep(g.kn, mEffPP);
+  bool anyDamping = pp_.muN > 0.0f, anyFriction = g.friction > 0.0, anyMoving = false;
+  walls_ = spec_.walls;
+  wallCoeff_.clear();
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    const WallMaterial& m = walls_[w].material;
+    std::string f = fmt::format("wall '{}'", walls_[w].name);
+    requirePositive(m.kn, f + " kn");
+    requireNonNegative(m.ks, f + " ks");
+    requireNonNegative(m.damping, f + " damping");
+    requireNonNegative(m.friction, f + " friction");
+    ContactCoefficients cc;
+    cc.kn = static_cast<float>(m.kn);
+    cc.ks = static_cast<float>(m.ks);
+    cc.muN = static_cast<float>(familyMuN(m.damping, m.restitution, m.kn, mRef, f));
+    cc.muS = static_cast<float>(spec_.wallDefaults.muS);
+    cc.friction = static_cast<float>(m.friction);
+    wallCoeff_.push_back(cc);
+    // A wall is infinitely heavy: m_eff is the grain's mass.
+    tc = std::min(tc, contactTime(m.kn, cc.muN, mRef));
+    stable = std::min(stable, stableStep(m.kn, mRef));
+    anyDamping = anyDamping || cc.muN > 0.0f;
+    anyFriction = anyFriction || m.friction > 0.0;
+    anyMoving = anyMoving || walls_[w].velocity.norm() > 0.0;
+  }
+  if (spec_.release.action == ReleaseSpec::Action::Move) anyMoving = true;
+  if (spec_.release.action != ReleaseSpec::Action::None) {
+    auto it = std::find_if(walls_.begin(), walls_.end(), [&](const Wall& w) { return w.name == spec_.release.wall; });
+    if (it == walls_.end()) throw Error(fmt::format("release.wall: no wall named '{}'", spec_.release.wall));
+    requireNonNegative(spec_.release.time, "release.time");
+  }
+  if (walls_.size() > 65535) throw Error(fmt::format("scene has {} walls; at most 65535", walls_.size()));
+
+  double dt = sim.dt > 0.0 ? sim.dt : sim.dtSafety * tc;
+  if (dt >= stable)
+    throw Error(fmt::format("simulation.dt = {:.4g} s is at or above the stable limit {:.4g} s "
+                            "(contact time {:.4g} s)", dt, stable, tc));
+  timeStep_ = {tc, stable, dt};
+
+  effects_ = {};
+  if (sim.gravity.norm() > 0.0) effects_ = effects_.with(Effect::Gravity);
+  if (anyDamping) effects_ = effects_.with(Effect::NormalDamping);
+  if (anyFriction) effects_ = effects_.with(Effect::Friction);
+  if (sim.dimension == Dimension::Two) effects_ = effects_.with(Effect::Planar2D);
+  if (anyMoving) effects_ = effects_.with(Effect::MovingWalls);
+
+  p_ = Particles(effects_.has(Effect::Friction) ? RotationColumns::Present : RotationColumns::Absent);
+  skin_ = static_cast<float>(sim.skin > 0.0 ? sim.skin : 0.4 * rMax);
+  requirePositive(skin_, "simulation.skin");
+  cellSize_ = 2.0f * maxRadius_ + skin_;
+  batchesDone_.assign(spec_.emitters.size(), 0);
+  wallDisp0_.assign(walls_.size() * 3, 0.0);
+  setThreads(sim.threads);
+  refreshWallKernels();
+}
+
+void World::setThreads(int n) {
+  if (n < 0) throw Error(fmt::format("threads must be >= 0, got {}", n));
+  threads_ = n == 0 ? omp_get_num_procs() : n;
+}
+
+void World::refreshWallKernels() {
+  wallKernels_.clear();
+  for (std::size_t w = 0; w < walls_.size(); ++w) wallKernels_.push_back(makeWallKernel(walls_[w], wallCoeff_[w]));
+}
+
+int World::batchCount() const {
+  int n = 0;
+  for (const EmitterSpec& e : spec_.emitters) n = std::max(n, e.firstTag + e.batches);
+  return n;
+}
+
+double World::releaseTime() const {
+  return spec_.release.action == ReleaseSpec::Action::None ? std::numeric_limits<double>::infinity()
+                                                           : spec_.release.time;
+}
+
+std::vector<ParticleInit> World::latticeSites(const EmitterSpec& e, int batch) const {
+  bool planar = effects_.has(Effect::Planar2D);
+  DepthMode depth = planar ? DepthMode::Ignore : DepthMode::Use;
+  double r = e.radius, pitch = e.spacing * 2.0 * r;
+  int nx = static_cast<int>(std::floor((e.max.x() - e.min.x() - 2 * r) / pitch)) + 1;
+  int ny = static_cast<int>(std::floor((e.max.y() - e.min.y() - 2 * r) / pitch)) + 1;
+  int nz = planar ? 1 : static_cast<int>(std::floor((e.max.z() - e.min.z() - 2 * r) / pitch)) + 1;
+  std::vector<ParticleInit> sites;
+  std::uint64_t site = 0;
+  // Bottom layer first, so a capped batch fills the region from below.
+  for (int iy = 0; iy < ny; ++iy)
+    for (int iz = 0; iz < nz; ++iz)
+      for (int ix = 0; ix < nx; ++ix, ++site) {
+        std::uint64_t seed = static_cast<std::uint64_t>(batch) * 0x100000000ull + site;
+        double j = e.jitter * 2.0 * r;
+        ParticleInit pi;
+        pi.x = e.min.x() + r + ix * pitch + j * hashUniform(seed, 1);
+        pi.y = e.min.y() + r + iy * pitch + j * hashUniform(seed, 2);
+        pi.z = planar ? 0.0 : e.min.z() + r + iz * pitch + j * hashUniform(seed, 3);
+        bool clear = true;
+        for (const WallKernel& w : wallKernels_)
+          if (w.active && surfaceDistance(w, pi.x, pi.y, pi.z, depth).dist < r) { clear = false; break; }
+        if (!clear) continue;
+        pi.vx = static_cast<float>(e.velocity.x());
+        pi.vy = static_cast<float>(e.velocity.y());
+        pi.vz = planar ? 0.0f : static_cast<float>(e.velocity.z());
+        pi.radius = static_cast<float>(r);
+        pi.density = static_cast<float>(spec_.grain.density);
+        pi.tag = e.firstTag + batch;
+        sites.push_back(pi);
+      }
+  return sites;
+}
+
+std::size_t World::plannedParticles() const {
+  std::size_t total = 0;
+  for (const EmitterSpec& e : spec_.emitters) {
+    std::size_t sites = latticeSites(e, 0).size();
+    if (e.perBatch > 0) sites = std::min(sites, static_cast<std::size_t>(e.perBatch));
+    total += sites * static_cast<std::size_t>(e.batches);
+  }
+  return total;
+}
+
+void World::emitBatch(const EmitterSpec& e, int batch) {
+  // Existing grains, hashed by cell, so new ones never overlap them.
+  double r = e.radius;
+  double h = 2.0 * std::max(static_cast<double>(maxRadius_), r);
+  auto cellKey = [&](double x, double y, double z) {
+    auto c = [&](double v) { return static_cast<std::int64_t>(std::floor(v / h)) & 0x1FFFFF; };
+    return (c(x) << 42) | (c(y) << 21) | c(z);
+  };
+  std::unordered_map<std::int64_t, std::vector<std::uint32_t>> occupied;
+  for (std::size_t i = 0; i < p_.size(); ++i) occupied[cellKey(p_.x[i], p_.y[i], p_.z[i])].push_back(static_cast<std::uint32_t>(i));
+  auto freeOfGrains = [&](const ParticleInit& q) {
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          auto it = occupied.find(cellKey(q.x + dx * h, q.y + dy * h, q.z + dz * h));
+          if (it == occupied.end()) continue;
+          for (std::uint32_t j : it->second) {
+            double ddx = q.x - p_.x[j], ddy = q.y - p_.y[j], ddz = q.z - p_.z[j];
+            double rs = r + p_.radius[j];
+            if (ddx * ddx + ddy * ddy + ddz * ddz < rs * rs) return false;
+          }
+        }
+    return true;
+  };
+  int placed = 0;
+  for (const ParticleInit& q : latticeSites(e, batch)) {
+    if (e.perBatch > 0 && placed >= e.perBatch) break;
+    if (!freeOfGrains(q)) continue;
+    p_.add(q);
+    ++placed;
+  }
+  needRebuild_ = true;
+}
+
+void World::applyOutlet() {
+  if (!spec_.outlet.enabled) return;
+  std::size_t n = p_.size();
+  removeFlags_.assign(n, 0);
+  bool any = false;
+  for (std::size_t i = 0; i < n; ++i)
+    if (p_.y[i] < spec_.outlet.y) {
+      removeFlags_[i] = 1;
+      exits_.push_back({p_.id[i], p_.tag[i], time_});
+      any = true;
+    }
+  if (any) p_.removeFlagged(removeFlags_);
+}
+
+void World::rebuild(bool sort) {
+  bool friction = effects_.has(Effect::Friction);
+  DepthMode depth = effects_.has(Effect::Planar2D) ? DepthMode::Ignore : DepthMode::Use;
+  // History keyed by id pairs, so it survives removal and reordering.
+  struct Kept { std::uint32_t partner; float sx, sy, sz; };
+  std::unordered_map<std::uint32_t, std::vector<Kept>> pairHist, wallHist;
+  if (friction && sort) {
+    for (std::size_t i = 0; i + 1 < list_.start.size() && i < p_.size(); ++i) {
+      for (std::uint32_t s = list_.start[i]; s < list_.start[i + 1]; ++s)
+        if (list_.sx[s] != 0.0f || list_.sy[s] != 0.0f || list_.sz[s] != 0.0f)
+          pairHist[p_.id[i]].push_back({p_.id[list_.j[s]], list_.sx[s], list_.sy[s], list_.sz[s]});
+      if (i + 1 < wallStart_.size())
+        for (std::uint32_t s = wallStart_[i]; s < wallStart_[i + 1]; ++s)
+          if (wsx_[s] != 0.0f || wsy_[s] != 0.0f || wsz_[s] != 0.0f)
+            wallHist[p_.id[i]].push_back({wallIndex_[s], wsx_[s], wsy_[s], wsz_[s]});
+    }
+  }
+  if (sort) {
+    applyOutlet();
+    std::vector<ParticleIndex> order;
+    grid_.sortParticles(p_, cellSize_, spec_.simulation.dimension, order);
+    for (std::size_t w = 0; w < walls_.size(); ++w)
+      for (int a = 0; a < 3; ++a) wallDisp0_[3 * w + a] = walls_[w].displacement[a];
+  }
+  grid_.buildNeighbors(p_, cellSize_, skin_, spec_.simulation.dimension, list_);
+  ++rebuilds_;
+
+  // Wall candidates: walls within r + skin of x0, with the walls where they stood at the rebuild.
+  std::size_t n = p_.size();
+  wallStart_.assign(n + 1, 0);
+  wallIndex_.clear();
+  std::vector<WallKernel> at0 = wallKernels_;
+  for (std::size_t w = 0; w < at0.size(); ++w)
+    for (int a = 0; a < 3; ++a) at0[w].disp[a] = wallDisp0_[3 * w + a];
+  for (std::size_t i = 0; i < n; ++i) {
+    wallStart_[i] = static_cast<std::uint32_t>(wallIndex_.size());
+    double reach = static_cast<double>(p_.radius[i]) + skin_;
+    for (std::size_t w = 0; w < at0.size(); ++w) {
+      if (!at0[w].active) continue;
+      if (surfaceDistance(at0[w], p_.x0[i], p_.y0[i], p_.z0[i], depth).dist < reach)
+        wallIndex_.push_back(static_cast<std::uint16_t>(w));
+    }
+  }
+  wallStart_[n] = static_cast<std::uint32_t>(wallIndex_.size());
+
+  if (friction && sort) {
+    std::size_t slots = list_.slots(), wslots = wallIndex_.size();
+    list_.sx.assign(slots, 0.0f); list_.sy.assign(slots, 0.0f); list_.sz.assign(slots, 0.0f);
+    wsx_.assign(wslots, 0.0f); wsy_.assign(wslots, 0.0f); wsz_.assign(wslots, 0.0f);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (auto it = pairHist.find(p_.id[i]); it != pairHist.end())
+        for (const Kept& k : it->second)
+          for (std::uint32_t s = list_.start[i]; s < list_.start[i + 1]; ++s)
+            if (p_.id[list_.j[s]] == k.partner) { list_.sx[s] = k.sx; list_.sy[s] = k.sy; list_.sz[s] = k.sz; break; }
+      if (auto it = wallHist.find(p_.id[i]); it != wallHist.end())
+        for (const Kept& k : it->second)
+          for (std::uint32_t s = wallStart_[i]; s < wallStart_[i + 1]; ++s)
+            if (wallIndex_[s] == k.partner) { wsx_[s] = k.sx; wsy_[s] = k.sy; wsz_[s] = k.sz; break; }
+    }
+  }
+  needRebuild_ = false;
+}
+
+void World::computeForces() {
+  StepContext c;
+  c.p = &p_;
+  c.list = &list_;
+  c.wallStart = wallStart_.data();
+  c.wallIndex = wallIndex_.data();
+  c.wsx = wsx_.data(); c.wsy = wsy_.data(); c.wsz = wsz_.data();
+  c.walls = wallKernels_.data();
+  c.pp = pp_;
+  c.dt = static_cast<float>(timeStep_.dt);
+  c.threads = threads_;
+  ForceTotals t = kernelFor(effects_).forces(c);
+  lastMaxOverlap_ = t.maxOverlap;
+  lastContacts_ = t.pairSlots / 2 + t.wallContacts;
+  lastWallContacts_ = t.wallContacts;
+  for (int a = 0; a < 3; ++a) lastWallForce_[a] = t.wallForce[a];
+}
+
+StepStatus World::step() {
+  StepStatus status = StepStatus::Ok;
+  const double dt = timeStep_.dt;
+  // Events due at this time: emitter batches and the release.
+  for (std::size_t e = 0; e < spec_.emitters.size(); ++e) {
+    const EmitterSpec& em = spec_.emitters[e];
+    while (batchesDone_[e] < em.batches && em.start + batchesDone_[e] * em.interval <= time_ + 0.5 * dt) {
+      emitBatch(em, batchesDone_[e]);
+      ++batchesDone_[e];
+      status = status | StepStatus::ParticlesAdded;
+    }
+  }
+  if (!released_ && spec_.release.action != ReleaseSpec::Action::None && spec_.release.time <= time_ + 0.5 * dt) {
+    released_ = true;
+    for (Wall& w : walls_)
+      if (w.name == spec_.release.wall) {
+        if (spec_.release.action == ReleaseSpec::Action::Remove) w.active = false;
+        else w.velocity = spec_.release.velocity;
+      }
+    refreshWallKernels();
+    needRebuild_ = true;
+    status = status | StepStatus::Released;
+  }
+
+  StepContext c;
+  c.p = &p_;
+  c.dt = static_cast<float>(dt);
+  c.threads = threads_;
+  for (int a = 0; a < 3; ++a) c.gravity[a] = static_cast<float>(spec_.simulation.gravity[a]);
+  const KernelEntry& k = kernelFor(effects_);
+  double maxDisp = k.kickDrift(c);
+
+  // Moving walls.
+  double maxWallDisp = 0.0;
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    Wall& wall = walls_[w];
+    if (wall.velocity.squaredNorm() > 0.0) {
+      wall.displacement += dt * wall.velocity;
+      for (int a = 0; a < 3; ++a) wallKernels_[w].disp[a] = wall.displacement[a];
+    }
+    Eigen::Vector3d moved(wall.displacement[0] - wallDisp0_[3 * w], wall.displacement[1] - wallDisp0_[3 * w + 1],
+                          wall.displacement[2] - wallDisp0_[3 * w + 2]);
+    maxWallDisp = std::max(maxWallDisp, moved.norm());
+  }
+  time_ += dt;
+  ++steps_;
+  if (!std::isfinite(maxDisp)) return status | StepStatus::NonFinite;
+
+  // Rebuild when a pair could have closed the skin: 2 * max particle displacement, or a
+  // particle and a wall moving towards each other.
+  if (needRebuild_ || 2.0 * maxDisp > skin_ || maxDisp + maxWallDisp > skin_) {
+    std::size_t before = p_.size();
+    rebuild(true);
+    status = status | StepStatus::Rebuilt;
+    if (p_.size() < before) status = status | StepStatus::ParticlesRemoved;
+  }
+  computeForces();
+  k.kick(c);
+  if (lastMaxOverlap_ > 0.1 * maxRadius_) status = status | StepStatus::LargeOverlap;
+  return status;
+}
+
+void World::advanceTo(double t) {
+  while (time_ + 0.5 * timeStep_.dt < t) {
+    if (any(step(), StepStatus::NonFinite))
+      throw Error(fmt::format("state became non-finite at t = {} s (step {}): dt too large for the stiffness?", time_, steps_));
+  }
+}
+
+std::size_t World::stateBytes() const {
+  std::size_t b = p_.bytes();
+  b += list_.start.capacity() * 4 + list_.j.capacity() * 4 + (list_.sx.capacity() + list_.sy.capacity() + list_.sz.capacity()) * 4;
+  b += wallStart_.capacity() * 4 + wallIndex_.capacity() * 2 + (wsx_.capacity() + wsy_.capacity() + wsz_.capacity()) * 4;
+  return b;
+}
+
+Eigen::AlignedBox3d World::bounds() const {
+  Eigen::AlignedBox3d box;
+  for (const EmitterSpec& e : spec_.emitters) { box.extend(e.min); box.extend(e.max); }
+  for (const Wall& w : walls_) {
+    if (const auto* pr = std::get_if<Prism>(&w.shape)) {
+      for (const Eigen::Vector2d& v : pr->polygon) {
+        double z0 = std::isfinite(pr->z0) ? pr->z0 : box.min().z();
+        double z1 = std::isfinite(pr->z1) ? pr->z1 : box.max().z();
+        box.extend(Eigen::Vector3d(v.x(), v.y(), z0));
+        box.extend(Eigen::Vector3d(v.x(), v.y(), z1));
+      }
+    } else if (const auto* cy = std::get_if<Cylinder>(&w.shape)) {
+      box.extend(cy->a); box.extend(cy->b);
+    } else if (const auto* pl = std::get_if<Plane>(&w.shape)) {
+      box.extend(pl->point);
+    }
+  }
+  if (spec_.outlet.enabled) box.extend(Eigen::Vector3d(box.min().x(), spec_.outlet.y, box.min().z()));
+  return box;
+}
+
+Diagnostics World::diagnostics() const {
+  Diagnostics d;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    double m = 1.0 / p_.invMass[i];
+    double v2 = double(p_.vx[i]) * p_.vx[i] + double(p_.vy[i]) * p_.vy[i] + double(p_.vz[i]) * p_.vz[i];
+    d.kineticEnergy += 0.5 * m * v2;
+    if (p_.hasRotation()) {
+      double w2 = double(p_.wx[i]) * p_.wx[i] + double(p_.wy[i]) * p_.wy[i] + double(p_.wz[i]) * p_.wz[i];
+      d.kineticEnergy += 0.5 * w2 / p_.invInertia[i];
+    }
+  }
+  d.maxOverlap = lastMaxOverlap_;
+  d.contacts = lastContacts_;
+  d.wallContacts = lastWallContacts_;
+  for (int a = 0; a < 3; ++a) d.wallForce[a] = lastWallForce_[a];
+  return d;
+}
+
+std::uint64_t World::stateHash() const {
+  std::vector<std::uint32_t> byId(p_.size());
+  for (std::size_t i = 0; i < byId.size(); ++i) byId[i] = static_cast<std::uint32_t>(i);
+  std::sort(byId.begin(), byId.end(), [&](std::uint32_t a, std::uint32_t b) { return p_.id[a] < p_.id[b]; });
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const void* data, std::size_t bytes) {
+    const auto* b = static_cast<const unsigned char*>(data);
+    for (std::size_t k = 0; k < bytes; ++k) { h ^= b[k]; h *= 1099511628211ull; }
+  };
+  for (std::uint32_t i : byId) {
+    mix(&p_.id[i], 4);
+    mix(&p_.x[i], 8); mix(&p_.y[i], 8); mix(&p_.z[i], 8);
+    mix(&p_.vx[i], 4); mix(&p_.vy[i], 4); mix(&p_.vz[i], 4);
+  }
+  return h;
+}
+
+}  // namespace dem

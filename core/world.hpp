@@ -1,0 +1,148 @@
+#pragma once
+/// The engine's API: a World built from a scene, advanced one step at a time.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "core/contact/effects.hpp"
+#include "core/contact/hooke_law.hpp"
+#include "core/geometry/wall_kernel.hpp"
+#include "core/scenes/scene.hpp"
+#include "core/spatial/cell_grid.hpp"
+#include "core/state/particles.hpp"
+
+namespace dem {
+
+/// What happened in a step; flags to act on, not errors thrown from the hot path.
+enum class StepStatus : std::uint32_t {
+  Ok = 0,
+  Rebuilt = 1u << 0,           ///< sorted and rebuilt the neighbour list (informational)
+  ParticlesAdded = 1u << 1,    ///< an emitter batch came in (informational)
+  ParticlesRemoved = 1u << 2,  ///< the outlet removed grains (informational)
+  Released = 1u << 3,          ///< the release event fired (informational)
+  LargeOverlap = 1u << 4,      ///< some overlap exceeds 10 % of a radius: dt or stiffness too loose; warn
+  NonFinite = 1u << 5,         ///< a position or velocity is NaN/inf: stop the run and report
+};
+constexpr StepStatus operator|(StepStatus a, StepStatus b) {
+  return static_cast<StepStatus>(static_cast<std::uint32_t>(a) | static_cast<std::uint32_t>(b));
+}
+constexpr bool any(StepStatus s, StepStatus f) {
+  return (static_cast<std::uint32_t>(s) & static_cast<std::uint32_t>(f)) != 0;
+}
+
+/// A grain that left through the outlet.
+struct ExitRecord {
+  std::uint32_t id;
+  std::int32_t tag;
+  double time;  // s
+};
+
+/// Summary quantities of the current state.
+struct Diagnostics {
+  double kineticEnergy = 0.0;   // J (translational + rotational)
+  double maxOverlap = 0.0;      // m, in the last force evaluation
+  std::size_t contacts = 0;     // touching pairs (particle-particle + particle-wall)
+  std::size_t wallContacts = 0;
+  double wallForce[3] = {0, 0, 0};  // N, sum of forces the walls exert on grains
+};
+
+/// Time-step figures derived from the scene.
+struct TimeStepInfo {
+  double contactTime;  // s, shortest binary contact duration (Eq. 3, both families)
+  double dtStable;     // s, 2 sqrt(m_eff / k) of the stiffest family
+  double dt;           // s, the step used
+};
+
+/// A simulation.
+class World {
+ public:
+  /// Validates the scene (throws dem::Error naming the field) and places the first batches.
+  explicit World(SceneSpec spec);
+
+  /// Advances one velocity-Verlet step.
+  StepStatus step();
+  /// Steps until time() >= t (within half a step).
+  void advanceTo(double t);
+
+  double time() const { return time_; }
+  std::uint64_t steps() const { return steps_; }
+  const TimeStepInfo& timeStep() const { return timeStep_; }
+  EffectSet effects() const { return effects_; }
+  const SceneSpec& spec() const { return spec_; }
+  const Particles& particles() const { return p_; }
+  const std::vector<Wall>& walls() const { return walls_; }
+  const std::vector<ExitRecord>& exits() const { return exits_; }
+  /// Neighbour list slots and rebuild count (bench and info figures).
+  std::size_t neighborSlots() const { return list_.slots(); }
+  std::uint64_t rebuilds() const { return rebuilds_; }
+  /// Bytes held by particle columns, neighbour list and history.
+  std::size_t stateBytes() const;
+  /// Box around walls (bounded ones), emitter regions and grains.
+  Eigen::AlignedBox3d bounds() const;
+  /// Current diagnostics (kinetic energy summed in id order: independent of threads).
+  Diagnostics diagnostics() const;
+  /// FNV-1a hash of positions and velocities in id order: equal states give equal hashes.
+  std::uint64_t stateHash() const;
+  /// Grains the emitters will place in all, counting sites free of walls (an upper bound:
+  /// later batches also skip sites still occupied by earlier grains).
+  std::size_t plannedParticles() const;
+  /// Total number of fill batches (for colour legends).
+  int batchCount() const;
+  /// Time of the release event (infinite when the scene has none).
+  double releaseTime() const;
+  /// Threads used by the step loop.
+  int threads() const { return threads_; }
+  void setThreads(int n);
+
+  /// Writes the whole state so that restarting continues bit for bit.
+  void writeCheckpoint(const std::string& path) const;
+  /// Restores a world from writeCheckpoint's file.
+  static World readCheckpoint(const std::string& path);
+
+ private:
+  struct RestoreTag {};
+  World(SceneSpec spec, RestoreTag);
+  void setup();
+  void emitBatch(const EmitterSpec& e, int batch);
+  std::vector<ParticleInit> latticeSites(const EmitterSpec& e, int batch) const;
+  void rebuild(bool sort);
+  void applyOutlet();
+  void computeForces();
+  void refreshWallKernels();
+
+  SceneSpec spec_;
+  EffectSet effects_;
+  TimeStepInfo timeStep_{};
+  ContactCoefficients pp_;
+  std::vector<ContactCoefficients> wallCoeff_;
+  std::vector<Wall> walls_;
+  std::vector<WallKernel> wallKernels_;
+  Particles p_;
+  CellGrid grid_;
+  NeighborList list_;
+  // Wall candidates per particle (CSR) and their tangential history (friction only).
+  std::vector<std::uint32_t> wallStart_;
+  std::vector<std::uint16_t> wallIndex_;
+  Column<float> wsx_, wsy_, wsz_;
+  std::vector<double> wallDisp0_;  // wall displacement at the last rebuild, 3 per wall
+  std::vector<std::uint8_t> removeFlags_;
+
+  double time_ = 0.0;
+  std::uint64_t steps_ = 0;
+  std::uint64_t rebuilds_ = 0;
+  std::vector<int> batchesDone_;   // per emitter
+  bool released_ = false;
+  std::vector<ExitRecord> exits_;
+  float cellSize_ = 0.0f;
+  float skin_ = 0.0f;
+  float maxRadius_ = 0.0f;
+  double lastMaxOverlap_ = 0.0;
+  std::size_t lastContacts_ = 0, lastWallContacts_ = 0;
+  double lastWallForce_[3] = {0, 0, 0};
+  int threads_ = 1;
+  bool needRebuild_ = true;
+};
+
+}  // namespace dem
