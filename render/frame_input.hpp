@@ -1,0 +1,40 @@
+#pragma once
+/// What the renderer reads from the core: plain pointers into the core's SoA columns, filled by
+/// the caller each frame. The renderer never writes through them.
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include <Eigen/Geometry>
+
+#include "core/geometry/shapes.hpp"
+
+namespace dem::render {
+
+/// Read-only view of the particle columns. Arrays may be padded beyond `count`; only
+/// [0, count) is read. `tag`, `id` and the velocities may be null when the colour scheme
+/// does not need them (layers needs tag, halves and age need id, speed needs velocities).
+struct SphereView {
+  const double* x = nullptr;          // m
+  const double* y = nullptr;          // m
+  const double* z = nullptr;          // m
+  const float* radius = nullptr;      // m
+  const std::int32_t* tag = nullptr;  // fill batch, 0-based
+  const std::uint32_t* id = nullptr;  // stable particle id (ParticleId)
+  const float* vx = nullptr;          // m/s
+  const float* vy = nullptr;          // m/s
+  const float* vz = nullptr;          // m/s
+  std::size_t count = 0;
+};
+
+/// One frame's worth of state.
+struct FrameInput {
+  SphereView spheres;
+  std::span<const Wall> walls;  // inactive walls are skipped
+  Eigen::AlignedBox3d bounds;   // m, the scene box; frames the camera, clamps infinite walls
+  double time = 0.0;            // s, simulated time
+  double releaseTime = 0.0;     // s, when discharge starts
+  int batches = 1;              // number of fill batches (legend entries for layers)
+};
+
+}  // namespace dem::render

@@ -1,0 +1,463 @@
+#include "render/frame_renderer.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "core/error.hpp"
+#include "render/camera.hpp"
+#include "render/colour.hpp"
+#include "render/culling.hpp"
+#include "render/gl.hpp"
+#include "render/gl_context.hpp"
+#include "render/overlay.hpp"
+#include "render/wall_mesh.hpp"
+
+namespace dem::render {
+
+FrameTimings& FrameTimings::operator+=(const FrameTimings& o) {
+  prepMs += o.prepMs;
+  drawMs += o.drawMs;
+  readbackMs += o.readbackMs;
+  overlayMs += o.overlayMs;
+  encodeMs += o.encodeMs;
+  pngMs += o.pngMs;
+  submitted += o.submitted;
+  return *this;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// Impostor shaders. POINTS: one vertex per sphere, gl_PointSize covers the disk and
+// gl_PointCoord gives the position on it (ortho only). QUADS: glDrawArrays(6 N) pulls the
+// sphere from a texture buffer by gl_VertexID (the issue's probe: instanced quads were
+// 1.15-1.6x slower from 100k up). EXACT writes the ray-cast depth; without it the whole disk
+// sits at the sphere's front point.
+constexpr const char* kSphereVs = R"(
+uniform mat4 uView;
+uniform mat4 uProj;
+uniform float uPixelsPerMetre;
+#if POINTS
+layout(location = 0) in vec4 aSphere;
+layout(location = 1) in vec4 aColour;
+flat out float vScale;
+#else
+uniform samplerBuffer uSpheres;
+uniform samplerBuffer uColours;
+out vec2 vLocal;
+out vec3 vEye;
+#endif
+flat out vec3 vColour;
+flat out vec4 vCentre;
+void main() {
+#if POINTS
+  vec4 s = aSphere;
+  vec4 col = aColour;
+#else
+  int i = gl_VertexID / 6;
+  int k = gl_VertexID - 6 * i;
+  vec4 s = texelFetch(uSpheres, i);
+  vec4 col = texelFetch(uColours, i);
+#endif
+  vColour = col.rgb;
+  vec3 c = (uView * vec4(s.xyz, 1.0)).xyz;
+  float r = s.w;
+  vCentre = vec4(c, r);
+#if POINTS
+  float diam = 2.0 * r * uPixelsPerMetre;
+  float size = ceil(diam) + 2.0;
+  gl_PointSize = size;
+  vScale = size / max(diam, 1e-6);
+  gl_Position = uProj * vec4(c.xy, c.z + r, 1.0);
+#else
+  const vec2 corners[6] = vec2[6](vec2(-1, -1), vec2(1, -1), vec2(1, 1), vec2(-1, -1), vec2(1, 1), vec2(-1, 1));
+  vec2 q = corners[k];
+#if ORTHO
+  vLocal = q;
+  vEye = vec3(0.0);
+  gl_Position = uProj * vec4(c.xy + q * r, c.z + r, 1.0);
+#else
+  // Billboard through the centre, facing the eye, big enough for the silhouette cone.
+  float d = length(c);
+  float h = r * d / sqrt(max(d * d - r * r, 1e-12));
+  vec3 w = -c / max(d, 1e-12);
+  vec3 u = abs(w.y) < 0.99 ? normalize(cross(vec3(0.0, 1.0, 0.0), w)) : vec3(1.0, 0.0, 0.0);
+  vec3 v = cross(w, u);
+  vec3 p = c + (u * q.x + v * q.y) * h;
+  vLocal = q;
+  vEye = p;
+  gl_Position = uProj * vec4(p, 1.0);
+#endif
+#endif
+}
+)";
+
+constexpr const char* kSphereFs = R"(
+uniform mat4 uProj;
+uniform float uNear;
+uniform float uFar;
+uniform vec3 uLight;
+flat in vec3 vColour;
+flat in vec4 vCentre;
+#if POINTS
+flat in float vScale;
+#else
+in vec2 vLocal;
+in vec3 vEye;
+#endif
+out vec4 fragColour;
+void main() {
+#if ORTHO
+#if POINTS
+  vec2 q = (gl_PointCoord * 2.0 - 1.0) * vScale;
+  q.y = -q.y;
+#else
+  vec2 q = vLocal;
+#endif
+  float rr = dot(q, q);
+  if (rr > 1.0) discard;
+  vec3 n = vec3(q, sqrt(1.0 - rr));
+#if EXACT
+  gl_FragDepth = (-(vCentre.z + vCentre.w * n.z) - uNear) / (uFar - uNear);
+#endif
+  vec3 toEye = vec3(0.0, 0.0, 1.0);
+#else
+  vec3 d = normalize(vEye);
+  vec3 c = vCentre.xyz;
+  float b = dot(d, c);
+  float disc = b * b - dot(c, c) + vCentre.w * vCentre.w;
+  if (disc < 0.0) discard;
+  vec3 hit = d * (b - sqrt(disc));
+  vec3 n = (hit - c) / vCentre.w;
+  vec4 clip = uProj * vec4(hit, 1.0);
+  gl_FragDepth = clip.z / clip.w * 0.5 + 0.5;
+  vec3 toEye = -d;
+#endif
+  float diffuse = max(dot(n, uLight), 0.0);
+  float spec = pow(max(dot(n, normalize(uLight + toEye)), 0.0), 40.0);
+  fragColour = vec4(vColour * (0.3 + 0.7 * diffuse) + vec3(0.22 * spec), 1.0);
+}
+)";
+
+constexpr const char* kWallVs = R"(
+uniform mat4 uView;
+uniform mat4 uProj;
+layout(location = 0) in vec3 aPos;
+layout(location = 1) in vec3 aNormal;
+layout(location = 2) in vec3 aColour;
+out vec3 vNormal;
+out vec3 vColour;
+void main() {
+  vNormal = mat3(uView) * aNormal;
+  vColour = aColour;
+  gl_Position = uProj * (uView * vec4(aPos, 1.0));
+}
+)";
+
+constexpr const char* kWallFs = R"(
+uniform vec3 uLight;
+in vec3 vNormal;
+in vec3 vColour;
+out vec4 fragColour;
+void main() {
+  float diffuse = abs(dot(normalize(vNormal), uLight));
+  fragColour = vec4(vColour * (0.55 + 0.45 * diffuse), 1.0);
+}
+)";
+
+GLuint compile(GLenum type, const std::string& source, const char* name) {
+  GLuint shader = glCreateShader(type);
+  const char* text = source.c_str();
+  glShaderSource(shader, 1, &text, nullptr);
+  glCompileShader(shader);
+  GLint ok = 0;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[2048] = {};
+    glGetShaderInfoLog(shader, sizeof log, nullptr, log);
+    glDeleteShader(shader);
+    throw Error(std::string("OpenGL: shader ") + name + " does not compile: " + log);
+  }
+  return shader;
+}
+
+GLuint link(const std::string& defines, const char* vs, const char* fs, const char* name) {
+  const std::string head = "#version 330 core\n" + defines;
+  GLuint v = compile(GL_VERTEX_SHADER, head + vs, name);
+  GLuint f = compile(GL_FRAGMENT_SHADER, head + fs, name);
+  GLuint program = glCreateProgram();
+  glAttachShader(program, v);
+  glAttachShader(program, f);
+  glLinkProgram(program);
+  glDeleteShader(v);
+  glDeleteShader(f);
+  GLint ok = 0;
+  glGetProgramiv(program, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    char log[2048] = {};
+    glGetProgramInfoLog(program, sizeof log, nullptr, log);
+    glDeleteProgram(program);
+    throw Error(std::string("OpenGL: shader ") + name + " does not link: " + log);
+  }
+  return program;
+}
+
+void setMatrix(GLuint program, const char* name, const Eigen::Matrix4d& m) {
+  Eigen::Matrix4f f = m.cast<float>();
+  glUniformMatrix4fv(glGetUniformLocation(program, name), 1, GL_FALSE, f.data());
+}
+
+}  // namespace
+
+struct FrameRenderer::Impl {
+  ViewOptions options;
+  GlContext context;
+  Colourer colourer;
+  OcclusionCuller culler;
+  Image image;
+  const char* lastPath = "points";
+
+  GLuint fbo = 0, colourRb = 0, depthRb = 0;
+  GLuint vao = 0, sphereBuf = 0, colourBuf = 0, wallBuf = 0, wallVao = 0;
+  GLuint sphereTex = 0, colourTex = 0;
+  GLuint programs[2][2][2] = {};  // [points][ortho][exact], built on first use
+  GLuint wallProgram = 0;
+  float maxPointSize = 64;
+
+  // Per-frame scratch, kept to avoid allocation.
+  std::vector<std::uint32_t> colours, keep, packedColours;
+  std::vector<float> packed;
+  std::vector<ScreenSphere> screen;
+  std::vector<WallVertex> wallVertices;
+
+  explicit Impl(const ViewOptions& o) : options(o), colourer(o) {
+    if (o.width <= 0 || o.height <= 0 || o.width > 16384 || o.height > 16384)
+      throw Error("render: size " + std::to_string(o.width) + "x" + std::to_string(o.height) +
+                  " not in 1..16384");
+    image.resize(o.width, o.height);
+    glGenFramebuffers(1, &fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glGenRenderbuffers(1, &colourRb);
+    glBindRenderbuffer(GL_RENDERBUFFER, colourRb);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, o.width, o.height);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, colourRb);
+    glGenRenderbuffers(1, &depthRb);
+    glBindRenderbuffer(GL_RENDERBUFFER, depthRb);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, o.width, o.height);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depthRb);
+    GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (status != GL_FRAMEBUFFER_COMPLETE)
+      throw Error("OpenGL: framebuffer " + std::to_string(o.width) + "x" + std::to_string(o.height) +
+                  " incomplete (status " + std::to_string(status) + ")");
+    glViewport(0, 0, o.width, o.height);
+
+    glGenVertexArrays(1, &vao);
+    glBindVertexArray(vao);
+    glGenBuffers(1, &sphereBuf);
+    glGenBuffers(1, &colourBuf);
+    glBindBuffer(GL_ARRAY_BUFFER, sphereBuf);
+    glVertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, 16, nullptr);
+    glEnableVertexAttribArray(0);
+    glBindBuffer(GL_ARRAY_BUFFER, colourBuf);
+    glVertexAttribPointer(1, 4, GL_UNSIGNED_BYTE, GL_TRUE, 4, nullptr);
+    glEnableVertexAttribArray(1);
+    glGenTextures(1, &sphereTex);
+    glGenTextures(1, &colourTex);
+
+    glGenVertexArrays(1, &wallVao);
+    glBindVertexArray(wallVao);
+    glGenBuffers(1, &wallBuf);
+    glBindBuffer(GL_ARRAY_BUFFER, wallBuf);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(WallVertex), nullptr);
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(WallVertex), reinterpret_cast<void*>(12));
+    glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, sizeof(WallVertex), reinterpret_cast<void*>(24));
+    for (GLuint a = 0; a < 3; ++a) glEnableVertexAttribArray(a);
+    glBindVertexArray(0);
+
+    wallProgram = link("", kWallVs, kWallFs, "walls");
+    GLfloat range[2] = {1, 64};
+    glGetFloatv(GL_POINT_SIZE_RANGE, range);
+    maxPointSize = range[1];
+    glEnable(GL_PROGRAM_POINT_SIZE);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    checkGl("renderer setup");
+  }
+
+  ~Impl() {
+    try {
+      context.makeCurrent();
+    } catch (const Error&) {
+      return;  // the context goes with its objects
+    }
+    for (auto& a : programs)
+      for (auto& b : a)
+        for (GLuint p : b)
+          if (p) glDeleteProgram(p);
+    glDeleteProgram(wallProgram);
+    glDeleteTextures(1, &sphereTex);
+    glDeleteTextures(1, &colourTex);
+    GLuint buffers[] = {sphereBuf, colourBuf, wallBuf};
+    glDeleteBuffers(3, buffers);
+    glDeleteVertexArrays(1, &vao);
+    glDeleteVertexArrays(1, &wallVao);
+    glDeleteRenderbuffers(1, &colourRb);
+    glDeleteRenderbuffers(1, &depthRb);
+    glDeleteFramebuffers(1, &fbo);
+  }
+
+  GLuint sphereProgram(bool points, bool ortho, bool exact) {
+    GLuint& p = programs[points][ortho][exact];
+    if (!p) {
+      std::string defs = std::string("#define POINTS ") + (points ? "1" : "0") + "\n#define ORTHO " +
+                         (ortho ? "1" : "0") + "\n#define EXACT " + (exact ? "1" : "0") + "\n";
+      p = link(defs, kSphereVs, kSphereFs, points ? "spheres (points)" : "spheres (quads)");
+    }
+    return p;
+  }
+
+  const Image& render(const FrameInput& frame, FrameTimings* t) {
+    context.makeCurrent();
+    FrameTimings local;
+    auto t0 = Clock::now();
+    const SphereView& s = frame.spheres;
+    const std::size_t n = s.count;
+    if (n > 0 && (!s.x || !s.y || !s.z || !s.radius))
+      throw Error("render: sphere view has null x, y, z or radius columns for " + std::to_string(n) + " spheres");
+
+    // Camera from the bounds; the largest radius pads the depth range.
+    float maxRadius = 0;
+    for (std::size_t i = 0; i < n; ++i) maxRadius = std::max(maxRadius, s.radius[i]);
+    const Camera cam = frameCamera(options, frame.bounds, maxRadius);
+    const bool ortho = cam.ortho;
+    const bool points = ortho && options.path != SpherePath::Quads &&
+                        2.0 * static_cast<double>(maxRadius) * cam.pixelsPerMetre + 3.0 <= static_cast<double>(maxPointSize);
+    lastPath = points ? "points" : "quads";
+
+    // Colours, then the spheres that may be seen, packed relative to the camera origin.
+    colours.resize(n);
+    colourer.colour(frame, colours);
+    keep.clear();
+    const float ox = static_cast<float>(cam.origin.x()), oy = static_cast<float>(cam.origin.y()),
+                oz = static_cast<float>(cam.origin.z());
+    if (ortho && options.culling == Culling::On) {
+      screen.resize(n);
+      const double ppm = cam.pixelsPerMetre;
+      for (std::size_t i = 0; i < n; ++i)
+        screen[i] = {static_cast<float>((s.x[i] - cam.origin.x() - cam.left) * ppm),
+                     static_cast<float>((cam.top - (s.y[i] - cam.origin.y())) * ppm),
+                     static_cast<float>(static_cast<double>(s.radius[i]) * ppm), static_cast<float>(s.z[i] - cam.origin.z()),
+                     s.radius[i]};
+      culler.cull(screen, options.width, options.height, keep);
+    } else {
+      keep.resize(n);
+      for (std::size_t i = 0; i < n; ++i) keep[i] = static_cast<std::uint32_t>(i);
+    }
+    const std::size_t m = keep.size();
+    packed.resize(m * 4);
+    packedColours.resize(m);
+    for (std::size_t k = 0; k < m; ++k) {
+      std::uint32_t i = keep[k];
+      packed[4 * k + 0] = static_cast<float>(s.x[i]) - ox;
+      packed[4 * k + 1] = static_cast<float>(s.y[i]) - oy;
+      packed[4 * k + 2] = static_cast<float>(s.z[i]) - oz;
+      packed[4 * k + 3] = s.radius[i];
+      packedColours[k] = colours[i];
+    }
+    local.submitted = m;
+
+    // Walls: planes get a slab 2 px thick so edge-on ones show as lines.
+    std::vector<const Wall*> active;
+    for (const Wall& w : frame.walls)
+      if (w.active) active.push_back(&w);
+    wallVertices.clear();
+    Eigen::AlignedBox3d box = frame.bounds.isEmpty() ? Eigen::AlignedBox3d(cam.origin, cam.origin) : frame.bounds;
+    double thickness = ortho ? 2.0 / cam.pixelsPerMetre : 2e-3 * box.sizes().norm();
+    appendWallMeshes(active, box, cam.origin, cam.eye, ortho, thickness, wallVertices);
+
+    glBindBuffer(GL_ARRAY_BUFFER, sphereBuf);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(packed.size() * sizeof(float)), packed.data(), GL_STREAM_DRAW);
+    glBindBuffer(GL_ARRAY_BUFFER, colourBuf);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(m * 4), packedColours.data(), GL_STREAM_DRAW);
+    glBindBuffer(GL_ARRAY_BUFFER, wallBuf);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(wallVertices.size() * sizeof(WallVertex)),
+                 wallVertices.data(), GL_STREAM_DRAW);
+    local.prepMs = msSince(t0);
+
+    // Draw.
+    auto t1 = Clock::now();
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glViewport(0, 0, options.width, options.height);
+    glClearColor(1, 1, 1, 1);
+    glClearDepth(1.0);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    Eigen::Vector3d light = Eigen::Vector3d(-0.35, 0.55, 0.75).normalized();  // eye space, upper left
+    const Eigen::Vector3f lightF = light.cast<float>();
+    if (!wallVertices.empty()) {
+      glUseProgram(wallProgram);
+      setMatrix(wallProgram, "uView", cam.view);
+      setMatrix(wallProgram, "uProj", cam.proj);
+      glUniform3fv(glGetUniformLocation(wallProgram, "uLight"), 1, lightF.data());
+      glBindVertexArray(wallVao);
+      glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(wallVertices.size()));
+    }
+    if (m > 0) {
+      const bool exact = !ortho || options.depth == DepthMode::Exact;
+      GLuint p = sphereProgram(points, ortho, exact);
+      glUseProgram(p);
+      setMatrix(p, "uView", cam.view);
+      setMatrix(p, "uProj", cam.proj);
+      glUniform1f(glGetUniformLocation(p, "uPixelsPerMetre"), static_cast<float>(cam.pixelsPerMetre));
+      glUniform1f(glGetUniformLocation(p, "uNear"), static_cast<float>(cam.nearPlane));
+      glUniform1f(glGetUniformLocation(p, "uFar"), static_cast<float>(cam.farPlane));
+      glUniform3fv(glGetUniformLocation(p, "uLight"), 1, lightF.data());
+      glBindVertexArray(vao);
+      if (points) {
+        glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(m));
+      } else {
+        glActiveTexture(GL_TEXTURE0);
+        glBindTexture(GL_TEXTURE_BUFFER, sphereTex);
+        glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, sphereBuf);
+        glActiveTexture(GL_TEXTURE1);
+        glBindTexture(GL_TEXTURE_BUFFER, colourTex);
+        glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA8, colourBuf);
+        glUniform1i(glGetUniformLocation(p, "uSpheres"), 0);
+        glUniform1i(glGetUniformLocation(p, "uColours"), 1);
+        glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(6 * m));
+      }
+    }
+    glFinish();
+    local.drawMs = msSince(t1);
+
+    // Read back (rows come top first: the projection is flipped).
+    auto t2 = Clock::now();
+    glReadPixels(0, 0, options.width, options.height, GL_RGBA, GL_UNSIGNED_BYTE, image.rgba.data());
+    checkGl("draw and glReadPixels");
+    local.readbackMs = msSince(t2);
+
+    auto t3 = Clock::now();
+    if (options.overlay == Overlay::On) drawOverlay(image, frame.time, colourer.legend(frame));
+    local.overlayMs = msSince(t3);
+    if (t) *t = local;
+    return image;
+  }
+};
+
+FrameRenderer::FrameRenderer(const ViewOptions& options) : impl_(std::make_unique<Impl>(options)) {}
+FrameRenderer::~FrameRenderer() = default;
+const Image& FrameRenderer::render(const FrameInput& frame, FrameTimings* timings) {
+  return impl_->render(frame, timings);
+}
+const ViewOptions& FrameRenderer::options() const { return impl_->options; }
+const char* FrameRenderer::lastPath() const { return impl_->lastPath; }
+const std::string& FrameRenderer::glDescription() const { return impl_->context.description(); }
+
+}  // namespace dem::render

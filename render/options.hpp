@@ -1,0 +1,81 @@
+#pragma once
+/// Options of the renderer, the recorder and the one-shot PNG function.
+#include <limits>
+#include <string>
+
+namespace dem::render {
+
+/// How spheres are coloured.
+enum class ColourScheme {
+  Layers,  ///< by fill batch (paper Fig. 3): ordered bands show first-in first-out
+  Halves,  ///< red/green by left/right half at a moment (paper Fig. 4): lateral mixing
+  Speed,   ///< by |v|, 0..speedMax
+  Age,     ///< by time spent in the scene since release (residence time during discharge)
+};
+
+/// Colour set; ColourBlind uses Okabe-Ito categories and viridis ramps.
+enum class Palette { Standard, ColourBlind };
+
+/// Camera.
+enum class ViewKind {
+  Front,  ///< orthographic, looking along -z at the xy plane (the paper's figures)
+  Orbit,  ///< perspective, orbiting the bounds' centre
+};
+
+/// How sphere depth is written. Exact ray-casts the surface (gl_FragDepth); Flat writes the
+/// sphere's front point for the whole disk, so where spheres interpenetrate the nearer centre
+/// wins instead of the true intersection curve (faster: early depth test, no gl_FragDepth).
+enum class DepthMode { Exact, Flat };
+
+/// Which primitive carries the impostors. Auto picks Points for the front view when every
+/// sphere fits the largest point size, else Quads.
+enum class SpherePath { Auto, Points, Quads };
+
+/// Whether spheres hidden behind the front layers (front view) or outside the view are dropped
+/// on the CPU before submission. Culled frames are pixel-identical with Exact depth.
+enum class Culling { On, Off };
+
+/// Whether the sim time and the colour legend are drawn.
+enum class Overlay { On, Off };
+
+/// Everything that decides what one frame looks like.
+struct ViewOptions {
+  int width = 1280;   // px, even for video
+  int height = 720;   // px, even for video
+  ViewKind view = ViewKind::Front;
+  double orbitYaw = 35.0;    // degrees about +y, Orbit only
+  double orbitPitch = 25.0;  // degrees above the horizon, Orbit only
+  double margin = 0.04;      // fraction of the frame left around the bounds
+  ColourScheme colour = ColourScheme::Layers;
+  Palette palette = Palette::Standard;
+  /// s: left/right are fixed per particle id at the first frame with time >= this;
+  /// NaN means at FrameInput::releaseTime. Before it, halves follow the current x.
+  double halvesTime = std::numeric_limits<double>::quiet_NaN();
+  double speedMax = 0.0;  // m/s, top of the speed ramp; 0 = sqrt(2 g H) of the bounds' height
+  double ageMax = 0.0;    // s, top of the age ramp; 0 = time since release
+  DepthMode depth = DepthMode::Exact;
+  SpherePath path = SpherePath::Auto;
+  Culling culling = Culling::On;
+  Overlay overlay = Overlay::On;
+};
+
+/// Video and PNG frame output of a run.
+struct RecorderOptions {
+  ViewOptions view;
+  std::string videoPath;   // MP4 to write; empty = none
+  int fps = 30;            // frames per second of the video
+  int crf = 23;            // x264 constant rate factor (lower = better, bigger); mpeg4 maps it to qscale
+  std::string preset = "veryfast";  // x264 preset
+  std::string framesDir;   // PNG frames go here as frame_000000.png; empty = none
+  int every = 1;           // write a PNG every N-th frame added
+  int pngLevel = 1;        // zlib level 0..9 (1 with the SUB filter: ~2x faster than 6, same size)
+};
+
+/// Parses "layers|halves|speed|age"; throws dem::Error naming `option` and the value.
+ColourScheme parseColourScheme(const std::string& value, const std::string& option = "--color");
+/// Parses "WxH" (both positive and even); throws dem::Error naming `option` and the value.
+void parseSize(const std::string& value, int& width, int& height, const std::string& option = "--size");
+/// Name of a scheme ("layers", ...).
+const char* toString(ColourScheme scheme);
+
+}  // namespace dem::render

@@ -1,0 +1,44 @@
+#pragma once
+/// MP4 video streamed frame by frame through libavcodec/libavformat/libswscale.
+#include <memory>
+#include <string>
+
+#include "render/image.hpp"
+
+namespace dem::render {
+
+/// Encoder settings.
+struct VideoOptions {
+  int width = 1280;   // px, even
+  int height = 720;   // px, even
+  int fps = 30;
+  int crf = 23;                     // x264 CRF; mpeg4 fallback uses qscale = crf / 4 clamped to 2..31
+  std::string preset = "veryfast";  // x264 preset (ultrafast ~7 ms/720p frame, veryfast ~12 ms)
+};
+
+/// H.264 (libx264) yuv420p in MP4, or MPEG-4 Part 2 when libavcodec lacks libx264 (codecName()
+/// says which). Written to PATH.part and renamed to PATH by finish(), so an interrupted run
+/// leaves no truncated file under the final name. Every FFmpeg call is checked; errors are
+/// dem::Error with the file name and av_strerror's text.
+class VideoWriter {
+ public:
+  VideoWriter(const std::string& path, const VideoOptions& options);
+  ~VideoWriter();  // without finish(): closes and removes the partial file
+  VideoWriter(const VideoWriter&) = delete;
+  VideoWriter& operator=(const VideoWriter&) = delete;
+
+  /// Converts RGBA to yuv420p and encodes one frame of 1/fps s (size must match the options).
+  void addFrame(const Image& image);
+  /// Flushes the encoder (null frame), writes the trailer and renames into place.
+  void finish();
+  /// "libx264" or "mpeg4 (libx264 not available)".
+  const std::string& codecName() const;
+  /// Frames added so far.
+  long frames() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace dem::render
