@@ -145,7 +145,7 @@ BenchResult runRenderBench(const BenchOptions& o) {
     video.emplace(stem + ".mp4", v);
     r.codec = video->codecName();
   }
-  std::vector<double> frame, prep, draw, readback, overlay, encode, png, submitted;
+  std::vector<double> frame, cull, prep, draw, readback, overlay, encode, png, submitted;
   for (int k = 0; k <= o.frames; ++k) {
     // Falling 0.2 d per frame keeps the encoder honest (static frames encode as skips).
     FrameInput in = pack.frame(k / 30.0, 0.2 * kDiameter * k);
@@ -169,6 +169,7 @@ BenchResult runRenderBench(const BenchOptions& o) {
     }
     frame.push_back(t.frameMs());
     prep.push_back(t.prepMs);
+    cull.push_back(t.cullMs);
     draw.push_back(t.drawMs);
     readback.push_back(t.readbackMs);
     overlay.push_back(t.overlayMs);
@@ -188,6 +189,7 @@ BenchResult runRenderBench(const BenchOptions& o) {
   r.msPerFrame = median(frame);
   r.minMsPerFrame = frame.empty() ? 0 : *std::min_element(frame.begin(), frame.end());
   r.prepMs = median(prep);
+  r.cullMs = median(cull);
   r.drawMs = median(draw);
   r.readbackMs = median(readback);
   r.overlayMs = median(overlay);
@@ -205,11 +207,11 @@ std::string toJson(const BenchResult& r) {
   char buf[1024];
   std::snprintf(buf, sizeof buf,
                 "{\"spheres\": %zu, \"width\": %d, \"height\": %d, \"frames\": %d, \"statistic\": \"median\", "
-                "\"ms_per_frame\": %.2f, \"min_ms_per_frame\": %.2f, \"prep_ms\": %.2f, \"draw_ms\": %.2f, "
+                "\"ms_per_frame\": %.2f, \"min_ms_per_frame\": %.2f, \"prep_ms\": %.2f, \"cull_ms\": %.2f, \"draw_ms\": %.2f, "
                 "\"readback_ms\": %.2f, \"overlay_ms\": %.2f, \"encode_ms\": %.2f, \"png_ms\": %.2f, "
                 "\"warmup_ms\": %.1f, \"submitted\": %.0f, \"path\": \"%s\", \"depth\": \"%s\", "
                 "\"culling\": \"%s\", \"codec\": \"%s\", \"gl\": \"%s\"}",
-                r.spheres, r.width, r.height, r.frames, r.msPerFrame, r.minMsPerFrame, r.prepMs, r.drawMs,
+                r.spheres, r.width, r.height, r.frames, r.msPerFrame, r.minMsPerFrame, r.prepMs, r.cullMs, r.drawMs,
                 r.readbackMs, r.overlayMs, r.encodeMs, r.pngMs, r.warmupMs, r.submitted, r.path.c_str(),
                 r.depth.c_str(), r.culling.c_str(), r.codec.c_str(), r.gl.c_str());
   return buf;
@@ -219,10 +221,10 @@ std::string toText(const BenchResult& r) {
   char buf[1024];
   std::snprintf(buf, sizeof buf,
                 "render bench: %zu spheres, %dx%d, %d frames after 1 warm-up (%.0f ms), medians\n"
-                "  ms_per_frame %.2f (min %.2f) = prep %.2f + draw %.2f + readback %.2f + overlay %.2f\n"
+                "  ms_per_frame %.2f (min %.2f) = prep %.2f (cull %.2f) + draw %.2f + readback %.2f + overlay %.2f\n"
                 "  encode_ms %.2f (%s)  png_ms %.2f\n"
                 "  submitted %.0f of %zu (culling %s), path %s, depth %s\n  %s\n",
-                r.spheres, r.width, r.height, r.frames, r.warmupMs, r.msPerFrame, r.minMsPerFrame, r.prepMs,
+                r.spheres, r.width, r.height, r.frames, r.warmupMs, r.msPerFrame, r.minMsPerFrame, r.prepMs, r.cullMs,
                 r.drawMs, r.readbackMs, r.overlayMs, r.encodeMs, r.codec.empty() ? "off" : r.codec.c_str(),
                 r.pngMs, r.submitted, r.spheres, r.culling.c_str(), r.path.c_str(), r.depth.c_str(), r.gl.c_str());
   return buf;

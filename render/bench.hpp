@@ -50,7 +50,7 @@ struct BenchResult {
   std::size_t spheres = 0;
   int width = 0, height = 0, frames = 0;
   double msPerFrame = 0, minMsPerFrame = 0;  // prep + draw + readback + overlay
-  double prepMs = 0, drawMs = 0, readbackMs = 0, overlayMs = 0, encodeMs = 0, pngMs = 0;
+  double prepMs = 0, cullMs = 0, drawMs = 0, readbackMs = 0, overlayMs = 0, encodeMs = 0, pngMs = 0;
   double warmupMs = 0;        // first frame, shader compile included
   double submitted = 0;       // median spheres submitted after culling
   std::string path, codec, gl, depth, culling;

@@ -25,37 +25,44 @@ inline bool rowSpan(const ScreenSphere& s, float r, int j, int width, int& i0, i
 void OcclusionCuller::cull(const std::vector<ScreenSphere>& spheres, int width, int height,
                            std::vector<std::uint32_t>& keep) {
   const std::size_t n = spheres.size();
+  if (n == 0) return;
   nearest_.assign(static_cast<std::size_t>(width) * height, -std::numeric_limits<float>::infinity());
   // The GPU evaluates the same disk in float with another formula; these margins (px) absorb
   // the rounding: occluders claim a hair less, tests look a hair further.
   constexpr float kShrink = 0.02f, kGrow = 0.02f;
 
-  // Pass 1: occluders.
+  // Nearest first. Buckets narrower than half the smallest radius keep every possible occluder
+  // (centre nearer than the front point) in an earlier bucket; order inside a bucket is free.
+  float lo = spheres[0].depth, hi = lo, minR = spheres[0].radius;
   for (const ScreenSphere& s : spheres) {
-    const float r = s.rpx - kShrink;
-    if (r <= 0) continue;
-    const int j0 = std::max(0, static_cast<int>(std::ceil(s.sy - r - 0.5f)));
-    const int j1 = std::min(height - 1, static_cast<int>(std::floor(s.sy + r - 0.5f)));
-    for (int j = j0; j <= j1; ++j) {
-      int i0, i1;
-      if (!rowSpan(s, r, j, width, i0, i1)) continue;
-      float* row = nearest_.data() + static_cast<std::size_t>(j) * width;
-      for (int i = i0; i <= i1; ++i) row[i] = std::max(row[i], s.depth);
-    }
+    lo = std::min(lo, s.depth);
+    hi = std::max(hi, s.depth);
+    minR = std::min(minR, s.radius);
   }
+  const double range = static_cast<double>(hi) - static_cast<double>(lo);
+  const double width1 = std::max(0.5 * static_cast<double>(minR), range / 65536.0);
+  const std::size_t buckets = range > 0 ? static_cast<std::size_t>(range / width1) + 1 : 1;
+  const double scale = range > 0 ? static_cast<double>(buckets - 1) / range : 0.0;
+  count_.assign(buckets + 1, 0);
+  auto bucketOf = [&](float depth) {
+    return buckets - 1 - static_cast<std::size_t>((static_cast<double>(depth) - static_cast<double>(lo)) * scale);
+  };
+  for (const ScreenSphere& s : spheres) ++count_[bucketOf(s.depth) + 1];
+  for (std::size_t b = 0; b < buckets; ++b) count_[b + 1] += count_[b];
+  order_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) order_[count_[bucketOf(spheres[k].depth)]++] = static_cast<std::uint32_t>(k);
 
-  // Pass 2: keep a sphere if some pixel centre in its disk is not yet nearer than its front
-  // point. Spheres with no pixel centre on screen are dropped (they draw nothing).
-  for (std::size_t k = 0; k < n; ++k) {
+  for (std::uint32_t k : order_) {
     const ScreenSphere& s = spheres[k];
-    const float r = s.rpx + kGrow;
+    // Test: is some pixel centre of the disk not yet covered by a nearer surface?
+    const float rt = s.rpx + kGrow;
     const float front = s.depth + s.radius;
-    const int j0 = std::max(0, static_cast<int>(std::ceil(s.sy - r - 0.5f)));
-    const int j1 = std::min(height - 1, static_cast<int>(std::floor(s.sy + r - 0.5f)));
+    const int j0 = std::max(0, static_cast<int>(std::ceil(s.sy - rt - 0.5f)));
+    const int j1 = std::min(height - 1, static_cast<int>(std::floor(s.sy + rt - 0.5f)));
     bool visible = false;
     for (int j = j0; j <= j1 && !visible; ++j) {
       int i0, i1;
-      if (!rowSpan(s, r, j, width, i0, i1)) continue;
+      if (!rowSpan(s, rt, j, width, i0, i1)) continue;
       const float* row = nearest_.data() + static_cast<std::size_t>(j) * width;
       for (int i = i0; i <= i1; ++i)
         if (row[i] <= front) {
@@ -63,7 +70,19 @@ void OcclusionCuller::cull(const std::vector<ScreenSphere>& spheres, int width, 
           break;
         }
     }
-    if (visible) keep.push_back(static_cast<std::uint32_t>(k));
+    if (!visible) continue;  // hidden, or no pixel centre on screen
+    keep.push_back(k);
+    // Occlude: the disk's pixel centres are at least as near as the centre depth.
+    const float r = s.rpx - kShrink;
+    if (r <= 0) continue;
+    const int o0 = std::max(0, static_cast<int>(std::ceil(s.sy - r - 0.5f)));
+    const int o1 = std::min(height - 1, static_cast<int>(std::floor(s.sy + r - 0.5f)));
+    for (int j = o0; j <= o1; ++j) {
+      int i0, i1;
+      if (!rowSpan(s, r, j, width, i0, i1)) continue;
+      float* row = nearest_.data() + static_cast<std::size_t>(j) * width;
+      for (int i = i0; i <= i1; ++i) row[i] = std::max(row[i], s.depth);
+    }
   }
 }
 

@@ -19,6 +19,7 @@ namespace dem::render {
 
 FrameTimings& FrameTimings::operator+=(const FrameTimings& o) {
   prepMs += o.prepMs;
+  cullMs += o.cullMs;
   drawMs += o.drawMs;
   readbackMs += o.readbackMs;
   overlayMs += o.overlayMs;
@@ -116,8 +117,8 @@ out vec4 fragColour;
 void main() {
 #if ORTHO
 #if POINTS
+  // gl_PointCoord's t runs down the window; with the flipped projection that is world up.
   vec2 q = (gl_PointCoord * 2.0 - 1.0) * vScale;
-  q.y = -q.y;
 #else
   vec2 q = vLocal;
 #endif
@@ -349,6 +350,7 @@ struct FrameRenderer::Impl {
     const float ox = static_cast<float>(cam.origin.x()), oy = static_cast<float>(cam.origin.y()),
                 oz = static_cast<float>(cam.origin.z());
     if (ortho && options.culling == Culling::On) {
+      auto tc = Clock::now();
       screen.resize(n);
       const double ppm = cam.pixelsPerMetre;
       for (std::size_t i = 0; i < n; ++i)
@@ -357,6 +359,7 @@ struct FrameRenderer::Impl {
                      static_cast<float>(static_cast<double>(s.radius[i]) * ppm), static_cast<float>(s.z[i] - cam.origin.z()),
                      s.radius[i]};
       culler.cull(screen, options.width, options.height, keep);
+      local.cullMs = msSince(tc);
     } else {
       keep.resize(n);
       for (std::size_t i = 0; i < n; ++i) keep[i] = static_cast<std::uint32_t>(i);

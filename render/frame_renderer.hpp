@@ -14,6 +14,7 @@ namespace dem::render {
 /// Milliseconds spent per stage of a frame (wall clock, in the calling thread).
 struct FrameTimings {
   double prepMs = 0;      // colour, cull, convert and upload (CPU)
+  double cullMs = 0;      // of which occlusion culling
   double drawMs = 0;      // GL draw calls through glFinish
   double readbackMs = 0;  // glReadPixels into the Image
   double overlayMs = 0;   // time and legend

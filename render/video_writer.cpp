@@ -207,6 +207,61 @@ void VideoWriter::finish() {
     throw Error("video " + m.path + ": cannot rename " + m.partPath + ": " + std::strerror(errno));
 }
 
+VideoInfo probeVideo(const std::string& path) {
+  av_log_set_callback(recordLog);
+  lastLogLine[0] = '\0';
+  auto check = [&](int ret, const char* call) {
+    if (ret < 0) throw Error("video " + path + ": " + call + ": " + avError(ret));
+  };
+  AVFormatContext* raw = nullptr;
+  check(avformat_open_input(&raw, path.c_str(), nullptr, nullptr), "avformat_open_input");
+  struct InputCloser {
+    void operator()(AVFormatContext* f) const { avformat_close_input(&f); }
+  };
+  std::unique_ptr<AVFormatContext, InputCloser> format(raw);
+  check(avformat_find_stream_info(format.get(), nullptr), "avformat_find_stream_info");
+  const AVCodec* decoder = nullptr;
+  int index = av_find_best_stream(format.get(), AVMEDIA_TYPE_VIDEO, -1, -1, &decoder, 0);
+  check(index, "av_find_best_stream");
+  AVStream* stream = format->streams[index];
+  std::unique_ptr<AVCodecContext, CodecContextDeleter> codec(avcodec_alloc_context3(decoder));
+  if (!codec) throw Error("video " + path + ": avcodec_alloc_context3: out of memory");
+  check(avcodec_parameters_to_context(codec.get(), stream->codecpar), "avcodec_parameters_to_context");
+  check(avcodec_open2(codec.get(), decoder, nullptr), "avcodec_open2");
+  std::unique_ptr<AVPacket, PacketDeleter> packet(av_packet_alloc());
+  std::unique_ptr<AVFrame, FrameDeleter> frame(av_frame_alloc());
+  if (!packet || !frame) throw Error("video " + path + ": av_packet_alloc: out of memory");
+  VideoInfo info;
+  auto drain = [&]() {
+    for (;;) {
+      int ret = avcodec_receive_frame(codec.get(), frame.get());
+      if (ret == AVERROR(EAGAIN) || ret == AVERROR_EOF) return;
+      check(ret, "avcodec_receive_frame");
+      ++info.frames;
+    }
+  };
+  for (;;) {
+    int ret = av_read_frame(format.get(), packet.get());
+    if (ret == AVERROR_EOF) break;
+    check(ret, "av_read_frame");
+    if (packet->stream_index == index) {
+      check(avcodec_send_packet(codec.get(), packet.get()), "avcodec_send_packet");
+      drain();
+    }
+    av_packet_unref(packet.get());
+  }
+  check(avcodec_send_packet(codec.get(), nullptr), "avcodec_send_packet (flush)");
+  drain();
+  info.codec = decoder->name;
+  const char* pf = av_get_pix_fmt_name(static_cast<AVPixelFormat>(stream->codecpar->format));
+  info.pixelFormat = pf ? pf : "?";
+  info.width = stream->codecpar->width;
+  info.height = stream->codecpar->height;
+  if (format->duration != AV_NOPTS_VALUE) info.durationS = static_cast<double>(format->duration) / AV_TIME_BASE;
+  if (stream->avg_frame_rate.den != 0) info.fps = av_q2d(stream->avg_frame_rate);
+  return info;
+}
+
 const std::string& VideoWriter::codecName() const { return impl_->codecName; }
 long VideoWriter::frames() const { return impl_->frames; }
 

@@ -41,4 +41,18 @@ class VideoWriter {
   std::unique_ptr<Impl> impl_;
 };
 
+/// What a video file holds, decoded end to end (for tests and checks).
+struct VideoInfo {
+  std::string codec;      // decoder name, e.g. "h264"
+  std::string pixelFormat;  // e.g. "yuv420p"
+  int width = 0, height = 0;
+  long frames = 0;        // frames decoded
+  double durationS = 0;   // container duration, s
+  double fps = 0;         // average frame rate
+};
+
+/// Opens `path` with libavformat and decodes its first video stream. Throws dem::Error
+/// naming the file and av_strerror's text.
+VideoInfo probeVideo(const std::string& path);
+
 }  // namespace dem::render

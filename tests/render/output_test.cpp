@@ -1,0 +1,222 @@
+// PNG and MP4 output: decoded back and checked; the recorder's files; colour state; options.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+
+#include "core/error.hpp"
+#include "render/colour.hpp"
+#include "render/options.hpp"
+#include "render/overlay.hpp"
+#include "render/png_io.hpp"
+#include "render/recorder.hpp"
+#include "render/video_writer.hpp"
+#include "render_test_util.hpp"
+
+using namespace dem::render;
+using dem::render::test::TinyScene;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path freshDir(const std::string& name) {
+  fs::path dir = fs::path(test::outputDir()) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+Image pattern(int w, int h) {
+  Image image;
+  image.resize(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      std::uint8_t* p = image.at(x, y);
+      p[0] = static_cast<std::uint8_t>(x * 7);
+      p[1] = static_cast<std::uint8_t>(y * 5);
+      p[2] = static_cast<std::uint8_t>((x ^ y) * 3);
+      p[3] = 255;
+    }
+  return image;
+}
+
+bool anyTemporary(const fs::path& dir) {
+  for (const auto& e : fs::directory_iterator(dir)) {
+    std::string name = e.path().filename().string();
+    if (name.find(".tmp") != std::string::npos || name.find(".part") != std::string::npos) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+TEST_CASE("PNG writer output decodes with the right size and pixels", "[render][png]") {
+  fs::path dir = freshDir("png");
+  Image image = pattern(67, 45);
+  for (int level : {0, 1, 9}) {
+    std::string path = (dir / ("p" + std::to_string(level) + ".png")).string();
+    writePng(path, image, level);
+    Image back = readPng(path);
+    REQUIRE(back.width == 67);
+    REQUIRE(back.height == 45);
+    CHECK(back.rgba == image.rgba);
+  }
+  CHECK_FALSE(anyTemporary(dir));
+  CHECK_THROWS_WITH(writePng((dir / "missing" / "x.png").string(), image), Catch::Contains("missing/x.png"));
+  CHECK_THROWS_WITH(writePng((dir / "bad.png").string(), image, 12), Catch::Contains("12"));
+  CHECK_THROWS_AS(readPng((dir / "nope.png").string()), dem::Error);
+  CHECK_FALSE(anyTemporary(dir));
+}
+
+TEST_CASE("a short video reopens with the right codec, size, frame count and duration", "[render][video]") {
+  fs::path dir = freshDir("video");
+  const std::string path = (dir / "clip.mp4").string();
+  VideoOptions o;
+  o.width = 160;
+  o.height = 120;
+  o.fps = 30;
+  std::string codec;
+  {
+    VideoWriter video(path, o);
+    codec = video.codecName();
+    for (int k = 0; k < 45; ++k) {
+      Image frame = pattern(160, 120);
+      for (std::size_t i = 0; i < frame.rgba.size(); i += 4) frame.rgba[i] = static_cast<std::uint8_t>(frame.rgba[i] + 4 * k);
+      video.addFrame(frame);
+    }
+    CHECK(fs::exists(path + ".part"));
+    CHECK_FALSE(fs::exists(path));
+    video.finish();
+  }
+  REQUIRE(fs::exists(path));
+  VideoInfo info = probeVideo(path);
+  CHECK(info.codec == (codec == "libx264" ? "h264" : "mpeg4"));
+  CHECK(info.pixelFormat == "yuv420p");
+  CHECK(info.width == 160);
+  CHECK(info.height == 120);
+  CHECK(info.frames == 45);
+  CHECK(info.durationS == Approx(1.5).margin(0.02));
+  CHECK(info.fps == Approx(30).margin(0.01));
+  CHECK_THROWS_WITH(VideoWriter((dir / "odd.mp4").string(), VideoOptions{161, 120, 30, 23, "veryfast"}), Catch::Contains("161x120"));
+  CHECK_THROWS_WITH(probeVideo((dir / "none.mp4").string()), Catch::Contains("none.mp4"));
+  {
+    VideoWriter abandoned((dir / "abandoned.mp4").string(), o);
+    abandoned.addFrame(pattern(160, 120));
+  }
+  CHECK_FALSE(anyTemporary(dir));
+  CHECK_FALSE(fs::exists(dir / "abandoned.mp4"));
+}
+
+TEST_CASE("the recorder writes a video of every frame and a PNG every N-th", "[render][recorder]") {
+  fs::path dir = freshDir("recorder");
+  TinyScene scene;
+  scene.add(0.1, 0.1, 0.05, 0.02f, 0);
+  scene.add(0.3, 0.2, 0.05, 0.02f, 1);
+  RecorderOptions o;
+  o.view.width = 192;
+  o.view.height = 108;
+  o.videoPath = (dir / "run.mp4").string();
+  o.framesDir = (dir / "frames").string();
+  o.every = 3;
+  o.fps = 10;
+  Recorder recorder(o);
+  for (int k = 0; k < 10; ++k) {
+    scene.y[0] = 0.1 + 0.01 * k;
+    recorder.addFrame(scene.frame(0.1 * k));
+  }
+  recorder.finish();
+  const RecorderStats& s = recorder.stats();
+  CHECK(s.frames == 10);
+  CHECK(s.pngFrames == 4);  // frames 0, 3, 6, 9
+  CHECK(s.total.encodeMs > 0);
+  CHECK_FALSE(s.codec.empty());
+  for (long k : {0L, 3L, 6L, 9L}) CHECK(fs::exists(recorder.framePath(k)));
+  CHECK_FALSE(fs::exists(recorder.framePath(1)));
+  CHECK(readPng(recorder.framePath(9)).width == 192);
+  CHECK(probeVideo(o.videoPath).frames == 10);
+  CHECK_FALSE(anyTemporary(dir));
+  CHECK_FALSE(anyTemporary(dir / "frames"));
+
+  const std::string one = (dir / "one.png").string();
+  renderPng(scene.frame(), o.view, one);
+  CHECK(readPng(one).height == 108);
+  RecorderOptions bad = o;
+  bad.every = 0;
+  CHECK_THROWS_WITH(Recorder(bad), Catch::Contains("--every 0"));
+}
+
+TEST_CASE("halves are fixed per id at the moment; age counts from release", "[render][colour]") {
+  TinyScene scene;
+  scene.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 1, 1));
+  scene.add(0.2, 0.5, 0.5, 0.01f, 0);  // left
+  scene.add(0.8, 0.5, 0.5, 0.01f, 0);  // right
+  ViewOptions v;
+  v.colour = ColourScheme::Halves;
+  v.halvesTime = 1.0;
+  Colourer colourer(v);
+  std::vector<std::uint32_t> c(2);
+  colourer.colour(scene.frame(0.5), c);
+  const std::uint32_t left = c[0], right = c[1];
+  CHECK(left != right);
+  scene.x[0] = 0.9;  // before the moment, colour follows x
+  colourer.colour(scene.frame(0.6), c);
+  CHECK(c[0] == right);
+  scene.x[0] = 0.2;
+  colourer.colour(scene.frame(1.0), c);  // fixed here
+  scene.x[0] = 0.9;
+  scene.x[1] = 0.1;
+  colourer.colour(scene.frame(2.0), c);
+  CHECK(c[0] == left);
+  CHECK(c[1] == right);
+  CHECK(colourer.legend(scene.frame(2.0)).categories.size() == 2);
+
+  ViewOptions a;
+  a.colour = ColourScheme::Age;
+  a.ageMax = 2.0;
+  Colourer ages(a);
+  FrameInput f = scene.frame(1.0);
+  f.releaseTime = 1.0;
+  ages.colour(f, c);
+  CHECK(c[0] == packRgba(ages.ramp(0.0)));
+  f.time = 3.0;
+  ages.colour(f, c);
+  CHECK(c[0] == packRgba(ages.ramp(1.0)));
+  CHECK(ages.legend(f).rampHigh == "2.00 s");
+
+  ViewOptions sp;
+  sp.colour = ColourScheme::Speed;
+  sp.speedMax = 2.0;
+  Colourer speeds(sp);
+  scene.vy[0] = -1.0f;
+  speeds.colour(scene.frame(), c);
+  CHECK(c[1] == packRgba(speeds.ramp(0.0)));
+  CHECK(c[0] != c[1]);
+}
+
+TEST_CASE("options parse and name the bad value", "[render][options]") {
+  int w = 0, h = 0;
+  parseSize("1280x720", w, h);
+  CHECK((w == 1280 && h == 720));
+  CHECK_THROWS_WITH(parseSize("1280x", w, h), Catch::Contains("--size") && Catch::Contains("1280x"));
+  CHECK_THROWS_WITH(parseSize("641x480", w, h), Catch::Contains("even"));
+  CHECK(parseColourScheme("halves") == ColourScheme::Halves);
+  CHECK_THROWS_WITH(parseColourScheme("rainbow"), Catch::Contains("rainbow"));
+}
+
+TEST_CASE("the overlay draws text and a legend", "[render][overlay]") {
+  Image image;
+  image.resize(320, 240);
+  std::fill(image.rgba.begin(), image.rgba.end(), std::uint8_t{255});
+  CHECK(textWidth("t = 1.000 s", 1) == 11 * 6 - 1);
+  Legend legend;
+  legend.title = "fill batch";
+  legend.categories = {{{255, 0, 0}, "1"}, {{0, 0, 255}, "2"}};
+  drawOverlay(image, 1.5, legend);
+  int ink = 0;
+  for (int y = 0; y < 40; ++y)
+    for (int x = 0; x < 100; ++x) ink += image.at(x, y)[0] < 100;
+  CHECK(ink > 20);  // the clock's glyphs
+  bool red = false;
+  for (int y = 0; y < 60; ++y)
+    for (int x = 200; x < 320; ++x) red = red || (image.at(x, y)[0] == 255 && image.at(x, y)[1] == 0);
+  CHECK(red);  // the first swatch
+}
