@@ -44,6 +44,10 @@ double familyMuN(double muN, double restitution, double kn, double mEff, const s
 }  // namespace
 
 World::World(SceneSpec spec) : World(std::move(spec), RestoreTag{}) {
+  for (ParticleInit q : spec_.particles) {
+    q.density = static_cast<float>(spec_.grain.density);
+    p_.add(q);
+  }
   // Place the batches due at t = 0, then the first neighbour list and forces.
   for (std::size_t e = 0; e < spec_.emitters.size(); ++e) {
     const EmitterSpec& em = spec_.emitters[e];
@@ -72,10 +76,21 @@ void World::setup() {
   requirePositive(sim.until, "simulation.until");
   for (int a = 0; a < 3; ++a)
     if (!std::isfinite(sim.gravity[a])) throw Error("simulation.gravity must be finite");
-  if (spec_.emitters.empty()) throw Error("scene has no [[emitter]]: nothing to simulate");
+  if (spec_.emitters.empty() && spec_.particles.empty())
+    throw Error("scene has no [[emitter]] and no [[particle]]: nothing to simulate");
+  for (std::size_t k = 0; k < spec_.particles.size(); ++k) {
+    const ParticleInit& q = spec_.particles[k];
+    requirePositive(q.radius, fmt::format("particle[{}].radius", k));
+    if (sim.dimension == Dimension::Two && (q.z != 0.0 || q.vz != 0.0))
+      throw Error(fmt::format("particle[{}]: a 2D scene needs z = 0 and vz = 0", k));
+  }
 
   // Reference grain: the smallest (lightest) one gives the shortest contact.
   double rMin = std::numeric_limits<double>::infinity(), rMax = 0.0;
+  for (const ParticleInit& q : spec_.particles) {
+    rMin = std::min(rMin, static_cast<double>(q.radius));
+    rMax = std::max(rMax, static_cast<double>(q.radius));
+  }
   for (std::size_t e = 0; e < spec_.emitters.size(); ++e) {
     const EmitterSpec& em = spec_.emitters[e];
     std::string f = fmt::format("emitter[{}]", e);
@@ -204,9 +219,9 @@ std::vector<ParticleInit> World::latticeSites(const EmitterSpec& e, int batch) c
         for (const WallKernel& w : wallKernels_)
           if (w.active && surfaceDistance(w, pi.x, pi.y, pi.z, depth).dist < r) { clear = false; break; }
         if (!clear) continue;
-        pi.vx = static_cast<float>(e.velocity.x());
-        pi.vy = static_cast<float>(e.velocity.y());
-        pi.vz = planar ? 0.0f : static_cast<float>(e.velocity.z());
+        pi.vx = e.velocity.x();
+        pi.vy = e.velocity.y();
+        pi.vz = planar ? 0.0 : e.velocity.z();
         pi.radius = static_cast<float>(r);
         pi.density = static_cast<float>(spec_.grain.density);
         pi.tag = e.firstTag + batch;
@@ -216,7 +231,7 @@ std::vector<ParticleInit> World::latticeSites(const EmitterSpec& e, int batch) c
 }
 
 std::size_t World::plannedParticles() const {
-  std::size_t total = 0;
+  std::size_t total = spec_.particles.size();
   for (const EmitterSpec& e : spec_.emitters) {
     std::size_t sites = latticeSites(e, 0).size();
     if (e.perBatch > 0) sites = std::min(sites, static_cast<std::size_t>(e.perBatch));
@@ -264,12 +279,17 @@ void World::applyOutlet() {
   std::size_t n = p_.size();
   removeFlags_.assign(n, 0);
   bool any = false;
-  for (std::size_t i = 0; i < n; ++i)
-    if (p_.y[i] < spec_.outlet.y) {
-      removeFlags_[i] = 1;
+  if (exited_.size() < p_.nextId()) exited_.resize(p_.nextId(), 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (p_.y[i] < spec_.outlet.y && !exited_[p_.id[i]]) {
+      exited_[p_.id[i]] = 1;
       exits_.push_back({p_.id[i], p_.tag[i], time_});
+    }
+    if (p_.y[i] < spec_.outlet.removeBelow) {
+      removeFlags_[i] = 1;
       any = true;
     }
+  }
   if (any) p_.removeFlagged(removeFlags_);
 }
 
@@ -345,8 +365,9 @@ void World::computeForces() {
   c.wsx = wsx_.data(); c.wsy = wsy_.data(); c.wsz = wsz_.data();
   c.walls = wallKernels_.data();
   c.pp = pp_;
-  c.dt = static_cast<float>(timeStep_.dt);
+  c.dt = timeStep_.dt;
   c.threads = threads_;
+  c.partials = &partials_;
   ForceTotals t = kernelFor(effects_).forces(c);
   lastMaxOverlap_ = t.maxOverlap;
   lastContacts_ = t.pairSlots / 2 + t.wallContacts;
@@ -380,9 +401,9 @@ StepStatus World::step() {
 
   StepContext c;
   c.p = &p_;
-  c.dt = static_cast<float>(dt);
+  c.dt = dt;
   c.threads = threads_;
-  for (int a = 0; a < 3; ++a) c.gravity[a] = static_cast<float>(spec_.simulation.gravity[a]);
+  for (int a = 0; a < 3; ++a) c.gravity[a] = spec_.simulation.gravity[a];
   const KernelEntry& k = kernelFor(effects_);
   double maxDisp = k.kickDrift(c);
 
@@ -455,7 +476,7 @@ Diagnostics World::diagnostics() const {
   Diagnostics d;
   for (std::size_t i = 0; i < p_.size(); ++i) {
     double m = 1.0 / p_.invMass[i];
-    double v2 = double(p_.vx[i]) * p_.vx[i] + double(p_.vy[i]) * p_.vy[i] + double(p_.vz[i]) * p_.vz[i];
+    double v2 = p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i];
     d.kineticEnergy += 0.5 * m * v2;
     if (p_.hasRotation()) {
       double w2 = double(p_.wx[i]) * p_.wx[i] + double(p_.wy[i]) * p_.wy[i] + double(p_.wz[i]) * p_.wz[i];
@@ -481,7 +502,7 @@ std::uint64_t World::stateHash() const {
   for (std::uint32_t i : byId) {
     mix(&p_.id[i], 4);
     mix(&p_.x[i], 8); mix(&p_.y[i], 8); mix(&p_.z[i], 8);
-    mix(&p_.vx[i], 4); mix(&p_.vy[i], 4); mix(&p_.vz[i], 4);
+    mix(&p_.vx[i], 8); mix(&p_.vy[i], 8); mix(&p_.vz[i], 8);
   }
   return h;
 }

@@ -9,6 +9,7 @@
 #include "core/contact/effects.hpp"
 #include "core/contact/hooke_law.hpp"
 #include "core/geometry/wall_kernel.hpp"
+#include "core/integrate/stepper.hpp"
 #include "core/scenes/scene.hpp"
 #include "core/spatial/cell_grid.hpp"
 #include "core/state/particles.hpp"
@@ -32,7 +33,8 @@ constexpr bool any(StepStatus s, StepStatus f) {
   return (static_cast<std::uint32_t>(s) & static_cast<std::uint32_t>(f)) != 0;
 }
 
-/// A grain that left through the outlet.
+/// A grain that crossed the outlet plane (time checked at each neighbour-list rebuild, so
+/// the resolution is the rebuild interval, typically a few hundred steps).
 struct ExitRecord {
   std::uint32_t id;
   std::int32_t tag;
@@ -77,6 +79,10 @@ class World {
   /// Neighbour list slots and rebuild count (bench and info figures).
   std::size_t neighborSlots() const { return list_.slots(); }
   std::uint64_t rebuilds() const { return rebuilds_; }
+  /// Bytes held by tangential history (0 unless friction is an effect).
+  std::size_t historyBytes() const {
+    return (list_.sx.capacity() + list_.sy.capacity() + list_.sz.capacity() + wsx_.capacity() + wsy_.capacity() + wsz_.capacity()) * sizeof(float);
+  }
   /// Bytes held by particle columns, neighbour list and history.
   std::size_t stateBytes() const;
   /// Box around walls (bounded ones), emitter regions and grains.
@@ -128,6 +134,7 @@ class World {
   Column<float> wsx_, wsy_, wsz_;
   std::vector<double> wallDisp0_;  // wall displacement at the last rebuild, 3 per wall
   std::vector<std::uint8_t> removeFlags_;
+  std::vector<ForceTotals> partials_;
 
   double time_ = 0.0;
   std::uint64_t steps_ = 0;
@@ -135,6 +142,7 @@ class World {
   std::vector<int> batchesDone_;   // per emitter
   bool released_ = false;
   std::vector<ExitRecord> exits_;
+  std::vector<std::uint8_t> exited_;  // by id: crossed the outlet plane already
   float cellSize_ = 0.0f;
   float skin_ = 0.0f;
   float maxRadius_ = 0.0f;

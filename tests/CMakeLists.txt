@@ -1,9 +1,10 @@
 find_package(Catch2 2 REQUIRED)
 include(Catch)
-file(GLOB DEM_TEST_SOURCES CONFIGURE_DEPENDS
+file(GLOB DEM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp)
 add_executable(dem_tests main.cpp ${DEM_TEST_SOURCES})
 target_link_libraries(dem_tests PRIVATE dem_core dem_render dem_flags Catch2::Catch2 fmt::fmt)
+target_include_directories(dem_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(dem_tests PRIVATE
   DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DEM_BINARY_DIR="${PROJECT_BINARY_DIR}"
   DEM_EXE="$<TARGET_FILE:dem>")

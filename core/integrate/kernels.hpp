@@ -13,33 +13,38 @@ template <EffectSet E>
 double kickDrift(StepContext& c) {
   Particles& p = *c.p;
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
-  const float h = 0.5f * c.dt;
+  const double h = 0.5 * c.dt;
   const double dt = c.dt;
-  const float gx = c.gravity[0], gy = c.gravity[1], gz = c.gravity[2];
+  const double gx = c.gravity[0], gy = c.gravity[1], gz = c.gravity[2];
   double maxD2 = 0.0;
-#pragma omp parallel for schedule(static) num_threads(c.threads) reduction(max : maxD2)
+#pragma omp parallel for schedule(static) num_threads(c.threads) reduction(max : maxD2) if (n >= StepContext::kParallelMinParticles)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
-    float im = p.invMass[i];
-    float ax = p.fx[i] * im, ay = p.fy[i] * im, az = p.fz[i] * im;
+    double im = p.invMass[i];
+    double ax = p.fx[i] * im, ay = p.fy[i] * im, az = p.fz[i] * im;
     if constexpr (E.has(Effect::Gravity)) { ax += gx; ay += gy; az += gz; }
+    // Half kick, drift, and the velocity predicted at the new time for the damping terms:
+    // u = v(n+1/2) + a(n) dt/2 makes Eq. 3's dashpot see v(n+1) to O(dt^2), not v(n+1/2).
     p.vx[i] += h * ax;
     p.vy[i] += h * ay;
-    p.x[i] += dt * static_cast<double>(p.vx[i]);
-    p.y[i] += dt * static_cast<double>(p.vy[i]);
+    p.x[i] += dt * p.vx[i];
+    p.y[i] += dt * p.vy[i];
+    p.ux[i] = static_cast<float>(p.vx[i] + h * ax);
+    p.uy[i] = static_cast<float>(p.vy[i] + h * ay);
     double dx = p.x[i] - static_cast<double>(p.x0[i]);
     double dy = p.y[i] - static_cast<double>(p.y0[i]);
     double d2 = dx * dx + dy * dy;
     if constexpr (!E.has(Effect::Planar2D)) {
       p.vz[i] += h * az;
-      p.z[i] += dt * static_cast<double>(p.vz[i]);
+      p.z[i] += dt * p.vz[i];
+      p.uz[i] = static_cast<float>(p.vz[i] + h * az);
       double dz = p.z[i] - static_cast<double>(p.z0[i]);
       d2 += dz * dz;
     }
     if constexpr (E.has(Effect::Friction)) {
-      float ii = p.invInertia[i];
-      p.wx[i] += h * p.tx[i] * ii;
-      p.wy[i] += h * p.ty[i] * ii;
-      p.wz[i] += h * p.tz[i] * ii;
+      float ii = p.invInertia[i], hf = static_cast<float>(h);
+      p.wx[i] += hf * p.tx[i] * ii;
+      p.wy[i] += hf * p.ty[i] * ii;
+      p.wz[i] += hf * p.tz[i] * ii;
     }
     // NaN fails every comparison; turn it into +inf so the caller sees it.
     if (!(d2 <= maxD2)) maxD2 = std::isnan(d2) ? std::numeric_limits<double>::infinity() : d2;
@@ -51,21 +56,21 @@ template <EffectSet E>
 void kick(StepContext& c) {
   Particles& p = *c.p;
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
-  const float h = 0.5f * c.dt;
-  const float gx = c.gravity[0], gy = c.gravity[1], gz = c.gravity[2];
-#pragma omp parallel for schedule(static) num_threads(c.threads)
+  const double h = 0.5 * c.dt;
+  const double gx = c.gravity[0], gy = c.gravity[1], gz = c.gravity[2];
+#pragma omp parallel for schedule(static) num_threads(c.threads) if (n >= StepContext::kParallelMinParticles)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
-    float im = p.invMass[i];
-    float ax = p.fx[i] * im, ay = p.fy[i] * im, az = p.fz[i] * im;
+    double im = p.invMass[i];
+    double ax = p.fx[i] * im, ay = p.fy[i] * im, az = p.fz[i] * im;
     if constexpr (E.has(Effect::Gravity)) { ax += gx; ay += gy; az += gz; }
     p.vx[i] += h * ax;
     p.vy[i] += h * ay;
     if constexpr (!E.has(Effect::Planar2D)) p.vz[i] += h * az;
     if constexpr (E.has(Effect::Friction)) {
-      float ii = p.invInertia[i];
-      p.wx[i] += h * p.tx[i] * ii;
-      p.wy[i] += h * p.ty[i] * ii;
-      p.wz[i] += h * p.tz[i] * ii;
+      float ii = p.invInertia[i], hf = static_cast<float>(h);
+      p.wx[i] += hf * p.tx[i] * ii;
+      p.wy[i] += hf * p.ty[i] * ii;
+      p.wz[i] += hf * p.tz[i] * ii;
     }
   }
 }
@@ -121,10 +126,11 @@ ForceTotals computeForces(StepContext& c) {
   NeighborList& L = *c.list;
   const std::size_t n = p.size();
   const std::size_t chunks = (n + kChunk - 1) / kChunk;
-  std::vector<ForceTotals> part(chunks);
+  c.partials->resize(chunks);  // reuses its capacity: no allocation once warm
+  ForceTotals* part = c.partials->data();
   const DepthMode depth = E.has(Effect::Planar2D) ? DepthMode::Ignore : DepthMode::Use;
-  const float dt = c.dt;
-#pragma omp parallel for schedule(static) num_threads(c.threads)
+  const float dt = static_cast<float>(c.dt);
+#pragma omp parallel for schedule(static) num_threads(c.threads) if (static_cast<std::ptrdiff_t>(n) >= StepContext::kParallelMinParticles)
   for (std::ptrdiff_t ch = 0; ch < static_cast<std::ptrdiff_t>(chunks); ++ch) {
     ForceTotals acc;
     std::size_t end = std::min(n, (static_cast<std::size_t>(ch) + 1) * kChunk);
@@ -132,7 +138,7 @@ ForceTotals computeForces(StepContext& c) {
       float fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
       const double xi = p.x[i], yi = p.y[i], zi = p.z[i];
       const float ri = p.radius[i], imi = p.invMass[i];
-      const float vxi = p.vx[i], vyi = p.vy[i], vzi = p.vz[i];
+      const float vxi = p.ux[i], vyi = p.uy[i], vzi = p.uz[i];
       float wxi = 0, wyi = 0, wzi = 0;
       if constexpr (E.has(Effect::Friction)) { wxi = p.wx[i]; wyi = p.wy[i]; wzi = p.wz[i]; }
       for (std::uint32_t s = L.start[i]; s < L.start[i + 1]; ++s) {
@@ -159,7 +165,7 @@ ForceTotals computeForces(StepContext& c) {
           qx = ri * wxi + rj * p.wx[j]; qy = ri * wyi + rj * p.wy[j]; qz = ri * wzi + rj * p.wz[j];
           sx = L.sx[s]; sy = L.sy[s]; sz = L.sz[s];
         }
-        contactForce<E, float>(c.pp, dt, mEff, overlap, nx, ny, nz, vxi - p.vx[j], vyi - p.vy[j], vzi - p.vz[j],
+        contactForce<E, float>(c.pp, dt, mEff, overlap, nx, ny, nz, vxi - p.ux[j], vyi - p.uy[j], vzi - p.uz[j],
                                ri, qx, qy, qz, sx, sy, sz, fx, fy, fz, tx, ty, tz);
         if constexpr (E.has(Effect::Friction)) { L.sx[s] = sx; L.sy[s] = sy; L.sz[s] = sz; }
         acc.maxOverlap = std::max(acc.maxOverlap, static_cast<double>(overlap));
@@ -203,7 +209,8 @@ ForceTotals computeForces(StepContext& c) {
     part[static_cast<std::size_t>(ch)] = acc;
   }
   ForceTotals total;
-  for (const ForceTotals& a : part) {
+  for (std::size_t ch = 0; ch < chunks; ++ch) {
+    const ForceTotals& a = part[ch];
     total.maxOverlap = std::max(total.maxOverlap, a.maxOverlap);
     total.pairSlots += a.pairSlots;
     total.wallContacts += a.wallContacts;

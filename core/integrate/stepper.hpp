@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 #include "core/contact/effects.hpp"
 #include "core/contact/hooke_law.hpp"
@@ -13,6 +14,14 @@
 #include "core/state/particles.hpp"
 
 namespace dem {
+
+/// Reductions of one force pass, summed over fixed chunks in a fixed order.
+struct ForceTotals {
+  double maxOverlap = 0.0;     // m
+  std::size_t pairSlots = 0;   // touching list slots (each pair appears twice)
+  std::size_t wallContacts = 0;
+  double wallForce[3] = {0, 0, 0};  // N
+};
 
 /// Everything a step kernel reads or writes, as raw views.
 struct StepContext {
@@ -25,17 +34,12 @@ struct StepContext {
   float* wsz = nullptr;
   const WallKernel* walls = nullptr;
   ContactCoefficients pp;
-  float dt = 0.0f;         // s
-  float gravity[3] = {0, 0, 0};
+  double dt = 0.0;         // s
+  double gravity[3] = {0, 0, 0};  // m/s^2
   int threads = 1;
-};
-
-/// Reductions of one force pass, summed over fixed chunks in a fixed order.
-struct ForceTotals {
-  double maxOverlap = 0.0;     // m
-  std::size_t pairSlots = 0;   // touching list slots (each pair appears twice)
-  std::size_t wallContacts = 0;
-  double wallForce[3] = {0, 0, 0};  // N
+  std::vector<ForceTotals>* partials = nullptr;  // per-chunk sums, owned by the caller
+  /// Below this many particles the loops run on the calling thread: fork/join would cost more.
+  static constexpr std::ptrdiff_t kParallelMinParticles = 4096;
 };
 
 /// Fixed chunk of particles whose partial sums are reduced in order (thread-count independent).

@@ -77,6 +77,7 @@ void World::writeCheckpoint(const std::string& path) const {
     w.pod(time_); w.pod(steps_); w.pod(rebuilds_); w.pod(released_);
     w.vec(batchesDone_);
     w.vec(exits_);
+    w.vec(exited_);
     w.vec(wallDisp0_);
     std::uint64_t nw = walls_.size();
     w.pod(nw);
@@ -114,6 +115,7 @@ World World::readCheckpoint(const std::string& path) {
   r.pod(w.released_);
   r.vec(w.batchesDone_);
   r.vec(w.exits_);
+  r.vec(w.exited_);
   r.vec(w.wallDisp0_);
   std::uint64_t nw = 0;
   r.pod(nw);

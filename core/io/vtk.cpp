@@ -34,7 +34,7 @@ void writeVtp(const World& world, const std::string& path) {
   dataArray(f, "Int32", "tag", 1, n, [&](std::FILE* o, std::size_t i) { std::fprintf(o, "%d\n", p.tag[i]); });
   dataArray(f, "UInt32", "id", 1, n, [&](std::FILE* o, std::size_t i) { std::fprintf(o, "%u\n", p.id[i]); });
   dataArray(f, "Float32", "velocity", 3, n, [&](std::FILE* o, std::size_t i) {
-    std::fprintf(o, "%.6g %.6g %.6g\n", double(p.vx[i]), double(p.vy[i]), double(p.vz[i]));
+    std::fprintf(o, "%.6g %.6g %.6g\n", p.vx[i], p.vy[i], p.vz[i]);
   });
   std::fprintf(f, "      </PointData>\n    </Piece>\n  </PolyData>\n</VTKFile>\n");
   bool ok = std::ferror(f) == 0;

@@ -1,6 +1,7 @@
 #pragma once
 /// A scene: everything a run needs, in SI units. Parsed from TOML (scene_file.hpp) or built
 /// in code (packing.hpp); World validates and derives the rest.
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -8,6 +9,7 @@
 
 #include "core/geometry/shapes.hpp"
 #include "core/spatial/cell_grid.hpp"
+#include "core/state/particles.hpp"
 
 namespace dem {
 
@@ -66,10 +68,14 @@ struct ReleaseSpec {
   Eigen::Vector3d velocity{0, 0, 0};  // m/s (Move)
 };
 
-/// Grains whose centre falls below y are removed and their exit time recorded.
+/// The discharge plane: a grain whose centre first goes below y has left the dryer (its exit
+/// time is recorded). Grains below removeBelow are deleted. They are two planes because a
+/// metering bottom wall carries the column: deleting grains at the exit plane would take the
+/// support away and let the column fall freely instead of at the wall's speed.
 struct OutletSpec {
   bool enabled = false;
   double y = 0.0;  // m
+  double removeBelow = -std::numeric_limits<double>::infinity();  // m
 };
 
 /// What `dem run` writes and how often.
@@ -87,6 +93,7 @@ struct SceneSpec {
   WallDefaults wallDefaults;
   std::vector<Wall> walls;
   std::vector<EmitterSpec> emitters;
+  std::vector<ParticleInit> particles;  ///< grains placed one by one at t = 0 ([[particle]])
   ReleaseSpec release;
   OutletSpec outlet;
   OutputSpec output;

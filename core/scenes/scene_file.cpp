@@ -238,7 +238,7 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
     throw Error(fmt::format("{}:{}:{}: malformed TOML: {}", origin, e.source().begin.line, e.source().begin.column, e.description()));
   }
   Fields top(root, "", origin);
-  top.only({"name", "simulation", "grain", "walls", "wall", "emitter", "release", "outlet", "output"});
+  top.only({"name", "simulation", "grain", "walls", "wall", "emitter", "particle", "release", "outlet", "output"});
   SceneSpec s;
   s.source = text;
   s.name = top.string("name", "scene");
@@ -307,6 +307,18 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
     s.emitters.push_back(em);
   }
 
+  for (const Fields& q : tablesOf(top, "particle")) {
+    q.only({"position", "velocity", "radius", "tag"});
+    ParticleInit pi;
+    Eigen::Vector3d x = q.vec3("position");
+    Eigen::Vector3d v = q.vec3("velocity", Eigen::Vector3d::Zero());
+    pi.x = x.x(); pi.y = x.y(); pi.z = x.z();
+    pi.vx = v.x(); pi.vy = v.y(); pi.vz = v.z();
+    pi.radius = static_cast<float>(q.positive("radius", 0.0));
+    pi.tag = q.integer("tag", 0);
+    s.particles.push_back(pi);
+  }
+
   if (top.has("release")) {
     Fields r = top.sub("release");
     r.only({"time", "wall", "action", "velocity"});
@@ -321,9 +333,14 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
   }
   if (top.has("outlet")) {
     Fields o = top.sub("outlet");
-    o.only({"y"});
+    o.only({"y", "remove_below"});
     s.outlet.enabled = true;
     s.outlet.y = o.number("y", 0.0);
+    if (o.has("remove_below")) {
+      s.outlet.removeBelow = o.number("remove_below", 0.0);
+      if (!(s.outlet.removeBelow <= s.outlet.y))
+        o.fail("remove_below", fmt::format("must be <= outlet.y = {}, got {}", s.outlet.y, s.outlet.removeBelow));
+    }
   }
   Fields out = top.sub("output");
   out.only({"series_every", "vtk_every", "checkpoint_every"});

@@ -20,7 +20,7 @@ enum class RotationColumns : std::uint8_t { Absent, Present };
 /// A new particle's initial state.
 struct ParticleInit {
   double x = 0, y = 0, z = 0;     // m
-  float vx = 0, vy = 0, vz = 0;   // m/s
+  double vx = 0, vy = 0, vz = 0;  // m/s
   float radius = 0.005f;          // m
   float density = 1000.0f;        // kg/m^3
   std::int32_t tag = 0;           // fill batch (colour layer)
@@ -28,6 +28,8 @@ struct ParticleInit {
 
 /// Structure-of-arrays particle storage.
 ///
+/// Velocities are double for the same reason in time: a half kick g*dt/2 = 2.5e-5 m/s is ~1/4000 of
+/// a 0.1 m/s speed, so fp32 accumulation drifts (0.1 % after 0.3 s of free fall, measured).
 /// Positions are double: an fp32 absolute coordinate in a 1 m tower rounds to ~6e-8 m, which is
 /// ~6 % of a deep bed's 1e-6 m overlap (see README, "Precision"). Everything else is fp32.
 /// Padding lanes (size() .. capacity()) hold radius 0 and inverse mass 0, so they are inert.
@@ -60,7 +62,7 @@ class Particles {
   template <class F>
   void forEachColumn(F&& f) {
     f(x); f(y); f(z); f(x0); f(y0); f(z0);
-    f(vx); f(vy); f(vz); f(fx); f(fy); f(fz);
+    f(vx); f(vy); f(vz); f(ux); f(uy); f(uz); f(fx); f(fy); f(fz);
     f(radius); f(invMass); f(tag); f(id);
     if (hasRotation()) { f(wx); f(wy); f(wz); f(tx); f(ty); f(tz); f(invInertia); }
   }
@@ -68,7 +70,8 @@ class Particles {
   // Hot columns, public like Box2D's solver arrays: kernels index them directly.
   Column<double> x, y, z;          ///< position, m
   Column<float> x0, y0, z0;        ///< position at the last neighbour-list build, m
-  Column<float> vx, vy, vz;        ///< velocity, m/s
+  Column<double> vx, vy, vz;       ///< velocity, m/s (double: fp32 loses g*dt/2 increments, README)
+  Column<float> ux, uy, uz;        ///< velocity predicted at the force time, m/s (what kernels read)
   Column<float> fx, fy, fz;        ///< force, N
   Column<float> radius;            ///< m (0 in padding)
   Column<float> invMass;           ///< 1/kg (0 in padding: inert lanes)

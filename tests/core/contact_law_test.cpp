@@ -1,0 +1,205 @@
+// The paper's contact law (Eqs. 3-5) against analytic solutions.
+#include <cmath>
+
+#include <catch2/catch.hpp>
+#include <fmt/format.h>
+
+#include "core/scenes/scene_file.hpp"
+#include "core/world.hpp"
+
+using namespace dem;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+double mass(double r) { return 1000.0 * 4.0 / 3.0 * kPi * r * r * r; }
+
+// Two grains approaching head-on along x, no gravity.
+std::string collisionScene(double r1, double r2, double v, double restitution, double dt) {
+  return fmt::format(R"(
+[simulation]
+gravity = [0, 0, 0]
+dt = {dt}
+[grain]
+kn = 5.5e5
+restitution = {e}
+[[particle]]
+position = [0, 0, 0]
+velocity = [{v}, 0, 0]
+radius = {r1}
+[[particle]]
+position = [{gap}, 0, 0]
+velocity = [{mv}, 0, 0]
+radius = {r2}
+)", fmt::arg("dt", dt), fmt::arg("e", restitution), fmt::arg("v", v), fmt::arg("mv", -v), fmt::arg("r1", r1),
+                     fmt::arg("r2", r2), fmt::arg("gap", r1 + r2 + 2e-4));
+}
+
+struct Collision {
+  double contactTime, restitution, momentumBefore, momentumAfter;
+};
+
+Collision collide(double r1, double r2, double v, double e, double dt) {
+  World w(parseScene(collisionScene(r1, r2, v, e, dt), "collision"));
+  const Particles& p = w.particles();
+  auto byId = [&](std::uint32_t id) { return p.id[0] == id ? 0u : 1u; };
+  auto overlap = [&]() { return static_cast<double>(p.radius[0] + p.radius[1]) - std::abs(p.x[1] - p.x[0]); };
+  auto relV = [&]() { return p.vx[byId(0)] - p.vx[byId(1)]; };
+  auto momentum = [&]() { return p.vx[0] / double(p.invMass[0]) + p.vx[1] / double(p.invMass[1]); };
+  Collision c{};
+  c.momentumBefore = momentum();
+  double v0 = relV();
+  double tIn = -1, tOut = -1, prev = overlap(), prevT = w.time();
+  while (tOut < 0 && w.time() < 0.05) {
+    w.step();
+    double o = overlap();
+    // Interpolate the zero crossings of the overlap: O(dt^2) contact times.
+    if (prev <= 0 && o > 0) tIn = prevT + (w.time() - prevT) * (-prev) / (o - prev);
+    if (prev > 0 && o <= 0 && tIn >= 0) tOut = prevT + (w.time() - prevT) * prev / (prev - o);
+    prev = o;
+    prevT = w.time();
+  }
+  REQUIRE(tOut > 0);
+  c.contactTime = tOut - tIn;
+  c.restitution = -relV() / v0;
+  c.momentumAfter = momentum();
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("binary collision: restitution and contact time match Eq. 3 within 1 % at dt = t_c/50", "[physics]") {
+  double r = 0.005;
+  double mEff = 0.5 * mass(r);
+  for (double e : {0.9, 0.5, 0.2}) {
+    double muN = muNFromRestitution(e, 5.5e5, mEff);
+    double tc = contactTime(5.5e5, muN, mEff);
+    Collision c = collide(r, r, 0.5, e, tc / 50.0);
+    INFO(fmt::format("e = {}: measured e = {:.5f}, t_c = {:.5e} s (analytic {:.5e})", e, c.restitution, c.contactTime, tc));
+    CHECK(c.restitution == Approx(e).epsilon(0.01));
+    CHECK(c.contactTime == Approx(tc).epsilon(0.01));
+    CHECK(restitutionOf(5.5e5, muN, mEff) == Approx(e).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("binary collision of unequal grains conserves momentum to round-off", "[physics]") {
+  double r1 = 0.005, r2 = 0.008;
+  double mEff = mass(r1) * mass(r2) / (mass(r1) + mass(r2));
+  // The scene converts restitution with the lightest grain's pair mass; this pair is heavier.
+  double muN = muNFromRestitution(0.6, 5.5e5, 0.5 * mass(r1));
+  double tc = contactTime(5.5e5, muN, mEff);
+  Collision c = collide(r1, r2, 0.7, 0.6, tc / 50.0);
+  double scale = 0.7 * (mass(r1) + mass(r2));
+  // Forces are fp32 and equal and opposite by construction; velocities are double.
+  CHECK(std::abs(c.momentumAfter - c.momentumBefore) < 1e-7 * scale);
+  CHECK(c.restitution == Approx(restitutionOf(5.5e5, muN, mEff)).epsilon(0.01));
+  CHECK(c.contactTime == Approx(tc).epsilon(0.01));
+}
+
+TEST_CASE("free fall follows the exact parabola", "[physics]") {
+  World w(parseScene(R"(
+[simulation]
+dt = 1e-5
+[[particle]]
+position = [0, 1.0, 0]
+velocity = [0.3, 2.0, 0]
+radius = 0.005
+)", "fall"));
+  w.advanceTo(0.3);
+  const Particles& p = w.particles();
+  double t = w.time();
+  double y = 1.0 + 2.0 * t - 0.5 * 9.81 * t * t;
+  double x = 0.3 * t;
+  // Velocity Verlet is exact for constant acceleration; what is left is double round-off.
+  CHECK(std::abs(p.y[0] - y) < 1e-10);
+  CHECK(std::abs(p.x[0] - x) < 1e-10);
+  CHECK(p.vy[0] == Approx(2.0 - 9.81 * t).margin(1e-10));
+}
+
+TEST_CASE("a sliding sphere on a frictional floor ends up rolling at 5/7 of its speed", "[physics][friction]") {
+  double r = 0.005, m = mass(r), kw = 3e6;
+  double rest = r - m * 9.81 / kw;  // centre height of a grain resting on the floor
+  World w(parseScene(fmt::format(R"(
+[simulation]
+dt = 2e-6
+[grain]
+friction = 0.3
+[walls]
+kn = 3e6
+ks = 3e6
+restitution = 0.3
+friction = 0.3
+[[wall]]
+name = "floor"
+type = "plane"
+point = [0, 0, 0]
+normal = [0, 1, 0]
+[[particle]]
+position = [0, {}, 0]
+velocity = [1.0, 0, 0]
+radius = {}
+)", rest, r), "rolling"));
+  REQUIRE(w.particles().hasRotation());
+  w.advanceTo(0.25);  // sliding stops after 2 v0 / (7 mu g) = 0.097 s
+  const Particles& p = w.particles();
+  double v = p.vx[0];  // m/s
+  INFO(fmt::format("v = {:.5f} m/s, omega r = {:.5f} m/s", v, -double(p.wz[0]) * r));
+  CHECK(v == Approx(5.0 / 7.0).epsilon(0.01));
+  CHECK(-double(p.wz[0]) * r == Approx(v).epsilon(0.01));  // rolling without slip
+}
+
+TEST_CASE("a resting bed: the floor carries the total weight within 0.5 %", "[physics]") {
+  World w(parseScene(R"(
+[simulation]
+dt = 5e-6
+[grain]
+restitution = 0.3
+[walls]
+restitution = 0.3
+[[wall]]
+name = "floor"
+type = "plane"
+point = [0, 0, 0]
+normal = [0, 1, 0]
+[[wall]]
+name = "left"
+type = "plane"
+point = [0, 0, 0]
+normal = [1, 0, 0]
+[[wall]]
+name = "right"
+type = "plane"
+point = [0.0635, 0, 0]
+normal = [-1, 0, 0]
+[[wall]]
+name = "front"
+type = "plane"
+point = [0, 0, 0]
+normal = [0, 0, 1]
+[[wall]]
+name = "back"
+type = "plane"
+point = [0, 0, 0.0635]
+normal = [0, 0, -1]
+[[emitter]]
+min = [0, 0, 0]
+max = [0.0635, 0.12, 0.0635]
+radius = 0.005
+per_batch = 250
+)", "bed"));
+  w.advanceTo(0.6);
+  INFO(fmt::format("kinetic energy after settling {:.3g} J", w.diagnostics().kineticEnergy));
+  double weight = 0.0;
+  for (std::size_t i = 0; i < w.particles().size(); ++i) weight += 9.81 / double(w.particles().invMass[i]);
+  // Average the floor force over 0.02 s so the remaining elastic ringing cancels.
+  double sum = 0;
+  int n = 0;
+  for (; n < 4000; ++n) {
+    w.step();
+    sum += w.diagnostics().wallForce[1];
+  }
+  double floor = sum / n;
+  INFO(fmt::format("{} grains: floor force {:.5f} N, weight {:.5f} N", w.particles().size(), floor, weight));
+  CHECK(w.particles().size() == 250);
+  CHECK(floor == Approx(weight).epsilon(0.005));
+}

@@ -1,0 +1,114 @@
+// Sphere against prisms, planes and cylinders: face, edge and vertex contacts.
+#include <cmath>
+
+#include <catch2/catch.hpp>
+
+#include "core/error.hpp"
+#include "core/geometry/wall_kernel.hpp"
+
+using namespace dem;
+
+namespace {
+
+WallKernel lozenge(double a) {
+  Wall w;
+  w.name = "pipe";
+  w.shape = Prism{{{0, -a}, {a, 0}, {0, a}, {-a, 0}}, 0.0, 0.04};
+  return makeWallKernel(w, {});
+}
+
+void checkNormal(const SurfaceDistance& d, double nx, double ny, double nz) {
+  CHECK(d.nx == Approx(nx).margin(1e-12));
+  CHECK(d.ny == Approx(ny).margin(1e-12));
+  CHECK(d.nz == Approx(nz).margin(1e-12));
+}
+
+}  // namespace
+
+TEST_CASE("sphere vs lozenge prism: face contact", "[geometry]") {
+  double a = 0.025, s = 0.004, k = 1.0 / std::sqrt(2.0);
+  WallKernel w = lozenge(a);
+  // Centre of the face x + y = a, pushed out along its normal by s.
+  SurfaceDistance d = surfaceDistance(w, a / 2 + s * k, a / 2 + s * k, 0.02, DepthMode::Use);
+  CHECK(d.dist == Approx(s).epsilon(1e-12));
+  checkNormal(d, k, k, 0);
+}
+
+TEST_CASE("sphere vs lozenge prism: edge (the pipe's corner line) contact", "[geometry]") {
+  double a = 0.025, s = 0.003;
+  WallKernel w = lozenge(a);
+  SurfaceDistance d = surfaceDistance(w, a + s, 0.0, 0.02, DepthMode::Use);
+  CHECK(d.dist == Approx(s).epsilon(1e-12));
+  checkNormal(d, 1, 0, 0);
+  // Edge between a side face and the z = 0 cap.
+  d = surfaceDistance(w, a / 2 + 0.002, a / 2 + 0.002, -0.003, DepthMode::Use);
+  double side = 0.004 / std::sqrt(2.0);
+  CHECK(d.dist == Approx(std::hypot(side, 0.003)).epsilon(1e-12));
+}
+
+TEST_CASE("sphere vs lozenge prism: vertex contact", "[geometry]") {
+  double a = 0.025;
+  WallKernel w = lozenge(a);
+  SurfaceDistance d = surfaceDistance(w, a + 0.003, 0.0, 0.04 + 0.004, DepthMode::Use);
+  CHECK(d.dist == Approx(0.005).epsilon(1e-12));
+  checkNormal(d, 0.6, 0, 0.8);
+}
+
+TEST_CASE("sphere vs prism: cap face, inside, and 2D depth mode", "[geometry]") {
+  double a = 0.025;
+  WallKernel w = lozenge(a);
+  SurfaceDistance cap = surfaceDistance(w, 0.001, 0.002, -0.003, DepthMode::Use);
+  CHECK(cap.dist == Approx(0.003).epsilon(1e-12));
+  checkNormal(cap, 0, 0, -1);
+  // A centre inside the pipe leaves through the nearest face.
+  SurfaceDistance in = surfaceDistance(w, 0.001, 0.0, 0.02, DepthMode::Use);
+  CHECK(in.dist == Approx(-(a - 0.001) / std::sqrt(2.0)).epsilon(1e-12));
+  CHECK(in.nx > 0.0);
+  // 2D disks ignore the depth: a point beyond the caps still sees the side face.
+  SurfaceDistance flat = surfaceDistance(w, a + 0.002, 0.0, 5.0, DepthMode::Ignore);
+  CHECK(flat.dist == Approx(0.002).epsilon(1e-12));
+}
+
+TEST_CASE("moving wall: distance follows its displacement", "[geometry]") {
+  Wall floor;
+  floor.name = "bottom";
+  floor.shape = Plane{};
+  floor.displacement = {0, -0.01, 0};
+  WallKernel w = makeWallKernel(floor, {});
+  CHECK(surfaceDistance(w, 0.3, 0.004, 0.1, DepthMode::Use).dist == Approx(0.014).epsilon(1e-12));
+}
+
+TEST_CASE("bounded plane: rim contact beyond its edge", "[geometry]") {
+  Wall plate;
+  plate.name = "guide";
+  Plane pl;
+  pl.point = {0, 0, 0};
+  pl.normal = {0, 1, 0};
+  pl.u = {1, 0, 0};
+  pl.halfU = 0.05;
+  pl.halfV = 0.02;
+  plate.shape = pl;
+  WallKernel w = makeWallKernel(plate, {});
+  SurfaceDistance d = surfaceDistance(w, 0.053, 0.004, 0.0, DepthMode::Use);
+  CHECK(d.dist == Approx(0.005).epsilon(1e-12));
+  checkNormal(d, 0.6, 0.8, 0);
+}
+
+TEST_CASE("cylinder: side, cap and rim", "[geometry]") {
+  Wall c;
+  c.name = "rod";
+  c.shape = Cylinder{{0, 0, 0}, {0, 0, 0.1}, 0.01};
+  WallKernel w = makeWallKernel(c, {});
+  CHECK(surfaceDistance(w, 0.013, 0, 0.05, DepthMode::Use).dist == Approx(0.003).epsilon(1e-12));
+  CHECK(surfaceDistance(w, 0.0, 0.005, 0.104, DepthMode::Use).dist == Approx(0.004).epsilon(1e-12));
+  CHECK(surfaceDistance(w, 0.013, 0, 0.104, DepthMode::Use).dist == Approx(0.005).epsilon(1e-12));
+}
+
+TEST_CASE("bad shapes are refused with the wall named", "[geometry]") {
+  Wall w;
+  w.name = "twisted";
+  w.shape = Prism{{{0, 0}, {0, 1}, {1, 0}}, 0, 1};  // clockwise
+  CHECK_THROWS_WITH(makeWallKernel(w, {}), Catch::Contains("twisted") && Catch::Contains("counter-clockwise"));
+  w.shape = Cylinder{{0, 0, 0}, {0, 0, 1}, -0.1};
+  CHECK_THROWS_WITH(makeWallKernel(w, {}), Catch::Contains("twisted") && Catch::Contains("radius"));
+}

@@ -1,0 +1,151 @@
+// Effect sets, checkpoints, thread independence and the dryer scene.
+#include <regex>
+#include <set>
+
+#include <catch2/catch.hpp>
+#include <fmt/format.h>
+
+#include "core/scenes/packing.hpp"
+#include "core/scenes/scene_file.hpp"
+#include "core/world.hpp"
+#include "support/helpers.hpp"
+
+using namespace dem;
+using dem::test::sourceFile;
+
+namespace {
+
+// The dryer scene with one field of [grain] replaced.
+std::string withGrainFriction(std::string text, double mu) {
+  return std::regex_replace(text, std::regex(R"(\[grain\]([^\[]*?)friction = 0\.0)"), fmt::format("[grain]$1friction = {}", mu));
+}
+
+bool hasEffect(const World& w, Effect e) { return w.effects().has(e); }
+
+}  // namespace
+
+TEST_CASE("the frictionless dryer allocates no rotation or history columns; the frictional one does", "[effects]") {
+  std::string text = sourceFile("assets/scenes/dryer_small.toml");
+  World plain(parseScene(text, "dryer_small"));
+  CHECK_FALSE(hasEffect(plain, Effect::Friction));
+  CHECK(hasEffect(plain, Effect::Gravity));
+  CHECK(hasEffect(plain, Effect::MovingWalls));
+  CHECK_FALSE(plain.particles().hasRotation());
+  CHECK(plain.particles().wx.empty());
+  CHECK(plain.particles().invInertia.empty());
+  CHECK(plain.historyBytes() == 0);
+
+  std::string frictional = withGrainFriction(text, 0.4);
+  REQUIRE(frictional != text);
+  World rough(parseScene(frictional, "dryer_small+friction"));
+  CHECK(hasEffect(rough, Effect::Friction));
+  CHECK(rough.particles().hasRotation());
+  CHECK(rough.particles().wx.size() == rough.particles().paddedSize());
+  CHECK(rough.historyBytes() > 0);
+  CHECK(rough.stateBytes() > plain.stateBytes());
+}
+
+TEST_CASE("effect names list what will run", "[effects]") {
+  EffectSet e = EffectSet{}.with(Effect::Gravity).with(Effect::Planar2D);
+  CHECK(effectNames(e) == std::vector<std::string>{"gravity", "planar_2d"});
+}
+
+TEST_CASE("checkpoint then restart equals an uninterrupted run bit for bit", "[checkpoint]") {
+  std::string dir = dem::test::scratchDir("checkpoint");
+  for (double mu : {0.0, 0.4}) {
+    std::string text = withGrainFriction(sourceFile("assets/scenes/dryer_small.toml"), mu);
+    // Straight through 0.24 s: two batches, the release at 0.2 s and some discharge.
+    World straight(parseScene(text, "dryer_small"));
+    straight.advanceTo(0.24);
+    World first(parseScene(text, "dryer_small"));
+    first.advanceTo(0.13);
+    std::string path = dir + fmt::format("/ckpt_{}.bin", mu);
+    first.writeCheckpoint(path);
+    World resumed = World::readCheckpoint(path);
+    CHECK(resumed.stateHash() == first.stateHash());
+    resumed.advanceTo(0.24);
+    INFO("friction " << mu);
+    CHECK(resumed.steps() == straight.steps());
+    CHECK(resumed.time() == straight.time());
+    CHECK(resumed.particles().size() == straight.particles().size());
+    CHECK(resumed.stateHash() == straight.stateHash());
+  }
+}
+
+TEST_CASE("checkpoint reader refuses files that are not checkpoints", "[checkpoint]") {
+  std::string dir = dem::test::scratchDir("checkpoint-bad");
+  std::string path = dir + "/not.bin";
+  { std::ofstream(path) << "hello, this is not a dem checkpoint"; }
+  CHECK_THROWS_WITH(World::readCheckpoint(path), Catch::Contains(path) && Catch::Contains("magic"));
+  CHECK_THROWS_WITH(World::readCheckpoint(dir + "/missing.bin"), Catch::Contains("missing.bin"));
+}
+
+TEST_CASE("golden state hash: 1 and 2 threads give the same state", "[threads]") {
+  for (double mu : {0.0, 0.5}) {
+    PackingOptions po;
+    po.particles = 6000;  // above the size where the loops go parallel
+    po.friction = mu;
+    std::uint64_t hash[2];
+    for (int t = 1; t <= 2; ++t) {
+      World w(packingScene(po));
+      w.setThreads(t);
+      for (int k = 0; k < 600; ++k) w.step();
+      hash[t - 1] = w.stateHash();
+    }
+    INFO("friction " << mu);
+    CHECK(hash[0] == hash[1]);
+  }
+}
+
+TEST_CASE("2D disks stay in the plane", "[effects]") {
+  World w(parseScene(R"(
+[simulation]
+dimension = 2
+[[wall]]
+name = "floor"
+type = "plane"
+point = [0, 0, 0]
+normal = [0, 1, 0]
+[[wall]]
+name = "pipe"
+type = "prism"
+vertices = [[0.05, 0.03], [0.07, 0.05], [0.05, 0.07], [0.03, 0.05]]
+[[emitter]]
+min = [0, 0.1, -1]
+max = [0.1, 0.2, 1]
+radius = 0.005
+)", "disks"));
+  CHECK(w.effects().has(Effect::Planar2D));
+  w.advanceTo(0.1);
+  const Particles& p = w.particles();
+  REQUIRE(p.size() > 0);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    CHECK(p.z[i] == 0.0);
+    CHECK(p.vz[i] == 0.0);
+  }
+}
+
+TEST_CASE("dryer: fills in coloured batches, releases, and grains leave through the outlet", "[scene]") {
+  World w(parseScene(sourceFile("assets/scenes/dryer_small.toml"), "dryer_small"));
+  CHECK(w.batchCount() == 2);
+  w.advanceTo(0.3);
+  const Particles& p = w.particles();
+  std::set<int> tags(p.tag.begin(), p.tag.begin() + static_cast<std::ptrdiff_t>(p.size()));
+  CHECK(tags == std::set<int>{0, 1});
+  CHECK(p.size() == 300);  // the metering bottom carries them: none is deleted
+  REQUIRE_FALSE(w.exits().empty());
+  for (const ExitRecord& e : w.exits()) CHECK(e.time > 0.2);  // only after the release
+  // The bottom moved down at 0.1 m/s from t = 0.2 s.
+  const Wall* bottom = nullptr;
+  for (const Wall& wall : w.walls())
+    if (wall.name == "bottom") bottom = &wall;
+  REQUIRE(bottom);
+  CHECK(bottom->displacement.y() == Approx(-0.1 * 0.1).margin(1e-5));
+  // Nothing escaped sideways or through a pipe: every grain is inside the chamber.
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    CHECK(p.x[i] > 0.0);
+    CHECK(p.x[i] < 0.3198);
+    CHECK(p.z[i] > 0.0);
+    CHECK(p.z[i] < 0.04);
+  }
+}
