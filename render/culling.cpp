@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <omp.h>
+
 namespace dem::render {
 
 namespace {
@@ -52,37 +54,53 @@ void OcclusionCuller::cull(const std::vector<ScreenSphere>& spheres, int width, 
   order_.resize(n);
   for (std::size_t k = 0; k < n; ++k) order_[count_[bucketOf(spheres[k].depth)]++] = static_cast<std::uint32_t>(k);
 
-  for (std::uint32_t k : order_) {
-    const ScreenSphere& s = spheres[k];
-    // Test: is some pixel centre of the disk not yet covered by a nearer surface?
-    const float rt = s.rpx + kGrow;
-    const float front = s.depth + s.radius;
-    const int j0 = std::max(0, static_cast<int>(std::ceil(s.sy - rt - 0.5f)));
-    const int j1 = std::min(height - 1, static_cast<int>(std::floor(s.sy + rt - 0.5f)));
-    bool visible = false;
-    for (int j = j0; j <= j1 && !visible; ++j) {
-      int i0, i1;
-      if (!rowSpan(s, rt, j, width, i0, i1)) continue;
-      const float* row = nearest_.data() + static_cast<std::size_t>(j) * width;
-      for (int i = i0; i <= i1; ++i)
-        if (row[i] <= front) {
-          visible = true;
-          break;
-        }
+  // Bands of rows are independent: a sphere hidden within a band would write nothing new
+  // there, so testing and occluding band by band keeps exactly the spheres the serial pass
+  // keeps. Each band has its own flags; they are OR-ed in depth order afterwards.
+  const int bands = n >= 4096 ? std::max(1, std::min(omp_get_max_threads(), height / 16)) : 1;
+  flags_.assign(static_cast<std::size_t>(bands) * n, 0);
+#pragma omp parallel for num_threads(bands) schedule(static, 1) if (bands > 1)
+  for (int b = 0; b < bands; ++b) {
+    const int rowLo = height * b / bands, rowHi = height * (b + 1) / bands - 1;
+    std::uint8_t* flags = flags_.data() + static_cast<std::size_t>(b) * n;
+    for (std::size_t q = 0; q < n; ++q) {
+      const ScreenSphere& s = spheres[order_[q]];
+      // Test: is some pixel centre of the disk not yet covered by a nearer surface?
+      const float rt = s.rpx + kGrow;
+      const float front = s.depth + s.radius;
+      const int j0 = std::max(rowLo, static_cast<int>(std::ceil(s.sy - rt - 0.5f)));
+      const int j1 = std::min(rowHi, static_cast<int>(std::floor(s.sy + rt - 0.5f)));
+      if (j0 > j1) continue;
+      bool visible = false;
+      for (int j = j0; j <= j1 && !visible; ++j) {
+        int i0, i1;
+        if (!rowSpan(s, rt, j, width, i0, i1)) continue;
+        const float* row = nearest_.data() + static_cast<std::size_t>(j) * width;
+        for (int i = i0; i <= i1; ++i)
+          if (row[i] <= front) {
+            visible = true;
+            break;
+          }
+      }
+      if (!visible) continue;  // hidden here, or no pixel centre in this band
+      flags[q] = 1;
+      // Occlude: the disk's pixel centres are at least as near as the centre depth.
+      const float r = s.rpx - kShrink;
+      if (r <= 0) continue;
+      const int o0 = std::max(rowLo, static_cast<int>(std::ceil(s.sy - r - 0.5f)));
+      const int o1 = std::min(rowHi, static_cast<int>(std::floor(s.sy + r - 0.5f)));
+      for (int j = o0; j <= o1; ++j) {
+        int i0, i1;
+        if (!rowSpan(s, r, j, width, i0, i1)) continue;
+        float* row = nearest_.data() + static_cast<std::size_t>(j) * width;
+        for (int i = i0; i <= i1; ++i) row[i] = std::max(row[i], s.depth);
+      }
     }
-    if (!visible) continue;  // hidden, or no pixel centre on screen
-    keep.push_back(k);
-    // Occlude: the disk's pixel centres are at least as near as the centre depth.
-    const float r = s.rpx - kShrink;
-    if (r <= 0) continue;
-    const int o0 = std::max(0, static_cast<int>(std::ceil(s.sy - r - 0.5f)));
-    const int o1 = std::min(height - 1, static_cast<int>(std::floor(s.sy + r - 0.5f)));
-    for (int j = o0; j <= o1; ++j) {
-      int i0, i1;
-      if (!rowSpan(s, r, j, width, i0, i1)) continue;
-      float* row = nearest_.data() + static_cast<std::size_t>(j) * width;
-      for (int i = i0; i <= i1; ++i) row[i] = std::max(row[i], s.depth);
-    }
+  }
+  for (std::size_t q = 0; q < n; ++q) {
+    bool any = false;
+    for (int b = 0; b < bands; ++b) any = any || flags_[static_cast<std::size_t>(b) * n + q];
+    if (any) keep.push_back(order_[q]);
   }
 }
 

@@ -20,7 +20,8 @@ struct ScreenSphere {
 /// unchanged, in both depth modes, and the kept spheres come out front to back.
 /// Measured (100k spheres, 10 layers, 1280x720): a first version used cells fully inside
 /// disks, and at 2-3 px radii almost every cell straddles an edge: it culled 0.03 %. Two passes
-/// (all occluders, then all tests) culled 79 % in ~12 ms; one sorted pass, ~5 ms.
+/// (all occluders, then all tests) culled 79 % in ~12 ms; one sorted pass, ~5 ms; split in
+/// row bands over 2 OpenMP threads, PARALLEL_MS.
 class OcclusionCuller {
  public:
   /// Appends to `keep` the indices of spheres that may be visible; the others are hidden or
@@ -31,6 +32,7 @@ class OcclusionCuller {
  private:
   std::vector<float> nearest_;  // per pixel, largest occluder depth
   std::vector<std::uint32_t> count_, order_;
+  std::vector<std::uint8_t> flags_;  // per band and depth-ordered sphere: kept
 };
 
 }  // namespace dem::render

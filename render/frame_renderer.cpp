@@ -32,6 +32,8 @@ FrameTimings& FrameTimings::operator+=(const FrameTimings& o) {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+constexpr std::size_t kPointsUpTo = 50000;  // spheres submitted; see render()
+
 double msSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
@@ -73,6 +75,8 @@ void main() {
   vCentre = vec4(c, r);
 #if POINTS
   float diam = 2.0 * r * uPixelsPerMetre;
+  // A 2 px margin keeps the disk exact (diam + 0.25 lost 0.5 % of edge pixels) and costs no
+  // measurable time: per-point setup, not fragments, is what points pay for.
   float size = ceil(diam) + 2.0;
   gl_PointSize = size;
   vScale = size / max(diam, 1e-6);
@@ -339,9 +343,6 @@ struct FrameRenderer::Impl {
     for (std::size_t i = 0; i < n; ++i) maxRadius = std::max(maxRadius, s.radius[i]);
     const Camera cam = frameCamera(options, frame.bounds, maxRadius);
     const bool ortho = cam.ortho;
-    const bool points = ortho && options.path != SpherePath::Quads &&
-                        2.0 * static_cast<double>(maxRadius) * cam.pixelsPerMetre + 3.0 <= static_cast<double>(maxPointSize);
-    lastPath = points ? "points" : "quads";
 
     // Colours, then the spheres that may be seen, packed relative to the camera origin.
     colours.resize(n);
@@ -376,6 +377,14 @@ struct FrameRenderer::Impl {
       packedColours[k] = colours[i];
     }
     local.submitted = m;
+
+    // Points carry one vertex per sphere instead of six, but llvmpipe sets each point up on
+    // its own; unculled 1280x720 draws (ms, points/quads): 10k 33/44, 20k 71/90, 40k 87/142,
+    // 70k 132/83, 100k 183/114. So Auto takes points up to 50k submitted spheres.
+    const bool fitsPoint = 2.0 * static_cast<double>(maxRadius) * cam.pixelsPerMetre + 3.0 <= static_cast<double>(maxPointSize);
+    const bool points = ortho && fitsPoint &&
+                        (options.path == SpherePath::Points || (options.path == SpherePath::Auto && m <= kPointsUpTo));
+    lastPath = points ? "points" : "quads";
 
     // Walls: planes get a slab 2 px thick so edge-on ones show as lines.
     std::vector<const Wall*> active;
