@@ -165,7 +165,13 @@ Legend Colourer::legend(const FrameInput& frame) const {
     case ColourScheme::Halves: {
       const Rgb* pair = options_.palette == Palette::ColourBlind ? kHalvesCb : kHalves;
       const double moment = std::isnan(options_.halvesTime) ? frame.releaseTime : options_.halvesTime;
-      l.title = frame.time >= moment ? "side at " + number(moment, "s") : "side now";
+      if (frame.time >= moment) {
+        char title[48];
+        std::snprintf(title, sizeof title, "side at %s", number(moment, "s").c_str());
+        l.title = title;
+      } else {
+        l.title = "side now";
+      }
       l.categories = {{pair[0], "left"}, {pair[1], "right"}};
       break;
     }
@@ -174,7 +180,7 @@ Legend Colourer::legend(const FrameInput& frame) const {
       bool speed = options_.colour == ColourScheme::Speed;
       l.title = speed ? "speed" : "time since release";
       for (int k = 0; k < 64; ++k) l.ramp.push_back(ramp(k / 63.0));
-      l.rampLow = "0";
+      l.rampLow.assign(1, '0');  // not = "0": GCC 12 raises a false -Wrestrict (PR 105651)
       l.rampHigh = speed ? number(speedMax(frame), "m/s") : number(ageMax(frame), "s");
       break;
     }

@@ -1,6 +1,7 @@
 // PNG and MP4 output: decoded back and checked; the recorder's files; colour state; options.
 #include <catch2/catch.hpp>
 
+#include <cstdio>
 #include <filesystem>
 
 #include "core/error.hpp"
@@ -53,7 +54,9 @@ TEST_CASE("PNG writer output decodes with the right size and pixels", "[render][
   fs::path dir = freshDir("png");
   Image image = pattern(67, 45);
   for (int level : {0, 1, 9}) {
-    std::string path = (dir / ("p" + std::to_string(level) + ".png")).string();
+    char name[16];
+    std::snprintf(name, sizeof name, "p%d.png", level);
+    std::string path = (dir / name).string();
     writePng(path, image, level);
     Image back = readPng(path);
     REQUIRE(back.width == 67);
