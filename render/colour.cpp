@@ -180,7 +180,7 @@ Legend Colourer::legend(const FrameInput& frame) const {
       bool speed = options_.colour == ColourScheme::Speed;
       l.title = speed ? "speed" : "time since release";
       for (int k = 0; k < 64; ++k) l.ramp.push_back(ramp(k / 63.0));
-      l.rampLow.assign(1, '0');  // not = "0": GCC 12 raises a false -Wrestrict (PR 105651)
+      l.rampLow.assign(1, '0');  // not = "0": GCC 12 -O3 gives a false -Wrestrict there
       l.rampHigh = speed ? number(speedMax(frame), "m/s") : number(ageMax(frame), "s");
       break;
     }
