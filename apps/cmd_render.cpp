@@ -1,12 +1,16 @@
 /// `dem render` and `dem bench render`, plus the view flags `dem run` shares.
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <string>
 
 #include "commands.hpp"
 #include "core/error.hpp"
+#include "core/world.hpp"
 #include "render/bench.hpp"
 #include "render/options.hpp"
+#include "render/recorder.hpp"
+#include "world_frame.hpp"
 
 namespace dem::app {
 
@@ -68,9 +72,21 @@ std::function<render::ViewOptions()> addViewOptions(CLI::App& cmd) {
   };
 }
 
-void addRenderCommands(CLI::App&) {
-  // `dem render CHECKPOINT --png FILE` needs the core's checkpoint reader; it is wired in
-  // cmd_run.cpp's side with render::renderPng once that exists.
+void addRenderCommands(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand("render", "Render a checkpoint to one PNG (front view by default)");
+  auto checkpoint = std::make_shared<std::string>();
+  auto png = std::make_shared<std::string>();
+  auto level = std::make_shared<int>(6);
+  cmd->add_option("checkpoint", *checkpoint, "Checkpoint written by dem run")->required();
+  cmd->add_option("--png", *png, "PNG file to write")->required();
+  cmd->add_option("--png-level", *level, "zlib level 0..9 (default 6)");
+  auto view = addViewOptions(*cmd);
+  cmd->callback([=]() {
+    render::ViewOptions v = view();
+    World world = World::readCheckpoint(*checkpoint);
+    render::renderPng(frameOf(world), v, *png, *level);
+    std::printf("wrote %s (%zu grains, t = %.4f s)\n", png->c_str(), world.particles().size(), world.time());
+  });
 }
 
 void addBenchRenderCommands(CLI::App& bench) {

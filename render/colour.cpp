@@ -77,9 +77,15 @@ double Colourer::speedMax(const FrameInput& frame) const {
   return std::max(1e-6, std::sqrt(2.0 * kGravity * h));
 }
 
+// Release time, or -inf for scenes without one (then age counts from arrival).
+static double releaseOf(const FrameInput& frame) {
+  return std::isfinite(frame.releaseTime) ? frame.releaseTime : -std::numeric_limits<double>::infinity();
+}
+
 double Colourer::ageMax(const FrameInput& frame) const {
   if (options_.ageMax > 0) return options_.ageMax;
-  return std::max(1e-3, frame.time - frame.releaseTime);
+  const double start = std::isfinite(frame.releaseTime) ? frame.releaseTime : 0.0;
+  return std::max(1e-3, frame.time - start);
 }
 
 void Colourer::colour(const FrameInput& frame, std::span<std::uint32_t> out) {
@@ -137,13 +143,14 @@ void Colourer::colour(const FrameInput& frame, std::span<std::uint32_t> out) {
       std::uint32_t lut[256];
       for (int k = 0; k < 256; ++k) lut[k] = packRgba(ramp(k / 255.0));
       constexpr double kUnseen = std::numeric_limits<double>::quiet_NaN();
+      const double release = releaseOf(frame);
       for (std::size_t i = 0; i < s.count; ++i) {
         std::uint32_t id = s.id[i];
         if (id >= firstSeen_.size())
           firstSeen_.resize(std::max<std::size_t>(id + 1, firstSeen_.size() * 2), kUnseen);
         if (std::isnan(firstSeen_[id])) firstSeen_[id] = frame.time;
         // Residence time counts from release, or from arrival for grains added later.
-        double age = frame.time - std::max(firstSeen_[id], frame.releaseTime);
+        double age = frame.time - std::max(firstSeen_[id], release);
         double t = std::clamp(age * scale, 0.0, 1.0);
         out[i] = lut[static_cast<int>(t * 255.0 + 0.5)];
       }

@@ -29,7 +29,8 @@ constexpr std::uint32_t packRgba(Rgb c) {
 }
 
 /// Colours spheres frame by frame. Halves remembers the side of each stable id from the
-/// chosen moment on; Age remembers when each id was first seen.
+/// chosen moment on; Age remembers when each id was first seen. A release time that is not
+/// finite (a scene without release) means halves never fix and age counts from arrival.
 class Colourer {
  public:
   explicit Colourer(const ViewOptions& options);

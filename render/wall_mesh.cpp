@@ -13,7 +13,7 @@ struct Colour3 {
   float r, g, b;
 };
 constexpr Colour3 kObstacle{0.42f, 0.44f, 0.48f};  // pipes, plates, cylinders
-constexpr Colour3 kPlane{0.80f, 0.81f, 0.83f};     // chamber walls
+constexpr Colour3 kPlane{0.90f, 0.91f, 0.93f};     // chamber walls: light, so dark grains stand out
 
 void tri(std::vector<WallVertex>& out, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
          const Eigen::Vector3d& c, const Eigen::Vector3d& n, Colour3 col) {
