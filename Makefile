@@ -1,4 +1,5 @@
 # Thin wrapper: the quick start is `make demo` and `make test`.
+MAKEFLAGS += --no-print-directory
 BUILD ?= build
 JOBS ?= 2
 CMAKE_ARGS ?=

@@ -62,7 +62,7 @@ void run(const RunOptions& o) {
   World& w = *world;
   std::string out = o.out.empty() ? fmt::format("out/{}", w.spec().name) : o.out;
   prepareOutputDir(out, o.out.empty());
-  std::unique_ptr<FrameHooks> frames = makeFrameHooks(o.frames, w);
+  std::unique_ptr<FrameHooks> frames = makeFrameHooks(o.frames, w, until);
 
   const OutputSpec& os = w.spec().output;
   SeriesWriter series(out + "/series.csv", restarted);
@@ -106,7 +106,10 @@ void run(const RunOptions& o) {
     progress.update(w.time(), w.steps());
   }
   progress.done();
-  if (frames) frames->finish();
+  if (frames) {
+    frames->last(w);
+    frames->finish();
+  }
   w.writeCheckpoint(out + "/checkpoint.bin");
   double wall = nowSeconds() - t0;
   std::uint64_t steps = w.steps() - steps0;

@@ -19,6 +19,8 @@ struct FrameOptions {
   std::string color = "layers";
   double frameInterval = 0.0;  ///< s of simulated time per frame; 0: the whole run in ~10 s of video
   bool colorBlind = false;
+  std::string view = "front";
+  std::string figuresDir;  ///< Fig. 3/4 style PNGs; empty: none
 };
 
 /// Receives the world after each step and decides itself when a frame is due.
@@ -26,6 +28,8 @@ class FrameHooks {
  public:
   virtual ~FrameHooks() = default;
   virtual void frame(const World& world) = 0;
+  /// The run's last state (after the final step, before finish()).
+  virtual void last(const World& world) = 0;
   virtual void finish() = 0;
   /// Wall seconds spent drawing and encoding so far.
   virtual double seconds() const = 0;
@@ -38,6 +42,6 @@ class FrameHooks {
 /// Registers --video, --frames, --every, --fps, --size, --color, ... on `run`.
 void addFrameOptions(CLI::App& run, FrameOptions& o);
 /// A sink for the options, or null when no picture was asked for (validates first).
-std::unique_ptr<FrameHooks> makeFrameHooks(const FrameOptions& o, const World& world);
+std::unique_ptr<FrameHooks> makeFrameHooks(const FrameOptions& o, const World& world, double until);
 
 }  // namespace dem::app

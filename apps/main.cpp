@@ -4,8 +4,10 @@
 
 #include "commands.hpp"
 #include "core/error.hpp"
+#include "omp_env.hpp"
 
 int main(int argc, char** argv) {
+  dem::app::ensurePassiveOpenMpWait(argv);
   CLI::App app{"dem: a SIMD discrete element engine with a headless renderer"};
   app.require_subcommand(1);
   dem::app::addRunCommands(app);

@@ -469,6 +469,15 @@ Eigen::AlignedBox3d World::bounds() const {
     }
   }
   if (spec_.outlet.enabled) box.extend(Eigen::Vector3d(box.min().x(), spec_.outlet.y, box.min().z()));
+  // Where a metering wall will have gone by the end of the run, so a camera framed on these
+  // bounds keeps the bed in view all the way (fixed over the run: no jittering camera).
+  const ReleaseSpec& r = spec_.release;
+  if (r.action == ReleaseSpec::Action::Move) {
+    double travel = std::max(0.0, spec_.simulation.until - r.time);
+    for (const Wall& w : walls_)
+      if (w.name == r.wall)
+        if (const auto* pl = std::get_if<Plane>(&w.shape)) box.extend(Eigen::Vector3d(box.min().x(), (pl->point + travel * r.velocity).y(), box.min().z()));
+  }
   return box;
 }
 

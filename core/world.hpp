@@ -85,7 +85,7 @@ class World {
   }
   /// Bytes held by particle columns, neighbour list and history.
   std::size_t stateBytes() const;
-  /// Box around walls (bounded ones), emitter regions and grains.
+  /// Box around emitter regions, obstacles, the outlet and the metering wall's end position.
   Eigen::AlignedBox3d bounds() const;
   /// Current diagnostics (kinetic energy summed in id order: independent of threads).
   Diagnostics diagnostics() const;

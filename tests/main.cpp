@@ -3,4 +3,9 @@
 #define CATCH_CONFIG_ENABLE_BENCHMARKING
 #include <catch2/catch.hpp>
 
-int main(int argc, char** argv) { return Catch::Session().run(argc, argv); }
+#include "apps/omp_env.hpp"
+
+int main(int argc, char** argv) {
+  dem::app::ensurePassiveOpenMpWait(argv);
+  return Catch::Session().run(argc, argv);
+}

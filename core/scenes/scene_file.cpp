@@ -143,6 +143,30 @@ std::vector<Eigen::Vector2d> lozenge(double cx, double cy, double a) {
   return {{cx, cy - a}, {cx + a, cy}, {cx, cy + a}, {cx - a, cy}};
 }
 
+// Clips a convex polygon to x0 <= x <= x1 (Sutherland-Hodgman against two lines; stays convex).
+std::vector<Eigen::Vector2d> clipX(const std::vector<Eigen::Vector2d>& poly, double x0, double x1) {
+  auto clip = [](const std::vector<Eigen::Vector2d>& in, double bound, double side) {
+    std::vector<Eigen::Vector2d> out;
+    for (std::size_t k = 0; k < in.size(); ++k) {
+      const Eigen::Vector2d& a = in[k];
+      const Eigen::Vector2d& b = in[(k + 1) % in.size()];
+      bool ina = side * (a.x() - bound) >= 0.0, inb = side * (b.x() - bound) >= 0.0;
+      if (ina) out.push_back(a);
+      if (ina != inb) {
+        double t = (bound - a.x()) / (b.x() - a.x());
+        out.emplace_back(bound, a.y() + t * (b.y() - a.y()));
+      }
+    }
+    // Drop repeated vertices (a vertex lying on the bound).
+    std::vector<Eigen::Vector2d> unique;
+    for (const Eigen::Vector2d& v : out)
+      if (unique.empty() || (v - unique.back()).norm() > 1e-12) unique.push_back(v);
+    if (unique.size() > 1 && (unique.front() - unique.back()).norm() <= 1e-12) unique.pop_back();
+    return unique;
+  };
+  return clip(clip(poly, x0, 1.0), x1, -1.0);
+}
+
 void parseWall(const Fields& f, const WallDefaults& defaults, std::vector<Wall>& walls) {
   std::string type = f.string("type", "");
   Wall w;
@@ -204,7 +228,7 @@ void parseWall(const Fields& f, const WallDefaults& defaults, std::vector<Wall>&
   } else if (type == "lozenge_array") {
     // Staggered rows of lozenge pipes. Diagonal neighbours face each other across the gap L:
     // horizontal pitch p = 2a + sqrt(2) L, row spacing p / 2, odd rows shifted by p / 2.
-    allow({"origin", "half_diagonal", "gap", "rows", "columns", "z"});
+    allow({"origin", "half_diagonal", "gap", "rows", "columns", "z", "clip_x"});
     auto o = f.numbers("origin", 2);
     double a = f.positive("half_diagonal", 0.0);
     double gap = f.positive("gap", 0.0);
@@ -213,13 +237,22 @@ void parseWall(const Fields& f, const WallDefaults& defaults, std::vector<Wall>&
     if (cols < 1) f.fail("columns", fmt::format("must be >= 1, got {}", cols));
     auto [z0, z1] = zRange(f);
     double pitch = 2.0 * a + std::numbers::sqrt2 * gap;
+    // Pipes cut by the side walls become half lozenges (triangles), as in the paper's dryer.
+    double cx0 = -std::numeric_limits<double>::infinity(), cx1 = std::numeric_limits<double>::infinity();
+    if (f.has("clip_x")) {
+      auto c = f.numbers("clip_x", 2);
+      if (!(c[1] > c[0])) f.fail("clip_x", fmt::format("must be [x0, x1] with x1 > x0, got [{}, {}]", c[0], c[1]));
+      cx0 = c[0]; cx1 = c[1];
+    }
     for (int r = 0; r < rows; ++r) {
       int n = r % 2 == 0 ? cols : cols + 1;
       double shift = r % 2 == 0 ? 0.5 * pitch : 0.0;
       for (int c = 0; c < n; ++c) {
         Wall pipe = w;
         pipe.name = fmt::format("{}[{},{}]", w.name, r, c);
-        pipe.shape = Prism{lozenge(o[0] + shift + c * pitch, o[1] + r * 0.5 * pitch, a), z0, z1};
+        auto poly = clipX(lozenge(o[0] + shift + c * pitch, o[1] + r * 0.5 * pitch, a), cx0, cx1);
+        if (poly.size() < 3) continue;  // entirely outside the chamber
+        pipe.shape = Prism{poly, z0, z1};
         walls.push_back(pipe);
       }
     }

@@ -1,5 +1,6 @@
 // The paper's contact law (Eqs. 3-5) against analytic solutions.
 #include <cmath>
+#include <cstdio>
 
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
@@ -202,4 +203,34 @@ per_batch = 250
   INFO(fmt::format("{} grains: floor force {:.5f} N, weight {:.5f} N", w.particles().size(), floor, weight));
   CHECK(w.particles().size() == 250);
   CHECK(floor == Approx(weight).epsilon(0.005));
+
+  // Precision: the same bed lifted to y = 1 m (a tower). Overlaps from fp32 absolute
+  // coordinates vs from double coordinates (what the kernels do: subtract in double).
+  const Particles& p = w.particles();
+  double errF = 0, errD = 0, overlapSum = 0;
+  int pairs = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      double rs = double(p.radius[i]) + double(p.radius[j]);
+      auto dist = [](double ax, double ay, double az, double bx, double by, double bz) {
+        return std::sqrt((ax - bx) * (ax - bx) + (ay - by) * (ay - by) + (az - bz) * (az - bz));
+      };
+      double exact = rs - dist(p.x[i], p.y[i], p.z[i], p.x[j], p.y[j], p.z[j]);
+      if (exact <= 0) continue;
+      auto f = [](double v) { return static_cast<double>(static_cast<float>(v)); };
+      double lifted = rs - dist(f(p.x[i]), f(p.y[i] + 1.0), f(p.z[i]), f(p.x[j]), f(p.y[j] + 1.0), f(p.z[j]));
+      float dx = static_cast<float>(p.x[i] - p.x[j]), dy = static_cast<float>((p.y[i] + 1.0) - (p.y[j] + 1.0)),
+            dz = static_cast<float>(p.z[i] - p.z[j]);
+      double kernel = rs - double(std::sqrt(dx * dx + dy * dy + dz * dz));
+      errF += std::abs(lifted - exact);
+      errD += std::abs(kernel - exact);
+      overlapSum += exact;
+      ++pairs;
+    }
+  double meanF = errF / pairs, meanD = errD / pairs;
+  std::printf("precision (%d contacts, bed lifted to y = 1 m): mean overlap error %.2g m from fp32 absolute positions, "
+              "%.2g m from double positions with an fp32 difference (%.1f %% and %.3f %% of a deep bed's 1e-6 m overlap)\n",
+              pairs, meanF, meanD, 100 * meanF / 1e-6, 100 * meanD / 1e-6);
+  CHECK(meanD < 1e-9);         // < 0.1 % of a deep bed's overlap
+  CHECK(meanF > 10.0 * meanD);  // what fp32 absolute coordinates would cost
 }

@@ -5,6 +5,7 @@
 
 #include "core/error.hpp"
 #include "core/geometry/wall_kernel.hpp"
+#include "core/scenes/scene_file.hpp"
 
 using namespace dem;
 
@@ -111,4 +112,33 @@ TEST_CASE("bad shapes are refused with the wall named", "[geometry]") {
   CHECK_THROWS_WITH(makeWallKernel(w, {}), Catch::Contains("twisted") && Catch::Contains("counter-clockwise"));
   w.shape = Cylinder{{0, 0, 0}, {0, 0, 1}, -0.1};
   CHECK_THROWS_WITH(makeWallKernel(w, {}), Catch::Contains("twisted") && Catch::Contains("radius"));
+}
+
+TEST_CASE("lozenge array: staggered pitch from the gap, half pipes clipped at the walls", "[geometry]") {
+  SceneSpec s = parseScene(R"(
+[[wall]]
+name = "pipe"
+type = "lozenge_array"
+origin = [0, 0.1]
+half_diagonal = 0.025
+gap = 0.04
+rows = 2
+columns = 3
+clip_x = [0, 0.319706]
+[[particle]]
+position = [0.1, 0.5, 0.0]
+radius = 0.005
+)", "array");
+  REQUIRE(s.walls.size() == 7);  // 3 + 4, the outer two of row 1 halved
+  const auto& full = std::get<Prism>(s.walls[0].shape).polygon;
+  const auto& half = std::get<Prism>(s.walls[3].shape).polygon;
+  CHECK(full.size() == 4);
+  CHECK(half.size() == 3);
+  for (const auto& v : half) CHECK(v.x() >= 0.0);
+  // Facing sides of diagonal neighbours are the gap L apart.
+  WallKernel a = makeWallKernel(s.walls[0], {});
+  const auto& up = std::get<Prism>(s.walls[4].shape).polygon;  // row 1, column 1: up and right
+  double minGap = 1e9;
+  for (const auto& v : up) minGap = std::min(minGap, surfaceDistance(a, v.x(), v.y(), 0.0, DepthMode::Ignore).dist);
+  CHECK(minGap == Approx(0.04).epsilon(1e-9));
 }
