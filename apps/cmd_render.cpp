@@ -104,6 +104,8 @@ void addBenchRenderCommands(CLI::App& bench) {
   cmd->add_flag("--no-video", *noVideo, "Skip encoding");
   cmd->add_flag("--no-png", *noPng, "Skip PNG writing");
   cmd->add_flag("--json", *json, "One JSON object instead of text");
+  auto noWalls = std::make_shared<bool>(false);
+  cmd->add_flag("--no-walls", *noWalls, "Leave out the chamber walls and pipes");
   auto view = addViewOptions(*cmd);
   cmd->callback([=]() {
     render::BenchOptions o = *opts;
@@ -112,6 +114,7 @@ void addBenchRenderCommands(CLI::App& bench) {
     if (o.spheres < 1) throw Error("--spheres: must be >= 1");
     o.video = !*noVideo;
     o.png = !*noPng;
+    o.walls = !*noWalls;
     render::BenchResult r = render::runRenderBench(o);
     std::fputs((*json ? render::toJson(r) + "\n" : render::toText(r)).c_str(), stdout);
   });

@@ -132,6 +132,7 @@ FrameInput SyntheticPacking::frame(double time, double drop) {
 BenchResult runRenderBench(const BenchOptions& o) {
   using Clock = std::chrono::steady_clock;
   SyntheticPacking pack(o.spheres, o.depthLayers);
+  if (!o.walls) pack.walls.clear();
   FrameRenderer renderer(o.view);
   const std::string stem = (std::filesystem::temp_directory_path() /
                             ("dem-bench-render-" + std::to_string(::getpid()))).string();

@@ -40,6 +40,7 @@ struct BenchOptions {
   ViewOptions view;
   bool video = true;        // encode each frame (temporary MP4, removed)
   bool png = true;          // write each frame as PNG (temporary, removed)
+  bool walls = true;        // draw the chamber walls and pipes
   int pngLevel = 1;
   std::string preset = "veryfast";
   std::string savePath;      // if set, the last frame is also written here as PNG

@@ -413,14 +413,6 @@ struct FrameRenderer::Impl {
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     Eigen::Vector3d light = Eigen::Vector3d(-0.35, 0.55, 0.75).normalized();  // eye space, upper left
     const Eigen::Vector3f lightF = light.cast<float>();
-    if (!wallVertices.empty()) {
-      glUseProgram(wallProgram);
-      setMatrix(wallProgram, "uView", cam.view);
-      setMatrix(wallProgram, "uProj", cam.proj);
-      glUniform3fv(glGetUniformLocation(wallProgram, "uLight"), 1, lightF.data());
-      glBindVertexArray(wallVao);
-      glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(wallVertices.size()));
-    }
     if (m > 0) {
       const bool exact = !ortho || options.depth == DepthMode::Exact;
       GLuint p = sphereProgram(points, ortho, exact);
@@ -445,6 +437,20 @@ struct FrameRenderer::Impl {
         glUniform1i(glGetUniformLocation(p, "uColours"), 1);
         glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(6 * m));
       }
+    }
+    if (!wallVertices.empty()) {
+      glUseProgram(wallProgram);
+      setMatrix(wallProgram, "uView", cam.view);
+      setMatrix(wallProgram, "uProj", cam.proj);
+      glUniform3fv(glGetUniformLocation(wallProgram, "uLight"), 1, lightF.data());
+      glBindVertexArray(wallVao);
+      // Drawn after the spheres so early depth tests drop wall fragments behind the bed, and
+      // with back faces culled (the projection's y flip makes front faces clockwise). Walls
+      // cost fill rate only: a full 1280x720 frame of wall is ~5 ms on llvmpipe, both ways.
+      glEnable(GL_CULL_FACE);
+      glFrontFace(GL_CW);
+      glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(wallVertices.size()));
+      glDisable(GL_CULL_FACE);
     }
     glFinish();
     local.drawMs = msSince(t1);

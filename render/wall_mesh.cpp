@@ -15,8 +15,13 @@ struct Colour3 {
 constexpr Colour3 kObstacle{0.42f, 0.44f, 0.48f};  // pipes, plates, cylinders
 constexpr Colour3 kPlane{0.90f, 0.91f, 0.93f};     // chamber walls: light, so dark grains stand out
 
-void tri(std::vector<WallVertex>& out, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-         const Eigen::Vector3d& c, const Eigen::Vector3d& n, Colour3 col) {
+// Emits a triangle wound counter-clockwise about its outward normal n, so the renderer can
+// cull back faces (half the wall fragments: the far cap of every slab and prism).
+void tri(std::vector<WallVertex>& out, const Eigen::Vector3d& a, const Eigen::Vector3d& b0,
+         const Eigen::Vector3d& c0, const Eigen::Vector3d& n, Colour3 col) {
+  const bool flip = (b0 - a).cross(c0 - a).dot(n) < 0;
+  const Eigen::Vector3d& b = flip ? c0 : b0;
+  const Eigen::Vector3d& c = flip ? b0 : c0;
   for (const Eigen::Vector3d* p : {&a, &b, &c})
     out.push_back({static_cast<float>(p->x()), static_cast<float>(p->y()), static_cast<float>(p->z()),
                    static_cast<float>(n.x()), static_cast<float>(n.y()), static_cast<float>(n.z()),
