@@ -1,7 +1,12 @@
-/// `dem bench pack`: a settled, gravity-loaded packing timed after settling.
+/// `dem bench pack` and `dem bench scaling`: a settled, gravity-loaded packing timed after
+/// settling. Every figure names the build's SIMD arch, the kernel and the thread count.
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <memory>
+#include <sstream>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -22,53 +27,121 @@ struct BenchOptions {
   int repeat = 3;
   double settle = 0.05;
   double friction = 0.0;
+  std::string kernel = "simd";
   bool json = false;
   std::string expectHash;
+  std::string sizes = "10000,100000,1000000";
 };
 
-void benchPack(const BenchOptions& o) {
+KernelKind parseKernel(const std::string& k) {
+  if (k == "simd") return KernelKind::Simd;
+  if (k == "scalar") return KernelKind::Scalar;
+  throw Error(fmt::format("--kernel must be simd or scalar, got '{}'", k));
+}
+
+/// Peak resident set of this process so far, bytes.
+double peakRssBytes() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) * 1024.0;
+}
+
+struct PackResult {
+  std::size_t particles = 0;
+  int threads = 1;
+  double pps = 0, nsPerContact = 0, contactsPerParticle = 0, bytesPerParticle = 0, rssPerParticle = 0;
+  double settleWall = 0, dt = 0;
+  std::uint64_t rebuilds = 0;
+  std::string hash;
+};
+
+PackResult runPack(const BenchOptions& o, std::size_t n) {
   PackingOptions po;
-  po.particles = o.n;
+  po.particles = n;
   po.friction = o.friction;
   World w(packingScene(po));
   w.setThreads(o.threads);
+  w.setKernel(parseKernel(o.kernel));
   // Settle: the grains drop from a loose lattice and come to rest under gravity.
   double t0 = nowSeconds();
   w.advanceTo(o.settle);
-  double settleWall = nowSeconds() - t0;
+  PackResult r;
+  r.settleWall = nowSeconds() - t0;
   double best = 1e300;
   std::uint64_t rebuilds0 = w.rebuilds();
-  for (int r = 0; r < o.repeat; ++r) {
+  for (int k = 0; k < o.repeat; ++k) {
     double s = nowSeconds();
-    for (int k = 0; k < o.steps; ++k) w.step();
+    for (int step = 0; step < o.steps; ++step) w.step();
     best = std::min(best, nowSeconds() - s);
   }
   Diagnostics d = w.diagnostics();
-  double n = static_cast<double>(w.particles().size());
-  double pps = n * o.steps / best;
+  double np = static_cast<double>(w.particles().size());
   double pairContacts = static_cast<double>(d.contacts - d.wallContacts);
-  double nsPerContact = best * 1e9 / o.steps / std::max(1.0, pairContacts);
-  std::uint64_t hash = w.stateHash();
-  std::string hashHex = fmt::format("{:016x}", hash);
-  double bytes = static_cast<double>(w.stateBytes()) / n;
+  r.particles = w.particles().size();
+  r.threads = w.threads();
+  r.pps = np * o.steps / best;
+  r.nsPerContact = best * 1e9 / o.steps / std::max(1.0, pairContacts);
+  r.contactsPerParticle = pairContacts / np;
+  r.bytesPerParticle = static_cast<double>(w.stateBytes()) / np;
+  r.rssPerParticle = peakRssBytes() / np;
+  r.rebuilds = w.rebuilds() - rebuilds0;
+  r.dt = w.timeStep().dt;
+  r.hash = fmt::format("{:016x}", w.stateHash());
+  return r;
+}
+
+void benchPack(const BenchOptions& o) {
+  PackResult r = runPack(o, o.n);
   if (o.json) {
-    std::printf("{\"bench\": \"pack\", \"particles\": %zu, \"steps\": %d, \"repeat\": %d, \"threads\": %d, \"kernel\": \"scalar\", "
+    std::printf("{\"bench\": \"pack\", \"particles\": %zu, \"steps\": %d, \"repeat\": %d, \"threads\": %d, \"kernel\": \"%s\", "
                 "\"arch\": \"%s\", \"friction\": %g, \"dt\": %g, \"particle_steps_per_s\": %.6g, \"ns_per_contact\": %.4g, "
-                "\"contacts_per_particle\": %.3f, \"bytes_per_particle\": %.1f, \"rebuilds\": %llu, \"settle_s\": %g, "
-                "\"settle_wall_s\": %.2f, \"state_hash\": \"%s\"}\n",
-                w.particles().size(), o.steps, o.repeat, w.threads(), archName(), o.friction, w.timeStep().dt, pps,
-                nsPerContact, pairContacts / n, bytes, static_cast<unsigned long long>(w.rebuilds() - rebuilds0), o.settle,
-                settleWall, hashHex.c_str());
+                "\"contacts_per_particle\": %.3f, \"bytes_per_particle\": %.1f, \"peak_rss_per_particle\": %.1f, "
+                "\"rebuilds\": %llu, \"settle_s\": %g, \"settle_wall_s\": %.2f, \"state_hash\": \"%s\"}\n",
+                r.particles, o.steps, o.repeat, r.threads, o.kernel.c_str(), archName(), o.friction, r.dt, r.pps,
+                r.nsPerContact, r.contactsPerParticle, r.bytesPerParticle, r.rssPerParticle,
+                static_cast<unsigned long long>(r.rebuilds), o.settle, r.settleWall, r.hash.c_str());
   } else {
-    std::printf("build: kernel scalar, arch %s, %d threads\n", archName(), w.threads());
-    std::printf("pack: %zu grains, friction %g, %d steps x %d repeats (min), dt %g s\n", w.particles().size(), o.friction,
-                o.steps, o.repeat, w.timeStep().dt);
-    std::printf("  %.4g particle-steps/s, %.3g ns per contact, %.2f contacts per particle, %.0f bytes per particle\n", pps,
-                nsPerContact, pairContacts / n, bytes);
-    std::printf("  state_hash %s\n", hashHex.c_str());
+    std::printf("build: kernel %s, arch %s, %d threads\n", o.kernel.c_str(), archName(), r.threads);
+    std::printf("pack: %zu grains, friction %g, %d steps x %d repeats (min), dt %g s\n", r.particles, o.friction, o.steps,
+                o.repeat, r.dt);
+    std::printf("  %.4g particle-steps/s, %.3g ns per contact, %.2f contacts per particle, %.0f bytes per particle "
+                "(peak RSS %.0f)\n",
+                r.pps, r.nsPerContact, r.contactsPerParticle, r.bytesPerParticle, r.rssPerParticle);
+    std::printf("  state_hash %s\n", r.hash.c_str());
   }
-  if (!o.expectHash.empty() && o.expectHash != hashHex)
-    throw Error(fmt::format("--expect-hash {}: state hash is {}", o.expectHash, hashHex));
+  if (!o.expectHash.empty() && o.expectHash != r.hash)
+    throw Error(fmt::format("--expect-hash {}: state hash is {}", o.expectHash, r.hash));
+}
+
+void benchScaling(const BenchOptions& o) {
+  std::vector<std::size_t> sizes;
+  std::stringstream ss(o.sizes);
+  for (std::string item; std::getline(ss, item, ',');) {
+    char* end = nullptr;
+    unsigned long long v = std::strtoull(item.c_str(), &end, 10);
+    if (item.empty() || *end != '\0' || v == 0) throw Error(fmt::format("--sizes: '{}' is not a positive integer", item));
+    sizes.push_back(static_cast<std::size_t>(v));
+  }
+  std::printf("build: kernel %s, arch %s, %d threads, friction %g, settle %g s, %d steps x %d repeats (min)\n",
+              o.kernel.c_str(), archName(), o.threads, o.friction, o.settle, o.steps, o.repeat);
+  std::printf("%10s %16s %12s %12s %14s %12s %10s\n", "particles", "particle-steps/s", "ns/p-step", "contacts/p",
+              "state B/p", "peakRSS B/p", "rebuilds");
+  for (std::size_t n : sizes) {
+    PackResult r = runPack(o, n);
+    std::printf("%10zu %16.4g %12.2f %12.2f %14.1f %12.1f %10llu\n", r.particles, r.pps, 1e9 / r.pps,
+                r.contactsPerParticle, r.bytesPerParticle, r.rssPerParticle, static_cast<unsigned long long>(r.rebuilds));
+    std::fflush(stdout);
+  }
+}
+
+void addCommon(CLI::App* p, const std::shared_ptr<BenchOptions>& o) {
+  p->add_option("--threads", o->threads, "Threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  p->add_option("--steps", o->steps, "Timed steps per repeat")->check(CLI::PositiveNumber);
+  p->add_option("--repeat", o->repeat, "Repeats (the minimum is reported)")->check(CLI::PositiveNumber);
+  p->add_option("--settle", o->settle, "Simulated settling time before timing, s")->check(CLI::NonNegativeNumber);
+  p->add_option("--friction", o->friction, "Coulomb friction (> 0 runs the history kernel)")->check(CLI::NonNegativeNumber);
+  p->add_option("--kernel", o->kernel, "Force kernel: simd (default) or scalar (the reference)")
+      ->check(CLI::IsMember({"simd", "scalar"}));
 }
 
 }  // namespace
@@ -77,14 +150,19 @@ void addBenchCommands(CLI::App& bench) {
   auto o = std::make_shared<BenchOptions>();
   CLI::App* p = bench.add_subcommand("pack", "Settled dense packing in a walled box (paper Table 1 parameters)");
   p->add_option("--n", o->n, "Number of grains")->check(CLI::PositiveNumber);
-  p->add_option("--threads", o->threads, "Threads (0: all cores)")->check(CLI::NonNegativeNumber);
-  p->add_option("--steps", o->steps, "Timed steps per repeat")->check(CLI::PositiveNumber);
-  p->add_option("--repeat", o->repeat, "Repeats (the minimum is reported)")->check(CLI::PositiveNumber);
-  p->add_option("--settle", o->settle, "Simulated settling time before timing, s")->check(CLI::NonNegativeNumber);
-  p->add_option("--friction", o->friction, "Coulomb friction (> 0 runs the history kernel)")->check(CLI::NonNegativeNumber);
+  addCommon(p, o);
   p->add_option("--expect-hash", o->expectHash, "Fail unless the final state hash equals this");
   p->add_flag("--json", o->json, "Print one JSON object");
   p->callback([o]() { benchPack(*o); });
+
+  auto so = std::make_shared<BenchOptions>();
+  so->steps = 200;
+  so->repeat = 2;
+  so->settle = 0.01;
+  CLI::App* s = bench.add_subcommand("scaling", "Particle-steps/s and bytes per particle over packing sizes");
+  s->add_option("--sizes", so->sizes, "Comma-separated particle counts (default 10000,100000,1000000)");
+  addCommon(s, so);
+  s->callback([so]() { benchScaling(*so); });
 }
 
 }  // namespace dem::app

@@ -301,9 +301,11 @@ void World::rebuild(bool sort) {
   std::unordered_map<std::uint32_t, std::vector<Kept>> pairHist, wallHist;
   if (friction && sort) {
     for (std::size_t i = 0; i + 1 < list_.start.size() && i < p_.size(); ++i) {
-      for (std::uint32_t s = list_.start[i]; s < list_.start[i + 1]; ++s)
-        if (list_.sx[s] != 0.0f || list_.sy[s] != 0.0f || list_.sz[s] != 0.0f)
-          pairHist[p_.id[i]].push_back({p_.id[list_.j[s]], list_.sx[s], list_.sy[s], list_.sz[s]});
+      for (std::uint32_t s = list_.start[i]; s < list_.start[i + 1]; ++s) {
+        std::size_t h = list_.historySlot(i, s - list_.start[i]);
+        if (list_.sx[h] != 0.0f || list_.sy[h] != 0.0f || list_.sz[h] != 0.0f)
+          pairHist[p_.id[i]].push_back({p_.id[list_.j[s]], list_.sx[h], list_.sy[h], list_.sz[h]});
+      }
       if (i + 1 < wallStart_.size())
         for (std::uint32_t s = wallStart_[i]; s < wallStart_[i + 1]; ++s)
           if (wsx_[s] != 0.0f || wsy_[s] != 0.0f || wsz_[s] != 0.0f)
@@ -339,14 +341,18 @@ void World::rebuild(bool sort) {
   wallStart_[n] = static_cast<std::uint32_t>(wallIndex_.size());
 
   if (friction && sort) {
-    std::size_t slots = list_.slots(), wslots = wallIndex_.size();
+    std::size_t slots = list_.historySlots(), wslots = wallIndex_.size();
     list_.sx.assign(slots, 0.0f); list_.sy.assign(slots, 0.0f); list_.sz.assign(slots, 0.0f);
     wsx_.assign(wslots, 0.0f); wsy_.assign(wslots, 0.0f); wsz_.assign(wslots, 0.0f);
     for (std::size_t i = 0; i < n; ++i) {
       if (auto it = pairHist.find(p_.id[i]); it != pairHist.end())
         for (const Kept& k : it->second)
           for (std::uint32_t s = list_.start[i]; s < list_.start[i + 1]; ++s)
-            if (p_.id[list_.j[s]] == k.partner) { list_.sx[s] = k.sx; list_.sy[s] = k.sy; list_.sz[s] = k.sz; break; }
+            if (p_.id[list_.j[s]] == k.partner) {
+              std::size_t h = list_.historySlot(i, s - list_.start[i]);
+              list_.sx[h] = k.sx; list_.sy[h] = k.sy; list_.sz[h] = k.sz;
+              break;
+            }
       if (auto it = wallHist.find(p_.id[i]); it != wallHist.end())
         for (const Kept& k : it->second)
           for (std::uint32_t s = wallStart_[i]; s < wallStart_[i + 1]; ++s)
@@ -368,7 +374,7 @@ void World::computeForces() {
   c.dt = timeStep_.dt;
   c.threads = threads_;
   c.partials = &partials_;
-  ForceTotals t = kernelFor(effects_).forces(c);
+  ForceTotals t = kernelFor(effects_, kernel_).forces(c);
   lastMaxOverlap_ = t.maxOverlap;
   lastContacts_ = t.pairSlots / 2 + t.wallContacts;
   lastWallContacts_ = t.wallContacts;
@@ -403,8 +409,9 @@ StepStatus World::step() {
   c.p = &p_;
   c.dt = dt;
   c.threads = threads_;
+  c.list = &list_;
   for (int a = 0; a < 3; ++a) c.gravity[a] = spec_.simulation.gravity[a];
-  const KernelEntry& k = kernelFor(effects_);
+  const KernelEntry& k = kernelFor(effects_, kernel_);
   double maxDisp = k.kickDrift(c);
 
   // Moving walls.
@@ -447,6 +454,8 @@ void World::advanceTo(double t) {
 std::size_t World::stateBytes() const {
   std::size_t b = p_.bytes();
   b += list_.start.capacity() * 4 + list_.j.capacity() * 4 + (list_.sx.capacity() + list_.sy.capacity() + list_.sz.capacity()) * 4;
+  b += list_.blockStart.capacity() * 4 + list_.bj.capacity() * 4 + list_.rec.capacity() * sizeof(PairRecord) +
+       list_.mot.capacity() * sizeof(MotionRecord);
   b += wallStart_.capacity() * 4 + wallIndex_.capacity() * 2 + (wsx_.capacity() + wsy_.capacity() + wsz_.capacity()) * 4;
   return b;
 }

@@ -101,6 +101,9 @@ class World {
   /// Threads used by the step loop.
   int threads() const { return threads_; }
   void setThreads(int n);
+  /// Force kernel: SIMD (default) or the scalar reference; both give the same state.
+  KernelKind kernel() const { return kernel_; }
+  void setKernel(KernelKind k) { kernel_ = k; }
 
   /// Writes the whole state so that restarting continues bit for bit.
   void writeCheckpoint(const std::string& path) const;
@@ -150,6 +153,7 @@ class World {
   std::size_t lastContacts_ = 0, lastWallContacts_ = 0;
   double lastWallForce_[3] = {0, 0, 0};
   int threads_ = 1;
+  KernelKind kernel_ = KernelKind::Simd;
   bool needRebuild_ = true;
 };
 

@@ -7,18 +7,22 @@
 namespace dem {
 
 namespace {
-template <std::uint32_t Bits>
+template <std::uint32_t Bits, KernelKind K>
 constexpr KernelEntry entry() {
   constexpr EffectSet e{Bits};
-  return {&kickDrift<e>, &kick<e>, &computeForces<e>};
+  if constexpr (K == KernelKind::Simd) return {&kickDrift<e, K>, &kick<e>, &computeForcesSimd<e>};
+  else return {&kickDrift<e, K>, &kick<e>, &computeForces<e>};
 }
-template <std::size_t... I>
+template <KernelKind K, std::size_t... I>
 constexpr std::array<KernelEntry, sizeof...(I)> makeTable(std::index_sequence<I...>) {
-  return {entry<static_cast<std::uint32_t>(I)>()...};
+  return {entry<static_cast<std::uint32_t>(I), K>()...};
 }
-constexpr auto kTable = makeTable(std::make_index_sequence<kKernelVariants>{});
+constexpr auto kScalarTable = makeTable<KernelKind::Scalar>(std::make_index_sequence<kKernelVariants>{});
+constexpr auto kSimdTable = makeTable<KernelKind::Simd>(std::make_index_sequence<kKernelVariants>{});
 }  // namespace
 
-const KernelEntry& kernelFor(EffectSet set) { return kTable[set.bits & kKernelEffectMask]; }
+const KernelEntry& kernelFor(EffectSet set, KernelKind kind) {
+  return (kind == KernelKind::Simd ? kSimdTable : kScalarTable)[set.bits & kKernelEffectMask];
+}
 
 }  // namespace dem

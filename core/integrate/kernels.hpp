@@ -1,21 +1,63 @@
 #pragma once
 /// Definitions of the step kernels (included by the instantiation files only).
+///
+/// Two force kernels per effect set: computeForces, the scalar reference (a loop over particles
+/// and their CSR neighbours), and computeForcesSimd, vectorised over particles: the lanes are
+/// kLanes consecutive (spatially sorted) particles, the loop runs over the slot-major rows of
+/// their block (NeighborList), and each row's partners come as packed records transposed in
+/// registers (core/simd/records.hpp). Both evaluate the same template contactForce<E, T> in the
+/// same order per particle, so they agree bit for bit (tested); walls stay scalar and shared
+/// (a few contacts per wall-touching grain, not worth lanes).
 #include <omp.h>
 
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 #include "core/integrate/stepper.hpp"
+#include "core/simd/records.hpp"
 
 namespace dem {
 
-template <EffectSet E>
+/// Copies the kernels' inputs into the packed records (after a rebuild: new order or count).
+inline void packRecords(const Particles& p, NeighborList& L) {
+  const std::size_t np = p.paddedSize();
+  L.rec.resize(np + 1);
+  L.mot.resize(np + 1);
+  const bool rot = p.hasRotation();
+  for (std::size_t i = 0; i < np; ++i) {
+    L.rec[i] = {p.x[i], p.y[i], p.z[i], p.radius[i], p.invMass[i]};
+    MotionRecord m;
+    m.ux = p.ux[i]; m.uy = p.uy[i]; m.uz = p.uz[i];
+    if (rot) { m.wx = p.wx[i]; m.wy = p.wy[i]; m.wz = p.wz[i]; }
+    L.mot[i] = m;
+  }
+  // The dummy partner of padding slots: far from everything, so its lanes never touch.
+  L.rec[np] = {1e18, 1e18, 1e18, 0.0f, 1.0f};
+  L.mot[np] = MotionRecord{};
+  L.packed = true;
+  L.packedN = p.size();
+}
+
+template <EffectSet E, KernelKind K>
 double kickDrift(StepContext& c) {
   Particles& p = *c.p;
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
   const double h = 0.5 * c.dt;
   const double dt = c.dt;
   const double gx = c.gravity[0], gy = c.gravity[1], gz = c.gravity[2];
+  // The SIMD step refreshes the packed records here, fused with the drift that computes them
+  // (saves a pass over the columns per step); the scalar step leaves them stale.
+  PairRecord* rec = nullptr;
+  MotionRecord* mot = nullptr;
+  if (c.list) {
+    if (K == KernelKind::Simd && c.list->packed && c.list->packedN == p.size()) {
+      rec = c.list->rec.data();
+      mot = c.list->mot.data();
+    } else {
+      c.list->packed = false;
+    }
+  }
   double maxD2 = 0.0;
 #pragma omp parallel for schedule(static) num_threads(c.threads) reduction(max : maxD2) if (n >= StepContext::kParallelMinParticles)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
@@ -45,6 +87,14 @@ double kickDrift(StepContext& c) {
       p.wx[i] += hf * p.tx[i] * ii;
       p.wy[i] += hf * p.ty[i] * ii;
       p.wz[i] += hf * p.tz[i] * ii;
+    }
+    if constexpr (K == KernelKind::Simd) {
+      if (rec) {
+        rec[i].x = p.x[i]; rec[i].y = p.y[i]; rec[i].z = p.z[i];
+        MotionRecord& m = mot[i];
+        m.ux = p.ux[i]; m.uy = p.uy[i]; m.uz = p.uz[i];
+        if constexpr (E.has(Effect::Friction)) { m.wx = p.wx[i]; m.wy = p.wy[i]; m.wz = p.wz[i]; }
+      }
     }
     // NaN fails every comparison; turn it into +inf so the caller sees it.
     if (!(d2 <= maxD2)) maxD2 = std::isnan(d2) ? std::numeric_limits<double>::infinity() : d2;
@@ -77,17 +127,24 @@ void kick(StepContext& c) {
 
 /// Force of one contact on particle i (Eqs. 3-5). n points from the partner to i; (vx, vy, vz)
 /// is v_i - v_partner at the centres; (qx, qy, qz) = r_i w_i + r_j w_j for the rotational part.
-/// The slip (s*) is the per-slot tangential history. Adds to f and t; returns the normal force.
-template <EffectSet E, class T>
+/// The slip (s*) is the per-slot tangential history. Adds to f and t where `on` (every lane of
+/// the reference, which passes true); returns the normal force. T is float (the reference) or
+/// Wide<float>; lanes that are off add exact zeros, so each lane's sum is the reference's.
+template <EffectSet E, class T, class M = bool>
 inline T contactForce(const ContactCoefficients& k, T dt, T mEff, T overlap, T nx, T ny, T nz, T vx, T vy,
                       T vz, T ri, T qx, T qy, T qz, T& sx, T& sy, T& sz, T& fx, T& fy, T& fz, T& tx, T& ty,
-                      T& tz) {
+                      T& tz, M on = true) {
+  using std::abs;
+  using std::sqrt;
+  const T zero(0.0f);
+  auto add = [&](T& acc, T v) { acc += selectLanes(on, v, zero); };
+  const T kn(k.kn), ks(k.ks), muN(k.muN), muS(k.muS), mu(k.friction);
   T vn = vx * nx + vy * ny + vz * nz;
-  T fn = k.kn * overlap;
-  if constexpr (E.has(Effect::NormalDamping)) fn = normalForce<T>(k.kn, k.muN, mEff, overlap, vn);
-  fx += fn * nx;
-  fy += fn * ny;
-  fz += fn * nz;
+  T fn = kn * overlap;
+  if constexpr (E.has(Effect::NormalDamping)) fn = normalForce<T>(kn, muN, mEff, overlap, vn);
+  add(fx, fn * nx);
+  add(fy, fn * ny);
+  add(fz, fn * nz);
   if constexpr (E.has(Effect::Friction)) {
     // Contact-point velocity: v_i - v_j + (w_i r_i + w_j r_j) x (-n).
     T cx = vx - (qy * nz - qz * ny);
@@ -100,24 +157,99 @@ inline T contactForce(const ContactCoefficients& k, T dt, T mEff, T overlap, T n
     sx = sx - sn * nx + utx * dt;
     sy = sy - sn * ny + uty * dt;
     sz = sz - sn * nz + utz * dt;
-    T fsx = -k.ks * sx, fsy = -k.ks * sy, fsz = -k.ks * sz;
+    T fsx = -ks * sx, fsy = -ks * sy, fsz = -ks * sz;
     T fs2 = fsx * fsx + fsy * fsy + fsz * fsz;
-    T cap = k.friction * std::abs(fn);
-    if (fs2 > cap * cap) {
-      // Coulomb cap of Eq. 4; the slip is shortened to match (sliding).
-      T scale = cap / std::sqrt(fs2);
-      fsx *= scale; fsy *= scale; fsz *= scale;
-      sx = -fsx / k.ks; sy = -fsy / k.ks; sz = -fsz / k.ks;
+    T cap = mu * abs(fn);
+    if constexpr (std::is_same_v<T, float>) {
+      if (fs2 > cap * cap) {
+        // Coulomb cap of Eq. 4; the slip is shortened to match (sliding).
+        T scale = cap / sqrt(fs2);
+        fsx *= scale; fsy *= scale; fsz *= scale;
+        sx = -fsx / ks; sy = -fsy / ks; sz = -fsz / ks;
+      }
+    } else {
+      auto capped = fs2 > cap * cap;
+      if (anyLane(capped)) {
+        // The same per lane; lanes not capped keep their values (not x * 1: the slip's
+        // -(-ks s) / ks would not round-trip).
+        T scale = cap / sqrt(fs2);
+        fsx = selectLanes(capped, fsx * scale, fsx);
+        fsy = selectLanes(capped, fsy * scale, fsy);
+        fsz = selectLanes(capped, fsz * scale, fsz);
+        sx = selectLanes(capped, -fsx / ks, sx);
+        sy = selectLanes(capped, -fsy / ks, sy);
+        sz = selectLanes(capped, -fsz / ks, sz);
+      }
     }
-    T visc = k.muS * mEff;
+    T visc = muS * mEff;
     T ftx = fsx - visc * utx, fty = fsy - visc * uty, ftz = fsz - visc * utz;
-    fx += ftx; fy += fty; fz += ftz;
+    add(fx, ftx); add(fy, fty); add(fz, ftz);
     // Torque on i: (-r_i n) x F_t.
-    tx += -ri * (ny * ftz - nz * fty);
-    ty += -ri * (nz * ftx - nx * ftz);
-    tz += -ri * (nx * fty - ny * ftx);
+    add(tx, -ri * (ny * ftz - nz * fty));
+    add(ty, -ri * (nz * ftx - nx * ftz));
+    add(tz, -ri * (nx * fty - ny * ftx));
   }
   return fn;
+}
+
+/// Wall contacts of particle i (the candidates found at the last rebuild), added to its sums,
+/// then its force and torque stored. Scalar in both kernels, so they agree.
+template <EffectSet E>
+inline void finishParticle(StepContext& c, std::size_t i, float dt, float fx, float fy, float fz, float tx, float ty,
+                           float tz, ForceTotals& acc) {
+  Particles& p = *c.p;
+  const DepthMode depth = E.has(Effect::Planar2D) ? DepthMode::Ignore : DepthMode::Use;
+  const double xi = p.x[i], yi = p.y[i], zi = p.z[i];
+  const float ri = p.radius[i], imi = p.invMass[i];
+  const float vxi = p.ux[i], vyi = p.uy[i], vzi = p.uz[i];
+  float wxi = 0, wyi = 0, wzi = 0;
+  if constexpr (E.has(Effect::Friction)) { wxi = p.wx[i]; wyi = p.wy[i]; wzi = p.wz[i]; }
+  for (std::uint32_t s = c.wallStart[i]; s < c.wallStart[i + 1]; ++s) {
+    const WallKernel& w = c.walls[c.wallIndex[s]];
+    SurfaceDistance sd = w.active ? surfaceDistance(w, xi, yi, zi, depth) : SurfaceDistance{1e30, 0, 1, 0};
+    float overlap = ri - static_cast<float>(sd.dist);
+    if (overlap <= 0.0f) {
+      if constexpr (E.has(Effect::Friction)) { c.wsx[s] = 0; c.wsy[s] = 0; c.wsz[s] = 0; }
+      continue;
+    }
+    float nx = static_cast<float>(sd.nx), ny = static_cast<float>(sd.ny), nz = static_cast<float>(sd.nz);
+    float mEff = 1.0f / imi;
+    float qx = 0, qy = 0, qz = 0, sx = 0, sy = 0, sz = 0;
+    if constexpr (E.has(Effect::Friction)) {
+      qx = ri * wxi; qy = ri * wyi; qz = ri * wzi;
+      sx = c.wsx[s]; sy = c.wsy[s]; sz = c.wsz[s];
+    }
+    float bx = fx, by = fy, bz = fz;
+    contactForce<E, float>(w.coeff, dt, mEff, overlap, nx, ny, nz, vxi - static_cast<float>(w.vel[0]),
+                           vyi - static_cast<float>(w.vel[1]), vzi - static_cast<float>(w.vel[2]), ri, qx, qy, qz, sx,
+                           sy, sz, fx, fy, fz, tx, ty, tz);
+    if constexpr (E.has(Effect::Friction)) { c.wsx[s] = sx; c.wsy[s] = sy; c.wsz[s] = sz; }
+    acc.wallForce[0] += static_cast<double>(fx - bx);
+    acc.wallForce[1] += static_cast<double>(fy - by);
+    acc.wallForce[2] += static_cast<double>(fz - bz);
+    acc.maxOverlap = std::max(acc.maxOverlap, static_cast<double>(overlap));
+    ++acc.wallContacts;
+  }
+  p.fx[i] = fx; p.fy[i] = fy;
+  p.fz[i] = E.has(Effect::Planar2D) ? 0.0f : fz;
+  if constexpr (E.has(Effect::Friction)) {
+    p.tx[i] = E.has(Effect::Planar2D) ? 0.0f : tx;
+    p.ty[i] = E.has(Effect::Planar2D) ? 0.0f : ty;
+    p.tz[i] = tz;
+  }
+}
+
+/// Sums the per-chunk partials in chunk order (thread-count independent).
+inline ForceTotals reduceChunks(const ForceTotals* part, std::size_t chunks) {
+  ForceTotals total;
+  for (std::size_t ch = 0; ch < chunks; ++ch) {
+    const ForceTotals& a = part[ch];
+    total.maxOverlap = std::max(total.maxOverlap, a.maxOverlap);
+    total.pairSlots += a.pairSlots;
+    total.wallContacts += a.wallContacts;
+    for (int k = 0; k < 3; ++k) total.wallForce[k] += a.wallForce[k];
+  }
+  return total;
 }
 
 template <EffectSet E>
@@ -128,7 +260,6 @@ ForceTotals computeForces(StepContext& c) {
   const std::size_t chunks = (n + kChunk - 1) / kChunk;
   c.partials->resize(chunks);  // reuses its capacity: no allocation once warm
   ForceTotals* part = c.partials->data();
-  const DepthMode depth = E.has(Effect::Planar2D) ? DepthMode::Ignore : DepthMode::Use;
   const float dt = static_cast<float>(c.dt);
 #pragma omp parallel for schedule(static) num_threads(c.threads) if (static_cast<std::ptrdiff_t>(n) >= StepContext::kParallelMinParticles)
   for (std::ptrdiff_t ch = 0; ch < static_cast<std::ptrdiff_t>(chunks); ++ch) {
@@ -143,6 +274,8 @@ ForceTotals computeForces(StepContext& c) {
       if constexpr (E.has(Effect::Friction)) { wxi = p.wx[i]; wyi = p.wy[i]; wzi = p.wz[i]; }
       for (std::uint32_t s = L.start[i]; s < L.start[i + 1]; ++s) {
         std::uint32_t j = L.j[s];
+        [[maybe_unused]] std::size_t hs = 0;  // history slot (slot-major layout, shared with SIMD)
+        if constexpr (E.has(Effect::Friction)) hs = L.historySlot(i, s - L.start[i]);
         // Differences in double, then fp32: the overlap keeps its digits (README, Precision).
         float dx = static_cast<float>(xi - p.x[j]);
         float dy = static_cast<float>(yi - p.y[j]);
@@ -150,7 +283,7 @@ ForceTotals computeForces(StepContext& c) {
         float rs = ri + p.radius[j];
         float d2 = dx * dx + dy * dy + dz * dz;
         if (d2 >= rs * rs) {
-          if constexpr (E.has(Effect::Friction)) { L.sx[s] = 0; L.sy[s] = 0; L.sz[s] = 0; }
+          if constexpr (E.has(Effect::Friction)) { L.sx[hs] = 0; L.sy[hs] = 0; L.sz[hs] = 0; }
           continue;
         }
         float d = std::sqrt(d2);
@@ -163,60 +296,105 @@ ForceTotals computeForces(StepContext& c) {
         if constexpr (E.has(Effect::Friction)) {
           float rj = p.radius[j];
           qx = ri * wxi + rj * p.wx[j]; qy = ri * wyi + rj * p.wy[j]; qz = ri * wzi + rj * p.wz[j];
-          sx = L.sx[s]; sy = L.sy[s]; sz = L.sz[s];
+          sx = L.sx[hs]; sy = L.sy[hs]; sz = L.sz[hs];
         }
         contactForce<E, float>(c.pp, dt, mEff, overlap, nx, ny, nz, vxi - p.ux[j], vyi - p.uy[j], vzi - p.uz[j],
                                ri, qx, qy, qz, sx, sy, sz, fx, fy, fz, tx, ty, tz);
-        if constexpr (E.has(Effect::Friction)) { L.sx[s] = sx; L.sy[s] = sy; L.sz[s] = sz; }
+        if constexpr (E.has(Effect::Friction)) { L.sx[hs] = sx; L.sy[hs] = sy; L.sz[hs] = sz; }
         acc.maxOverlap = std::max(acc.maxOverlap, static_cast<double>(overlap));
         ++acc.pairSlots;
       }
-      // Walls: the candidates found at the last rebuild.
-      for (std::uint32_t s = c.wallStart[i]; s < c.wallStart[i + 1]; ++s) {
-        const WallKernel& w = c.walls[c.wallIndex[s]];
-        SurfaceDistance sd = w.active ? surfaceDistance(w, xi, yi, zi, depth) : SurfaceDistance{1e30, 0, 1, 0};
-        float overlap = ri - static_cast<float>(sd.dist);
-        if (overlap <= 0.0f) {
-          if constexpr (E.has(Effect::Friction)) { c.wsx[s] = 0; c.wsy[s] = 0; c.wsz[s] = 0; }
-          continue;
+      finishParticle<E>(c, i, dt, fx, fy, fz, tx, ty, tz, acc);
+    }
+    part[static_cast<std::size_t>(ch)] = acc;
+  }
+  return reduceChunks(part, chunks);
+}
+
+template <EffectSet E>
+ForceTotals computeForcesSimd(StepContext& c) {
+  using W = Wide<float>;
+  using std::sqrt;
+  constexpr std::size_t kL = kLanes;
+  constexpr bool kFriction = E.has(Effect::Friction);
+  constexpr bool kMotion = kFriction || E.has(Effect::NormalDamping);  // partner velocities needed
+  Particles& p = *c.p;
+  NeighborList& L = *c.list;
+  const std::size_t n = p.size();
+  if (!L.packed || L.packedN != n) packRecords(p, L);
+  const std::size_t chunks = (n + kChunk - 1) / kChunk;
+  c.partials->resize(chunks);
+  ForceTotals* part = c.partials->data();
+  const float dtf = static_cast<float>(c.dt);
+  const W dt(dtf), zero(0.0f), one(1.0f);
+  const PairRecord* rec = L.rec.data();
+  const MotionRecord* mot = L.mot.data();
+  static_assert(kChunk % kBlock == 0 && kBlock % kLanes == 0);
+#pragma omp parallel for schedule(static) num_threads(c.threads) if (static_cast<std::ptrdiff_t>(n) >= StepContext::kParallelMinParticles)
+  for (std::ptrdiff_t ch = 0; ch < static_cast<std::ptrdiff_t>(chunks); ++ch) {
+    ForceTotals acc;
+    const std::size_t b0 = static_cast<std::size_t>(ch) * (kChunk / kBlock);
+    const std::size_t b1 = std::min((n + kBlock - 1) / kBlock, b0 + kChunk / kBlock);
+    for (std::size_t b = b0; b < b1; ++b) {
+      const std::size_t depth = (L.blockStart[b + 1] - L.blockStart[b]) / kBlock;
+      for (std::size_t h = 0; h < kBlock; h += kL) {
+        const std::size_t base = b * kBlock + h;
+        if (base >= n) break;  // only padding lanes left
+        // The lanes' own particles: contiguous, aligned columns (padding lanes are inert).
+        const W ri = loadLanes<W>(&p.radius[base]), imi = loadLanes<W>(&p.invMass[base]);
+        W vxi = zero, vyi = zero, vzi = zero, wxi = zero, wyi = zero, wzi = zero;
+        if constexpr (kMotion) { vxi = loadLanes<W>(&p.ux[base]); vyi = loadLanes<W>(&p.uy[base]); vzi = loadLanes<W>(&p.uz[base]); }
+        if constexpr (kFriction) { wxi = loadLanes<W>(&p.wx[base]); wyi = loadLanes<W>(&p.wy[base]); wzi = loadLanes<W>(&p.wz[base]); }
+        W fx = zero, fy = zero, fz = zero, tx = zero, ty = zero, tz = zero;
+        W maxOv = zero, touching = zero;
+        for (std::size_t k = 0; k < depth; ++k) {
+          const std::size_t e = L.blockStart[b] + k * kBlock + h;
+          const std::uint32_t* row = &L.bj[e];
+          W dx, dy, dz, rj, imj;
+          loadPair<W>(rec, row, &p.x[base], &p.y[base], &p.z[base], dx, dy, dz, rj, imj);
+          W rs = ri + rj;
+          W d2 = dx * dx + dy * dy + dz * dz;
+          auto on = d2 < rs * rs;
+          if (!anyLane(on)) {
+            // No lane touches: skip the row (most rows near the end of a block are padding).
+            if constexpr (kFriction) { storeLanes(&L.sx[e], zero); storeLanes(&L.sy[e], zero); storeLanes(&L.sz[e], zero); }
+            continue;
+          }
+          W d = sqrt(d2);
+          W inv = one / d;
+          W nx = dx * inv, ny = dy * inv, nz = dz * inv;
+          W overlap = rs - d;
+          W mEff = one / (imi + imj);
+          W uxj = zero, uyj = zero, uzj = zero, wxj = zero, wyj = zero, wzj = zero;
+          if constexpr (kMotion) loadMotion<kFriction>(mot, row, uxj, uyj, uzj, wxj, wyj, wzj);
+          W qx = zero, qy = zero, qz = zero, sx = zero, sy = zero, sz = zero;
+          if constexpr (kFriction) {
+            qx = ri * wxi + rj * wxj; qy = ri * wyi + rj * wyj; qz = ri * wzi + rj * wzj;
+            sx = loadLanes<W>(&L.sx[e]); sy = loadLanes<W>(&L.sy[e]); sz = loadLanes<W>(&L.sz[e]);
+          }
+          contactForce<E, W>(c.pp, dt, mEff, overlap, nx, ny, nz, vxi - uxj, vyi - uyj, vzi - uzj, ri, qx, qy, qz, sx,
+                             sy, sz, fx, fy, fz, tx, ty, tz, on);
+          if constexpr (kFriction) {
+            storeLanes(&L.sx[e], selectLanes(on, sx, zero));
+            storeLanes(&L.sy[e], selectLanes(on, sy, zero));
+            storeLanes(&L.sz[e], selectLanes(on, sz, zero));
+          }
+          maxOv = maxWide(maxOv, selectLanes(on, overlap, zero));
+          touching += selectLanes(on, one, zero);
         }
-        float nx = static_cast<float>(sd.nx), ny = static_cast<float>(sd.ny), nz = static_cast<float>(sd.nz);
-        float mEff = 1.0f / imi;
-        float qx = 0, qy = 0, qz = 0, sx = 0, sy = 0, sz = 0;
-        if constexpr (E.has(Effect::Friction)) {
-          qx = ri * wxi; qy = ri * wyi; qz = ri * wzi;
-          sx = c.wsx[s]; sy = c.wsy[s]; sz = c.wsz[s];
-        }
-        float bx = fx, by = fy, bz = fz;
-        contactForce<E, float>(w.coeff, dt, mEff, overlap, nx, ny, nz, vxi - static_cast<float>(w.vel[0]),
-                               vyi - static_cast<float>(w.vel[1]), vzi - static_cast<float>(w.vel[2]), ri, qx, qy,
-                               qz, sx, sy, sz, fx, fy, fz, tx, ty, tz);
-        if constexpr (E.has(Effect::Friction)) { c.wsx[s] = sx; c.wsy[s] = sy; c.wsz[s] = sz; }
-        acc.wallForce[0] += static_cast<double>(fx - bx);
-        acc.wallForce[1] += static_cast<double>(fy - by);
-        acc.wallForce[2] += static_cast<double>(fz - bz);
-        acc.maxOverlap = std::max(acc.maxOverlap, static_cast<double>(overlap));
-        ++acc.wallContacts;
-      }
-      p.fx[i] = fx; p.fy[i] = fy;
-      p.fz[i] = E.has(Effect::Planar2D) ? 0.0f : fz;
-      if constexpr (E.has(Effect::Friction)) {
-        p.tx[i] = E.has(Effect::Planar2D) ? 0.0f : tx;
-        p.ty[i] = E.has(Effect::Planar2D) ? 0.0f : ty;
-        p.tz[i] = tz;
+        acc.maxOverlap = std::max(acc.maxOverlap, static_cast<double>(maxLanes(maxOv)));
+        acc.pairSlots += static_cast<std::size_t>(sumLanes(touching));
+        // Walls and the stores, per lane in particle order (as the reference).
+        alignas(64) float bfx[kL], bfy[kL], bfz[kL], btx[kL], bty[kL], btz[kL];
+        storeLanes(bfx, fx); storeLanes(bfy, fy); storeLanes(bfz, fz);
+        storeLanes(btx, tx); storeLanes(bty, ty); storeLanes(btz, tz);
+        for (std::size_t l = 0; l < kL && base + l < n; ++l)
+          finishParticle<E>(c, base + l, dtf, bfx[l], bfy[l], bfz[l], btx[l], bty[l], btz[l], acc);
       }
     }
     part[static_cast<std::size_t>(ch)] = acc;
   }
-  ForceTotals total;
-  for (std::size_t ch = 0; ch < chunks; ++ch) {
-    const ForceTotals& a = part[ch];
-    total.maxOverlap = std::max(total.maxOverlap, a.maxOverlap);
-    total.pairSlots += a.pairSlots;
-    total.wallContacts += a.wallContacts;
-    for (int k = 0; k < 3; ++k) total.wallForce[k] += a.wallForce[k];
-  }
-  return total;
+  return reduceChunks(part, chunks);
 }
 
 }  // namespace dem

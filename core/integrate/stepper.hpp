@@ -45,8 +45,14 @@ struct StepContext {
 /// Fixed chunk of particles whose partial sums are reduced in order (thread-count independent).
 inline constexpr std::size_t kChunk = 1024;
 
-/// First half kick and drift; returns the largest displacement from x0 (m).
-template <EffectSet E>
+/// Which force kernel a world runs: the scalar reference or the SIMD one (same results).
+enum class KernelKind : std::uint8_t { Scalar, Simd };
+/// "scalar" or "simd".
+inline const char* kernelName(KernelKind k) { return k == KernelKind::Simd ? "simd" : "scalar"; }
+
+/// First half kick and drift; returns the largest displacement from x0 (m). The Simd variant
+/// also refreshes the packed records the SIMD force kernel reads (c.list, when set).
+template <EffectSet E, KernelKind K>
 double kickDrift(StepContext& c);
 /// Second half kick.
 template <EffectSet E>
@@ -54,6 +60,9 @@ void kick(StepContext& c);
 /// Zeroes and accumulates forces (and torques) from particle and wall contacts.
 template <EffectSet E>
 ForceTotals computeForces(StepContext& c);
+/// The same, vectorised over particles (lanes = consecutive sorted particles); walls scalar.
+template <EffectSet E>
+ForceTotals computeForcesSimd(StepContext& c);
 
 /// One entry per kernel variant, picked once from the scene's effect set.
 struct KernelEntry {
@@ -61,7 +70,7 @@ struct KernelEntry {
   void (*kick)(StepContext&);
   ForceTotals (*forces)(StepContext&);
 };
-/// The table of variants, indexed by EffectSet.bits & kKernelEffectMask.
-const KernelEntry& kernelFor(EffectSet set);
+/// The table of variants, indexed by EffectSet.bits & kKernelEffectMask, per kernel kind.
+const KernelEntry& kernelFor(EffectSet set, KernelKind kind = KernelKind::Simd);
 
 }  // namespace dem

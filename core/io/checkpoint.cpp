@@ -139,7 +139,7 @@ World World::readCheckpoint(const std::string& path) {
   w.rebuilds_ = rebuilds;
   r.vec(w.list_.sx); r.vec(w.list_.sy); r.vec(w.list_.sz);
   r.vec(w.wsx_); r.vec(w.wsy_); r.vec(w.wsz_);
-  if (w.effects_.has(Effect::Friction) && (w.list_.sx.size() != w.list_.slots() || w.wsx_.size() != w.wallIndex_.size()))
+  if (w.effects_.has(Effect::Friction) && (w.list_.sx.size() != w.list_.historySlots() || w.wsx_.size() != w.wallIndex_.size()))
     throw Error(fmt::format("{}: checkpoint history does not match the rebuilt neighbour list", path));
   r.pod(w.lastMaxOverlap_); r.pod(w.lastContacts_); r.pod(w.lastWallContacts_); r.pod(w.lastWallForce_);
   return w;

@@ -115,6 +115,20 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
     }
   }
   list.start[n] = static_cast<std::uint32_t>(list.j.size());
+
+  // Slot-major re-layout per block (see NeighborList); padding slots point at the dummy.
+  std::size_t blocks = padded(n) / kBlock;
+  std::uint32_t dummy = list.dummy();
+  list.blockStart.assign(blocks + 1, 0);
+  for (std::size_t b = 0; b < blocks; ++b) {
+    std::uint32_t depth = 0;
+    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) depth = std::max(depth, list.start[i + 1] - list.start[i]);
+    list.blockStart[b + 1] = list.blockStart[b] + depth * static_cast<std::uint32_t>(kBlock);
+  }
+  list.bj.assign(list.blockStart[blocks], dummy);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::uint32_t s = list.start[i]; s < list.start[i + 1]; ++s) list.bj[list.historySlot(i, s - list.start[i])] = list.j[s];
+  list.packed = false;
 }
 
 }  // namespace dem

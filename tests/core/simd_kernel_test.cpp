@@ -1,0 +1,192 @@
+// The SIMD force kernel against the scalar reference, for every effect set.
+//
+// Tolerance: none. Both kernels evaluate contactForce<E, T> with the same operations in the
+// same order per particle (no FMA, differences taken in double in both), masked lanes add exact
+// zeros, so forces, torques and tangential history must agree bit for bit; a mismatch of one ulp
+// is a real divergence (e.g. an implicit FMA or a reordered sum), not noise.
+#include <cstring>
+#include <random>
+
+#include <catch2/catch.hpp>
+
+#include "core/integrate/stepper.hpp"
+#include "core/scenes/packing.hpp"
+#include "core/world.hpp"
+
+using namespace dem;
+
+namespace {
+
+// A jittered, slightly compressed lattice: most neighbour pairs overlap by up to ~2 % of d, a few
+// are in the skin only; random predicted and angular velocities and history. n is chosen so the
+// last block has padding lanes (tails).
+struct Fixture {
+  Particles p{RotationColumns::Present};
+  CellGrid grid;
+  NeighborList list;
+  std::vector<std::uint32_t> wallStart;
+  std::vector<std::uint16_t> wallIndex;
+  std::vector<ForceTotals> partials;
+  Dimension dim;
+
+  Fixture(std::size_t n, Dimension d, unsigned seed) : dim(d) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const double diam = 0.01, pitch = 0.99 * diam;
+    int side = d == Dimension::Three ? static_cast<int>(std::ceil(std::cbrt(double(n)))) : static_cast<int>(std::ceil(std::sqrt(double(n))));
+    for (std::size_t k = 0; k < n; ++k) {
+      ParticleInit q;
+      int ix = static_cast<int>(k % side), iy = static_cast<int>((k / side) % side), iz = static_cast<int>(k / side / side);
+      // Offset far from the origin (a tall tower) so the double differences matter.
+      q.x = 0.3 + ix * pitch + 0.01 * diam * u(rng);
+      q.y = 1.0 + iy * pitch + 0.01 * diam * u(rng);
+      q.z = d == Dimension::Three ? 0.2 + iz * pitch + 0.01 * diam * u(rng) : 0.0;
+      q.radius = static_cast<float>(0.5 * diam * (1.0 + 0.05 * u(rng)));
+      p.add(q);
+    }
+    std::vector<ParticleIndex> order;
+    grid.sortParticles(p, 0.012f, d, order);
+    grid.buildNeighbors(p, 0.012f, 0.002f, d, list);
+    for (std::size_t i = 0; i < n; ++i) {
+      p.ux[i] = static_cast<float>(0.1 * u(rng)); p.uy[i] = static_cast<float>(0.1 * u(rng));
+      p.uz[i] = d == Dimension::Three ? static_cast<float>(0.1 * u(rng)) : 0.0f;
+      p.wx[i] = static_cast<float>(10 * u(rng)); p.wy[i] = static_cast<float>(10 * u(rng)); p.wz[i] = static_cast<float>(10 * u(rng));
+    }
+    std::size_t slots = list.historySlots();
+    list.sx.assign(slots, 0.0f); list.sy.assign(slots, 0.0f); list.sz.assign(slots, 0.0f);
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::uint32_t s = list.start[i]; s < list.start[i + 1]; ++s) {
+        std::size_t h = list.historySlot(i, s - list.start[i]);
+        list.sx[h] = static_cast<float>(2e-6 * u(rng)); list.sy[h] = static_cast<float>(2e-6 * u(rng));
+        list.sz[h] = static_cast<float>(2e-6 * u(rng));
+      }
+    wallStart.assign(n + 1, 0);
+  }
+
+  StepContext context(const ContactCoefficients& k, int threads) {
+    StepContext c;
+    c.p = &p;
+    c.list = &list;
+    c.wallStart = wallStart.data();
+    c.wallIndex = wallIndex.data();
+    c.pp = k;
+    c.dt = 5e-6;
+    c.threads = threads;
+    c.partials = &partials;
+    return c;
+  }
+};
+
+template <class C>
+bool sameBits(const C& a, const C& b, std::size_t n) {
+  return std::memcmp(a.data(), b.data(), n * sizeof(a[0])) == 0;
+}
+
+ContactCoefficients paperCoefficients() {
+  ContactCoefficients k;
+  k.kn = 5.5e5f; k.ks = 5.5e5f; k.muN = 600.0f; k.muS = 300.0f; k.friction = 0.5f;
+  return k;
+}
+
+// Runs one kernel on a copy of the fixture and returns the copy.
+Fixture run(const Fixture& f0, EffectSet e, KernelKind kind, const ContactCoefficients& k, ForceTotals* totals = nullptr,
+            int threads = 1) {
+  Fixture f = f0;
+  StepContext c = f.context(k, threads);
+  ForceTotals t = kernelFor(e, kind).forces(c);
+  if (totals) *totals = t;
+  return f;
+}
+
+void checkSame(const Fixture& a, const Fixture& b, bool friction) {
+  std::size_t n = a.p.size();
+  CHECK(sameBits(a.p.fx, b.p.fx, a.p.paddedSize()));
+  CHECK(sameBits(a.p.fy, b.p.fy, a.p.paddedSize()));
+  CHECK(sameBits(a.p.fz, b.p.fz, a.p.paddedSize()));
+  if (friction) {
+    CHECK(sameBits(a.p.tx, b.p.tx, n));
+    CHECK(sameBits(a.p.ty, b.p.ty, n));
+    CHECK(sameBits(a.p.tz, b.p.tz, n));
+    CHECK(sameBits(a.list.sx, b.list.sx, a.list.historySlots()));
+    CHECK(sameBits(a.list.sy, b.list.sy, a.list.historySlots()));
+    CHECK(sameBits(a.list.sz, b.list.sz, a.list.historySlots()));
+  }
+}
+
+}  // namespace
+
+TEST_CASE("simd kernel equals the scalar reference bit for bit, every effect set, tails included", "[simd]") {
+  for (Dimension d : {Dimension::Three, Dimension::Two}) {
+    for (std::size_t n : {std::size_t(1), std::size_t(37), std::size_t(1000), std::size_t(5003)}) {
+      Fixture f(n, d, 7u + static_cast<unsigned>(n));
+      for (std::uint32_t bits = 0; bits < kKernelVariants; ++bits) {
+        EffectSet e{bits};
+        if (e.has(Effect::Planar2D) != (d == Dimension::Two)) continue;
+        INFO("n " << n << " effects " << bits);
+        ForceTotals ts, tv;
+        Fixture a = run(f, e, KernelKind::Scalar, paperCoefficients(), &ts);
+        Fixture b = run(f, e, KernelKind::Simd, paperCoefficients(), &tv);
+        checkSame(a, b, e.has(Effect::Friction));
+        CHECK(ts.pairSlots == tv.pairSlots);
+        CHECK(ts.maxOverlap == tv.maxOverlap);
+        if (n >= 37) CHECK(ts.pairSlots > n);  // the fixture really has contacts
+        // Padding lanes stay inert.
+        for (std::size_t i = n; i < a.p.paddedSize(); ++i) CHECK(b.p.fx[i] == 0.0f);
+      }
+    }
+  }
+}
+
+TEST_CASE("simd specialisations equal the all-effects kernel with zeroed coefficients", "[simd]") {
+  for (Dimension d : {Dimension::Three, Dimension::Two}) {
+    Fixture f(1000, d, 3u);
+    const std::uint32_t dim = d == Dimension::Two ? static_cast<std::uint32_t>(Effect::Planar2D) : 0u;
+    const EffectSet all{dim | static_cast<std::uint32_t>(Effect::Gravity) | static_cast<std::uint32_t>(Effect::NormalDamping) |
+                        static_cast<std::uint32_t>(Effect::Friction)};
+    for (std::uint32_t extra : {0u, static_cast<std::uint32_t>(Effect::NormalDamping), static_cast<std::uint32_t>(Effect::Friction)}) {
+      EffectSet e{dim | extra};
+      ContactCoefficients k = paperCoefficients();
+      // Zero what e lacks: a specialisation is the general kernel with its terms switched off.
+      if (!e.has(Effect::NormalDamping)) k.muN = 0.0f;
+      if (!e.has(Effect::Friction)) { k.ks = 0.0f; k.muS = 0.0f; k.friction = 0.0f; }
+      INFO("effects " << e.bits);
+      for (KernelKind kind : {KernelKind::Scalar, KernelKind::Simd}) {
+        Fixture spec = run(f, e, kind, k), gen = run(f, all, kind, k);
+        CHECK(sameBits(spec.p.fx, gen.p.fx, f.p.size()));
+        CHECK(sameBits(spec.p.fy, gen.p.fy, f.p.size()));
+        CHECK(sameBits(spec.p.fz, gen.p.fz, f.p.size()));
+      }
+    }
+  }
+}
+
+TEST_CASE("simd kernel: 1 and 2 threads give the same forces and the same state hash", "[simd][threads]") {
+  Fixture f(6000, Dimension::Three, 11u);
+  EffectSet e{static_cast<std::uint32_t>(Effect::NormalDamping) | static_cast<std::uint32_t>(Effect::Friction)};
+  ForceTotals t1, t2;
+  Fixture a = run(f, e, KernelKind::Simd, paperCoefficients(), &t1, 1);
+  Fixture b = run(f, e, KernelKind::Simd, paperCoefficients(), &t2, 2);
+  checkSame(a, b, true);
+  CHECK(t1.pairSlots == t2.pairSlots);
+
+  // Whole worlds: the packing with friction, SIMD vs scalar and 1 vs 2 threads.
+  for (double mu : {0.0, 0.5}) {
+    PackingOptions po;
+    po.particles = 5000;
+    po.friction = mu;
+    std::uint64_t hash[3];
+    int k = 0;
+    for (auto [kind, threads] : {std::pair{KernelKind::Scalar, 1}, std::pair{KernelKind::Simd, 1}, std::pair{KernelKind::Simd, 2}}) {
+      World w(packingScene(po));
+      w.setKernel(kind);
+      w.setThreads(threads);
+      // Long enough for the bottom layers to hit the floor and the list to be rebuilt.
+      for (int s = 0; s < 3200; ++s) w.step();
+      CHECK(w.rebuilds() > 1);
+      hash[k++] = w.stateHash();
+    }
+    INFO("friction " << mu);
+    CHECK(hash[0] == hash[1]);
+    CHECK(hash[1] == hash[2]);
+  }
+}
