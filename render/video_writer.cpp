@@ -169,7 +169,13 @@ VideoWriter::VideoWriter(const std::string& path, const VideoOptions& options)
 
   m.check(avio_open(&m.format->pb, m.partPath.c_str(), AVIO_FLAG_WRITE),
           ("avio_open " + m.partPath).c_str());
-  m.check(avformat_write_header(m.format.get(), nullptr), "avformat_write_header");
+  // faststart moves the index to the front at finish (one copy of the file) so players and
+  // browsers can start before the whole file has arrived.
+  AVDictionary* muxOpts = nullptr;
+  av_dict_set(&muxOpts, "movflags", "+faststart", 0);
+  ret = avformat_write_header(m.format.get(), &muxOpts);
+  av_dict_free(&muxOpts);
+  m.check(ret, "avformat_write_header");
   m.headerWritten = true;
 }
 
@@ -237,6 +243,16 @@ VideoInfo probeVideo(const std::string& path) {
       int ret = avcodec_receive_frame(codec.get(), frame.get());
       if (ret == AVERROR(EAGAIN) || ret == AVERROR_EOF) return;
       check(ret, "avcodec_receive_frame");
+      if (info.frames == 0) {
+        std::unique_ptr<SwsContext, SwsDeleter> toRgb(sws_getContext(
+            frame->width, frame->height, static_cast<AVPixelFormat>(frame->format), frame->width,
+            frame->height, AV_PIX_FMT_RGBA, SWS_BILINEAR, nullptr, nullptr, nullptr));
+        if (!toRgb) throw Error("video " + path + ": sws_getContext: cannot convert the decoded frame to RGBA");
+        info.firstFrame.resize(frame->width, frame->height);
+        std::uint8_t* dst[1] = {info.firstFrame.rgba.data()};
+        const int dstStride[1] = {frame->width * 4};
+        check(sws_scale(toRgb.get(), frame->data, frame->linesize, 0, frame->height, dst, dstStride), "sws_scale");
+      }
       ++info.frames;
     }
   };

@@ -49,6 +49,7 @@ struct VideoInfo {
   long frames = 0;        // frames decoded
   double durationS = 0;   // container duration, s
   double fps = 0;         // average frame rate
+  Image firstFrame;       // the first decoded frame as RGBA (colour and orientation checks)
 };
 
 /// Opens `path` with libavformat and decodes its first video stream. Throws dem::Error

@@ -99,6 +99,16 @@ TEST_CASE("a short video reopens with the right codec, size, frame count and dur
   CHECK(info.frames == 45);
   CHECK(info.durationS == Approx(1.5).margin(0.02));
   CHECK(info.fps == Approx(30).margin(0.01));
+  // Colours survive RGB -> yuv420p -> RGB, the right way up: the first frame is the pattern.
+  REQUIRE(info.firstFrame.width == 160);
+  const Image source = pattern(160, 120);
+  for (auto [x, y] : {std::pair{8, 8}, std::pair{150, 10}, std::pair{20, 110}, std::pair{80, 60}}) {
+    const std::uint8_t* a = source.at(x, y);
+    const std::uint8_t* b = info.firstFrame.at(x, y);
+    INFO("pixel " << x << "," << y << ": " << int{a[0]} << "," << int{a[1]} << "," << int{a[2]} << " decoded as " << int{b[0]} << ","
+                  << int{b[1]} << "," << int{b[2]});
+    for (int c = 0; c < 3; ++c) CHECK(std::abs(int{a[c]} - int{b[c]}) <= 24);  // seen: <= 15
+  }
   CHECK_THROWS_WITH(VideoWriter((dir / "odd.mp4").string(), VideoOptions{161, 120, 30, 23, "veryfast"}), Catch::Contains("161x120"));
   CHECK_THROWS_WITH(probeVideo((dir / "none.mp4").string()), Catch::Contains("none.mp4"));
   {
