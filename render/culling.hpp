@@ -20,8 +20,10 @@ struct ScreenSphere {
 /// unchanged, in both depth modes, and the kept spheres come out front to back.
 /// Measured (100k spheres, 10 layers, 1280x720): a first version used cells fully inside
 /// disks, and at 2-3 px radii almost every cell straddles an edge: it culled 0.03 %. Two passes
-/// (all occluders, then all tests) culled 79 % in ~12 ms; one sorted pass, ~5 ms; split in
-/// row bands over 2 OpenMP threads, PARALLEL_MS.
+/// (all occluders, then all tests) culled 79 % in ~12 ms; one sorted pass, 7.6 ms; split in
+/// row bands over 2 OpenMP threads, 5.4 vs 14.5 ms in the same loaded run. With the second
+/// core busy elsewhere the bands lose (8 vs 14 ms); in `dem run` the simulation waits while a
+/// frame is drawn, so both cores are free. OMP_NUM_THREADS=1 gives one band.
 class OcclusionCuller {
  public:
   /// Appends to `keep` the indices of spheres that may be visible; the others are hidden or
