@@ -1,0 +1,54 @@
+// The dem program end to end: run, restart, info, bench.
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include <catch2/catch.hpp>
+
+#include "support/helpers.hpp"
+
+using dem::test::runDem;
+
+namespace {
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+}  // namespace
+
+TEST_CASE("dem run --restart continues bit for bit: the final checkpoints are byte-identical", "[checkpoint][cli]") {
+  std::string dir = dem::test::scratchDir("cli-restart");
+  std::string scene = std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer_small.toml";
+  auto a = runDem("run " + scene + " --until 0.22 --out " + dir + "/straight");
+  REQUIRE(a.exitCode == 0);
+  auto b = runDem("run " + scene + " --until 0.12 --out " + dir + "/first");
+  REQUIRE(b.exitCode == 0);
+  auto c = runDem("run --restart " + dir + "/first/checkpoint.bin --until 0.22 --out " + dir + "/first");
+  INFO(c.output);
+  REQUIRE(c.exitCode == 0);
+  std::string x = slurp(dir + "/straight/checkpoint.bin"), y = slurp(dir + "/first/checkpoint.bin");
+  REQUIRE(x.size() > 1000);
+  CHECK(x == y);
+  // The restarted run appended to the series: same rows as the straight run.
+  CHECK(slurp(dir + "/straight/series.csv") == slurp(dir + "/first/series.csv"));
+}
+
+TEST_CASE("dem bench pack --json prints the documented keys", "[cli][bench]") {
+  auto r = runDem("bench pack --n 500 --steps 50 --repeat 1 --settle 0.001 --json");
+  INFO(r.output);
+  REQUIRE(r.exitCode == 0);
+  for (const char* key : {"\"particle_steps_per_s\"", "\"particles\": 500", "\"steps\": 50", "\"contacts_per_particle\"",
+                          "\"bytes_per_particle\"", "\"state_hash\"", "\"arch\"", "\"threads\""})
+    CHECK(r.output.find(key) != std::string::npos);
+  auto wrong = runDem("bench pack --n 500 --steps 50 --repeat 1 --settle 0.001 --expect-hash 0123");
+  CHECK(wrong.exitCode == 1);
+  CHECK(wrong.output.find("--expect-hash") != std::string::npos);
+}
+
+TEST_CASE("dem --help and subcommand help exit 0", "[cli]") {
+  auto r = runDem("--help");
+  CHECK(r.exitCode == 0);
+  CHECK(r.output.find("run") != std::string::npos);
+  CHECK(runDem("run --help").exitCode == 0);
+  CHECK(runDem("bench pack --help").exitCode == 0);
+}
