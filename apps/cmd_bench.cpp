@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
+#include <optional>
 #include <memory>
 #include <sstream>
 #include <vector>
@@ -31,6 +33,8 @@ struct BenchOptions {
   bool json = false;
   std::string expectHash;
   std::string sizes = "10000,100000,1000000";
+  std::string cache;        // folder for settled checkpoints (reused across runs)
+  std::string lammpsData;   // write the settled packing as a LAMMPS data file
 };
 
 KernelKind parseKernel(const std::string& k) {
@@ -55,18 +59,60 @@ struct PackResult {
   std::string hash;
 };
 
-PackResult runPack(const BenchOptions& o, std::size_t n) {
+/// The settled packing's positions as a LAMMPS atom_style sphere data file (same box, same
+/// grains), so scripts/lammps_compare.sh times LAMMPS on the very state this engine times.
+void writeLammpsData(const World& w, const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw Error(fmt::format("--lammps-data {}: cannot open for writing", path));
+  const Particles& p = w.particles();
+  Eigen::AlignedBox3d box = w.bounds();
+  double top = box.min().y();
+  for (std::size_t i = 0; i < p.size(); ++i) top = std::max(top, p.y[i] + 2.0 * p.radius[i]);
+  std::fprintf(f, "dem settled packing, %zu grains, t = %.6g s\n\n%zu atoms\n1 atom types\n\n", p.size(), w.time(), p.size());
+  std::fprintf(f, "%.17g %.17g xlo xhi\n%.17g %.17g ylo yhi\n%.17g %.17g zlo zhi\n\nAtoms # sphere\n\n", box.min().x(),
+               box.max().x(), box.min().y(), top, box.min().z(), box.max().z());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    double r = p.radius[i], m = 1.0 / p.invMass[i];
+    double rho = m / (4.0 / 3.0 * 3.14159265358979323846 * r * r * r);
+    std::fprintf(f, "%u 1 %.9g %.9g %.17g %.17g %.17g\n", p.id[i] + 1, 2.0 * r, rho, p.x[i], p.y[i], p.z[i]);
+  }
+  std::fprintf(f, "\nVelocities\n\n");
+  for (std::size_t i = 0; i < p.size(); ++i)
+    std::fprintf(f, "%u %.9g %.9g %.9g 0 0 0\n", p.id[i] + 1, p.vx[i], p.vy[i], p.vz[i]);
+  if (std::fclose(f) != 0) throw Error(fmt::format("--lammps-data {}: write failed", path));
+}
+
+/// The packing settled for o.settle s, from o.cache when it holds one (settling a tall column
+/// takes far longer than timing it).
+World settledPack(const BenchOptions& o, std::size_t n, double& settleWall) {
+  std::string file;
+  if (!o.cache.empty()) {
+    std::filesystem::create_directories(o.cache);
+    file = fmt::format("{}/pack_n{}_mu{}_t{}.ckpt", o.cache, n, o.friction, o.settle);
+    if (std::filesystem::exists(file)) {
+      settleWall = 0;
+      return World::readCheckpoint(file);
+    }
+  }
   PackingOptions po;
   po.particles = n;
   po.friction = o.friction;
   World w(packingScene(po));
   w.setThreads(o.threads);
-  w.setKernel(parseKernel(o.kernel));
   // Settle: the grains drop from a loose lattice and come to rest under gravity.
   double t0 = nowSeconds();
   w.advanceTo(o.settle);
+  settleWall = nowSeconds() - t0;
+  if (!file.empty()) w.writeCheckpoint(file);
+  return w;
+}
+
+PackResult runPack(const BenchOptions& o, std::size_t n) {
   PackResult r;
-  r.settleWall = nowSeconds() - t0;
+  World w = settledPack(o, n, r.settleWall);
+  w.setThreads(o.threads);
+  w.setKernel(parseKernel(o.kernel));
+  if (!o.lammpsData.empty()) writeLammpsData(w, o.lammpsData);
   double best = 1e300;
   std::uint64_t rebuilds0 = w.rebuilds();
   for (int k = 0; k < o.repeat; ++k) {
@@ -140,6 +186,7 @@ void addCommon(CLI::App* p, const std::shared_ptr<BenchOptions>& o) {
   p->add_option("--repeat", o->repeat, "Repeats (the minimum is reported)")->check(CLI::PositiveNumber);
   p->add_option("--settle", o->settle, "Simulated settling time before timing, s")->check(CLI::NonNegativeNumber);
   p->add_option("--friction", o->friction, "Coulomb friction (> 0 runs the history kernel)")->check(CLI::NonNegativeNumber);
+  p->add_option("--cache", o->cache, "Folder for settled checkpoints, reused when present");
   p->add_option("--kernel", o->kernel, "Force kernel: simd (default) or scalar (the reference)")
       ->check(CLI::IsMember({"simd", "scalar"}));
 }
@@ -153,6 +200,7 @@ void addBenchCommands(CLI::App& bench) {
   addCommon(p, o);
   p->add_option("--expect-hash", o->expectHash, "Fail unless the final state hash equals this");
   p->add_flag("--json", o->json, "Print one JSON object");
+  p->add_option("--lammps-data", o->lammpsData, "Also write the settled packing as a LAMMPS data file");
   p->callback([o]() { benchPack(*o); });
 
   auto so = std::make_shared<BenchOptions>();

@@ -58,46 +58,69 @@ double kickDrift(StepContext& c) {
       c.list->packed = false;
     }
   }
+  // Raw restrict pointers and a sub-chunk buffer for the displacement: with the max/NaN test and
+  // the record stores inside it, GCC kept this loop scalar (25 % of a step at 1.6 contacts per
+  // grain, perf); split, the arithmetic loop vectorises and the other two are cheap.
+  double* __restrict x = p.x.data(); double* __restrict y = p.y.data(); double* __restrict z = p.z.data();
+  double* __restrict vx = p.vx.data(); double* __restrict vy = p.vy.data(); double* __restrict vz = p.vz.data();
+  float* __restrict ux = p.ux.data(); float* __restrict uy = p.uy.data(); float* __restrict uz = p.uz.data();
+  const float* __restrict fx = p.fx.data(); const float* __restrict fy = p.fy.data(); const float* __restrict fz = p.fz.data();
+  const float* __restrict x0 = p.x0.data(); const float* __restrict y0 = p.y0.data(); const float* __restrict z0 = p.z0.data();
+  const float* __restrict invMass = p.invMass.data();
+  constexpr std::ptrdiff_t kSub = 256;
   double maxD2 = 0.0;
 #pragma omp parallel for schedule(static) num_threads(c.threads) reduction(max : maxD2) if (n >= StepContext::kParallelMinParticles)
-  for (std::ptrdiff_t i = 0; i < n; ++i) {
-    double im = p.invMass[i];
-    double ax = p.fx[i] * im, ay = p.fy[i] * im, az = p.fz[i] * im;
-    if constexpr (E.has(Effect::Gravity)) { ax += gx; ay += gy; az += gz; }
-    // Half kick, drift, and the velocity predicted at the new time for the damping terms:
-    // u = v(n+1/2) + a(n) dt/2 makes Eq. 3's dashpot see v(n+1) to O(dt^2), not v(n+1/2).
-    p.vx[i] += h * ax;
-    p.vy[i] += h * ay;
-    p.x[i] += dt * p.vx[i];
-    p.y[i] += dt * p.vy[i];
-    p.ux[i] = static_cast<float>(p.vx[i] + h * ax);
-    p.uy[i] = static_cast<float>(p.vy[i] + h * ay);
-    double dx = p.x[i] - static_cast<double>(p.x0[i]);
-    double dy = p.y[i] - static_cast<double>(p.y0[i]);
-    double d2 = dx * dx + dy * dy;
-    if constexpr (!E.has(Effect::Planar2D)) {
-      p.vz[i] += h * az;
-      p.z[i] += dt * p.vz[i];
-      p.uz[i] = static_cast<float>(p.vz[i] + h * az);
-      double dz = p.z[i] - static_cast<double>(p.z0[i]);
-      d2 += dz * dz;
+  for (std::ptrdiff_t c0 = 0; c0 < n; c0 += kSub) {
+    const std::ptrdiff_t c1 = std::min(n, c0 + kSub);
+    double d2buf[kSub];
+    for (std::ptrdiff_t i = c0; i < c1; ++i) {
+      double im = invMass[i];
+      double ax = fx[i] * im, ay = fy[i] * im, az = fz[i] * im;
+      if constexpr (E.has(Effect::Gravity)) { ax += gx; ay += gy; az += gz; }
+      // Half kick, drift, and the velocity predicted at the new time for the damping terms:
+      // u = v(n+1/2) + a(n) dt/2 makes Eq. 3's dashpot see v(n+1) to O(dt^2), not v(n+1/2).
+      vx[i] += h * ax;
+      vy[i] += h * ay;
+      x[i] += dt * vx[i];
+      y[i] += dt * vy[i];
+      ux[i] = static_cast<float>(vx[i] + h * ax);
+      uy[i] = static_cast<float>(vy[i] + h * ay);
+      double dx = x[i] - static_cast<double>(x0[i]);
+      double dy = y[i] - static_cast<double>(y0[i]);
+      double d2 = dx * dx + dy * dy;
+      if constexpr (!E.has(Effect::Planar2D)) {
+        vz[i] += h * az;
+        z[i] += dt * vz[i];
+        uz[i] = static_cast<float>(vz[i] + h * az);
+        double dz = z[i] - static_cast<double>(z0[i]);
+        d2 += dz * dz;
+      }
+      d2buf[i - c0] = d2;
     }
     if constexpr (E.has(Effect::Friction)) {
-      float ii = p.invInertia[i], hf = static_cast<float>(h);
-      p.wx[i] += hf * p.tx[i] * ii;
-      p.wy[i] += hf * p.ty[i] * ii;
-      p.wz[i] += hf * p.tz[i] * ii;
+      const float hf = static_cast<float>(h);
+      for (std::ptrdiff_t i = c0; i < c1; ++i) {
+        float ii = p.invInertia[i];
+        p.wx[i] += hf * p.tx[i] * ii;
+        p.wy[i] += hf * p.ty[i] * ii;
+        p.wz[i] += hf * p.tz[i] * ii;
+      }
+    }
+    for (std::ptrdiff_t k = 0; k < c1 - c0; ++k) {
+      double d2 = d2buf[k];
+      // NaN fails every comparison; turn it into +inf so the caller sees it.
+      if (!(d2 <= maxD2)) maxD2 = std::isnan(d2) ? std::numeric_limits<double>::infinity() : d2;
     }
     if constexpr (K == KernelKind::Simd) {
       if (rec) {
-        rec[i].x = p.x[i]; rec[i].y = p.y[i]; rec[i].z = p.z[i];
-        MotionRecord& m = mot[i];
-        m.ux = p.ux[i]; m.uy = p.uy[i]; m.uz = p.uz[i];
-        if constexpr (E.has(Effect::Friction)) { m.wx = p.wx[i]; m.wy = p.wy[i]; m.wz = p.wz[i]; }
+        for (std::ptrdiff_t i = c0; i < c1; ++i) {
+          rec[i].x = x[i]; rec[i].y = y[i]; rec[i].z = z[i];
+          MotionRecord& m = mot[i];
+          m.ux = ux[i]; m.uy = uy[i]; m.uz = uz[i];
+          if constexpr (E.has(Effect::Friction)) { m.wx = p.wx[i]; m.wy = p.wy[i]; m.wz = p.wz[i]; }
+        }
       }
     }
-    // NaN fails every comparison; turn it into +inf so the caller sees it.
-    if (!(d2 <= maxD2)) maxD2 = std::isnan(d2) ? std::numeric_limits<double>::infinity() : d2;
   }
   return std::sqrt(maxD2);
 }
