@@ -58,9 +58,10 @@ double kickDrift(StepContext& c) {
       c.list->packed = false;
     }
   }
-  // Raw restrict pointers and a sub-chunk buffer for the displacement: with the max/NaN test and
-  // the record stores inside it, GCC kept this loop scalar (25 % of a step at 1.6 contacts per
-  // grain, perf); split, the arithmetic loop vectorises and the other two are cheap.
+  // Raw restrict pointers, a sub-chunk buffer for the displacement and `omp simd`: with the
+  // max/NaN test and the record stores inside it, GCC kept this loop scalar (22 % of a SIMD step
+  // on the settled 50k pack, perf); split and marked, the arithmetic loop vectorises (lanes are
+  // independent particles: the results are the same as the scalar loop's, IEEE ops without FMA).
   double* __restrict x = p.x.data(); double* __restrict y = p.y.data(); double* __restrict z = p.z.data();
   double* __restrict vx = p.vx.data(); double* __restrict vy = p.vy.data(); double* __restrict vz = p.vz.data();
   float* __restrict ux = p.ux.data(); float* __restrict uy = p.uy.data(); float* __restrict uz = p.uz.data();
@@ -73,6 +74,7 @@ double kickDrift(StepContext& c) {
   for (std::ptrdiff_t c0 = 0; c0 < n; c0 += kSub) {
     const std::ptrdiff_t c1 = std::min(n, c0 + kSub);
     double d2buf[kSub];
+#pragma omp simd
     for (std::ptrdiff_t i = c0; i < c1; ++i) {
       double im = invMass[i];
       double ax = fx[i] * im, ay = fy[i] * im, az = fz[i] * im;
