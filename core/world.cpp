@@ -100,8 +100,8 @@ void World::setup() {
     requireNonNegative(em.start, f + ".start");
     requireNonNegative(em.interval, f + ".interval");
     if (!(em.spacing >= 1.0)) throw Error(fmt::format("{}.spacing must be >= 1 diameter, got {}", f, em.spacing));
-    if (!(em.jitter >= 0.0 && em.jitter < em.spacing - 1.0 + 1e-12))
-      throw Error(fmt::format("{}.jitter must be in [0, spacing - 1) = [0, {}), got {}", f, em.spacing - 1.0, em.jitter));
+    if (!(em.jitter >= 0.0 && em.jitter <= em.spacing - 1.0 + 1e-12))
+      throw Error(fmt::format("{}.jitter must be in [0, spacing - 1] = [0, {}], got {}", f, em.spacing - 1.0, em.jitter));
     for (int a = 0; a < 3; ++a)
       if (!(em.max[a] > em.min[a]) && !(a == 2 && sim.dimension == Dimension::Two))
         throw Error(fmt::format("{}.region: max[{}] = {} must exceed min[{}] = {}", f, a, em.max[a], a, em.min[a]));
@@ -199,10 +199,15 @@ double World::releaseTime() const {
 std::vector<ParticleInit> World::latticeSites(const EmitterSpec& e, int batch) const {
   bool planar = effects_.has(Effect::Planar2D);
   DepthMode depth = planar ? DepthMode::Ignore : DepthMode::Use;
-  double r = e.radius, pitch = e.spacing * 2.0 * r;
-  int nx = static_cast<int>(std::floor((e.max.x() - e.min.x() - 2 * r) / pitch)) + 1;
-  int ny = static_cast<int>(std::floor((e.max.y() - e.min.y() - 2 * r) / pitch)) + 1;
-  int nz = planar ? 1 : static_cast<int>(std::floor((e.max.z() - e.min.z() - 2 * r) / pitch)) + 1;
+  double r = e.radius, near = e.spacing * 2.0 * r;
+  // In-layer pitch, layer spacing and the shift of odd layers (see EmitterSpec::Lattice).
+  bool fcc = e.lattice == EmitterSpec::Lattice::Fcc;
+  double pitch = near;
+  double rise = !fcc ? near : planar ? near * std::sqrt(3.0) / 2.0 : near / std::sqrt(2.0);
+  double shift = fcc ? 0.5 * pitch : 0.0;
+  int nx = static_cast<int>(std::floor((e.max.x() - e.min.x() - 2 * r - shift) / pitch)) + 1;
+  int ny = static_cast<int>(std::floor((e.max.y() - e.min.y() - 2 * r) / rise)) + 1;
+  int nz = planar ? 1 : static_cast<int>(std::floor((e.max.z() - e.min.z() - 2 * r - shift) / pitch)) + 1;
   std::vector<ParticleInit> sites;
   std::uint64_t site = 0;
   // Bottom layer first, so a capped batch fills the region from below.
@@ -212,9 +217,10 @@ std::vector<ParticleInit> World::latticeSites(const EmitterSpec& e, int batch) c
         std::uint64_t seed = static_cast<std::uint64_t>(batch) * 0x100000000ull + site;
         double j = e.jitter * 2.0 * r;
         ParticleInit pi;
-        pi.x = e.min.x() + r + ix * pitch + j * hashUniform(seed, 1);
-        pi.y = e.min.y() + r + iy * pitch + j * hashUniform(seed, 2);
-        pi.z = planar ? 0.0 : e.min.z() + r + iz * pitch + j * hashUniform(seed, 3);
+        double odd = (iy % 2) * shift;
+        pi.x = e.min.x() + r + odd + ix * pitch + j * hashUniform(seed, 1);
+        pi.y = e.min.y() + r + iy * rise + j * hashUniform(seed, 2);
+        pi.z = planar ? 0.0 : e.min.z() + r + (planar ? 0.0 : odd) + iz * pitch + j * hashUniform(seed, 3);
         bool clear = true;
         for (const WallKernel& w : wallKernels_)
           if (w.active && surfaceDistance(w, pi.x, pi.y, pi.z, depth).dist < r) { clear = false; break; }

@@ -11,15 +11,24 @@ namespace dem {
 
 std::string packingSceneText(const PackingOptions& o) {
   if (o.particles < 1) throw Error("packing: --n must be >= 1");
-  double d = o.diameter, pitch = 1.05 * d;
+  double d = o.diameter;
   bool three = o.dimension == Dimension::Three;
-  // Lattice columns per side of the square base; the height fits the rest with room to spare.
+  // A wide, shallow fcc bed with its 12 neighbours touching: gravity only compresses it
+  // elastically, so it is settled after ~0.01 s (kinetic energy 5e-11 J for 2000 grains) with
+  // ~4.7 contacts per grain, walls included. Loose lattices were tried first: a tall cubic column
+  // (2 % gaps) was still falling after 0.1 s (0.03 contacts per grain), and gapped bcc or fcc
+  // beds rearranged for > 0.1 s (frictionless grains wedge their layers apart). (A tall loose cubic column took > 0.1 s
+  // and the benchmark then timed grains in free fall: 0.03 contacts per grain at 50k, measured.)
   double n = static_cast<double>(o.particles);
-  int side = three ? std::max(2, static_cast<int>(std::ceil(std::cbrt(n / 2.0)))) : std::max(2, static_cast<int>(std::ceil(std::sqrt(n / 2.0))));
-  double width = side * pitch + 0.02 * d;
+  constexpr double kLayers = 16.0;
+  double near = d;
+  double pitch = near;
+  double rise = three ? near / std::sqrt(2.0) : near * std::sqrt(3.0) / 2.0;
+  int side = three ? std::max(2, static_cast<int>(std::ceil(std::sqrt(n / kLayers)))) : std::max(2, static_cast<int>(std::ceil(n / kLayers)));
+  double width = (side + 0.5) * pitch + d * (1.0 + 1e-6);  // the outer sites touch the walls
   double perLayer = three ? double(side) * side : side;
   int layers = static_cast<int>(std::ceil(n / perLayer));
-  double height = (layers + 2) * pitch + d;  // room to spare: per_batch caps the count
+  double height = (layers + 2) * rise + d;  // room to spare: per_batch caps the count
   double depth = three ? width : d;
   return fmt::format(R"(# Benchmark packing: {n} grains, paper Table 1 stiffness, friction {mu}.
 name = "packing"
@@ -59,8 +68,9 @@ min = [0, 0, 0]
 max = [{w}, {h}, {depth}]
 radius = {r}
 per_batch = {n}
-spacing = 1.05
-jitter = 0.02
+lattice = "fcc"
+spacing = 1.0
+jitter = 0.0
 )",
                      fmt::arg("n", o.particles), fmt::arg("mu", o.friction), fmt::arg("dim", three ? 3 : 2),
                      fmt::arg("dt", o.dt), fmt::arg("e", o.restitution), fmt::arg("w", width), fmt::arg("h", height),

@@ -1,6 +1,6 @@
 #pragma once
 /// The benchmark scene: N grains with the paper's parameters dropped into a walled box
-/// (square base, about twice as tall as wide), to be settled and then timed.
+/// (square base, 16 fcc layers deep), to be settled and then timed.
 #include <cstddef>
 #include <string>
 

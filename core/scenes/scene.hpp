@@ -53,7 +53,13 @@ struct EmitterSpec {
   double start = 0.0;      // s, time of the first batch
   double interval = 0.1;   // s, between batches
   int perBatch = 0;        // most grains per batch; 0 = as many as fit
-  double spacing = 1.05;   // lattice pitch in diameters (> 1: no initial overlap)
+  /// Cubic: sites on a cube grid (loose, 0.45 at spacing 1.05). Fcc: square layers stacked
+  /// into each other's hollows (3D; a hexagonal lattice for 2D disks): 12 (6) neighbours at the
+  /// spacing, so a bed settles at once under gravity. (Tried bcc first: frictionless grains
+  /// wedge its gapped square layers apart and the bed collapsed for 0.1 s.)
+  enum class Lattice { Cubic, Fcc };
+  Lattice lattice = Lattice::Cubic;
+  double spacing = 1.05;   // nearest-site distance in diameters (> 1: no initial overlap)
   double jitter = 0.02;    // random offset in diameters (keeps the pack from being a crystal)
   Eigen::Vector3d velocity{0, 0, 0};  // m/s, initial
   int firstTag = 0;        // tag of the first batch

@@ -320,7 +320,7 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
 
   int nextTag = 0;
   for (const Fields& e : tablesOf(top, "emitter")) {
-    e.only({"min", "max", "radius", "batches", "start", "interval", "per_batch", "spacing", "jitter", "velocity", "first_tag"});
+    e.only({"min", "max", "radius", "batches", "start", "interval", "per_batch", "lattice", "spacing", "jitter", "velocity", "first_tag"});
     EmitterSpec em;
     em.min = e.vec3("min");
     em.max = e.vec3("max");
@@ -331,6 +331,10 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
     em.interval = e.nonNegative("interval", 0.1);
     em.perBatch = e.integer("per_batch", 0);
     if (em.perBatch < 0) e.fail("per_batch", fmt::format("must be >= 0, got {}", em.perBatch));
+    std::string lattice = e.string("lattice", "cubic");
+    if (lattice == "cubic") em.lattice = EmitterSpec::Lattice::Cubic;
+    else if (lattice == "fcc") em.lattice = EmitterSpec::Lattice::Fcc;
+    else e.fail("lattice", fmt::format("must be cubic or fcc, got '{}'", lattice));
     em.spacing = e.number("spacing", em.spacing);
     if (!(em.spacing >= 1.0)) e.fail("spacing", fmt::format("must be >= 1 (diameters), got {}", em.spacing));
     em.jitter = e.nonNegative("jitter", std::min(em.jitter, 0.5 * (em.spacing - 1.0)));
