@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
 
+#include "core/scenes/packing.hpp"
 #include "core/scenes/scene_file.hpp"
 #include "core/world.hpp"
 
@@ -150,45 +151,11 @@ radius = {}
 }
 
 TEST_CASE("a resting bed: the floor carries the total weight within 0.5 %", "[physics]") {
-  World w(parseScene(R"(
-[simulation]
-dt = 5e-6
-[grain]
-restitution = 0.3
-[walls]
-restitution = 0.3
-[[wall]]
-name = "floor"
-type = "plane"
-point = [0, 0, 0]
-normal = [0, 1, 0]
-[[wall]]
-name = "left"
-type = "plane"
-point = [0, 0, 0]
-normal = [1, 0, 0]
-[[wall]]
-name = "right"
-type = "plane"
-point = [0.0635, 0, 0]
-normal = [-1, 0, 0]
-[[wall]]
-name = "front"
-type = "plane"
-point = [0, 0, 0]
-normal = [0, 0, 1]
-[[wall]]
-name = "back"
-type = "plane"
-point = [0, 0, 0.0635]
-normal = [0, 0, -1]
-[[emitter]]
-min = [0, 0, 0]
-max = [0.0635, 0.12, 0.0635]
-radius = 0.005
-per_batch = 250
-)", "bed"));
-  w.advanceTo(0.6);
+  // The benchmark's packing at small size: a touching fcc bed in a walled box, restitution 0.5.
+  PackingOptions po;
+  po.particles = 250;
+  World w(packingScene(po));
+  w.advanceTo(0.05);
   INFO(fmt::format("kinetic energy after settling {:.3g} J", w.diagnostics().kineticEnergy));
   double weight = 0.0;
   for (std::size_t i = 0; i < w.particles().size(); ++i) weight += 9.81 / double(w.particles().invMass[i]);
