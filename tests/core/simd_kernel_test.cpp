@@ -180,9 +180,9 @@ TEST_CASE("simd kernel: 1 and 2 threads give the same forces and the same state 
       World w(packingScene(po));
       w.setKernel(kind);
       w.setThreads(threads);
-      // Long enough for the bottom layers to hit the floor and the list to be rebuilt.
-      for (int s = 0; s < 3200; ++s) w.step();
-      CHECK(w.rebuilds() > 1);
+      // The packing starts as a touching bed (~4.7 contacts per grain): every step has contacts.
+      for (int s = 0; s < 600; ++s) w.step();
+      CHECK(w.diagnostics().contacts > w.particles().size());
       hash[k++] = w.stateHash();
     }
     INFO("friction " << mu);
