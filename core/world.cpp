@@ -264,7 +264,7 @@ void World::emitBatch(const EmitterSpec& e, int batch) {
           if (it == occupied.end()) continue;
           for (std::uint32_t j : it->second) {
             double ddx = q.x - p_.x[j], ddy = q.y - p_.y[j], ddz = q.z - p_.z[j];
-            double rs = r + p_.radius[j];
+            double rs = r + static_cast<double>(p_.radius[j]);
             if (ddx * ddx + ddy * ddy + ddz * ddz < rs * rs) return false;
           }
         }
@@ -337,7 +337,7 @@ void World::rebuild(bool sort) {
     for (int a = 0; a < 3; ++a) at0[w].disp[a] = wallDisp0_[3 * w + a];
   for (std::size_t i = 0; i < n; ++i) {
     wallStart_[i] = static_cast<std::uint32_t>(wallIndex_.size());
-    double reach = static_cast<double>(p_.radius[i]) + skin_;
+    double reach = static_cast<double>(p_.radius[i]) + static_cast<double>(skin_);
     for (std::size_t w = 0; w < at0.size(); ++w) {
       if (!at0[w].active) continue;
       if (surfaceDistance(at0[w], p_.x0[i], p_.y0[i], p_.z0[i], depth).dist < reach)
@@ -438,7 +438,8 @@ StepStatus World::step() {
 
   // Rebuild when a pair could have closed the skin: 2 * max particle displacement, or a
   // particle and a wall moving towards each other.
-  if (needRebuild_ || 2.0 * maxDisp > skin_ || maxDisp + maxWallDisp > skin_) {
+  const double skin = skin_;
+  if (needRebuild_ || 2.0 * maxDisp > skin || maxDisp + maxWallDisp > skin) {
     std::size_t before = p_.size();
     rebuild(true);
     status = status | StepStatus::Rebuilt;
@@ -446,7 +447,7 @@ StepStatus World::step() {
   }
   computeForces();
   k.kick(c);
-  if (lastMaxOverlap_ > 0.1 * maxRadius_) status = status | StepStatus::LargeOverlap;
+  if (lastMaxOverlap_ > 0.1 * static_cast<double>(maxRadius_)) status = status | StepStatus::LargeOverlap;
   return status;
 }
 
@@ -499,12 +500,12 @@ Eigen::AlignedBox3d World::bounds() const {
 Diagnostics World::diagnostics() const {
   Diagnostics d;
   for (std::size_t i = 0; i < p_.size(); ++i) {
-    double m = 1.0 / p_.invMass[i];
+    double m = 1.0 / static_cast<double>(p_.invMass[i]);
     double v2 = p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i];
     d.kineticEnergy += 0.5 * m * v2;
     if (p_.hasRotation()) {
-      double w2 = double(p_.wx[i]) * p_.wx[i] + double(p_.wy[i]) * p_.wy[i] + double(p_.wz[i]) * p_.wz[i];
-      d.kineticEnergy += 0.5 * w2 / p_.invInertia[i];
+      double wx = p_.wx[i], wy = p_.wy[i], wz = p_.wz[i];
+      d.kineticEnergy += 0.5 * (wx * wx + wy * wy + wz * wz) / static_cast<double>(p_.invInertia[i]);
     }
   }
   d.maxOverlap = lastMaxOverlap_;
