@@ -8,6 +8,14 @@
 /// registers (core/simd/records.hpp). Both evaluate the same template contactForce<E, T> in the
 /// same order per particle, so they agree bit for bit (tested); walls stay scalar and shared
 /// (a few contacts per wall-touching grain, not worth lanes).
+///
+/// Measured (Zen 5, AVX-512, 16 lanes, settled 50k fcc bed, 1 thread; assets/bench/zen5-2core):
+/// frictionless 9.5e6 -> 3.8e7 particle-steps/s (4.0x scalar), friction 0.5 4.0e6 -> 1.6e7 (4.0x);
+/// LAMMPS gran/hooke 5.7e6, gran/hooke/history 4.5e6 on the same state (7.6x, 3.6x). The force
+/// kernel is ~60 % of a step; per row of 16 partners it spends ~100 shuffles/loads on the two
+/// record transposes (positions double: 6 sub_pd + 6 cvtpd_ps) plus a sqrt and two divisions.
+/// Not tried here: per-component gathers (xsimd gather); the probes measured them 2.6-4x
+/// slower than record loads plus a transpose on this machine.
 #include <omp.h>
 
 #include <limits>

@@ -39,6 +39,11 @@ struct alignas(32) MotionRecord {
 static_assert(sizeof(MotionRecord) == 32);
 
 // Lane helpers that make one kernel template serve float (the reference) and Wide<float>.
+/// Lanes of T (1 for float).
+template <class T>
+struct LanesOf { static constexpr std::size_t value = T::size; };
+template <>
+struct LanesOf<float> { static constexpr std::size_t value = 1; };
 /// A register of T from kLanes consecutive, aligned values (T = float: one value).
 template <class T>
 inline T loadLanes(const float* p) {
@@ -120,7 +125,7 @@ inline void loadPair(const PairRecord* rec, const std::uint32_t* row, const doub
 #endif
   // Portable path (AVX2, SSE2, scalar builds): per-lane loads into an aligned buffer.
   // TODO(perf): an 8x8 transpose for AVX2 like the AVX-512 one above.
-  constexpr std::size_t L = std::is_same_v<T, float> ? 1 : T::size;
+  constexpr std::size_t L = LanesOf<T>::value;
   alignas(64) float bx[L], by[L], bz[L], br[L], bm[L];
   for (std::size_t l = 0; l < L; ++l) {
     const PairRecord& q = rec[row[l]];
@@ -169,7 +174,7 @@ inline void loadMotion(const MotionRecord* mot, const std::uint32_t* row, T& ux,
     return;
   }
 #endif
-  constexpr std::size_t L = std::is_same_v<T, float> ? 1 : T::size;
+  constexpr std::size_t L = LanesOf<T>::value;
   alignas(64) float b[6][L];
   for (std::size_t l = 0; l < L; ++l) {
     const MotionRecord& q = mot[row[l]];
