@@ -35,6 +35,9 @@ class RecorderHooks final : public FrameHooks {
     ro.videoPath = o.video;
     ro.framesDir = o.framesDir;
     ro.fps = o.fps;
+    if (o.crf < 0 || o.crf > 51) throw Error(fmt::format("--crf must be in 0..51, got {}", o.crf));
+    ro.crf = o.crf;
+    ro.preset = o.preset;
     ro.every = o.every;
     // Default: the whole run in about ten seconds of video.
     interval_ = o.frameInterval > 0.0 ? o.frameInterval : std::max(w.timeStep().dt, (until - w.time()) / (10.0 * o.fps));
@@ -145,6 +148,8 @@ void addFrameOptions(CLI::App& run, FrameOptions& o) {
   run.add_flag("--colorblind", o.colorBlind, "Colour-blind safe palette (Okabe-Ito, viridis)");
   run.add_option("--view", o.view, "Camera: front (orthographic, the paper's view) or orbit");
   run.add_option("--frame-interval", o.frameInterval, "Simulated seconds between frames (0: ~10 s of video)");
+  run.add_option("--preset", o.preset, "x264 preset (ultrafast .. veryslow; default veryfast)");
+  run.add_option("--crf", o.crf, "x264 quality, 0..51 (lower: better and bigger; default 23)");
   run.add_option("--figures", o.figuresDir, "Write Fig. 3 (layers) and Fig. 4 (halves) style PNGs into this folder");
 }
 

@@ -21,6 +21,8 @@ struct FrameOptions {
   bool colorBlind = false;
   std::string view = "front";
   std::string figuresDir;  ///< Fig. 3/4 style PNGs; empty: none
+  std::string preset = "veryfast";  ///< x264 preset
+  int crf = 23;                     ///< x264 constant rate factor (lower: better, bigger)
 };
 
 /// Receives the world after each step and decides itself when a frame is due.
