@@ -6,7 +6,7 @@ CMAKE_ARGS ?=
 DEM ?= $(BUILD)/apps/dem
 OUT ?= out
 
-.PHONY: all deps configure build demo test bench clean
+.PHONY: all deps configure build build-dem demo test bench clean
 
 all: build
 
@@ -19,7 +19,11 @@ configure: deps
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS)
 
-demo: build
+# The demo needs only the program, not the test binary.
+build-dem: configure
+	@cmake --build $(BUILD) -j $(JOBS) --target dem
+
+demo: build-dem
 	@scripts/demo.sh $(DEM) $(OUT)
 
 test: build
