@@ -25,7 +25,10 @@ class RecorderHooks final : public FrameHooks {
     render::RecorderOptions ro;
     ro.view.colour = render::parseColourScheme(o.color, "--color");
     render::parseSize(o.size, ro.view.width, ro.view.height, "--size");
-    ro.view.palette = o.colorBlind ? render::Palette::ColourBlind : render::Palette::Standard;
+    if (o.palette != "standard" && o.palette != "colorblind")
+      throw Error(fmt::format("--palette must be standard or colorblind, got '{}'", o.palette));
+    bool colourBlind = o.colorBlind || o.palette == "colorblind";
+    ro.view.palette = colourBlind ? render::Palette::ColourBlind : render::Palette::Standard;
     if (o.view == "orbit") ro.view.view = render::ViewKind::Orbit;
     else if (o.view != "front") throw Error(fmt::format("--view must be front or orbit, got '{}'", o.view));
     if (o.fps < 1 || o.fps > 240) throw Error(fmt::format("--fps must be in 1..240, got {}", o.fps));
@@ -146,6 +149,7 @@ void addFrameOptions(CLI::App& run, FrameOptions& o) {
   run.add_option("--size", o.size, "Frame size WxH (even numbers)");
   run.add_option("--color", o.color, "Colour scheme: layers|halves|speed|age");
   run.add_flag("--colorblind", o.colorBlind, "Colour-blind safe palette (Okabe-Ito, viridis)");
+  run.add_option("--palette", o.palette, "standard|colorblind (as dem render; --colorblind is the same)");
   run.add_option("--view", o.view, "Camera: front (orthographic, the paper's view) or orbit");
   run.add_option("--frame-interval", o.frameInterval, "Simulated seconds between frames (0: ~10 s of video)");
   run.add_option("--preset", o.preset, "x264 preset (ultrafast .. veryslow; default veryfast)");

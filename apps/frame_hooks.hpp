@@ -19,6 +19,7 @@ struct FrameOptions {
   std::string color = "layers";
   double frameInterval = 0.0;  ///< s of simulated time per frame; 0: the whole run in ~10 s of video
   bool colorBlind = false;
+  std::string palette = "standard";  ///< standard|colorblind (same as dem render's --palette)
   std::string view = "front";
   std::string figuresDir;  ///< Fig. 3/4 style PNGs; empty: none
   std::string preset = "veryfast";  ///< x264 preset
