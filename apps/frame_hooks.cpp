@@ -54,7 +54,6 @@ class RecorderHooks final : public FrameHooks {
       } else {
         figureTimes_ = {0.5 * (w.time() + until)};
       }
-      figureEnd_ = until;
       render::RecorderOptions fo = ro;
       fo.videoPath.clear();
       fo.view.colour = render::ColourScheme::Halves;
@@ -133,7 +132,7 @@ class RecorderHooks final : public FrameHooks {
   FrameOptions o_;
   render::ViewOptions view_;
   std::unique_ptr<render::Recorder> recorder_, halves_;
-  double interval_ = 0.0, next_ = 0.0, seconds_ = 0.0, figureEnd_ = 0.0;
+  double interval_ = 0.0, next_ = 0.0, seconds_ = 0.0;
   std::vector<double> figureTimes_;
   std::size_t nextFigure_ = 0;
   std::vector<std::string> figures_;

@@ -332,15 +332,17 @@ void World::rebuild(bool sort) {
   std::size_t n = p_.size();
   wallStart_.assign(n + 1, 0);
   wallIndex_.clear();
-  std::vector<WallKernel> at0 = wallKernels_;
-  for (std::size_t w = 0; w < at0.size(); ++w)
-    for (int a = 0; a < 3; ++a) at0[w].disp[a] = wallDisp0_[3 * w + a];
+  // The kernels hold the current displacement; shifting the point by (disp - disp0) measures
+  // against the wall at its rebuild position without copying the kernels (no allocation).
   for (std::size_t i = 0; i < n; ++i) {
     wallStart_[i] = static_cast<std::uint32_t>(wallIndex_.size());
     double reach = static_cast<double>(p_.radius[i]) + static_cast<double>(skin_);
-    for (std::size_t w = 0; w < at0.size(); ++w) {
-      if (!at0[w].active) continue;
-      if (surfaceDistance(at0[w], p_.x0[i], p_.y0[i], p_.z0[i], depth).dist < reach)
+    for (std::size_t w = 0; w < wallKernels_.size(); ++w) {
+      const WallKernel& k = wallKernels_[w];
+      if (!k.active) continue;
+      const double* d0 = &wallDisp0_[3 * w];
+      const double x = p_.x0[i], y = p_.y0[i], z = p_.z0[i];
+      if (surfaceDistance(k, x + (k.disp[0] - d0[0]), y + (k.disp[1] - d0[1]), z + (k.disp[2] - d0[2]), depth).dist < reach)
         wallIndex_.push_back(static_cast<std::uint16_t>(w));
     }
   }
