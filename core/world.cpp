@@ -57,7 +57,7 @@ World::World(SceneSpec spec) : World(std::move(spec), RestoreTag{}) {
     }
   }
   rebuild(true);
-  computeForces();
+  computeForces(false);
 }
 
 World::World(SceneSpec spec, RestoreTag) : spec_(std::move(spec)) { setup(); }
@@ -306,11 +306,11 @@ void World::rebuild(bool sort) {
   struct Kept { std::uint32_t partner; float sx, sy, sz; };
   std::unordered_map<std::uint32_t, std::vector<Kept>> pairHist, wallHist;
   if (friction && sort) {
-    for (std::size_t i = 0; i + 1 < list_.start.size() && i < p_.size(); ++i) {
-      for (std::uint32_t s = list_.start[i]; s < list_.start[i + 1]; ++s) {
-        std::size_t h = list_.historySlot(i, s - list_.start[i]);
+    for (std::size_t i = 0; i < list_.size() && i < p_.size(); ++i) {
+      for (std::size_t k = 0; k < list_.neighbors(i); ++k) {
+        std::size_t h = list_.historySlot(i, k);
         if (list_.sx[h] != 0.0f || list_.sy[h] != 0.0f || list_.sz[h] != 0.0f)
-          pairHist[p_.id[i]].push_back({p_.id[list_.j[s]], list_.sx[h], list_.sy[h], list_.sz[h]});
+          pairHist[p_.id[i]].push_back({p_.id[list_.bj[h]], list_.sx[h], list_.sy[h], list_.sz[h]});
       }
       if (i + 1 < wallStart_.size())
         for (std::uint32_t s = wallStart_[i]; s < wallStart_[i + 1]; ++s)
@@ -355,12 +355,13 @@ void World::rebuild(bool sort) {
     for (std::size_t i = 0; i < n; ++i) {
       if (auto it = pairHist.find(p_.id[i]); it != pairHist.end())
         for (const Kept& k : it->second)
-          for (std::uint32_t s = list_.start[i]; s < list_.start[i + 1]; ++s)
-            if (p_.id[list_.j[s]] == k.partner) {
-              std::size_t h = list_.historySlot(i, s - list_.start[i]);
+          for (std::size_t m = 0; m < list_.neighbors(i); ++m) {
+            std::size_t h = list_.historySlot(i, m);
+            if (p_.id[list_.bj[h]] == k.partner) {
               list_.sx[h] = k.sx; list_.sy[h] = k.sy; list_.sz[h] = k.sz;
               break;
             }
+          }
       if (auto it = wallHist.find(p_.id[i]); it != wallHist.end())
         for (const Kept& k : it->second)
           for (std::uint32_t s = wallStart_[i]; s < wallStart_[i + 1]; ++s)
@@ -370,8 +371,10 @@ void World::rebuild(bool sort) {
   needRebuild_ = false;
 }
 
-void World::computeForces() {
+void World::computeForces(bool kick) {
   StepContext c;
+  c.kick = kick;
+  for (int a = 0; a < 3; ++a) c.gravity[a] = spec_.simulation.gravity[a];
   c.p = &p_;
   c.list = &list_;
   c.wallStart = wallStart_.data();
@@ -447,8 +450,7 @@ StepStatus World::step() {
     status = status | StepStatus::Rebuilt;
     if (p_.size() < before) status = status | StepStatus::ParticlesRemoved;
   }
-  computeForces();
-  k.kick(c);
+  computeForces(true);
   if (lastMaxOverlap_ > 0.1 * static_cast<double>(maxRadius_)) status = status | StepStatus::LargeOverlap;
   return status;
 }
@@ -462,9 +464,9 @@ void World::advanceTo(double t) {
 
 std::size_t World::stateBytes() const {
   std::size_t b = p_.bytes();
-  b += list_.start.capacity() * 4 + list_.j.capacity() * 4 + (list_.sx.capacity() + list_.sy.capacity() + list_.sz.capacity()) * 4;
+  b += list_.count.capacity() * 2 + (list_.sx.capacity() + list_.sy.capacity() + list_.sz.capacity()) * 4;
   b += list_.blockStart.capacity() * 4 + list_.bj.capacity() * 4 + list_.rec.capacity() * sizeof(PairRecord) +
-       list_.mot.capacity() * sizeof(MotionRecord);
+       list_.spin.capacity() * sizeof(SpinRecord);
   b += wallStart_.capacity() * 4 + wallIndex_.capacity() * 2 + (wsx_.capacity() + wsy_.capacity() + wsz_.capacity()) * 4;
   return b;
 }

@@ -118,7 +118,7 @@ class World {
   std::vector<ParticleInit> latticeSites(const EmitterSpec& e, int batch) const;
   void rebuild(bool sort);
   void applyOutlet();
-  void computeForces();
+  void computeForces(bool kick);
   void refreshWallKernels();
 
   SceneSpec spec_;

@@ -27,22 +27,22 @@
 
 namespace dem {
 
-/// Copies the kernels' inputs into the packed records (after a rebuild: new order or count).
+/// Copies the kernels' inputs into the packed records (after a build: new order, count or frame).
 inline void packRecords(const Particles& p, NeighborList& L) {
   const std::size_t np = p.paddedSize();
+  const PositionFrame& fr = L.frame;
   L.rec.resize(np + 1);
-  L.mot.resize(np + 1);
   const bool rot = p.hasRotation();
+  L.spin.resize(rot ? np + 1 : 0);
   for (std::size_t i = 0; i < np; ++i) {
-    L.rec[i] = {p.x[i], p.y[i], p.z[i], p.radius[i], p.invMass[i]};
-    MotionRecord m;
-    m.ux = p.ux[i]; m.uy = p.uy[i]; m.uz = p.uz[i];
-    if (rot) { m.wx = p.wx[i]; m.wy = p.wy[i]; m.wz = p.wz[i]; }
-    L.mot[i] = m;
+    PairRecord& r = L.rec[i];
+    r.qx = fr.encode(p.x[i], 0); r.qy = fr.encode(p.y[i], 1); r.qz = fr.encode(p.z[i], 2);
+    r.radius = p.radius[i]; r.invMass = p.invMass[i];
+    r.ux = p.ux[i]; r.uy = p.uy[i]; r.uz = p.uz[i];
+    if (rot) L.spin[i] = {p.wx[i], p.wy[i], p.wz[i], 0.0f};
   }
-  // The dummy partner of padding slots: far from everything, so its lanes never touch.
-  L.rec[np] = {1e18, 1e18, 1e18, 0.0f, 1.0f};
-  L.mot[np] = MotionRecord{};
+  L.rec[np] = dummyRecord();
+  if (rot) L.spin[np] = SpinRecord{};
   L.packed = true;
   L.packedN = p.size();
 }
@@ -54,18 +54,22 @@ double kickDrift(StepContext& c) {
   const double h = 0.5 * c.dt;
   const double dt = c.dt;
   const double gx = c.gravity[0], gy = c.gravity[1], gz = c.gravity[2];
-  // The SIMD step refreshes the packed records here, fused with the drift that computes them
-  // (saves a pass over the columns per step); the scalar step leaves them stale.
+  // The packed records both force kernels read are refreshed here, fused with the drift that
+  // computes them (saves a pass over the columns per step).
   PairRecord* rec = nullptr;
-  MotionRecord* mot = nullptr;
+  SpinRecord* spin = nullptr;
+  PositionFrame frame;
   if (c.list) {
-    if (K == KernelKind::Simd && c.list->packed && c.list->packedN == p.size()) {
+    if (c.list->packed && c.list->packedN == p.size()) {
       rec = c.list->rec.data();
-      mot = c.list->mot.data();
+      spin = c.list->spin.data();
+      frame = c.list->frame;
     } else {
       c.list->packed = false;
     }
   }
+  const double ox = frame.origin[0], oy = frame.origin[1], oz = frame.origin[2], qs = frame.scale;
+  constexpr double kLim = PositionFrame::kLimit;
   // Raw restrict pointers, a sub-chunk buffer for the displacement and `omp simd`: with the
   // max/NaN test and the record stores inside it, GCC kept this loop scalar (22 % of a SIMD step
   // on the settled 50k pack, perf); split and marked, the arithmetic loop vectorises (lanes are
@@ -82,10 +86,11 @@ double kickDrift(StepContext& c) {
   for (std::ptrdiff_t c0 = 0; c0 < n; c0 += kSub) {
     const std::ptrdiff_t c1 = std::min(n, c0 + kSub);
     double d2buf[kSub];
+    std::int32_t qxb[kSub], qyb[kSub], qzb[kSub];
 #pragma omp simd
     for (std::ptrdiff_t i = c0; i < c1; ++i) {
-      double im = invMass[i];
-      double ax = fx[i] * im, ay = fy[i] * im, az = fz[i] * im;
+      double im = static_cast<double>(invMass[i]);
+      double ax = static_cast<double>(fx[i]) * im, ay = static_cast<double>(fy[i]) * im, az = static_cast<double>(fz[i]) * im;
       if constexpr (E.has(Effect::Gravity)) { ax += gx; ay += gy; az += gz; }
       // Half kick, drift, and the velocity predicted at the new time for the damping terms:
       // u = v(n+1/2) + a(n) dt/2 makes Eq. 3's dashpot see v(n+1) to O(dt^2), not v(n+1/2).
@@ -106,6 +111,10 @@ double kickDrift(StepContext& c) {
         d2 += dz * dz;
       }
       d2buf[i - c0] = d2;
+      // PositionFrame::encode, written out so the loop vectorises (same operations).
+      qxb[i - c0] = static_cast<std::int32_t>(std::min(kLim, std::max(0.0, (x[i] - ox) * qs)));
+      qyb[i - c0] = static_cast<std::int32_t>(std::min(kLim, std::max(0.0, (y[i] - oy) * qs)));
+      qzb[i - c0] = static_cast<std::int32_t>(std::min(kLim, std::max(0.0, (z[i] - oz) * qs)));
     }
     if constexpr (E.has(Effect::Friction)) {
       const float hf = static_cast<float>(h);
@@ -121,41 +130,62 @@ double kickDrift(StepContext& c) {
       // NaN fails every comparison; turn it into +inf so the caller sees it.
       if (!(d2 <= maxD2)) maxD2 = std::isnan(d2) ? std::numeric_limits<double>::infinity() : d2;
     }
-    if constexpr (K == KernelKind::Simd) {
-      if (rec) {
-        for (std::ptrdiff_t i = c0; i < c1; ++i) {
-          rec[i].x = x[i]; rec[i].y = y[i]; rec[i].z = z[i];
-          MotionRecord& m = mot[i];
-          m.ux = ux[i]; m.uy = uy[i]; m.uz = uz[i];
-          if constexpr (E.has(Effect::Friction)) { m.wx = p.wx[i]; m.wy = p.wy[i]; m.wz = p.wz[i]; }
-        }
+    if (rec) {
+      for (std::ptrdiff_t i = c0; i < c1; ++i) {
+        PairRecord& r = rec[i];
+        r.qx = qxb[i - c0]; r.qy = qyb[i - c0]; r.qz = qzb[i - c0];
+        r.ux = ux[i]; r.uy = uy[i]; r.uz = uz[i];
+        if constexpr (E.has(Effect::Friction)) { spin[i].wx = p.wx[i]; spin[i].wy = p.wy[i]; spin[i].wz = p.wz[i]; }
       }
     }
   }
   return std::sqrt(maxD2);
 }
 
+/// Second half kick of particles [i0, i1), fused into the force kernels (c.kick): the forces
+/// of a particle are final once its own row and its walls are summed, so the kick needs no pass
+/// of its own. Shared by both kernels (same operations per particle).
 template <EffectSet E>
-void kick(StepContext& c) {
+inline void kickRange(StepContext& c, std::size_t i0, std::size_t i1) {
   Particles& p = *c.p;
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
   const double h = 0.5 * c.dt;
   const double gx = c.gravity[0], gy = c.gravity[1], gz = c.gravity[2];
-#pragma omp parallel for schedule(static) num_threads(c.threads) if (n >= StepContext::kParallelMinParticles)
-  for (std::ptrdiff_t i = 0; i < n; ++i) {
-    double im = p.invMass[i];
-    double ax = p.fx[i] * im, ay = p.fy[i] * im, az = p.fz[i] * im;
+  double* __restrict vx = p.vx.data(); double* __restrict vy = p.vy.data(); double* __restrict vz = p.vz.data();
+  const float* __restrict fx = p.fx.data(); const float* __restrict fy = p.fy.data(); const float* __restrict fz = p.fz.data();
+  const float* __restrict invMass = p.invMass.data();
+#pragma omp simd
+  for (std::size_t i = i0; i < i1; ++i) {
+    double im = static_cast<double>(invMass[i]);
+    double ax = static_cast<double>(fx[i]) * im, ay = static_cast<double>(fy[i]) * im, az = static_cast<double>(fz[i]) * im;
     if constexpr (E.has(Effect::Gravity)) { ax += gx; ay += gy; az += gz; }
-    p.vx[i] += h * ax;
-    p.vy[i] += h * ay;
-    if constexpr (!E.has(Effect::Planar2D)) p.vz[i] += h * az;
-    if constexpr (E.has(Effect::Friction)) {
-      float ii = p.invInertia[i], hf = static_cast<float>(h);
+    vx[i] += h * ax;
+    vy[i] += h * ay;
+    if constexpr (!E.has(Effect::Planar2D)) vz[i] += h * az;
+  }
+  if constexpr (E.has(Effect::Friction)) {
+    const float hf = static_cast<float>(h);
+    for (std::size_t i = i0; i < i1; ++i) {
+      float ii = p.invInertia[i];
       p.wx[i] += hf * p.tx[i] * ii;
       p.wy[i] += hf * p.ty[i] * ii;
       p.wz[i] += hf * p.tz[i] * ii;
     }
   }
+}
+
+/// Distance d = |r_ij|, 1/d and the effective mass 1/(1/m_i + 1/m_j) from d2 = |r_ij|^2 and
+/// a = 1/m_i + 1/m_j, with one division and a square root that do not wait for each other:
+/// with q = 1/(a d2), m_eff = q d2 and 1/d = d (q a). The direct form (sqrt, then
+/// 1/d, then 1/a) chained two divisions behind the sqrt; on Zen 5 that chain was the largest
+/// stall of the SIMD kernel (perf annotate). A few ulps from the direct form, identical in both
+/// kernels.
+template <class T>
+inline void pairScalars(T d2, T a, T& d, T& inv, T& mEff) {
+  using std::sqrt;
+  d = sqrt(d2);
+  T q = T(1.0f) / (a * d2);
+  inv = d * (q * a);
+  mEff = q * d2;
 }
 
 /// Force of one contact on particle i (Eqs. 3-5). n points from the partner to i; (vx, vy, vz)
@@ -225,11 +255,10 @@ inline T contactForce(const ContactCoefficients& k, T dt, T mEff, T overlap, T n
   return fn;
 }
 
-/// Wall contacts of particle i (the candidates found at the last rebuild), added to its sums,
-/// then its force and torque stored. Scalar in both kernels, so they agree.
+/// Wall contacts of particle i (the candidates found at the last rebuild), added to the pair
+/// sums already stored in its force (and torque) columns. Scalar in both kernels, so they agree.
 template <EffectSet E>
-inline void finishParticle(StepContext& c, std::size_t i, float dt, float fx, float fy, float fz, float tx, float ty,
-                           float tz, ForceTotals& acc) {
+inline void addWalls(StepContext& c, std::size_t i, float dt, ForceTotals& acc) {
   Particles& p = *c.p;
   const DepthMode depth = E.has(Effect::Planar2D) ? DepthMode::Ignore : DepthMode::Use;
   const double xi = p.x[i], yi = p.y[i], zi = p.z[i];
@@ -237,6 +266,8 @@ inline void finishParticle(StepContext& c, std::size_t i, float dt, float fx, fl
   const float vxi = p.ux[i], vyi = p.uy[i], vzi = p.uz[i];
   float wxi = 0, wyi = 0, wzi = 0;
   if constexpr (E.has(Effect::Friction)) { wxi = p.wx[i]; wyi = p.wy[i]; wzi = p.wz[i]; }
+  float fx = p.fx[i], fy = p.fy[i], fz = p.fz[i], tx = 0, ty = 0, tz = 0;
+  if constexpr (E.has(Effect::Friction)) { tx = p.tx[i]; ty = p.ty[i]; tz = p.tz[i]; }
   for (std::uint32_t s = c.wallStart[i]; s < c.wallStart[i + 1]; ++s) {
     const WallKernel& w = c.walls[c.wallIndex[s]];
     SurfaceDistance sd = w.active ? surfaceDistance(w, xi, yi, zi, depth) : SurfaceDistance{1e30, 0, 1, 0};
@@ -272,6 +303,14 @@ inline void finishParticle(StepContext& c, std::size_t i, float dt, float fx, fl
   }
 }
 
+/// Walls, then the fused half kick, for particles [i0, i1) whose pair sums are stored.
+template <EffectSet E>
+inline void finishRange(StepContext& c, std::size_t i0, std::size_t i1, float dt, ForceTotals& acc) {
+  for (std::size_t i = i0; i < i1; ++i)
+    if (c.wallStart[i + 1] > c.wallStart[i]) addWalls<E>(c, i, dt, acc);
+  if (c.kick) kickRange<E>(c, i0, i1);
+}
+
 /// Sums the per-chunk partials in chunk order (thread-count independent).
 inline ForceTotals reduceChunks(const ForceTotals* part, std::size_t chunks) {
   ForceTotals total;
@@ -290,54 +329,62 @@ ForceTotals computeForces(StepContext& c) {
   Particles& p = *c.p;
   NeighborList& L = *c.list;
   const std::size_t n = p.size();
+  if (!L.packed || L.packedN != n) packRecords(p, L);
   const std::size_t chunks = (n + kChunk - 1) / kChunk;
   c.partials->resize(chunks);  // reuses its capacity: no allocation once warm
   ForceTotals* part = c.partials->data();
   const float dt = static_cast<float>(c.dt);
+  const float quantum = L.frame.quantum;
+  const PairRecord* rec = L.rec.data();
+  const SpinRecord* spin = L.spin.data();
 #pragma omp parallel for schedule(static) num_threads(c.threads) if (static_cast<std::ptrdiff_t>(n) >= StepContext::kParallelMinParticles)
   for (std::ptrdiff_t ch = 0; ch < static_cast<std::ptrdiff_t>(chunks); ++ch) {
     ForceTotals acc;
-    std::size_t end = std::min(n, (static_cast<std::size_t>(ch) + 1) * kChunk);
-    for (std::size_t i = static_cast<std::size_t>(ch) * kChunk; i < end; ++i) {
+    const std::size_t begin = static_cast<std::size_t>(ch) * kChunk, end = std::min(n, begin + kChunk);
+    for (std::size_t i = begin; i < end; ++i) {
       float fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
-      const double xi = p.x[i], yi = p.y[i], zi = p.z[i];
-      const float ri = p.radius[i], imi = p.invMass[i];
-      const float vxi = p.ux[i], vyi = p.uy[i], vzi = p.uz[i];
+      const PairRecord& me = rec[i];
+      const float ri = me.radius, imi = me.invMass;
       float wxi = 0, wyi = 0, wzi = 0;
-      if constexpr (E.has(Effect::Friction)) { wxi = p.wx[i]; wyi = p.wy[i]; wzi = p.wz[i]; }
-      for (std::uint32_t s = L.start[i]; s < L.start[i + 1]; ++s) {
-        std::uint32_t j = L.j[s];
-        [[maybe_unused]] std::size_t hs = 0;  // history slot (slot-major layout, shared with SIMD)
-        if constexpr (E.has(Effect::Friction)) hs = L.historySlot(i, s - L.start[i]);
-        // Differences in double, then fp32: the overlap keeps its digits (README, Precision).
-        float dx = static_cast<float>(xi - p.x[j]);
-        float dy = static_cast<float>(yi - p.y[j]);
-        float dz = static_cast<float>(zi - p.z[j]);
-        float rs = ri + p.radius[j];
+      if constexpr (E.has(Effect::Friction)) { wxi = spin[i].wx; wyi = spin[i].wy; wzi = spin[i].wz; }
+      for (std::size_t k = 0; k < L.neighbors(i); ++k) {
+        const std::size_t hs = L.historySlot(i, k);  // slot-major entry, shared with the SIMD kernel
+        const PairRecord& o = rec[L.bj[hs]];
+        // Exact integer differences, one rounding to fp32 (README, Precision).
+        float dx = fixedDifference(me.qx, o.qx, quantum);
+        float dy = fixedDifference(me.qy, o.qy, quantum);
+        float dz = fixedDifference(me.qz, o.qz, quantum);
+        float rs = ri + o.radius;
         float d2 = dx * dx + dy * dy + dz * dz;
-        if (d2 >= rs * rs) {
+        if (!(d2 < rs * rs)) {
           if constexpr (E.has(Effect::Friction)) { L.sx[hs] = 0; L.sy[hs] = 0; L.sz[hs] = 0; }
           continue;
         }
-        float d = std::sqrt(d2);
-        float inv = 1.0f / d;
+        float d, inv, mEff;
+        pairScalars(d2, imi + o.invMass, d, inv, mEff);
         float nx = dx * inv, ny = dy * inv, nz = dz * inv;
         float overlap = rs - d;
-        float mEff = 1.0f / (imi + p.invMass[j]);
         float qx = 0, qy = 0, qz = 0;
         float sx = 0, sy = 0, sz = 0;
         if constexpr (E.has(Effect::Friction)) {
-          float rj = p.radius[j];
-          qx = ri * wxi + rj * p.wx[j]; qy = ri * wyi + rj * p.wy[j]; qz = ri * wzi + rj * p.wz[j];
+          const SpinRecord& w = spin[L.bj[hs]];
+          qx = ri * wxi + o.radius * w.wx; qy = ri * wyi + o.radius * w.wy; qz = ri * wzi + o.radius * w.wz;
           sx = L.sx[hs]; sy = L.sy[hs]; sz = L.sz[hs];
         }
-        contactForce<E, float>(c.pp, dt, mEff, overlap, nx, ny, nz, vxi - p.ux[j], vyi - p.uy[j], vzi - p.uz[j],
-                               ri, qx, qy, qz, sx, sy, sz, fx, fy, fz, tx, ty, tz);
+        contactForce<E, float>(c.pp, dt, mEff, overlap, nx, ny, nz, me.ux - o.ux, me.uy - o.uy, me.uz - o.uz, ri, qx,
+                               qy, qz, sx, sy, sz, fx, fy, fz, tx, ty, tz);
         if constexpr (E.has(Effect::Friction)) { L.sx[hs] = sx; L.sy[hs] = sy; L.sz[hs] = sz; }
         acc.maxOverlap = std::max(acc.maxOverlap, static_cast<double>(overlap));
         ++acc.pairSlots;
       }
-      finishParticle<E>(c, i, dt, fx, fy, fz, tx, ty, tz, acc);
+      p.fx[i] = fx; p.fy[i] = fy;
+      p.fz[i] = E.has(Effect::Planar2D) ? 0.0f : fz;
+      if constexpr (E.has(Effect::Friction)) {
+        p.tx[i] = E.has(Effect::Planar2D) ? 0.0f : tx;
+        p.ty[i] = E.has(Effect::Planar2D) ? 0.0f : ty;
+        p.tz[i] = tz;
+      }
+      finishRange<E>(c, i, i + 1, dt, acc);
     }
     part[static_cast<std::size_t>(ch)] = acc;
   }
@@ -347,10 +394,9 @@ ForceTotals computeForces(StepContext& c) {
 template <EffectSet E>
 ForceTotals computeForcesSimd(StepContext& c) {
   using W = Wide<float>;
-  using std::sqrt;
+  using I = typename IntOf<W>::type;
   constexpr std::size_t kL = kLanes;
   constexpr bool kFriction = E.has(Effect::Friction);
-  constexpr bool kMotion = kFriction || E.has(Effect::NormalDamping);  // partner velocities needed
   Particles& p = *c.p;
   NeighborList& L = *c.list;
   const std::size_t n = p.size();
@@ -359,9 +405,9 @@ ForceTotals computeForcesSimd(StepContext& c) {
   c.partials->resize(chunks);
   ForceTotals* part = c.partials->data();
   const float dtf = static_cast<float>(c.dt);
-  const W dt(dtf), zero(0.0f), one(1.0f);
+  const W dt(dtf), zero(0.0f), one(1.0f), quantum(L.frame.quantum);
   const PairRecord* rec = L.rec.data();
-  const MotionRecord* mot = L.mot.data();
+  const SpinRecord* spin = L.spin.data();
   static_assert(kChunk % kBlock == 0 && kBlock % kLanes == 0);
 #pragma omp parallel for schedule(static) num_threads(c.threads) if (static_cast<std::ptrdiff_t>(n) >= StepContext::kParallelMinParticles)
   for (std::ptrdiff_t ch = 0; ch < static_cast<std::ptrdiff_t>(chunks); ++ch) {
@@ -373,18 +419,24 @@ ForceTotals computeForcesSimd(StepContext& c) {
       for (std::size_t h = 0; h < kBlock; h += kL) {
         const std::size_t base = b * kBlock + h;
         if (base >= n) break;  // only padding lanes left
-        // The lanes' own particles: contiguous, aligned columns (padding lanes are inert).
-        const W ri = loadLanes<W>(&p.radius[base]), imi = loadLanes<W>(&p.invMass[base]);
-        W vxi = zero, vyi = zero, vzi = zero, wxi = zero, wyi = zero, wzi = zero;
-        if constexpr (kMotion) { vxi = loadLanes<W>(&p.ux[base]); vyi = loadLanes<W>(&p.uy[base]); vzi = loadLanes<W>(&p.uz[base]); }
-        if constexpr (kFriction) { wxi = loadLanes<W>(&p.wx[base]); wyi = loadLanes<W>(&p.wy[base]); wzi = loadLanes<W>(&p.wz[base]); }
+        // The lanes' own records (padding lanes are inert: radius 0, and only dummy partners).
+        alignas(64) std::uint32_t self[kL];
+        for (std::size_t l = 0; l < kL; ++l) self[l] = static_cast<std::uint32_t>(base + l);
+        I qxi, qyi, qzi;
+        W ri, imi, vxi, vyi, vzi, wxi = zero, wyi = zero, wzi = zero;
+        loadRecords<W, I>(rec, self, qxi, qyi, qzi, ri, imi, vxi, vyi, vzi);
+        if constexpr (kFriction) loadSpin<W>(spin, self, wxi, wyi, wzi);
         W fx = zero, fy = zero, fz = zero, tx = zero, ty = zero, tz = zero;
         W maxOv = zero, touching = zero;
         for (std::size_t k = 0; k < depth; ++k) {
           const std::size_t e = L.blockStart[b] + k * kBlock + h;
           const std::uint32_t* row = &L.bj[e];
-          W dx, dy, dz, rj, imj;
-          loadPair<W>(rec, row, &p.x[base], &p.y[base], &p.z[base], dx, dy, dz, rj, imj);
+          I qxj, qyj, qzj;
+          W rj, imj, uxj, uyj, uzj;
+          loadRecords<W, I>(rec, row, qxj, qyj, qzj, rj, imj, uxj, uyj, uzj);
+          W dx = fixedDifference(qxi, qxj, quantum);
+          W dy = fixedDifference(qyi, qyj, quantum);
+          W dz = fixedDifference(qzi, qzj, quantum);
           W rs = ri + rj;
           W d2 = dx * dx + dy * dy + dz * dz;
           auto on = d2 < rs * rs;
@@ -393,15 +445,14 @@ ForceTotals computeForcesSimd(StepContext& c) {
             if constexpr (kFriction) { storeLanes(&L.sx[e], zero); storeLanes(&L.sy[e], zero); storeLanes(&L.sz[e], zero); }
             continue;
           }
-          W d = sqrt(d2);
-          W inv = one / d;
+          W d, inv, mEff;
+          pairScalars(d2, imi + imj, d, inv, mEff);
           W nx = dx * inv, ny = dy * inv, nz = dz * inv;
           W overlap = rs - d;
-          W mEff = one / (imi + imj);
-          W uxj = zero, uyj = zero, uzj = zero, wxj = zero, wyj = zero, wzj = zero;
-          if constexpr (kMotion) loadMotion<kFriction>(mot, row, uxj, uyj, uzj, wxj, wyj, wzj);
           W qx = zero, qy = zero, qz = zero, sx = zero, sy = zero, sz = zero;
           if constexpr (kFriction) {
+            W wxj, wyj, wzj;
+            loadSpin<W>(spin, row, wxj, wyj, wzj);
             qx = ri * wxi + rj * wxj; qy = ri * wyi + rj * wyj; qz = ri * wzi + rj * wzj;
             sx = loadLanes<W>(&L.sx[e]); sy = loadLanes<W>(&L.sy[e]); sz = loadLanes<W>(&L.sz[e]);
           }
@@ -417,12 +468,16 @@ ForceTotals computeForcesSimd(StepContext& c) {
         }
         acc.maxOverlap = std::max(acc.maxOverlap, static_cast<double>(maxLanes(maxOv)));
         acc.pairSlots += static_cast<std::size_t>(sumLanes(touching));
-        // Walls and the stores, per lane in particle order (as the reference).
-        alignas(64) float bfx[kL], bfy[kL], bfz[kL], btx[kL], bty[kL], btz[kL];
-        storeLanes(bfx, fx); storeLanes(bfy, fy); storeLanes(bfz, fz);
-        storeLanes(btx, tx); storeLanes(bty, ty); storeLanes(btz, tz);
-        for (std::size_t l = 0; l < kL && base + l < n; ++l)
-          finishParticle<E>(c, base + l, dtf, bfx[l], bfy[l], bfz[l], btx[l], bty[l], btz[l], acc);
+        // Pair sums straight into the columns (padding lanes sum exact zeros), then walls and
+        // the kick per particle in order, as the reference.
+        storeLanes(&p.fx[base], fx); storeLanes(&p.fy[base], fy);
+        storeLanes(&p.fz[base], E.has(Effect::Planar2D) ? zero : fz);
+        if constexpr (kFriction) {
+          storeLanes(&p.tx[base], E.has(Effect::Planar2D) ? zero : tx);
+          storeLanes(&p.ty[base], E.has(Effect::Planar2D) ? zero : ty);
+          storeLanes(&p.tz[base], tz);
+        }
+        finishRange<E>(c, base, std::min(n, base + kL), dtf, acc);
       }
     }
     part[static_cast<std::size_t>(ch)] = acc;

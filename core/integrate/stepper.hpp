@@ -38,6 +38,9 @@ struct StepContext {
   double gravity[3] = {0, 0, 0};  // m/s^2
   int threads = 1;
   std::vector<ForceTotals>* partials = nullptr;  // per-chunk sums, owned by the caller
+  /// The force kernels end with the step's second half kick of each particle (fused: no pass of
+  /// its own). Off for the forces at the start of a run.
+  bool kick = false;
   /// Below this many particles the loops run on the calling thread: fork/join would cost more.
   static constexpr std::ptrdiff_t kParallelMinParticles = 4096;
 };
@@ -50,14 +53,12 @@ enum class KernelKind : std::uint8_t { Scalar, Simd };
 /// "scalar" or "simd".
 inline const char* kernelName(KernelKind k) { return k == KernelKind::Simd ? "simd" : "scalar"; }
 
-/// First half kick and drift; returns the largest displacement from x0 (m). The Simd variant
-/// also refreshes the packed records the SIMD force kernel reads (c.list, when set).
+/// First half kick and drift; returns the largest displacement from x0 (m). It
+/// also refreshes the packed records the force kernels read (c.list, when set and packed).
 template <EffectSet E, KernelKind K>
 double kickDrift(StepContext& c);
-/// Second half kick.
-template <EffectSet E>
-void kick(StepContext& c);
-/// Zeroes and accumulates forces (and torques) from particle and wall contacts.
+/// Zeroes and accumulates forces (and torques) from particle and wall contacts, then (c.kick)
+/// the second half kick.
 template <EffectSet E>
 ForceTotals computeForces(StepContext& c);
 /// The same, vectorised over particles (lanes = consecutive sorted particles); walls scalar.
@@ -67,7 +68,6 @@ ForceTotals computeForcesSimd(StepContext& c);
 /// One entry per kernel variant, picked once from the scene's effect set.
 struct KernelEntry {
   double (*kickDrift)(StepContext&);
-  void (*kick)(StepContext&);
   ForceTotals (*forces)(StepContext&);
 };
 /// The table of variants, indexed by EffectSet.bits & kKernelEffectMask, per kernel kind.

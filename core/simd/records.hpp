@@ -3,14 +3,20 @@
 /// the loads that turn kLanes records into one register per field (a transpose in registers).
 ///
 /// Why records and not per-column gathers: on the development machine (Zen 5) a hardware gather
-/// costs ~0.4 ns per fp32 element (issue 4's probes); a contact needs x, y, z, r, 1/m, u and w of
-/// the partner, i.e. 11 gathers per row of 16 neighbours. Loading each partner's 32-byte record
+/// costs ~0.4 ns per fp32 element (issue 4's probes); a contact needs x, y, z, r, 1/m and u of
+/// the partner, i.e. 8 gathers per row of 16 neighbours. Loading each partner's 32-byte record
 /// and transposing 16 of them in registers was 2.6-4x faster in the probes.
 ///
-/// Positions stay double in the record and the kernel subtracts in double, then rounds the
-/// difference to fp32 exactly as the scalar reference does (README, Precision): the SIMD kernel
-/// gives the reference's results bit for bit (tested), so the overlap keeps its digits.
+/// Positions in the records are 32-bit fixed point in a frame set at every list build
+/// (PositionFrame): the difference of two neighbours is an exact integer, rounded once to fp32
+/// and scaled by a power of two. That is as precise as rounding a double difference to fp32,
+/// up to the quantum (extent / 2^30, ~1e-9 m for a 1 m tower; README, Precision), and it makes
+/// the record 8 x 32 bits: position, radius, 1/m and velocity in one load, where double
+/// positions needed two records per partner and twice the shuffles.
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <type_traits>
 
 #include "core/simd/wide.hpp"
@@ -18,26 +24,78 @@
 #if !defined(DEM_SIMD_SCALAR) && defined(__AVX512F__)
 #include <immintrin.h>
 #define DEM_RECORDS_AVX512 1
+// GCC 12 reports the undefined pass-through operand inside its own AVX-512 intrinsics
+// (_mm512_unpacklo_ps, _mm512_insertf64x4, ...) as maybe-uninitialized once they are inlined
+// into the kernels' loops (GCC bug 105593); the operands are fully defined here.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #endif
 
 namespace dem {
 
-/// Position, radius and inverse mass of one particle: what every contact needs (32 bytes).
+/// Maps positions to int32: q = floor((x - origin) * scale) in [0, 2^31), x ~ origin + q * quantum.
+/// The quantum is a power of two, so a difference of q scales to metres exactly.
+struct PositionFrame {
+  double origin[3] = {0, 0, 0};  ///< m (2^30 quanta below the centre of the covered box)
+  double scale = 1.0;            ///< 1 / quantum, 1/m
+  float quantum = 1.0f;          ///< m
+
+  /// The frame whose int32 range covers [lo, hi] widened by `margin` on every side with room
+  /// to spare (q within 2^30 of 2^30 inside it), at the finest power-of-two quantum that does.
+  static PositionFrame covering(const double lo[3], const double hi[3], double margin) {
+    PositionFrame f;
+    double half = 1e-6;
+    for (int a = 0; a < 3; ++a) half = std::max(half, 0.5 * (hi[a] - lo[a]) + margin);
+    int e = 0;
+    std::frexp(half, &e);  // half <= 2^e = 2^30 quanta
+    f.quantum = static_cast<float>(std::ldexp(1.0, e - 30));
+    f.scale = std::ldexp(1.0, 30 - e);
+    // The box's centre maps to 2^30: every coordinate inside is in [0, 2^31), so truncation
+    // is floor and the cells are uniform (no double-width cell at zero).
+    for (int a = 0; a < 3; ++a) f.origin[a] = 0.5 * (lo[a] + hi[a]) - std::ldexp(1.0, e);
+    return f;
+  }
+  /// Fixed-point coordinate of v on `axis`; clamped, so a position far outside the frame
+  /// cannot overflow (it would be wrong, not undefined). The drift writes the same expression
+  /// out in its vectorised loop (kickDrift).
+  std::int32_t encode(double v, int axis) const {
+    // std::max(0.0, NaN) is 0.0: a NaN position encodes to 0 rather than to undefined behaviour.
+    return static_cast<std::int32_t>(std::min(kLimit, std::max(0.0, (v - origin[axis]) * scale)));
+  }
+  static constexpr double kLimit = 2147483000.0;
+};
+
+/// The contact difference of two fixed-point coordinates in metres: an exact wrapping integer
+/// difference, one rounding to fp32, an exact power-of-two scale. Bit-identical to the SIMD form.
+inline float fixedDifference(std::int32_t a, std::int32_t b, float quantum) {
+  auto d = static_cast<std::int32_t>(static_cast<std::uint32_t>(a) - static_cast<std::uint32_t>(b));
+  return static_cast<float>(d) * quantum;
+}
+
+/// Everything a contact needs of one particle (32 bytes): position, radius, 1/m, velocity.
 struct alignas(32) PairRecord {
-  double x = 0, y = 0, z = 0;  // m (double: the difference is taken in double, README Precision)
-  float radius = 0;            // m
-  float invMass = 0;           // 1/kg
+  std::int32_t qx = 0, qy = 0, qz = 0;  ///< fixed-point position (PositionFrame)
+  float radius = 0;                     ///< m (NaN for the dummy partner: it never touches)
+  float invMass = 0;                    ///< 1/kg
+  float ux = 0, uy = 0, uz = 0;         ///< predicted velocity, m/s
 };
 static_assert(sizeof(PairRecord) == 32);
 
-/// Predicted velocity and angular velocity: what damping and friction need (32 bytes).
-struct alignas(32) MotionRecord {
-  float ux = 0, uy = 0, uz = 0;  // m/s
-  float wx = 0, wy = 0, wz = 0;  // rad/s (0 without friction)
-  float pad0 = 0, pad1 = 0;
+/// Angular velocity, what friction adds (16 bytes).
+struct alignas(16) SpinRecord {
+  float wx = 0, wy = 0, wz = 0;  ///< rad/s
+  float pad = 0;
 };
-static_assert(sizeof(MotionRecord) == 32);
+static_assert(sizeof(SpinRecord) == 16);
 
+/// The record of padding slots: NaN radius, so `d2 < (r_i + r_j)^2` is false in every lane.
+inline PairRecord dummyRecord() {
+  PairRecord r;
+  r.radius = std::numeric_limits<float>::quiet_NaN();
+  r.invMass = 1.0f;
+  return r;
+}
 // Lane helpers that make one kernel template serve float (the reference) and Wide<float>.
 /// Lanes of T (1 for float).
 template <class T>
@@ -80,75 +138,29 @@ inline float maxLanes(const T& v) {
 inline float sumLanes(float v) { return v; }
 template <class T>
 inline float sumLanes(const T& v) { return xsimd::hadd(v); }
-
-/// For kLanes partners j = row[l]: d* = float(x_i - x_j) (difference in double, as the reference),
-/// r_j and 1/m_j. xi/yi/zi point at the kLanes own particles' double positions.
+/// The int32 lane type that goes with T (int32_t for float).
 template <class T>
-inline void loadPair(const PairRecord* rec, const std::uint32_t* row, const double* xi, const double* yi,
-                     const double* zi, T& dx, T& dy, T& dz, T& rj, T& imj) {
-#if defined(DEM_RECORDS_AVX512)
-  if constexpr (!std::is_same_v<T, float> && T::size == 16) {
-    // Two groups of 8 partners. A_m = [record(m) | record(m+4)] as 4 doubles each; a 4x4
-    // transpose of doubles per 256-bit half: unpack, then one two-source permute per field.
-    const __m512i kLo = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
-    const __m512i kHi = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
-    __m256 fx[2], fy[2], fz[2];
-    __m512 w[2];
-    for (int g = 0; g < 2; ++g) {
-      const std::uint32_t* r = row + 8 * g;
-      auto ld = [&](int a, int b) {
-        return _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(&rec[r[a]].x)), _mm256_load_pd(&rec[r[b]].x), 1);
-      };
-      __m512d a0 = ld(0, 4), a1 = ld(1, 5), a2 = ld(2, 6), a3 = ld(3, 7);
-      __m512d t0 = _mm512_unpacklo_pd(a0, a1), t1 = _mm512_unpackhi_pd(a0, a1);
-      __m512d t2 = _mm512_unpacklo_pd(a2, a3), t3 = _mm512_unpackhi_pd(a2, a3);
-      __m512d X = _mm512_permutex2var_pd(t0, kLo, t2), Z = _mm512_permutex2var_pd(t0, kHi, t2);
-      __m512d Y = _mm512_permutex2var_pd(t1, kLo, t3), W = _mm512_permutex2var_pd(t1, kHi, t3);
-      // Difference in double, rounded to fp32 (round to nearest: the same as static_cast<float>).
-      fx[g] = _mm512_cvtpd_ps(_mm512_sub_pd(_mm512_load_pd(xi + 8 * g), X));
-      fy[g] = _mm512_cvtpd_ps(_mm512_sub_pd(_mm512_load_pd(yi + 8 * g), Y));
-      fz[g] = _mm512_cvtpd_ps(_mm512_sub_pd(_mm512_load_pd(zi + 8 * g), Z));
-      w[g] = _mm512_castpd_ps(W);  // (r, 1/m) pairs
-    }
-    auto join = [](__m256 lo, __m256 hi) {
-      return _mm512_castpd_ps(_mm512_insertf64x4(_mm512_castps_pd(_mm512_castps256_ps512(lo)), _mm256_castps_pd(hi), 1));
-    };
-    dx = T(join(fx[0], fx[1]));
-    dy = T(join(fy[0], fy[1]));
-    dz = T(join(fz[0], fz[1]));
-    const __m512i kEven = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
-    const __m512i kOdd = _mm512_setr_epi32(1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
-    rj = T(_mm512_permutex2var_ps(w[0], kEven, w[1]));
-    imj = T(_mm512_permutex2var_ps(w[0], kOdd, w[1]));
-    return;
-  }
-#endif
-  // Portable path (AVX2, SSE2, scalar builds): per-lane loads into an aligned buffer.
-  // TODO(perf): an 8x8 transpose for AVX2 like the AVX-512 one above.
-  constexpr std::size_t L = LanesOf<T>::value;
-  alignas(64) float bx[L], by[L], bz[L], br[L], bm[L];
-  for (std::size_t l = 0; l < L; ++l) {
-    const PairRecord& q = rec[row[l]];
-    bx[l] = static_cast<float>(xi[l] - q.x);
-    by[l] = static_cast<float>(yi[l] - q.y);
-    bz[l] = static_cast<float>(zi[l] - q.z);
-    br[l] = q.radius;
-    bm[l] = q.invMass;
-  }
-  dx = loadLanes<T>(bx); dy = loadLanes<T>(by); dz = loadLanes<T>(bz);
-  rj = loadLanes<T>(br); imj = loadLanes<T>(bm);
+struct IntOf { using type = xsimd::batch<std::int32_t, typename T::arch_type>; };
+template <>
+struct IntOf<float> { using type = std::int32_t; };
+/// fixedDifference per lane (wrapping subtraction, round to nearest fp32, exact scale).
+template <class I, class T>
+inline T fixedDifference(const I& a, const I& b, const T& quantum) {
+  if constexpr (std::is_same_v<T, float>) return fixedDifference(a, b, quantum);
+  else return xsimd::batch_cast<float>(a - b) * quantum;
 }
 
-/// For kLanes partners j = row[l]: u_j and (when Rot) w_j.
-template <bool Rot, class T>
-inline void loadMotion(const MotionRecord* mot, const std::uint32_t* row, T& ux, T& uy, T& uz, T& wx, T& wy, T& wz) {
+/// For kLanes records rec[row[l]]: every field as one register (int fields as I).
+template <class T, class I>
+inline void loadRecords(const PairRecord* rec, const std::uint32_t* row, I& qx, I& qy, I& qz, T& r, T& im, T& ux,
+                        T& uy, T& uz) {
 #if defined(DEM_RECORDS_AVX512)
   if constexpr (!std::is_same_v<T, float> && T::size == 16) {
-    // R_k = [record(k) | record(k+8)]: the classic 8x8 fp32 transpose on both 256-bit halves,
-    // its last 128-bit shuffle done as one two-source permute.
+    // R_k = [record(k) | record(k+8)]: the 8x8 fp32 transpose on both 256-bit halves, its last
+    // 128-bit step done as one two-source permute per field.
     auto ld = [&](int a, int b) {
-      return _mm512_castpd_ps(_mm512_insertf64x4(_mm512_castps_pd(_mm512_castps256_ps512(_mm256_load_ps(&mot[row[a]].ux))),
-                                                 _mm256_castps_pd(_mm256_load_ps(&mot[row[b]].ux)), 1));
+      return _mm512_castpd_ps(_mm512_insertf64x4(_mm512_castps_pd(_mm512_zextps256_ps512(_mm256_load_ps(reinterpret_cast<const float*>(&rec[row[a]])))),
+                                                 _mm256_castps_pd(_mm256_load_ps(reinterpret_cast<const float*>(&rec[row[b]]))), 1));
     };
     __m512 r0 = ld(0, 8), r1 = ld(1, 9), r2 = ld(2, 10), r3 = ld(3, 11);
     __m512 r4 = ld(4, 12), r5 = ld(5, 13), r6 = ld(6, 14), r7 = ld(7, 15);
@@ -156,33 +168,73 @@ inline void loadMotion(const MotionRecord* mot, const std::uint32_t* row, T& ux,
     __m512 t2 = _mm512_unpacklo_ps(r2, r3), t3 = _mm512_unpackhi_ps(r2, r3);
     __m512 t4 = _mm512_unpacklo_ps(r4, r5), t5 = _mm512_unpackhi_ps(r4, r5);
     __m512 t6 = _mm512_unpacklo_ps(r6, r7), t7 = _mm512_unpackhi_ps(r6, r7);
+    // u_m holds fields m (128-bit lanes 0, 2) and m + 4 (lanes 1, 3) of records 0-3 and 8-11;
+    // v_m the same of records 4-7 and 12-15.
     __m512 u0 = _mm512_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0)), u1 = _mm512_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
-    __m512 u2 = _mm512_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0));
-    __m512 u4 = _mm512_shuffle_ps(t4, t6, _MM_SHUFFLE(1, 0, 1, 0)), u5 = _mm512_shuffle_ps(t4, t6, _MM_SHUFFLE(3, 2, 3, 2));
-    __m512 u6 = _mm512_shuffle_ps(t5, t7, _MM_SHUFFLE(1, 0, 1, 0));
+    __m512 u2 = _mm512_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0)), u3 = _mm512_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
+    __m512 v0 = _mm512_shuffle_ps(t4, t6, _MM_SHUFFLE(1, 0, 1, 0)), v1 = _mm512_shuffle_ps(t4, t6, _MM_SHUFFLE(3, 2, 3, 2));
+    __m512 v2 = _mm512_shuffle_ps(t5, t7, _MM_SHUFFLE(1, 0, 1, 0)), v3 = _mm512_shuffle_ps(t5, t7, _MM_SHUFFLE(3, 2, 3, 2));
     const __m512i kA = _mm512_setr_epi32(0, 1, 2, 3, 16, 17, 18, 19, 8, 9, 10, 11, 24, 25, 26, 27);
-    ux = T(_mm512_permutex2var_ps(u0, kA, u4));
-    uy = T(_mm512_permutex2var_ps(u1, kA, u5));
-    uz = T(_mm512_permutex2var_ps(u2, kA, u6));
-    if constexpr (Rot) {
-      const __m512i kB = _mm512_setr_epi32(4, 5, 6, 7, 20, 21, 22, 23, 12, 13, 14, 15, 28, 29, 30, 31);
-      __m512 u3 = _mm512_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2)), u7 = _mm512_shuffle_ps(t5, t7, _MM_SHUFFLE(3, 2, 3, 2));
-      wx = T(_mm512_permutex2var_ps(u3, kA, u7));
-      wy = T(_mm512_permutex2var_ps(u0, kB, u4));
-      wz = T(_mm512_permutex2var_ps(u1, kB, u5));
-    }
+    const __m512i kB = _mm512_setr_epi32(4, 5, 6, 7, 20, 21, 22, 23, 12, 13, 14, 15, 28, 29, 30, 31);
+    qx = I(_mm512_castps_si512(_mm512_permutex2var_ps(u0, kA, v0)));
+    qy = I(_mm512_castps_si512(_mm512_permutex2var_ps(u1, kA, v1)));
+    qz = I(_mm512_castps_si512(_mm512_permutex2var_ps(u2, kA, v2)));
+    r = T(_mm512_permutex2var_ps(u3, kA, v3));
+    im = T(_mm512_permutex2var_ps(u0, kB, v0));
+    ux = T(_mm512_permutex2var_ps(u1, kB, v1));
+    uy = T(_mm512_permutex2var_ps(u2, kB, v2));
+    uz = T(_mm512_permutex2var_ps(u3, kB, v3));
+    return;
+  }
+#endif
+  // Portable path (AVX2, SSE2, scalar builds): per-lane loads into aligned buffers.
+  // TODO(perf): the 8x8 transpose above fits AVX2 as it is, on one 256-bit register per record.
+  constexpr std::size_t L = LanesOf<T>::value;
+  alignas(64) std::int32_t bq[3][L];
+  alignas(64) float bf[5][L];
+  for (std::size_t l = 0; l < L; ++l) {
+    const PairRecord& q = rec[row[l]];
+    bq[0][l] = q.qx; bq[1][l] = q.qy; bq[2][l] = q.qz;
+    bf[0][l] = q.radius; bf[1][l] = q.invMass; bf[2][l] = q.ux; bf[3][l] = q.uy; bf[4][l] = q.uz;
+  }
+  if constexpr (std::is_same_v<T, float>) {
+    qx = bq[0][0]; qy = bq[1][0]; qz = bq[2][0];
+  } else {
+    qx = I::load_aligned(bq[0]); qy = I::load_aligned(bq[1]); qz = I::load_aligned(bq[2]);
+  }
+  r = loadLanes<T>(bf[0]); im = loadLanes<T>(bf[1]);
+  ux = loadLanes<T>(bf[2]); uy = loadLanes<T>(bf[3]); uz = loadLanes<T>(bf[4]);
+}
+
+/// For kLanes partners j = row[l]: w_j.
+template <class T>
+inline void loadSpin(const SpinRecord* spin, const std::uint32_t* row, T& wx, T& wy, T& wz) {
+#if defined(DEM_RECORDS_AVX512)
+  if constexpr (!std::is_same_v<T, float> && T::size == 16) {
+    // R_k = records k, k+4, k+8, k+12 in its four 128-bit lanes; a 4x4 transpose per lane
+    // leaves lane m of the result holding records 4m .. 4m+3: in order.
+    auto ld = [&](int k) {
+      __m512 v = _mm512_zextps128_ps512(_mm_load_ps(&spin[row[k]].wx));
+      v = _mm512_insertf32x4(v, _mm_load_ps(&spin[row[k + 4]].wx), 1);
+      v = _mm512_insertf32x4(v, _mm_load_ps(&spin[row[k + 8]].wx), 2);
+      return _mm512_insertf32x4(v, _mm_load_ps(&spin[row[k + 12]].wx), 3);
+    };
+    __m512 r0 = ld(0), r1 = ld(1), r2 = ld(2), r3 = ld(3);
+    __m512 t0 = _mm512_unpacklo_ps(r0, r1), t1 = _mm512_unpackhi_ps(r0, r1);
+    __m512 t2 = _mm512_unpacklo_ps(r2, r3), t3 = _mm512_unpackhi_ps(r2, r3);
+    wx = T(_mm512_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0)));
+    wy = T(_mm512_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2)));
+    wz = T(_mm512_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0)));
     return;
   }
 #endif
   constexpr std::size_t L = LanesOf<T>::value;
-  alignas(64) float b[6][L];
+  alignas(64) float b[3][L];
   for (std::size_t l = 0; l < L; ++l) {
-    const MotionRecord& q = mot[row[l]];
-    b[0][l] = q.ux; b[1][l] = q.uy; b[2][l] = q.uz;
-    b[3][l] = q.wx; b[4][l] = q.wy; b[5][l] = q.wz;
+    const SpinRecord& q = spin[row[l]];
+    b[0][l] = q.wx; b[1][l] = q.wy; b[2][l] = q.wz;
   }
-  ux = loadLanes<T>(b[0]); uy = loadLanes<T>(b[1]); uz = loadLanes<T>(b[2]);
-  if constexpr (Rot) { wx = loadLanes<T>(b[3]); wy = loadLanes<T>(b[4]); wz = loadLanes<T>(b[5]); }
+  wx = loadLanes<T>(b[0]); wy = loadLanes<T>(b[1]); wz = loadLanes<T>(b[2]);
 }
 
 }  // namespace dem

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
 
 #include "core/error.hpp"
 
@@ -25,6 +28,7 @@ void CellGrid::layout(const Particles& p, float cellSize, Dimension dim) {
       lo[2] = std::min(lo[2], p.z0[i]); hi[2] = std::max(hi[2], p.z0[i]);
     }
   }
+  for (int a = 0; a < 3; ++a) { lo_[a] = lo[a]; hi_[a] = hi[a]; }
   int axes = dim == Dimension::Three ? 3 : 2;
   double h = cellSize;
   for (;;) {
@@ -77,57 +81,69 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
   cellStart_.assign(cells + 1, 0);
   for (std::size_t i = 0; i < n; ++i) ++cellStart_[keys_[i] + 1];
   for (std::size_t c = 0; c < cells; ++c) cellStart_[c + 1] += cellStart_[c];
-  std::vector<std::uint32_t> members(n);
+  members_.resize(n);
   {
     std::vector<std::uint32_t> fill(cellStart_.begin(), cellStart_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) members[fill[keys_[i]]++] = static_cast<std::uint32_t>(i);
+    for (std::size_t i = 0; i < n; ++i) members_[fill[keys_[i]]++] = static_cast<std::uint32_t>(i);
   }
-  list.start.assign(n + 1, 0);
-  list.j.clear();
-  list.j.reserve(n * 14);
+  // Positions move at most skin/2 from x0 before the next build; the frame has room for far more.
+  double extent = std::max({hi_[0] - lo_[0], hi_[1] - lo_[1], hi_[2] - lo_[2]});
+  list.frame = PositionFrame::covering(lo_, hi_, 2.0 * static_cast<double>(skin) + 0.05 * extent);
+
+  const std::size_t blocks = padded(n) / kBlock;
+  list.count.assign(n, 0);
+  list.total = 0;
+  list.blockStart.assign(blocks + 1, 0);
+  list.bj.clear();
+  list.bj.reserve(padded(n) * 14);
+  const std::uint32_t dummy = list.dummy();
   int zr = dim == Dimension::Three ? 1 : 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    list.start[i] = static_cast<std::uint32_t>(list.j.size());
-    std::uint32_t key = keys_[i];
-    std::int32_t cx = static_cast<std::int32_t>(key % dims_[0]);
-    std::int32_t cy = static_cast<std::int32_t>((key / dims_[0]) % dims_[1]);
-    std::int32_t cz = static_cast<std::int32_t>(key / dims_[0] / dims_[1]);
-    float xi = p.x0[i], yi = p.y0[i], zi = p.z0[i], ri = p.radius[i] + skin;
-    for (int dz = -zr; dz <= zr; ++dz) {
-      std::int32_t z = cz + dz;
-      if (z < 0 || z >= dims_[2]) continue;
-      for (int dy = -1; dy <= 1; ++dy) {
-        std::int32_t y = cy + dy;
-        if (y < 0 || y >= dims_[1]) continue;
-        for (int dx = -1; dx <= 1; ++dx) {
-          std::int32_t x = cx + dx;
-          if (x < 0 || x >= dims_[0]) continue;
-          std::size_t c = (static_cast<std::size_t>(z) * dims_[1] + y) * dims_[0] + x;
-          for (std::uint32_t m = cellStart_[c]; m < cellStart_[c + 1]; ++m) {
-            std::uint32_t j = members[m];
-            if (j == i) continue;
-            float ddx = xi - p.x0[j], ddy = yi - p.y0[j], ddz = zi - p.z0[j];
-            float cut = ri + p.radius[j];
-            if (ddx * ddx + ddy * ddy + ddz * ddz < cut * cut) list.j.push_back(j);
+  for (std::size_t b = 0; b < blocks; ++b) {
+    // The block's neighbours per particle, then laid out slot-major (padding: the dummy).
+    std::size_t depth = 0;
+    for (std::size_t l = 0; l < kBlock; ++l) {
+      std::vector<std::uint32_t>& out = scratch_[l];
+      out.clear();
+      std::size_t i = b * kBlock + l;
+      if (i >= n) continue;
+      std::uint32_t key = keys_[i];
+      std::int32_t cx = static_cast<std::int32_t>(key % dims_[0]);
+      std::int32_t cy = static_cast<std::int32_t>((key / dims_[0]) % dims_[1]);
+      std::int32_t cz = static_cast<std::int32_t>(key / dims_[0] / dims_[1]);
+      float xi = p.x0[i], yi = p.y0[i], zi = p.z0[i], ri = p.radius[i] + skin;
+      for (int dz = -zr; dz <= zr; ++dz) {
+        std::int32_t z = cz + dz;
+        if (z < 0 || z >= dims_[2]) continue;
+        for (int dy = -1; dy <= 1; ++dy) {
+          std::int32_t y = cy + dy;
+          if (y < 0 || y >= dims_[1]) continue;
+          for (int dx = -1; dx <= 1; ++dx) {
+            std::int32_t x = cx + dx;
+            if (x < 0 || x >= dims_[0]) continue;
+            std::size_t c = (static_cast<std::size_t>(z) * dims_[1] + y) * dims_[0] + x;
+            for (std::uint32_t m = cellStart_[c]; m < cellStart_[c + 1]; ++m) {
+              std::uint32_t j = members_[m];
+              if (j == i) continue;
+              float ddx = xi - p.x0[j], ddy = yi - p.y0[j], ddz = zi - p.z0[j];
+              float cut = ri + p.radius[j];
+              if (ddx * ddx + ddy * ddy + ddz * ddz < cut * cut) out.push_back(j);
+            }
           }
         }
       }
+      if (out.size() > std::numeric_limits<std::uint16_t>::max())
+        throw Error(fmt::format("particle {} has {} neighbours within r + skin (at most 65535): is the skin or a radius far too large?",
+                                i, out.size()));
+      list.count[i] = static_cast<std::uint16_t>(out.size());
+      list.total += out.size();
+      depth = std::max(depth, out.size());
     }
+    const std::size_t base = list.bj.size();
+    list.bj.resize(base + depth * kBlock, dummy);
+    for (std::size_t l = 0; l < kBlock; ++l)
+      for (std::size_t k = 0; k < scratch_[l].size(); ++k) list.bj[base + k * kBlock + l] = scratch_[l][k];
+    list.blockStart[b + 1] = static_cast<std::uint32_t>(list.bj.size());
   }
-  list.start[n] = static_cast<std::uint32_t>(list.j.size());
-
-  // Slot-major re-layout per block (see NeighborList); padding slots point at the dummy.
-  std::size_t blocks = padded(n) / kBlock;
-  std::uint32_t dummy = list.dummy();
-  list.blockStart.assign(blocks + 1, 0);
-  for (std::size_t b = 0; b < blocks; ++b) {
-    std::uint32_t depth = 0;
-    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) depth = std::max(depth, list.start[i + 1] - list.start[i]);
-    list.blockStart[b + 1] = list.blockStart[b] + depth * static_cast<std::uint32_t>(kBlock);
-  }
-  list.bj.assign(list.blockStart[blocks], dummy);
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::uint32_t s = list.start[i]; s < list.start[i + 1]; ++s) list.bj[list.historySlot(i, s - list.start[i])] = list.j[s];
   list.packed = false;
 }
 

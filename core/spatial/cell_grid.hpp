@@ -17,41 +17,49 @@ enum class Dimension : std::uint8_t { Two = 2, Three = 3 };
 /// depend on the build's SIMD width (an AVX2 build runs a block as two 8-lane halves).
 inline constexpr std::size_t kBlock = kPadding;
 
-/// A full (both-ways) Verlet list in CSR form: the neighbours of i are
-/// j[start[i] .. start[i+1]), ordered by cell then index, so the list is a pure function of
-/// the reference positions x0 and the storage order. Each particle sums its own forces, so
-/// threads never write the same particle and results do not depend on the thread count.
-///
-/// The same list re-laid slot-major per block of kBlock consecutive particles (what the SIMD
-/// kernel reads, lanes = particles): entry blockStart[b] + k * kBlock + l holds the k-th
-/// neighbour of particle b * kBlock + l, or dummy() once that particle has no more; a block is
-/// as deep as its busiest particle. The dummy's record lies 1e18 m away: no lane ever touches it,
-/// so padding lanes and padding slots are inert without tails or masks in the layout.
-/// Tangential history uses the slot-major layout for both kernels (historySlot()).
+/// A full (both-ways) Verlet list laid out slot-major per block of kBlock consecutive particles
+/// (what the SIMD kernel reads, lanes = particles): entry blockStart[b] + k * kBlock + l holds
+/// the k-th neighbour of particle b * kBlock + l, or dummy() once that particle has no more; a
+/// block is as deep as its busiest particle. The neighbours of a particle are ordered by cell,
+/// then index, so the list is a pure function of the reference positions x0 and the storage
+/// order. Each particle sums its own forces, so threads never write the same particle and
+/// results do not depend on the thread count. The dummy's record has a NaN radius: no lane
+/// ever touches it, so padding lanes and padding slots are inert without tails or masks.
+/// The scalar reference walks the same layout (neighbor()); tangential history is kept per
+/// entry for both kernels (historySlot()). There is no second (CSR) copy: at 50k grains it was
+/// 52 of the 276 bytes per particle.
 struct NeighborList {
-  std::vector<std::uint32_t> start;  ///< size n+1
-  std::vector<std::uint32_t> j;      ///< neighbour indices
   std::vector<std::uint32_t> blockStart;  ///< size blocks+1, in entries of bj
   Column<std::uint32_t> bj;               ///< slot-major neighbour indices (dummy() in padding)
+  std::vector<std::uint16_t> count;       ///< neighbours per particle (size n)
+  std::size_t total = 0;                  ///< sum of count
   /// Accumulated tangential slip per slot-major entry (friction only; empty otherwise), m.
   Column<float> sx, sy, sz;
-  /// Packed records per particle (padded(n) of them, then the dummy): the SIMD kernel's input,
-  /// refreshed by the drift of the SIMD step and fully repacked after a rebuild (packed = false).
+  /// Fixed-point frame of the records' positions, set by every build from x0 (so a restart,
+  /// which rebuilds from the saved x0, gets the same frame).
+  PositionFrame frame;
+  /// Packed records per particle (padded(n) of them, then the dummy): what both force kernels
+  /// read, refreshed by every drift and fully repacked after a build (packed = false).
   Column<PairRecord> rec;
-  Column<MotionRecord> mot;
-  bool packed = false;     ///< rec/mot hold the current order and radii (reset by a rebuild)
-  std::size_t packedN = 0; ///< particles they were packed for
+  Column<SpinRecord> spin;  ///< friction only
+  bool packed = false;      ///< rec/spin hold the current order and radii (reset by a build)
+  std::size_t packedN = 0;  ///< particles they were packed for
 
-  /// Neighbour slots of the CSR list (each touching-or-near pair twice).
-  std::size_t slots() const { return j.size(); }
+  /// Particles the list was built for.
+  std::size_t size() const { return count.size(); }
+  /// Neighbour slots (each touching-or-near pair twice).
+  std::size_t slots() const { return total; }
   /// History slots: the slot-major entries, padding included (the size of sx, sy, sz).
   std::size_t historySlots() const { return bj.size(); }
   /// Index of the dummy record.
-  std::uint32_t dummy() const { return static_cast<std::uint32_t>(padded(start.empty() ? 0 : start.size() - 1)); }
+  std::uint32_t dummy() const { return static_cast<std::uint32_t>(padded(count.size())); }
   /// Slot-major entry of the k-th neighbour of particle i.
   std::size_t historySlot(std::size_t i, std::size_t k) const {
     return blockStart[i / kBlock] + k * kBlock + i % kBlock;
   }
+  /// Number of neighbours of i, and the k-th of them.
+  std::size_t neighbors(std::size_t i) const { return count[i]; }
+  std::uint32_t neighbor(std::size_t i, std::size_t k) const { return bj[historySlot(i, k)]; }
 };
 
 /// The grid of cells used for sorting and neighbour search.
@@ -76,6 +84,9 @@ class CellGrid {
   std::int32_t dims_[3] = {1, 1, 1};
   std::vector<std::uint32_t> keys_;
   std::vector<std::uint32_t> cellStart_;  // size cells+1; particles of cell c: [cellStart[c], cellStart[c+1])
+  std::vector<std::uint32_t> members_;    // particle indices by cell
+  std::vector<std::uint32_t> scratch_[kBlock];  // one block's neighbours while it is laid out
+  double lo_[3] = {0, 0, 0}, hi_[3] = {0, 0, 0};  // bounds of x0 at the last layout
 };
 
 }  // namespace dem

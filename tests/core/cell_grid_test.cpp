@@ -1,5 +1,7 @@
 // The sorted spatial hash and Verlet list against brute force.
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <random>
 #include <set>
 
@@ -27,8 +29,24 @@ std::set<std::pair<std::uint32_t, std::uint32_t>> brutePairs(const Particles& p,
 std::set<std::pair<std::uint32_t, std::uint32_t>> listPairs(const Particles& p, const NeighborList& l) {
   std::set<std::pair<std::uint32_t, std::uint32_t>> out;
   for (std::size_t i = 0; i < p.size(); ++i)
-    for (std::uint32_t s = l.start[i]; s < l.start[i + 1]; ++s) out.insert({p.id[i], p.id[l.j[s]]});
+    for (std::size_t k = 0; k < l.neighbors(i); ++k) out.insert({p.id[i], p.id[l.neighbor(i, k)]});
   return out;
+}
+
+// The slot-major layout: past its count every entry of a particle is the dummy, padding lanes
+// have none, and a block is exactly as deep as its busiest particle.
+void checkLayout(const Particles& p, const NeighborList& l) {
+  std::size_t blocks = padded(p.size()) / kBlock, bad = 0;
+  for (std::size_t b = 0; b < blocks; ++b) {
+    std::size_t depth = (l.blockStart[b + 1] - l.blockStart[b]) / kBlock, busiest = 0;
+    for (std::size_t i = b * kBlock; i < (b + 1) * kBlock; ++i) {
+      std::size_t count = i < p.size() ? l.neighbors(i) : 0;
+      busiest = std::max(busiest, count);
+      for (std::size_t k = count; k < depth; ++k) bad += l.bj[l.historySlot(i, k)] != l.dummy();
+    }
+    CHECK(depth == busiest);
+  }
+  CHECK(bad == 0);
 }
 
 void checkAgainstBrute(Particles& p, float skin, Dimension dim) {
@@ -44,6 +62,7 @@ void checkAgainstBrute(Particles& p, float skin, Dimension dim) {
   auto got = listPairs(p, list);
   CHECK(list.slots() == got.size());  // no duplicates
   CHECK(got == brute);
+  checkLayout(p, list);
   // Sorted: cell keys never decrease along storage order, so ids got permuted consistently.
   std::set<std::uint32_t> ids(p.id.begin(), p.id.begin() + static_cast<std::ptrdiff_t>(p.size()));
   CHECK(ids.size() == p.size());
@@ -109,4 +128,35 @@ TEST_CASE("cell grid: a stray particle far away does not blow up the grid", "[sp
   grid.buildNeighbors(p, 0.012f, 0.002f, Dimension::Three, list);
   CHECK(grid.cellCount() <= 8 * p.size() + 64);
   CHECK(listPairs(p, list) == brutePairs(p, 0.002f));
+}
+
+TEST_CASE("position frame: a power-of-two quantum, exact neighbour differences, clamped far away", "[spatial]") {
+  // A 1.2 m tower plus a margin: the frame's int32 coordinates stay within 2^30 of 2^30.
+  const double lo[3] = {-0.3, 0.0, -0.05}, hi[3] = {0.3, 1.2, 0.05}, margin = 0.01;
+  PositionFrame f = PositionFrame::covering(lo, hi, margin);
+  int e = 0;
+  CHECK(std::frexp(double(f.quantum), &e) == 0.5);  // a power of two
+  CHECK(double(f.quantum) * f.scale == 1.0);
+  for (int a = 0; a < 3; ++a) {
+    CHECK(f.encode(lo[a] - margin, a) >= 0);
+    CHECK(f.encode(hi[a] + margin, a) <= std::numeric_limits<std::int32_t>::max());
+    CHECK(std::abs(double(f.encode(0.5 * (lo[a] + hi[a]), a)) - std::ldexp(1.0, 30)) <= 1.0);
+  }
+  // The finest such quantum: half of it would not cover the tower.
+  CHECK(0.5 * (hi[1] - lo[1]) + margin > std::ldexp(1.0, 29) * double(f.quantum));
+  // Two grains 0.01 m apart anywhere in the tower: the difference is the double one to within
+  // the quantum plus fp32's rounding of 0.01 m.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  double worst = 0;
+  for (int k = 0; k < 10000; ++k) {
+    double a = lo[1] + (hi[1] - lo[1]) * u(rng), b = a - 0.01 * u(rng);
+    double got = double(fixedDifference(f.encode(a, 1), f.encode(b, 1), f.quantum));
+    worst = std::max(worst, std::abs(got - (a - b)));
+  }
+  INFO("worst difference error " << worst << " m, quantum " << f.quantum << " m");
+  CHECK(worst <= double(f.quantum) + std::ldexp(0.01, -24));
+  // Far outside the frame the coordinate clamps (wrong, but defined), it never wraps.
+  CHECK(f.encode(1e6, 0) == static_cast<std::int32_t>(PositionFrame::kLimit));
+  CHECK(f.encode(-1e6, 0) == 0);
 }

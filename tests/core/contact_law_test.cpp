@@ -7,6 +7,7 @@
 
 #include "core/scenes/packing.hpp"
 #include "core/scenes/scene_file.hpp"
+#include "core/simd/records.hpp"
 #include "core/world.hpp"
 
 using namespace dem;
@@ -172,9 +173,13 @@ TEST_CASE("a resting bed: the floor carries the total weight within 0.5 %", "[ph
   CHECK(floor == Approx(weight).epsilon(0.005));
 
   // Precision: the same bed lifted to y = 1 m (a tower). Overlaps from fp32 absolute
-  // coordinates vs from double coordinates (what the kernels do: subtract in double).
+  // coordinates, from double coordinates with an fp32 difference, and from what the kernels do:
+  // fixed-point coordinates in a frame covering a 1.2 m tower (PositionFrame), whose exact
+  // integer difference is rounded once to fp32.
   const Particles& p = w.particles();
-  double errF = 0, errD = 0, overlapSum = 0;
+  const double lo[3] = {-0.1, 0.0, -0.1}, hi[3] = {0.1, 1.2, 0.1};
+  const PositionFrame frame = PositionFrame::covering(lo, hi, 0.0);
+  double errF = 0, errD = 0, errK = 0, overlapSum = 0;
   int pairs = 0;
   for (std::size_t i = 0; i < p.size(); ++i)
     for (std::size_t j = i + 1; j < p.size(); ++j) {
@@ -188,16 +193,23 @@ TEST_CASE("a resting bed: the floor carries the total weight within 0.5 %", "[ph
       double lifted = rs - dist(f(p.x[i]), f(p.y[i] + 1.0), f(p.z[i]), f(p.x[j]), f(p.y[j] + 1.0), f(p.z[j]));
       float dx = static_cast<float>(p.x[i] - p.x[j]), dy = static_cast<float>((p.y[i] + 1.0) - (p.y[j] + 1.0)),
             dz = static_cast<float>(p.z[i] - p.z[j]);
-      double kernel = rs - double(std::sqrt(dx * dx + dy * dy + dz * dz));
+      double viaDouble = rs - double(std::sqrt(dx * dx + dy * dy + dz * dz));
+      float kx = fixedDifference(frame.encode(p.x[i], 0), frame.encode(p.x[j], 0), frame.quantum);
+      float ky = fixedDifference(frame.encode(p.y[i] + 1.0, 1), frame.encode(p.y[j] + 1.0, 1), frame.quantum);
+      float kz = fixedDifference(frame.encode(p.z[i], 2), frame.encode(p.z[j], 2), frame.quantum);
+      double kernel = rs - double(std::sqrt(kx * kx + ky * ky + kz * kz));
       errF += std::abs(lifted - exact);
-      errD += std::abs(kernel - exact);
+      errD += std::abs(viaDouble - exact);
+      errK += std::abs(kernel - exact);
       overlapSum += exact;
       ++pairs;
     }
-  double meanF = errF / pairs, meanD = errD / pairs;
+  double meanF = errF / pairs, meanD = errD / pairs, meanK = errK / pairs;
   std::printf("precision (%d contacts, bed lifted to y = 1 m): mean overlap error %.2g m from fp32 absolute positions, "
-              "%.2g m from double positions with an fp32 difference (%.1f %% and %.3f %% of a deep bed's 1e-6 m overlap)\n",
-              pairs, meanF, meanD, 100 * meanF / 1e-6, 100 * meanD / 1e-6);
-  CHECK(meanD < 1e-9);         // < 0.1 % of a deep bed's overlap
-  CHECK(meanF > 10.0 * meanD);  // what fp32 absolute coordinates would cost
+              "%.2g m from double positions with an fp32 difference, %.2g m from the kernels' fixed point (quantum %.2g m); "
+              "%.1f %%, %.3f %% and %.3f %% of a deep bed's 1e-6 m overlap\n",
+              pairs, meanF, meanD, meanK, double(frame.quantum), 100 * meanF / 1e-6, 100 * meanD / 1e-6, 100 * meanK / 1e-6);
+  CHECK(meanD < 1e-9);          // < 0.1 % of a deep bed's overlap
+  CHECK(meanK < 1e-9);          // the kernels: as good, to within the quantum
+  CHECK(meanF > 10.0 * meanK);  // what fp32 absolute coordinates would cost
 }

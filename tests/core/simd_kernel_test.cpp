@@ -1,7 +1,7 @@
 // The SIMD force kernel against the scalar reference, for every effect set.
 //
 // Tolerance: none. Both kernels evaluate contactForce<E, T> with the same operations in the
-// same order per particle (no FMA, differences taken in double in both), masked lanes add exact
+// same order per particle (no FMA, the same fixed-point differences in both), masked lanes add exact
 // zeros, so forces, torques and tangential history must agree bit for bit; a mismatch of one ulp
 // is a real divergence (e.g. an implicit FMA or a reordered sum), not noise.
 #include <cstring>
@@ -55,8 +55,8 @@ struct Fixture {
     std::size_t slots = list.historySlots();
     list.sx.assign(slots, 0.0f); list.sy.assign(slots, 0.0f); list.sz.assign(slots, 0.0f);
     for (std::size_t i = 0; i < n; ++i)
-      for (std::uint32_t s = list.start[i]; s < list.start[i + 1]; ++s) {
-        std::size_t h = list.historySlot(i, s - list.start[i]);
+      for (std::size_t k = 0; k < list.neighbors(i); ++k) {
+        std::size_t h = list.historySlot(i, k);
         list.sx[h] = static_cast<float>(2e-6 * u(rng)); list.sy[h] = static_cast<float>(2e-6 * u(rng));
         list.sz[h] = static_cast<float>(2e-6 * u(rng));
       }
