@@ -24,6 +24,7 @@ RANKS=${RANKS:-1}
 command -v lmp >/dev/null 2>&1 || { echo "lammps_compare: 'lmp' not found (apt-get install -y lammps)" >&2; exit 1; }
 [ -x "$DEM" ] || { echo "lammps_compare: $DEM not found or not executable (set DEM=...)" >&2; exit 1; }
 mkdir -p "$CACHE"
+CACHE=$(cd "$CACHE" && pwd)  # LAMMPS runs in a scratch folder: the data file needs an absolute path
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
 

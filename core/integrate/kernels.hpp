@@ -223,12 +223,15 @@ inline T contactForce(const ContactCoefficients& k, T dt, T mEff, T overlap, T n
     T fsx = -ks * sx, fsy = -ks * sy, fsz = -ks * sz;
     T fs2 = fsx * fsx + fsy * fsy + fsz * fsz;
     T cap = mu * abs(fn);
+    // The slip matching a capped force, -F/ks, as a product: three divisions per sliding row
+    // were ~10 % of the friction kernel (perf annotate); the reciprocal is a per-call constant.
+    const T invKs(1.0f / k.ks);
     if constexpr (std::is_same_v<T, float>) {
       if (fs2 > cap * cap) {
         // Coulomb cap of Eq. 4; the slip is shortened to match (sliding).
         T scale = cap / sqrt(fs2);
         fsx *= scale; fsy *= scale; fsz *= scale;
-        sx = -fsx / ks; sy = -fsy / ks; sz = -fsz / ks;
+        sx = -fsx * invKs; sy = -fsy * invKs; sz = -fsz * invKs;
       }
     } else {
       auto capped = fs2 > cap * cap;
@@ -239,9 +242,9 @@ inline T contactForce(const ContactCoefficients& k, T dt, T mEff, T overlap, T n
         fsx = selectLanes(capped, fsx * scale, fsx);
         fsy = selectLanes(capped, fsy * scale, fsy);
         fsz = selectLanes(capped, fsz * scale, fsz);
-        sx = selectLanes(capped, -fsx / ks, sx);
-        sy = selectLanes(capped, -fsy / ks, sy);
-        sz = selectLanes(capped, -fsz / ks, sz);
+        sx = selectLanes(capped, -fsx * invKs, sx);
+        sy = selectLanes(capped, -fsy * invKs, sy);
+        sz = selectLanes(capped, -fsz * invKs, sz);
       }
     }
     T visc = muS * mEff;
