@@ -30,6 +30,9 @@
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
+#elif !defined(DEM_SIMD_SCALAR) && defined(__AVX2__)
+#include <immintrin.h>
+#define DEM_RECORDS_AVX2 1
 #endif
 
 namespace dem {
@@ -187,8 +190,33 @@ inline void loadRecords(const PairRecord* rec, const std::uint32_t* row, I& qx, 
     return;
   }
 #endif
-  // Portable path (AVX2, SSE2, scalar builds): per-lane loads into aligned buffers.
-  // TODO(perf): the 8x8 transpose above fits AVX2 as it is, on one 256-bit register per record.
+#if defined(DEM_RECORDS_AVX2)
+  if constexpr (!std::is_same_v<T, float> && T::size == 8) {
+    // The classic 8x8 fp32 transpose: one 256-bit load per record, unpack, shuffle, and a
+    // 128-bit permute per field.
+    auto ld = [&](int a) { return _mm256_load_ps(reinterpret_cast<const float*>(&rec[row[a]])); };
+    __m256 r0 = ld(0), r1 = ld(1), r2 = ld(2), r3 = ld(3), r4 = ld(4), r5 = ld(5), r6 = ld(6), r7 = ld(7);
+    __m256 t0 = _mm256_unpacklo_ps(r0, r1), t1 = _mm256_unpackhi_ps(r0, r1);
+    __m256 t2 = _mm256_unpacklo_ps(r2, r3), t3 = _mm256_unpackhi_ps(r2, r3);
+    __m256 t4 = _mm256_unpacklo_ps(r4, r5), t5 = _mm256_unpackhi_ps(r4, r5);
+    __m256 t6 = _mm256_unpacklo_ps(r6, r7), t7 = _mm256_unpackhi_ps(r6, r7);
+    // s_m: fields m (low half) and m + 4 (high half) of records 0-3; v_m the same of 4-7.
+    __m256 s0 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0)), s1 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
+    __m256 s2 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0)), s3 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
+    __m256 v0 = _mm256_shuffle_ps(t4, t6, _MM_SHUFFLE(1, 0, 1, 0)), v1 = _mm256_shuffle_ps(t4, t6, _MM_SHUFFLE(3, 2, 3, 2));
+    __m256 v2 = _mm256_shuffle_ps(t5, t7, _MM_SHUFFLE(1, 0, 1, 0)), v3 = _mm256_shuffle_ps(t5, t7, _MM_SHUFFLE(3, 2, 3, 2));
+    qx = I(_mm256_castps_si256(_mm256_permute2f128_ps(s0, v0, 0x20)));
+    qy = I(_mm256_castps_si256(_mm256_permute2f128_ps(s1, v1, 0x20)));
+    qz = I(_mm256_castps_si256(_mm256_permute2f128_ps(s2, v2, 0x20)));
+    r = T(_mm256_permute2f128_ps(s3, v3, 0x20));
+    im = T(_mm256_permute2f128_ps(s0, v0, 0x31));
+    ux = T(_mm256_permute2f128_ps(s1, v1, 0x31));
+    uy = T(_mm256_permute2f128_ps(s2, v2, 0x31));
+    uz = T(_mm256_permute2f128_ps(s3, v3, 0x31));
+    return;
+  }
+#endif
+  // Portable path (SSE2 and scalar builds): per-lane loads into aligned buffers.
   constexpr std::size_t L = LanesOf<T>::value;
   alignas(64) std::int32_t bq[3][L];
   alignas(64) float bf[5][L];
@@ -225,6 +253,21 @@ inline void loadSpin(const SpinRecord* spin, const std::uint32_t* row, T& wx, T&
     wx = T(_mm512_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0)));
     wy = T(_mm512_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2)));
     wz = T(_mm512_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0)));
+    return;
+  }
+#endif
+#if defined(DEM_RECORDS_AVX2)
+  if constexpr (!std::is_same_v<T, float> && T::size == 8) {
+    // R_k = [record(k) | record(k+4)]; a 4x4 transpose per 128-bit half.
+    auto ld = [&](int k) {
+      return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(&spin[row[k]].wx)), _mm_load_ps(&spin[row[k + 4]].wx), 1);
+    };
+    __m256 r0 = ld(0), r1 = ld(1), r2 = ld(2), r3 = ld(3);
+    __m256 t0 = _mm256_unpacklo_ps(r0, r1), t1 = _mm256_unpackhi_ps(r0, r1);
+    __m256 t2 = _mm256_unpacklo_ps(r2, r3), t3 = _mm256_unpackhi_ps(r2, r3);
+    wx = T(_mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0)));
+    wy = T(_mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2)));
+    wz = T(_mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0)));
     return;
   }
 #endif
