@@ -1,9 +1,11 @@
 #!/bin/sh
 # Thread scaling beyond this machine's cores, measured on another (bare) machine.
 #
-#   scripts/device_scaling.sh stage [DIR]   build a portable x86-64-v4 dem-bench here (build-v4/)
-#                                           and copy it into DIR (default build-device) with the
-#                                           shared libraries and loader it needs, plus run.sh
+#   scripts/device_scaling.sh stage [DIR]   build portable x86-64-v4 (AVX-512) and -v3 (AVX2)
+#                                           dem-bench binaries here (build-v4/, build-v3/) and copy
+#                                           them into DIR (default build-device) with the shared
+#                                           libraries and loader they need, plus run.sh; run.sh
+#                                           picks v4 where the CPU has AVX-512BW
 #   DIR/run.sh [N...]                       on the other machine: 1..16 threads (up to nproc),
 #                                           frictionless and friction 0.5; prints JSON lines and
 #                                           writes them to ${OUT:-.}/scaling.txt
@@ -15,11 +17,14 @@ cmd=${1:-}
 case "$cmd" in
 stage)
   dir=${2:-build-device}
-  cmake -S . -B build-v4 -DCMAKE_BUILD_TYPE=Release -DDEM_SIMD_ARCH=v4 -DDEM_BUILD_TESTS=OFF >/dev/null
-  cmake --build build-v4 --target dem-bench -j 2
   rm -rf "$dir"; mkdir -p "$dir/lib"
-  cp build-v4/apps/dem-bench "$dir/"
-  ldd build-v4/apps/dem-bench | awk '/=> \//{print $3} /^\t\/lib/{print $1}' | while read -r lib; do
+  for v in v4 v3; do
+    arch=$v; [ "$v" = v3 ] && arch=avx2
+    cmake -S . -B "build-$v" -DCMAKE_BUILD_TYPE=Release -DDEM_SIMD_ARCH=$arch -DDEM_BUILD_TESTS=OFF >/dev/null
+    cmake --build "build-$v" --target dem-bench -j 2
+    cp "build-$v/apps/dem-bench" "$dir/dem-bench-$v"
+  done
+  ldd "$dir/dem-bench-v4" | awk '/=> \//{print $3} /^\t\/lib/{print $1}' | while read -r lib; do
     cp -L "$lib" "$dir/lib/"
   done
   cp "$0" "$dir/device_scaling.sh"
@@ -33,8 +38,9 @@ run)
   shift
   sizes=${*:-50000 200000}
   loader=$(ls lib/ld-linux-x86-64.so.* | head -n 1)
+  exe=./dem-bench-v3; grep -q avx512bw /proc/cpuinfo && exe=./dem-bench-v4
   bench() { OMP_WAIT_POLICY=ACTIVE OMP_PROC_BIND=close OMP_PLACES=cores \
-            "$loader" --library-path lib ./dem-bench bench pack --cache cache --settle 0.02 --json "$@"; }
+            "$loader" --library-path lib "$exe" bench pack --cache cache --settle 0.02 --json "$@"; }
   out=${OUT:-.}/scaling.txt
   max=$(nproc)
   {
