@@ -69,7 +69,6 @@ double kickDrift(StepContext& c) {
     }
   }
   const double ox = frame.origin[0], oy = frame.origin[1], oz = frame.origin[2], qs = frame.scale;
-  constexpr double kLim = PositionFrame::kLimit;
   // Raw restrict pointers, a sub-chunk buffer for the displacement and `omp simd`: with the
   // max/NaN test and the record stores inside it, GCC kept this loop scalar (22 % of a SIMD step
   // on the settled 50k pack, perf); split and marked, the arithmetic loop vectorises (lanes are
@@ -111,10 +110,11 @@ double kickDrift(StepContext& c) {
         d2 += dz * dz;
       }
       d2buf[i - c0] = d2;
-      // PositionFrame::encode, written out so the loop vectorises (same operations).
-      qxb[i - c0] = static_cast<std::int32_t>(std::min(kLim, std::max(0.0, (x[i] - ox) * qs)));
-      qyb[i - c0] = static_cast<std::int32_t>(std::min(kLim, std::max(0.0, (y[i] - oy) * qs)));
-      qzb[i - c0] = static_cast<std::int32_t>(std::min(kLim, std::max(0.0, (z[i] - oz) * qs)));
+      // PositionFrame::encode, written out so the loop vectorises (the same operations; by
+      // value: std::min/max return references, which GCC turned into gathers here).
+      qxb[i - c0] = PositionFrame::clampedTrunc((x[i] - ox) * qs);
+      qyb[i - c0] = PositionFrame::clampedTrunc((y[i] - oy) * qs);
+      qzb[i - c0] = PositionFrame::clampedTrunc((z[i] - oz) * qs);
     }
     if constexpr (E.has(Effect::Friction)) {
       const float hf = static_cast<float>(h);
@@ -125,11 +125,16 @@ double kickDrift(StepContext& c) {
         p.wz[i] += hf * p.tz[i] * ii;
       }
     }
+    // The largest displacement, and whether any is NaN (reported as +inf so the caller sees it).
+    double m = maxD2;
+    int nan = 0;
+#pragma omp simd reduction(max : m) reduction(| : nan)
     for (std::ptrdiff_t k = 0; k < c1 - c0; ++k) {
       double d2 = d2buf[k];
-      // NaN fails every comparison; turn it into +inf so the caller sees it.
-      if (!(d2 <= maxD2)) maxD2 = std::isnan(d2) ? std::numeric_limits<double>::infinity() : d2;
+      m = d2 > m ? d2 : m;
+      nan |= d2 != d2;
     }
+    maxD2 = nan ? std::numeric_limits<double>::infinity() : m;
     if (rec) {
       for (std::ptrdiff_t i = c0; i < c1; ++i) {
         PairRecord& r = rec[i];

@@ -63,8 +63,13 @@ struct PositionFrame {
   /// cannot overflow (it would be wrong, not undefined). The drift writes the same expression
   /// out in its vectorised loop (kickDrift).
   std::int32_t encode(double v, int axis) const {
-    // std::max(0.0, NaN) is 0.0: a NaN position encodes to 0 rather than to undefined behaviour.
-    return static_cast<std::int32_t>(std::min(kLimit, std::max(0.0, (v - origin[axis]) * scale)));
+    return clampedTrunc((v - origin[axis]) * scale);
+  }
+  /// t clamped to [0, kLimit], then truncated; NaN gives 0 (not undefined behaviour).
+  static std::int32_t clampedTrunc(double t) {
+    t = t > 0.0 ? t : 0.0;
+    t = t < kLimit ? t : kLimit;
+    return static_cast<std::int32_t>(t);
   }
   static constexpr double kLimit = 2147483000.0;
 };
