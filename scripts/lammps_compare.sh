@@ -4,7 +4,9 @@
 #
 #   scripts/lammps_compare.sh [N] [SETTLE_S] [STEPS]      (defaults: 50000 0.35 1000)
 #   env: DEM=path/to/dem (default build/apps/dem), CACHE=folder for settled states (out/bench-cache),
-#        KERNEL=simd|scalar, THREADS=1, RANKS=1 (LAMMPS MPI ranks, via mpirun when > 1)
+#        KERNEL=simd|scalar, THREADS=1, RANKS=1 (LAMMPS MPI ranks, via mpirun when > 1),
+#        ROUNDS=3 (the two codes run alternately this many times; the best figure of each is
+#        compared, so a slow spell of a shared machine does not land on one code only)
 #
 # The packing: the paper's grains (d = 0.01 m, rho = 1000 kg/m^3, kn = ks = 5.5e5 N/m, walls
 # 3e6 N/m, restitution 0.5, dt = 5e-6 s) dropped into a walled box and settled by `dem bench pack`;
@@ -21,6 +23,7 @@ CACHE=${CACHE:-out/bench-cache}
 KERNEL=${KERNEL:-simd}
 THREADS=${THREADS:-1}
 RANKS=${RANKS:-1}
+ROUNDS=${ROUNDS:-3}
 command -v lmp >/dev/null 2>&1 || { echo "lammps_compare: 'lmp' not found (apt-get install -y lammps)" >&2; exit 1; }
 [ -x "$DEM" ] || { echo "lammps_compare: $DEM not found or not executable (set DEM=...)" >&2; exit 1; }
 mkdir -p "$CACHE"
@@ -36,9 +39,11 @@ EOF2
 
 for MU in 0 0.5; do
   DATA="$CACHE/pack_n${N}_mu${MU}_t${SETTLE}.data"
-  OURS=$("$DEM" bench pack --n "$N" --settle "$SETTLE" --friction "$MU" --steps "$STEPS" --repeat 3 \
-         --threads "$THREADS" --kernel "$KERNEL" --cache "$CACHE" --lammps-data "$DATA" --json)
-  OUR_PPS=$(echo "$OURS" | sed -n 's/.*"particle_steps_per_s": \([0-9.e+]*\).*/\1/p')
+  ours() {
+    "$DEM" bench pack --n "$N" --settle "$SETTLE" --friction "$MU" --steps "$STEPS" --repeat 3 \
+      --threads "$THREADS" --kernel "$KERNEL" --cache "$CACHE" --lammps-data "$DATA" --json
+  }
+  OURS=$(ours)
   ARCH=$(echo "$OURS" | sed -n 's/.*"arch": "\([^"]*\)".*/\1/p')
   CPP=$(echo "$OURS" | sed -n 's/.*"contacts_per_particle": \([0-9.]*\).*/\1/p')
   W=$(awk '/xlo xhi/ { print $2 }' "$DATA")
@@ -70,12 +75,23 @@ run 100
 run $STEPS
 EOF2
   if [ "$RANKS" -gt 1 ]; then LMP="mpirun --allow-run-as-root -np $RANKS lmp"; else LMP="lmp"; fi
-  (cd "$WORK" && $LMP -in in.pack -log log.lammps -screen none) || { echo "lammps_compare: lmp failed, see its log:" >&2; tail -20 "$WORK/log.lammps" >&2; exit 1; }
-  LOOP=$(grep "^Loop time" "$WORK/log.lammps" | tail -1 | awk '{ print $4 }')
-  ATOMS=$(grep "^Loop time" "$WORK/log.lammps" | tail -1 | awk '{ print $(NF-1) }')
-  LMP_PPS=$(awk -v a="$ATOMS" -v s="$STEPS" -v t="$LOOP" 'BEGIN { printf "%.4g", a * s / t }')
+  OUR_PPS=0; LMP_PPS=0; ROUND_RATIOS=""
+  r=0
+  while [ "$r" -lt "$ROUNDS" ]; do
+    r=$((r + 1))
+    [ "$r" -gt 1 ] && OURS=$(ours)
+    O=$(echo "$OURS" | sed -n 's/.*"particle_steps_per_s": \([0-9.e+]*\).*/\1/p')
+    (cd "$WORK" && $LMP -in in.pack -log log.lammps -screen none) || { echo "lammps_compare: lmp failed, see its log:" >&2; tail -20 "$WORK/log.lammps" >&2; exit 1; }
+    LOOP=$(grep "^Loop time" "$WORK/log.lammps" | tail -1 | awk '{ print $4 }')
+    ATOMS=$(grep "^Loop time" "$WORK/log.lammps" | tail -1 | awk '{ print $(NF-1) }')
+    L=$(awk -v a="$ATOMS" -v s="$STEPS" -v t="$LOOP" 'BEGIN { printf "%.4g", a * s / t }')
+    ROUND_RATIOS="$ROUND_RATIOS $(awk -v o="$O" -v l="$L" 'BEGIN { printf "%.2f", o / l }')"
+    OUR_PPS=$(awk -v a="$OUR_PPS" -v b="$O" 'BEGIN { print (b > a ? b : a) }')
+    LMP_PPS=$(awk -v a="$LMP_PPS" -v b="$L" 'BEGIN { print (b > a ? b : a) }')
+  done
   RATIO=$(awk -v o="$OUR_PPS" -v l="$LMP_PPS" 'BEGIN { printf "%.2f", o / l }')
   STYLE=$( [ "$MU" = 0 ] && echo gran/hooke || echo gran/hooke/history )
   echo "friction $MU, $N grains ($CPP contacts/particle): dem ($KERNEL, $ARCH, $THREADS thread) $(printf %.4g "$OUR_PPS") particle-steps/s;" \
-       "LAMMPS $STYLE ($RANKS rank) $LMP_PPS particle-steps/s ($ATOMS atoms); ratio $RATIO"
+       "LAMMPS $STYLE ($RANKS rank) $(printf %.4g "$LMP_PPS") particle-steps/s ($ATOMS atoms); best of $ROUNDS each," \
+       "ratio $RATIO (per round:$ROUND_RATIOS)"
 done

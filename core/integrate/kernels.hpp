@@ -118,11 +118,15 @@ double kickDrift(StepContext& c) {
     }
     if constexpr (E.has(Effect::Friction)) {
       const float hf = static_cast<float>(h);
+      float* __restrict wx = p.wx.data(); float* __restrict wy = p.wy.data(); float* __restrict wz = p.wz.data();
+      const float* __restrict tx = p.tx.data(); const float* __restrict ty = p.ty.data(); const float* __restrict tz = p.tz.data();
+      const float* __restrict invI = p.invInertia.data();
+#pragma omp simd
       for (std::ptrdiff_t i = c0; i < c1; ++i) {
-        float ii = p.invInertia[i];
-        p.wx[i] += hf * p.tx[i] * ii;
-        p.wy[i] += hf * p.ty[i] * ii;
-        p.wz[i] += hf * p.tz[i] * ii;
+        float ii = invI[i];
+        wx[i] += hf * tx[i] * ii;
+        wy[i] += hf * ty[i] * ii;
+        wz[i] += hf * tz[i] * ii;
       }
     }
     // The largest displacement, and whether any is NaN (reported as +inf so the caller sees it).
