@@ -2,18 +2,20 @@
 /// Definitions of the step kernels (included by the instantiation files only).
 ///
 /// Two force kernels per effect set: computeForces, the scalar reference (a loop over particles
-/// and their CSR neighbours), and computeForcesSimd, vectorised over particles: the lanes are
-/// kLanes consecutive (spatially sorted) particles, the loop runs over the slot-major rows of
-/// their block (NeighborList), and each row's partners come as packed records transposed in
-/// registers (core/simd/records.hpp). Both evaluate the same template contactForce<E, T> in the
-/// same order per particle, so they agree bit for bit (tested); walls stay scalar and shared
-/// (a few contacts per wall-touching grain, not worth lanes).
+/// and their neighbours), and computeForcesSimd, vectorised over particles: the lanes are kLanes
+/// consecutive (spatially sorted) particles, the loop runs over the slot-major rows of their
+/// block (NeighborList), and each row's partners come as packed 32-byte records transposed in
+/// registers (core/simd/records.hpp). Both read the same records, evaluate the same template
+/// contactForce<E, T> in the same order per particle, so they agree bit for bit (tested); walls
+/// stay scalar and shared (a few contacts per wall-touching grain, not worth lanes). A step is
+/// two passes: kickDrift (half kick, drift, records refreshed) and the force pass, which ends
+/// each particle with its second half kick (c.kick).
 ///
 /// Measured (Zen 5, AVX-512, 16 lanes, settled 50k fcc bed, 1 thread; assets/bench/zen5-2core):
-/// frictionless 9.5e6 -> 3.8e7 particle-steps/s (4.0x scalar), friction 0.5 4.0e6 -> 1.6e7 (4.0x);
-/// LAMMPS gran/hooke 5.7e6, gran/hooke/history 4.5e6 on the same state (7.6x, 3.6x). The force
-/// kernel is ~60 % of a step; per row of 16 partners it spends ~100 shuffles/loads on the two
-/// record transposes (positions double: 6 sub_pd + 6 cvtpd_ps) plus a sqrt and two divisions.
+/// with double positions in two records per partner, 3.8e7 particle-steps/s; with one record
+/// (fixed-point positions), one division beside the sqrt, the kick fused and the drift's clamps
+/// vectorised, 4.4-5.9e7 in the same runs' conditions. The profile is flat after that: the force
+/// pass ~63 % (frictionless) / ~80 % (friction 0.5), the drift ~19 % / ~13 %.
 /// Not tried here: per-component gathers (xsimd gather); the probes measured them 2.6-4x
 /// slower than record loads plus a transpose on this machine.
 #include <omp.h>
