@@ -269,6 +269,18 @@ inline T contactForce(const ContactCoefficients& k, T dt, T mEff, T overlap, T n
   return fn;
 }
 
+/// Stores particle i's force (and torque) sums; in 2D the out-of-plane components are zero.
+template <EffectSet E>
+inline void storeSums(Particles& p, std::size_t i, float fx, float fy, float fz, float tx, float ty, float tz) {
+  p.fx[i] = fx; p.fy[i] = fy;
+  p.fz[i] = E.has(Effect::Planar2D) ? 0.0f : fz;
+  if constexpr (E.has(Effect::Friction)) {
+    p.tx[i] = E.has(Effect::Planar2D) ? 0.0f : tx;
+    p.ty[i] = E.has(Effect::Planar2D) ? 0.0f : ty;
+    p.tz[i] = tz;
+  }
+}
+
 /// Wall contacts of particle i (the candidates found at the last rebuild), added to the pair
 /// sums already stored in its force (and torque) columns. Scalar in both kernels, so they agree.
 template <EffectSet E>
@@ -308,13 +320,7 @@ inline void addWalls(StepContext& c, std::size_t i, float dt, ForceTotals& acc) 
     acc.maxOverlap = std::max(acc.maxOverlap, static_cast<double>(overlap));
     ++acc.wallContacts;
   }
-  p.fx[i] = fx; p.fy[i] = fy;
-  p.fz[i] = E.has(Effect::Planar2D) ? 0.0f : fz;
-  if constexpr (E.has(Effect::Friction)) {
-    p.tx[i] = E.has(Effect::Planar2D) ? 0.0f : tx;
-    p.ty[i] = E.has(Effect::Planar2D) ? 0.0f : ty;
-    p.tz[i] = tz;
-  }
+  storeSums<E>(p, i, fx, fy, fz, tx, ty, tz);
 }
 
 /// Walls, then the fused half kick, for particles [i0, i1) whose pair sums are stored.
@@ -391,13 +397,7 @@ ForceTotals computeForces(StepContext& c) {
         acc.maxOverlap = std::max(acc.maxOverlap, static_cast<double>(overlap));
         ++acc.pairSlots;
       }
-      p.fx[i] = fx; p.fy[i] = fy;
-      p.fz[i] = E.has(Effect::Planar2D) ? 0.0f : fz;
-      if constexpr (E.has(Effect::Friction)) {
-        p.tx[i] = E.has(Effect::Planar2D) ? 0.0f : tx;
-        p.ty[i] = E.has(Effect::Planar2D) ? 0.0f : ty;
-        p.tz[i] = tz;
-      }
+      storeSums<E>(p, i, fx, fy, fz, tx, ty, tz);
       finishRange<E>(c, i, i + 1, dt, acc);
     }
     part[static_cast<std::size_t>(ch)] = acc;
