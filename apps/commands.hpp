@@ -8,6 +8,10 @@ namespace dem::app {
 inline constexpr int kExitFailure = 1;
 inline constexpr int kExitUsage = 2;
 
+/// Parses and runs the chosen subcommand: usage errors exit kExitUsage (0 for --help), any
+/// other failure prints "PROGRAM: error: ..." on one line and exits kExitFailure (run_loop.cpp).
+int parseAndRun(CLI::App& app, int argc, char** argv, const char* program);
+
 /// `dem run`, `dem info`: scenes (cmd_run.cpp).
 void addRunCommands(CLI::App& app);
 /// `dem bench pack` (cmd_bench.cpp).

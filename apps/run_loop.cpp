@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "commands.hpp"
 #include "core/error.hpp"
 
 namespace dem::app {
@@ -56,6 +57,19 @@ void Progress::update(double time, unsigned long long steps) {
 
 void Progress::done() {
   if (tty_) std::fprintf(stderr, "\n");
+}
+
+int parseAndRun(CLI::App& app, int argc, char** argv, const char* program) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    int code = app.exit(e);
+    return code == 0 ? 0 : kExitUsage;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: error: %s\n", program, e.what());
+    return kExitFailure;
+  }
+  return 0;
 }
 
 }  // namespace dem::app
