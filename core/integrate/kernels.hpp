@@ -245,7 +245,8 @@ inline T contactForce(const ContactCoefficients& k, T dt, T mEff, T overlap, T n
         sx = -fsx * invKs; sy = -fsy * invKs; sz = -fsz * invKs;
       }
     } else {
-      auto capped = fs2 > cap * cap;
+      // Only touching lanes: an off lane's numbers are meaningless and would take the branch.
+      auto capped = (fs2 > cap * cap) && on;
       if (anyLane(capped)) {
         // The same per lane; lanes not capped keep their values (not x * 1: the slip's
         // -(-ks s) / ks would not round-trip).
