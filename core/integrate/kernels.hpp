@@ -41,7 +41,7 @@ inline void packRecords(const Particles& p, NeighborList& L) {
     r.qx = fr.encode(p.x[i], 0); r.qy = fr.encode(p.y[i], 1); r.qz = fr.encode(p.z[i], 2);
     r.radius = p.radius[i]; r.invMass = p.invMass[i];
     r.ux = p.ux[i]; r.uy = p.uy[i]; r.uz = p.uz[i];
-    if (rot) L.spin[i] = {p.wx[i], p.wy[i], p.wz[i], 0.0f};
+    if (rot) L.spin[i] = {p.radius[i] * p.wx[i], p.radius[i] * p.wy[i], p.radius[i] * p.wz[i], 0.0f};
   }
   L.rec[np] = dummyRecord();
   if (rot) L.spin[np] = SpinRecord{};
@@ -146,7 +146,10 @@ double kickDrift(StepContext& c) {
         PairRecord& r = rec[i];
         r.qx = qxb[i - c0]; r.qy = qyb[i - c0]; r.qz = qzb[i - c0];
         r.ux = ux[i]; r.uy = uy[i]; r.uz = uz[i];
-        if constexpr (E.has(Effect::Friction)) { spin[i].wx = p.wx[i]; spin[i].wy = p.wy[i]; spin[i].wz = p.wz[i]; }
+        if constexpr (E.has(Effect::Friction)) {
+          const float r = p.radius[i];
+          spin[i].wx = r * p.wx[i]; spin[i].wy = r * p.wy[i]; spin[i].wz = r * p.wz[i];
+        }
       }
     }
   }
@@ -201,12 +204,13 @@ inline void pairScalars(T d2, T a, T& d, T& inv, T& mEff) {
 
 /// Force of one contact on particle i (Eqs. 3-5). n points from the partner to i; (vx, vy, vz)
 /// is v_i - v_partner at the centres; (qx, qy, qz) = r_i w_i + r_j w_j for the rotational part.
-/// The slip (s*) is the per-slot tangential history. Adds to f and t where `on` (every lane of
+/// The slip (s*) is the per-slot tangential history. Adds to f, and n x F_t to t (the torque
+/// without its factor -r_i, applied in finishRange), where `on` (every lane of
 /// the reference, which passes true); returns the normal force. T is float (the reference) or
 /// Wide<float>; lanes that are off add exact zeros, so each lane's sum is the reference's.
 template <EffectSet E, class T, class M = bool>
 inline T contactForce(const ContactCoefficients& k, T dt, T mEff, T overlap, T nx, T ny, T nz, T vx, T vy,
-                      T vz, T ri, T qx, T qy, T qz, T& sx, T& sy, T& sz, T& fx, T& fy, T& fz, T& tx, T& ty,
+                      T vz, T qx, T qy, T qz, T& sx, T& sy, T& sz, T& fx, T& fy, T& fz, T& tx, T& ty,
                       T& tz, M on = true) {
   using std::abs;
   using std::sqrt;
@@ -262,10 +266,11 @@ inline T contactForce(const ContactCoefficients& k, T dt, T mEff, T overlap, T n
     T visc = muS * mEff;
     T ftx = fsx - visc * utx, fty = fsy - visc * uty, ftz = fsz - visc * utz;
     add(fx, ftx); add(fy, fty); add(fz, ftz);
-    // Torque on i: (-r_i n) x F_t.
-    add(tx, -ri * (ny * ftz - nz * fty));
-    add(ty, -ri * (nz * ftx - nx * ftz));
-    add(tz, -ri * (nx * fty - ny * ftx));
+    // Torque on i: (-r_i n) x F_t; summed here as n x F_t, the factor -r_i applied once per
+    // particle when its sums are final (finishRange): three products fewer per contact.
+    add(tx, ny * ftz - nz * fty);
+    add(ty, nz * ftx - nx * ftz);
+    add(tz, nx * fty - ny * ftx);
   }
   return fn;
 }
@@ -312,7 +317,7 @@ inline void addWalls(StepContext& c, std::size_t i, float dt, ForceTotals& acc) 
     }
     float bx = fx, by = fy, bz = fz;
     contactForce<E, float>(w.coeff, dt, mEff, overlap, nx, ny, nz, vxi - static_cast<float>(w.vel[0]),
-                           vyi - static_cast<float>(w.vel[1]), vzi - static_cast<float>(w.vel[2]), ri, qx, qy, qz, sx,
+                           vyi - static_cast<float>(w.vel[1]), vzi - static_cast<float>(w.vel[2]), qx, qy, qz, sx,
                            sy, sz, fx, fy, fz, tx, ty, tz);
     if constexpr (E.has(Effect::Friction)) { c.wsx[s] = sx; c.wsy[s] = sy; c.wsz[s] = sz; }
     acc.wallForce[0] += static_cast<double>(fx - bx);
@@ -324,11 +329,21 @@ inline void addWalls(StepContext& c, std::size_t i, float dt, ForceTotals& acc) 
   storeSums<E>(p, i, fx, fy, fz, tx, ty, tz);
 }
 
-/// Walls, then the fused half kick, for particles [i0, i1) whose pair sums are stored.
+/// Walls, the torques' factor -r_i, then the fused half kick, for particles [i0, i1) whose pair
+/// sums are stored.
 template <EffectSet E>
 inline void finishRange(StepContext& c, std::size_t i0, std::size_t i1, float dt, ForceTotals& acc) {
   for (std::size_t i = i0; i < i1; ++i)
     if (c.wallStart[i + 1] > c.wallStart[i]) addWalls<E>(c, i, dt, acc);
+  if constexpr (E.has(Effect::Friction)) {
+    Particles& p = *c.p;
+    float* __restrict tx = p.tx.data(); float* __restrict ty = p.ty.data(); float* __restrict tz = p.tz.data();
+    const float* __restrict r = p.radius.data();
+#pragma omp simd
+    for (std::size_t i = i0; i < i1; ++i) {
+      tx[i] *= -r[i]; ty[i] *= -r[i]; tz[i] *= -r[i];
+    }
+  }
   if (c.kick) kickRange<E>(c, i0, i1);
 }
 
@@ -366,8 +381,8 @@ ForceTotals computeForces(StepContext& c) {
       float fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
       const PairRecord& me = rec[i];
       const float ri = me.radius, imi = me.invMass;
-      float wxi = 0, wyi = 0, wzi = 0;
-      if constexpr (E.has(Effect::Friction)) { wxi = spin[i].wx; wyi = spin[i].wy; wzi = spin[i].wz; }
+      float rwxi = 0, rwyi = 0, rwzi = 0;
+      if constexpr (E.has(Effect::Friction)) { rwxi = spin[i].wx; rwyi = spin[i].wy; rwzi = spin[i].wz; }
       for (std::size_t k = 0; k < L.neighbors(i); ++k) {
         const std::size_t hs = L.historySlot(i, k);  // slot-major entry, shared with the SIMD kernel
         const PairRecord& o = rec[L.bj[hs]];
@@ -389,10 +404,10 @@ ForceTotals computeForces(StepContext& c) {
         float sx = 0, sy = 0, sz = 0;
         if constexpr (E.has(Effect::Friction)) {
           const SpinRecord& w = spin[L.bj[hs]];
-          qx = ri * wxi + o.radius * w.wx; qy = ri * wyi + o.radius * w.wy; qz = ri * wzi + o.radius * w.wz;
+          qx = rwxi + w.wx; qy = rwyi + w.wy; qz = rwzi + w.wz;
           sx = L.sx[hs]; sy = L.sy[hs]; sz = L.sz[hs];
         }
-        contactForce<E, float>(c.pp, dt, mEff, overlap, nx, ny, nz, me.ux - o.ux, me.uy - o.uy, me.uz - o.uz, ri, qx,
+        contactForce<E, float>(c.pp, dt, mEff, overlap, nx, ny, nz, me.ux - o.ux, me.uy - o.uy, me.uz - o.uz, qx,
                                qy, qz, sx, sy, sz, fx, fy, fz, tx, ty, tz);
         if constexpr (E.has(Effect::Friction)) { L.sx[hs] = sx; L.sy[hs] = sy; L.sz[hs] = sz; }
         acc.maxOverlap = std::max(acc.maxOverlap, static_cast<double>(overlap));
@@ -438,9 +453,9 @@ ForceTotals computeForcesSimd(StepContext& c) {
         alignas(64) std::uint32_t self[kL];
         for (std::size_t l = 0; l < kL; ++l) self[l] = static_cast<std::uint32_t>(base + l);
         I qxi, qyi, qzi;
-        W ri, imi, vxi, vyi, vzi, wxi = zero, wyi = zero, wzi = zero;
+        W ri, imi, vxi, vyi, vzi, rwxi = zero, rwyi = zero, rwzi = zero;
         loadRecords<W, I>(rec, self, qxi, qyi, qzi, ri, imi, vxi, vyi, vzi);
-        if constexpr (kFriction) loadSpin<W>(spin, self, wxi, wyi, wzi);
+        if constexpr (kFriction) loadSpin<W>(spin, self, rwxi, rwyi, rwzi);
         W fx = zero, fy = zero, fz = zero, tx = zero, ty = zero, tz = zero;
         W maxOv = zero, touching = zero;
         for (std::size_t k = 0; k < depth; ++k) {
@@ -466,12 +481,12 @@ ForceTotals computeForcesSimd(StepContext& c) {
           W overlap = rs - d;
           W qx = zero, qy = zero, qz = zero, sx = zero, sy = zero, sz = zero;
           if constexpr (kFriction) {
-            W wxj, wyj, wzj;
-            loadSpin<W>(spin, row, wxj, wyj, wzj);
-            qx = ri * wxi + rj * wxj; qy = ri * wyi + rj * wyj; qz = ri * wzi + rj * wzj;
+            W rwxj, rwyj, rwzj;
+            loadSpin<W>(spin, row, rwxj, rwyj, rwzj);
+            qx = rwxi + rwxj; qy = rwyi + rwyj; qz = rwzi + rwzj;
             sx = loadLanes<W>(&L.sx[e]); sy = loadLanes<W>(&L.sy[e]); sz = loadLanes<W>(&L.sz[e]);
           }
-          contactForce<E, W>(c.pp, dt, mEff, overlap, nx, ny, nz, vxi - uxj, vyi - uyj, vzi - uzj, ri, qx, qy, qz, sx,
+          contactForce<E, W>(c.pp, dt, mEff, overlap, nx, ny, nz, vxi - uxj, vyi - uyj, vzi - uzj, qx, qy, qz, sx,
                              sy, sz, fx, fy, fz, tx, ty, tz, on);
           if constexpr (kFriction) {
             storeLanes(&L.sx[e], selectLanes(on, sx, zero));

@@ -90,9 +90,10 @@ struct alignas(32) PairRecord {
 };
 static_assert(sizeof(PairRecord) == 32);
 
-/// Angular velocity, what friction adds (16 bytes).
+/// Radius times angular velocity, what friction adds (16 bytes): the contact point's rotational
+/// velocity is (r_i w_i + r_j w_j) x (-n), so the product is stored, not recomputed per row.
 struct alignas(16) SpinRecord {
-  float wx = 0, wy = 0, wz = 0;  ///< rad/s
+  float wx = 0, wy = 0, wz = 0;  ///< r w, m/s
   float pad = 0;
 };
 static_assert(sizeof(SpinRecord) == 16);
@@ -239,7 +240,7 @@ inline void loadRecords(const PairRecord* rec, const std::uint32_t* row, I& qx, 
   ux = loadLanes<T>(bf[2]); uy = loadLanes<T>(bf[3]); uz = loadLanes<T>(bf[4]);
 }
 
-/// For kLanes partners j = row[l]: w_j.
+/// For kLanes partners j = row[l]: r_j w_j.
 template <class T>
 inline void loadSpin(const SpinRecord* spin, const std::uint32_t* row, T& wx, T& wy, T& wz) {
 #if defined(DEM_RECORDS_AVX512)
