@@ -10,8 +10,8 @@ namespace {
 template <std::uint32_t Bits, KernelKind K>
 constexpr KernelEntry entry() {
   constexpr EffectSet e{Bits};
-  if constexpr (K == KernelKind::Simd) return {&kickDrift<e, K>, &computeForcesSimd<e>};
-  else return {&kickDrift<e, K>, &computeForces<e>};
+  if constexpr (K == KernelKind::Simd) return {&kickDrift<e>, &computeForcesSimd<e>};
+  else return {&kickDrift<e>, &computeForces<e>};
 }
 template <KernelKind K, std::size_t... I>
 constexpr std::array<KernelEntry, sizeof...(I)> makeTable(std::index_sequence<I...>) {

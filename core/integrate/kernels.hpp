@@ -49,7 +49,7 @@ inline void packRecords(const Particles& p, NeighborList& L) {
   L.packedN = p.size();
 }
 
-template <EffectSet E, KernelKind K>
+template <EffectSet E>
 double kickDrift(StepContext& c) {
   Particles& p = *c.p;
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());

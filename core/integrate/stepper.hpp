@@ -55,7 +55,7 @@ inline const char* kernelName(KernelKind k) { return k == KernelKind::Simd ? "si
 
 /// First half kick and drift; returns the largest displacement from x0 (m). It
 /// also refreshes the packed records the force kernels read (c.list, when set and packed).
-template <EffectSet E, KernelKind K>
+template <EffectSet E>
 double kickDrift(StepContext& c);
 /// Zeroes and accumulates forces (and torques) from particle and wall contacts, then (c.kick)
 /// the second half kick.
