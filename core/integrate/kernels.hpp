@@ -147,8 +147,8 @@ double kickDrift(StepContext& c) {
         r.qx = qxb[i - c0]; r.qy = qyb[i - c0]; r.qz = qzb[i - c0];
         r.ux = ux[i]; r.uy = uy[i]; r.uz = uz[i];
         if constexpr (E.has(Effect::Friction)) {
-          const float r = p.radius[i];
-          spin[i].wx = r * p.wx[i]; spin[i].wy = r * p.wy[i]; spin[i].wz = r * p.wz[i];
+          const float ri = p.radius[i];
+          spin[i].wx = ri * p.wx[i]; spin[i].wy = ri * p.wy[i]; spin[i].wz = ri * p.wz[i];
         }
       }
     }

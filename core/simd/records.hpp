@@ -25,10 +25,11 @@
 #include <immintrin.h>
 #define DEM_RECORDS_AVX512 1
 // GCC 12 reports the undefined pass-through operand inside its own AVX-512 intrinsics
-// (_mm512_unpacklo_ps, _mm512_insertf64x4, ...) as maybe-uninitialized once they are inlined
+// (_mm512_unpacklo_ps, _mm512_insertf64x4, ...) as (maybe-)uninitialized once they are inlined
 // into the kernels' loops (GCC bug 105593); the operands are fully defined here.
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 #endif
 #elif !defined(DEM_SIMD_SCALAR) && defined(__AVX2__)
 #include <immintrin.h>
