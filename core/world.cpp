@@ -371,7 +371,7 @@ void World::rebuild(bool sort) {
   needRebuild_ = false;
 }
 
-void World::computeForces(bool kick) {
+StepContext World::stepContext(bool kick) {
   StepContext c;
   c.kick = kick;
   for (int a = 0; a < 3; ++a) c.gravity[a] = spec_.simulation.gravity[a];
@@ -385,6 +385,11 @@ void World::computeForces(bool kick) {
   c.dt = timeStep_.dt;
   c.threads = threads_;
   c.partials = &partials_;
+  return c;
+}
+
+void World::computeForces(bool kick) {
+  StepContext c = stepContext(kick);
   ForceTotals t = kernelFor(effects_, kernel_).forces(c);
   lastMaxOverlap_ = t.maxOverlap;
   lastContacts_ = t.pairSlots / 2 + t.wallContacts;
@@ -416,12 +421,8 @@ StepStatus World::step() {
     status = status | StepStatus::Released;
   }
 
-  StepContext c;
-  c.p = &p_;
-  c.dt = dt;
-  c.threads = threads_;
-  c.list = &list_;
-  for (int a = 0; a < 3; ++a) c.gravity[a] = spec_.simulation.gravity[a];
+  // The views are taken before a rebuild may reallocate the wall candidates; only the drift uses them.
+  StepContext c = stepContext(false);
   const KernelEntry& k = kernelFor(effects_, kernel_);
   double maxDisp = k.kickDrift(c);
 

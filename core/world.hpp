@@ -118,6 +118,8 @@ class World {
   std::vector<ParticleInit> latticeSites(const EmitterSpec& e, int batch) const;
   void rebuild(bool sort);
   void applyOutlet();
+  /// Views of the state for the step kernels (kick: the force pass ends with the second half kick).
+  StepContext stepContext(bool kick);
   void computeForces(bool kick);
   void refreshWallKernels();
 
