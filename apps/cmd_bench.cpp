@@ -90,8 +90,13 @@ World settledPack(const BenchOptions& o, std::size_t n, double& settleWall) {
     std::filesystem::create_directories(o.cache);
     file = fmt::format("{}/pack_n{}_mu{}_t{}.ckpt", o.cache, n, o.friction, o.settle);
     if (std::filesystem::exists(file)) {
-      settleWall = 0;
-      return World::readCheckpoint(file);
+      try {
+        settleWall = 0;
+        return World::readCheckpoint(file);
+      } catch (const Error& e) {
+        // A cache written by another version: settle again and replace it.
+        std::fprintf(stderr, "bench: %s; settling again\n", e.what());
+      }
     }
   }
   PackingOptions po;

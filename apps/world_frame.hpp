@@ -15,9 +15,9 @@ inline render::FrameInput frameOf(const World& w) {
   f.spheres.radius = p.radius.data();
   f.spheres.tag = p.tag.data();
   f.spheres.id = p.id.data();
-  f.spheres.vx = p.ux.data();  // fp32 copy of the velocity, current to within half a step
-  f.spheres.vy = p.uy.data();
-  f.spheres.vz = p.uz.data();
+  f.spheres.vx = p.vx.data();
+  f.spheres.vy = p.vy.data();
+  f.spheres.vz = p.vz.data();
   f.spheres.count = p.size();
   f.walls = w.walls();
   f.bounds = w.bounds();

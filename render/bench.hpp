@@ -16,7 +16,8 @@ namespace dem::render {
 /// coloured in 8 fill batches from the bottom up.
 struct SyntheticPacking {
   std::vector<double> x, y, z;  // m
-  std::vector<float> radius, vx, vy, vz;
+  std::vector<float> radius;
+  std::vector<double> vx, vy, vz;
   std::vector<std::int32_t> tag;
   std::vector<std::uint32_t> id;
   std::vector<Wall> walls;

@@ -21,9 +21,9 @@ struct SphereView {
   const float* radius = nullptr;      // m
   const std::int32_t* tag = nullptr;  // fill batch, 0-based
   const std::uint32_t* id = nullptr;  // stable particle id (ParticleId)
-  const float* vx = nullptr;          // m/s
-  const float* vy = nullptr;          // m/s
-  const float* vz = nullptr;          // m/s
+  const double* vx = nullptr;         // m/s
+  const double* vy = nullptr;         // m/s
+  const double* vz = nullptr;         // m/s
   std::size_t count = 0;
 };
 

@@ -29,18 +29,35 @@
 
 namespace dem {
 
-/// Copies the kernels' inputs into the packed records (after a build: new order, count or frame).
-inline void packRecords(const Particles& p, NeighborList& L) {
+/// Fills the packed records from the columns (after a build: new order, count or frame). The
+/// records are the only home of the velocity the damping terms see, u (no column of its own:
+/// 12 bytes a grain less, 24 less streamed by every drift). Where a drift has just run
+/// (c.kick: the forces of a step) u is recomputed from v and the forces still in the columns,
+/// with the drift's own expression, so it is the same bits; at the start of a run u = v.
+template <EffectSet E>
+inline void packRecords(const StepContext& c) {
+  const Particles& p = *c.p;
+  NeighborList& L = *c.list;
   const std::size_t np = p.paddedSize();
   const PositionFrame& fr = L.frame;
   L.rec.resize(np + 1);
   const bool rot = p.hasRotation();
   L.spin.resize(rot ? np + 1 : 0);
+  const double h = 0.5 * c.dt;
+  const double gx = c.gravity[0], gy = c.gravity[1], gz = c.gravity[2];
   for (std::size_t i = 0; i < np; ++i) {
     PairRecord& r = L.rec[i];
     r.qx = fr.encode(p.x[i], 0); r.qy = fr.encode(p.y[i], 1); r.qz = fr.encode(p.z[i], 2);
     r.radius = p.radius[i]; r.invMass = p.invMass[i];
-    r.ux = p.ux[i]; r.uy = p.uy[i]; r.uz = p.uz[i];
+    r.ux = static_cast<float>(p.vx[i]); r.uy = static_cast<float>(p.vy[i]); r.uz = static_cast<float>(p.vz[i]);
+    if (c.kick) {
+      double im = static_cast<double>(p.invMass[i]);
+      double ax = static_cast<double>(p.fx[i]) * im, ay = static_cast<double>(p.fy[i]) * im, az = static_cast<double>(p.fz[i]) * im;
+      if constexpr (E.has(Effect::Gravity)) { ax += gx; ay += gy; az += gz; }
+      r.ux = static_cast<float>(p.vx[i] + h * ax);
+      r.uy = static_cast<float>(p.vy[i] + h * ay);
+      if constexpr (!E.has(Effect::Planar2D)) r.uz = static_cast<float>(p.vz[i] + h * az);
+    }
     if (rot) L.spin[i] = {p.radius[i] * p.wx[i], p.radius[i] * p.wy[i], p.radius[i] * p.wz[i], 0.0f};
   }
   L.rec[np] = dummyRecord();
@@ -58,17 +75,16 @@ double kickDrift(StepContext& c) {
   const double gx = c.gravity[0], gy = c.gravity[1], gz = c.gravity[2];
   // The packed records both force kernels read are refreshed here, fused with the drift that
   // computes them (saves a pass over the columns per step).
+  // Records not packed for this order and count (a restart, grains just emitted) are packed
+  // first; the drift then overwrites their positions and u.
   PairRecord* rec = nullptr;
   SpinRecord* spin = nullptr;
   PositionFrame frame;
   if (c.list) {
-    if (c.list->packed && c.list->packedN == p.size()) {
-      rec = c.list->rec.data();
-      spin = c.list->spin.data();
-      frame = c.list->frame;
-    } else {
-      c.list->packed = false;
-    }
+    if (!c.list->packed || c.list->packedN != p.size()) packRecords<E>(c);
+    rec = c.list->rec.data();
+    spin = c.list->spin.data();
+    frame = c.list->frame;
   }
   const double ox = frame.origin[0], oy = frame.origin[1], oz = frame.origin[2], qs = frame.scale;
   // Raw restrict pointers, a sub-chunk buffer for the displacement and `omp simd`: with the
@@ -77,7 +93,6 @@ double kickDrift(StepContext& c) {
   // independent particles: the results are the same as the scalar loop's, IEEE ops without FMA).
   double* __restrict x = p.x.data(); double* __restrict y = p.y.data(); double* __restrict z = p.z.data();
   double* __restrict vx = p.vx.data(); double* __restrict vy = p.vy.data(); double* __restrict vz = p.vz.data();
-  float* __restrict ux = p.ux.data(); float* __restrict uy = p.uy.data(); float* __restrict uz = p.uz.data();
   const float* __restrict fx = p.fx.data(); const float* __restrict fy = p.fy.data(); const float* __restrict fz = p.fz.data();
   const float* __restrict x0 = p.x0.data(); const float* __restrict y0 = p.y0.data(); const float* __restrict z0 = p.z0.data();
   const float* __restrict invMass = p.invMass.data();
@@ -88,6 +103,7 @@ double kickDrift(StepContext& c) {
     const std::ptrdiff_t c1 = std::min(n, c0 + kSub);
     double d2buf[kSub];
     std::int32_t qxb[kSub], qyb[kSub], qzb[kSub];
+    float uxb[kSub], uyb[kSub], uzb[kSub];
 #pragma omp simd
     for (std::ptrdiff_t i = c0; i < c1; ++i) {
       double im = static_cast<double>(invMass[i]);
@@ -99,15 +115,16 @@ double kickDrift(StepContext& c) {
       vy[i] += h * ay;
       x[i] += dt * vx[i];
       y[i] += dt * vy[i];
-      ux[i] = static_cast<float>(vx[i] + h * ax);
-      uy[i] = static_cast<float>(vy[i] + h * ay);
+      uxb[i - c0] = static_cast<float>(vx[i] + h * ax);
+      uyb[i - c0] = static_cast<float>(vy[i] + h * ay);
+      uzb[i - c0] = static_cast<float>(vz[i]);
       double dx = x[i] - static_cast<double>(x0[i]);
       double dy = y[i] - static_cast<double>(y0[i]);
       double d2 = dx * dx + dy * dy;
       if constexpr (!E.has(Effect::Planar2D)) {
         vz[i] += h * az;
         z[i] += dt * vz[i];
-        uz[i] = static_cast<float>(vz[i] + h * az);
+        uzb[i - c0] = static_cast<float>(vz[i] + h * az);
         double dz = z[i] - static_cast<double>(z0[i]);
         d2 += dz * dz;
       }
@@ -145,7 +162,7 @@ double kickDrift(StepContext& c) {
       for (std::ptrdiff_t i = c0; i < c1; ++i) {
         PairRecord& r = rec[i];
         r.qx = qxb[i - c0]; r.qy = qyb[i - c0]; r.qz = qzb[i - c0];
-        r.ux = ux[i]; r.uy = uy[i]; r.uz = uz[i];
+        r.ux = uxb[i - c0]; r.uy = uyb[i - c0]; r.uz = uzb[i - c0];
         if constexpr (E.has(Effect::Friction)) {
           const float ri = p.radius[i];
           spin[i].wx = ri * p.wx[i]; spin[i].wy = ri * p.wy[i]; spin[i].wz = ri * p.wz[i];
@@ -295,7 +312,8 @@ inline void addWalls(StepContext& c, std::size_t i, float dt, ForceTotals& acc) 
   const DepthMode depth = E.has(Effect::Planar2D) ? DepthMode::Ignore : DepthMode::Use;
   const double xi = p.x[i], yi = p.y[i], zi = p.z[i];
   const float ri = p.radius[i], imi = p.invMass[i];
-  const float vxi = p.ux[i], vyi = p.uy[i], vzi = p.uz[i];
+  const PairRecord& me = c.list->rec[i];  // u lives in the records only
+  const float vxi = me.ux, vyi = me.uy, vzi = me.uz;
   float wxi = 0, wyi = 0, wzi = 0;
   if constexpr (E.has(Effect::Friction)) { wxi = p.wx[i]; wyi = p.wy[i]; wzi = p.wz[i]; }
   float fx = p.fx[i], fy = p.fy[i], fz = p.fz[i], tx = 0, ty = 0, tz = 0;
@@ -365,7 +383,7 @@ ForceTotals computeForces(StepContext& c) {
   Particles& p = *c.p;
   NeighborList& L = *c.list;
   const std::size_t n = p.size();
-  if (!L.packed || L.packedN != n) packRecords(p, L);
+  if (!L.packed || L.packedN != n) packRecords<E>(c);
   const std::size_t chunks = (n + kChunk - 1) / kChunk;
   c.partials->resize(chunks);  // reuses its capacity: no allocation once warm
   ForceTotals* part = c.partials->data();
@@ -430,7 +448,7 @@ ForceTotals computeForcesSimd(StepContext& c) {
   Particles& p = *c.p;
   NeighborList& L = *c.list;
   const std::size_t n = p.size();
-  if (!L.packed || L.packedN != n) packRecords(p, L);
+  if (!L.packed || L.packedN != n) packRecords<E>(c);
   const std::size_t chunks = (n + kChunk - 1) / kChunk;
   c.partials->resize(chunks);
   ForceTotals* part = c.partials->data();

@@ -17,7 +17,8 @@ namespace dem {
 
 namespace {
 
-constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '1'};
+// The last byte is the format: '2' since the u columns moved into the neighbour records.
+constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '2'};
 
 class Writer {
  public:
@@ -105,6 +106,9 @@ World World::readCheckpoint(const std::string& path) {
   Reader r(path);
   char magic[8];
   r.pod(magic);
+  if (std::memcmp(magic, kMagic, 7) == 0 && magic[7] != kMagic[7])
+    throw Error(fmt::format("{}: checkpoint format {} is not this build's ({}): it was written by another version of dem; "
+                            "rerun from its scene file", path, magic[7], kMagic[7]));
   if (std::memcmp(magic, kMagic, 8) != 0) throw Error(fmt::format("{}: not a dem checkpoint (bad magic)", path));
   std::string source;
   r.str(source);

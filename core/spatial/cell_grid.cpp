@@ -62,7 +62,12 @@ void CellGrid::sortParticles(Particles& p, float cellSize, Dimension dim, std::v
     p.z0[i] = static_cast<float>(p.z[i]);
   }
   layout(p, cellSize, dim);
-  // Counting sort by cell key: stable, O(n + cells).
+  // Counting sort by cell key (cells x-fastest): stable, O(n + cells). Tried and dropped
+  // (session 3, 1M-grain bench bed, 1 thread, best of 4 alternating runs): cells along a Morton
+  // curve, and Morton-ordered runs of 8 cells along x. Both put most neighbours closer in memory,
+  // yet both were slower (-20 to -32 %, and -17 %): in x-fastest order a block's partners come as
+  // nine sequential streams (3 x 3 rows of cells) that the hardware prefetcher follows, however far
+  // apart the rows are; along a curve they jump.
   std::size_t cells = static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2];
   std::vector<std::uint32_t> count(cells + 1, 0);
   for (std::size_t i = 0; i < n; ++i) ++count[keys_[i] + 1];

@@ -25,7 +25,6 @@ ParticleIndex Particles::add(const ParticleInit& p) {
   x[k] = p.x; y[k] = p.y; z[k] = p.z;
   x0[k] = static_cast<float>(p.x); y0[k] = static_cast<float>(p.y); z0[k] = static_cast<float>(p.z);
   vx[k] = p.vx; vy[k] = p.vy; vz[k] = p.vz;
-  ux[k] = static_cast<float>(p.vx); uy[k] = static_cast<float>(p.vy); uz[k] = static_cast<float>(p.vz);
   radius[k] = p.radius;
   double r = p.radius;
   double mass = static_cast<double>(p.density) * 4.0 / 3.0 * std::numbers::pi * r * r * r;

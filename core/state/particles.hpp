@@ -62,7 +62,7 @@ class Particles {
   template <class F>
   void forEachColumn(F&& f) {
     f(x); f(y); f(z); f(x0); f(y0); f(z0);
-    f(vx); f(vy); f(vz); f(ux); f(uy); f(uz); f(fx); f(fy); f(fz);
+    f(vx); f(vy); f(vz); f(fx); f(fy); f(fz);
     f(radius); f(invMass); f(tag); f(id);
     if (hasRotation()) { f(wx); f(wy); f(wz); f(tx); f(ty); f(tz); f(invInertia); }
   }
@@ -71,7 +71,6 @@ class Particles {
   Column<double> x, y, z;          ///< position, m
   Column<float> x0, y0, z0;        ///< position at the last neighbour-list build, m
   Column<double> vx, vy, vz;       ///< velocity, m/s (double: fp32 loses g*dt/2 increments, README)
-  Column<float> ux, uy, uz;        ///< velocity predicted at the force time, m/s (what kernels read)
   Column<float> fx, fy, fz;        ///< force, N
   Column<float> radius;            ///< m (0 in padding)
   Column<float> invMass;           ///< 1/kg (0 in padding: inert lanes)

@@ -48,8 +48,9 @@ struct Fixture {
     grid.sortParticles(p, 0.012f, d, order);
     grid.buildNeighbors(p, 0.012f, 0.002f, d, list);
     for (std::size_t i = 0; i < n; ++i) {
-      p.ux[i] = static_cast<float>(0.1 * u(rng)); p.uy[i] = static_cast<float>(0.1 * u(rng));
-      p.uz[i] = d == Dimension::Three ? static_cast<float>(0.1 * u(rng)) : 0.0f;
+      // The records take u = v at the start of a run (context().kick is off).
+      p.vx[i] = static_cast<float>(0.1 * u(rng)); p.vy[i] = static_cast<float>(0.1 * u(rng));
+      p.vz[i] = d == Dimension::Three ? static_cast<float>(0.1 * u(rng)) : 0.0f;
       p.wx[i] = static_cast<float>(10 * u(rng)); p.wy[i] = static_cast<float>(10 * u(rng)); p.wz[i] = static_cast<float>(10 * u(rng));
     }
     std::size_t slots = list.historySlots();

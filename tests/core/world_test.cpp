@@ -1,4 +1,6 @@
 // Effect sets, checkpoints, thread independence and the dryer scene.
+#include <fstream>
+#include <iterator>
 #include <regex>
 #include <set>
 
@@ -78,6 +80,21 @@ TEST_CASE("checkpoint reader refuses files that are not checkpoints", "[checkpoi
   { std::ofstream(path) << "hello, this is not a dem checkpoint"; }
   CHECK_THROWS_WITH(World::readCheckpoint(path), Catch::Contains(path) && Catch::Contains("magic"));
   CHECK_THROWS_WITH(World::readCheckpoint(dir + "/missing.bin"), Catch::Contains("missing.bin"));
+  // A checkpoint of another format version (here: the last magic byte changed) is refused by
+  // name, not read as garbage.
+  World w(parseScene(sourceFile("assets/scenes/dryer_small.toml"), "dryer_small"));
+  std::string good = dir + "/good.bin", old = dir + "/old.bin";
+  w.writeCheckpoint(good);
+  std::string bytes;
+  {
+    std::ifstream in(good, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  REQUIRE(bytes.size() > 8);
+  bytes[7] = static_cast<char>(bytes[7] - 1);
+  { std::ofstream(old, std::ios::binary) << bytes; }
+  CHECK_THROWS_WITH(World::readCheckpoint(old), Catch::Contains(old) && Catch::Contains("another version"));
+  CHECK_NOTHROW(World::readCheckpoint(good));
 }
 
 TEST_CASE("golden state hash: 1 and 2 threads give the same state", "[threads]") {

@@ -13,7 +13,8 @@ namespace dem::render::test {
 /// A handful of spheres with every column filled, kept alive for a FrameInput.
 struct TinyScene {
   std::vector<double> x, y, z;
-  std::vector<float> radius, vx, vy, vz;
+  std::vector<float> radius;
+  std::vector<double> vx, vy, vz;
   std::vector<std::int32_t> tag;
   std::vector<std::uint32_t> id;
   std::vector<Wall> walls;
