@@ -456,6 +456,11 @@ ForceTotals computeForcesSimd(StepContext& c) {
   const W dt(dtf), zero(0.0f), one(1.0f), quantum(L.frame.quantum);
   const PairRecord* rec = L.rec.data();
   const SpinRecord* spin = L.spin.data();
+  // Raw views: through the vectors, each history store could alias their data pointers, which
+  // the loop then reloaded every row (perf annotate), with friction's registers already short.
+  const std::uint32_t* __restrict bj = L.bj.data();
+  const std::uint32_t* __restrict blockStart = L.blockStart.data();
+  float* __restrict hsx = L.sx.data(); float* __restrict hsy = L.sy.data(); float* __restrict hsz = L.sz.data();
   static_assert(kChunk % kBlock == 0 && kBlock % kLanes == 0);
 #pragma omp parallel for schedule(static) num_threads(c.threads) if (static_cast<std::ptrdiff_t>(n) >= StepContext::kParallelMinParticles)
   for (std::ptrdiff_t ch = 0; ch < static_cast<std::ptrdiff_t>(chunks); ++ch) {
@@ -463,7 +468,7 @@ ForceTotals computeForcesSimd(StepContext& c) {
     const std::size_t b0 = static_cast<std::size_t>(ch) * (kChunk / kBlock);
     const std::size_t b1 = std::min((n + kBlock - 1) / kBlock, b0 + kChunk / kBlock);
     for (std::size_t b = b0; b < b1; ++b) {
-      const std::size_t depth = (L.blockStart[b + 1] - L.blockStart[b]) / kBlock;
+      const std::size_t depth = (blockStart[b + 1] - blockStart[b]) / kBlock;
       for (std::size_t h = 0; h < kBlock; h += kL) {
         const std::size_t base = b * kBlock + h;
         if (base >= n) break;  // only padding lanes left
@@ -475,10 +480,11 @@ ForceTotals computeForcesSimd(StepContext& c) {
         loadRecords<W, I>(rec, self, qxi, qyi, qzi, ri, imi, vxi, vyi, vzi);
         if constexpr (kFriction) loadSpin<W>(spin, self, rwxi, rwyi, rwzi);
         W fx = zero, fy = zero, fz = zero, tx = zero, ty = zero, tz = zero;
-        W maxOv = zero, touching = zero;
+        W maxOv = zero;
+        int touching = 0;
         for (std::size_t k = 0; k < depth; ++k) {
-          const std::size_t e = L.blockStart[b] + k * kBlock + h;
-          const std::uint32_t* row = &L.bj[e];
+          const std::size_t e = blockStart[b] + k * kBlock + h;
+          const std::uint32_t* row = bj + e;
           I qxj, qyj, qzj;
           W rj, imj, uxj, uyj, uzj;
           loadRecords<W, I>(rec, row, qxj, qyj, qzj, rj, imj, uxj, uyj, uzj);
@@ -490,7 +496,7 @@ ForceTotals computeForcesSimd(StepContext& c) {
           auto on = d2 < rs * rs;
           if (!anyLane(on)) {
             // No lane touches: skip the row (most rows near the end of a block are padding).
-            if constexpr (kFriction) { storeLanes(&L.sx[e], zero); storeLanes(&L.sy[e], zero); storeLanes(&L.sz[e], zero); }
+            if constexpr (kFriction) { storeLanes(hsx + e, zero); storeLanes(hsy + e, zero); storeLanes(hsz + e, zero); }
             continue;
           }
           W d, inv, mEff;
@@ -502,20 +508,20 @@ ForceTotals computeForcesSimd(StepContext& c) {
             W rwxj, rwyj, rwzj;
             loadSpin<W>(spin, row, rwxj, rwyj, rwzj);
             qx = rwxi + rwxj; qy = rwyi + rwyj; qz = rwzi + rwzj;
-            sx = loadLanes<W>(&L.sx[e]); sy = loadLanes<W>(&L.sy[e]); sz = loadLanes<W>(&L.sz[e]);
+            sx = loadLanes<W>(hsx + e); sy = loadLanes<W>(hsy + e); sz = loadLanes<W>(hsz + e);
           }
           contactForce<E, W>(c.pp, dt, mEff, overlap, nx, ny, nz, vxi - uxj, vyi - uyj, vzi - uzj, qx, qy, qz, sx,
                              sy, sz, fx, fy, fz, tx, ty, tz, on);
           if constexpr (kFriction) {
-            storeLanes(&L.sx[e], selectLanes(on, sx, zero));
-            storeLanes(&L.sy[e], selectLanes(on, sy, zero));
-            storeLanes(&L.sz[e], selectLanes(on, sz, zero));
+            storeLanes(hsx + e, selectLanes(on, sx, zero));
+            storeLanes(hsy + e, selectLanes(on, sy, zero));
+            storeLanes(hsz + e, selectLanes(on, sz, zero));
           }
           maxOv = maxWide(maxOv, selectLanes(on, overlap, zero));
-          touching += selectLanes(on, one, zero);
+          touching += countLanes(on);
         }
         acc.maxOverlap = std::max(acc.maxOverlap, static_cast<double>(maxLanes(maxOv)));
-        acc.pairSlots += static_cast<std::size_t>(sumLanes(touching));
+        acc.pairSlots += static_cast<std::size_t>(touching);
         // Pair sums straight into the columns (padding lanes sum exact zeros), then walls and
         // the kick per particle in order, as the reference.
         storeLanes(&p.fx[base], fx); storeLanes(&p.fy[base], fy);

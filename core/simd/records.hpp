@@ -144,6 +144,23 @@ inline float maxLanes(const T& v) {
   for (std::size_t l = 1; l < T::size; ++l) m = b[l] > m ? b[l] : m;
   return m;
 }
+/// Number of lanes set, in a general register (an fp32 counter lane would hold a vector
+/// register across the whole row loop, which already spills with friction).
+inline int countLanes(bool m) { return m ? 1 : 0; }
+template <class B>
+inline int countLanes(const B& m) {
+  const auto r = static_cast<typename B::register_type>(m);
+#if defined(__AVX512F__)
+  if constexpr (B::size == 16) return __builtin_popcount(static_cast<unsigned>(r));
+#endif
+#if defined(__AVX__)
+  if constexpr (B::size == 8) return __builtin_popcount(static_cast<unsigned>(_mm256_movemask_ps(r)));
+#endif
+  if constexpr (B::size == 4) return __builtin_popcount(static_cast<unsigned>(_mm_movemask_ps(r)));
+  int c = 0;
+  for (std::size_t l = 0; l < B::size; ++l) c += m.get(l) ? 1 : 0;
+  return c;
+}
 /// Sum of lanes holding small whole numbers (exact in fp32).
 inline float sumLanes(float v) { return v; }
 template <class T>
