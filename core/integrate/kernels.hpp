@@ -241,12 +241,12 @@ inline T contactForce(const ContactCoefficients& k, T dt, T mEff, T overlap, T n
   add(fy, fn * ny);
   add(fz, fn * nz);
   if constexpr (E.has(Effect::Friction)) {
-    // Contact-point velocity: v_i - v_j + (w_i r_i + w_j r_j) x (-n).
+    // Contact-point velocity: v_i - v_j + (w_i r_i + w_j r_j) x (-n). Its normal part is vn:
+    // (q x n) . n = 0, so the tangential part is c - vn n (five operations fewer than c . n).
     T cx = vx - (qy * nz - qz * ny);
     T cy = vy - (qz * nx - qx * nz);
     T cz = vz - (qx * ny - qy * nx);
-    T cn = cx * nx + cy * ny + cz * nz;
-    T utx = cx - cn * nx, uty = cy - cn * ny, utz = cz - cn * nz;
+    T utx = cx - vn * nx, uty = cy - vn * ny, utz = cz - vn * nz;
     // Rotate the stored slip into the current tangent plane, then accumulate.
     T sn = sx * nx + sy * ny + sz * nz;
     sx = sx - sn * nx + utx * dt;
