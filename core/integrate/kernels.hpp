@@ -18,6 +18,16 @@
 /// pass ~63 % (frictionless) / ~80 % (friction 0.5), the drift ~19 % / ~13 %.
 /// Not tried here: per-component gathers (xsimd gather); the probes measured them 2.6-4x
 /// slower than record loads plus a transpose on this machine.
+/// Tried and dropped (session 3, 50k pack, pinned best-of-3 A/B in one run):
+/// - two rows evaluated side by side (a pair-of-registers type, so the two rows' ~150-cycle
+///   dependency chains interleave in one instruction stream): friction -10 to -18 %,
+///   frictionless -3 %; twice the live registers spilled, and loadRecords stopped inlining;
+/// - FMA contraction everywhere (-ffp-contract=fast, an upper bound for explicit fma in both
+///   kernels): friction +5.6 %, frictionless +1.8 %; not worth exact software fma on SSE2 and
+///   scalar builds;
+/// Not worth trying: neighbours ordered touching-first (to skip more rows). Counted with
+/// friction 0.5: 0.8 % of rows have no touching lane, and touching lanes fill 13.2 of the 16
+/// lanes of the rest, so there is little to skip; the Coulomb cap's branch runs in 0.9 % of rows.
 #include <omp.h>
 
 #include <limits>
