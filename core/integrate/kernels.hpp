@@ -60,7 +60,7 @@ inline void packRecords(const StepContext& c) {
     r.qx = fr.encode(p.x[i], 0); r.qy = fr.encode(p.y[i], 1); r.qz = fr.encode(p.z[i], 2);
     r.radius = p.radius[i]; r.invMass = p.invMass[i];
     r.ux = static_cast<float>(p.vx[i]); r.uy = static_cast<float>(p.vy[i]); r.uz = static_cast<float>(p.vz[i]);
-    if (c.kick) {
+    if (c.kick && i < p.size()) {  // padding keeps u = 0, as the drift leaves it
       double im = static_cast<double>(p.invMass[i]);
       double ax = static_cast<double>(p.fx[i]) * im, ay = static_cast<double>(p.fy[i]) * im, az = static_cast<double>(p.fz[i]) * im;
       if constexpr (E.has(Effect::Gravity)) { ax += gx; ay += gy; az += gz; }
@@ -112,8 +112,9 @@ double kickDrift(StepContext& c) {
   for (std::ptrdiff_t c0 = 0; c0 < n; c0 += kSub) {
     const std::ptrdiff_t c1 = std::min(n, c0 + kSub);
     double d2buf[kSub];
-    std::int32_t qxb[kSub], qyb[kSub], qzb[kSub];
-    float uxb[kSub], uyb[kSub], uzb[kSub];
+    alignas(64) std::int32_t qxb[kSub], qyb[kSub], qzb[kSub];
+    alignas(64) float uxb[kSub], uyb[kSub], uzb[kSub];
+    alignas(64) float rwb[3][kSub];
 #pragma omp simd
     for (std::ptrdiff_t i = c0; i < c1; ++i) {
       double im = static_cast<double>(invMass[i]);
@@ -150,12 +151,16 @@ double kickDrift(StepContext& c) {
       float* __restrict wx = p.wx.data(); float* __restrict wy = p.wy.data(); float* __restrict wz = p.wz.data();
       const float* __restrict tx = p.tx.data(); const float* __restrict ty = p.ty.data(); const float* __restrict tz = p.tz.data();
       const float* __restrict invI = p.invInertia.data();
+      const float* __restrict rad = p.radius.data();
 #pragma omp simd
       for (std::ptrdiff_t i = c0; i < c1; ++i) {
         float ii = invI[i];
         wx[i] += hf * tx[i] * ii;
         wy[i] += hf * ty[i] * ii;
         wz[i] += hf * tz[i] * ii;
+        rwb[0][i - c0] = rad[i] * wx[i];
+        rwb[1][i - c0] = rad[i] * wy[i];
+        rwb[2][i - c0] = rad[i] * wz[i];
       }
     }
     // The largest displacement, and whether any is NaN (reported as +inf so the caller sees it).
@@ -169,15 +174,8 @@ double kickDrift(StepContext& c) {
     }
     maxD2 = nan ? std::numeric_limits<double>::infinity() : m;
     if (rec) {
-      for (std::ptrdiff_t i = c0; i < c1; ++i) {
-        PairRecord& r = rec[i];
-        r.qx = qxb[i - c0]; r.qy = qyb[i - c0]; r.qz = qzb[i - c0];
-        r.ux = uxb[i - c0]; r.uy = uyb[i - c0]; r.uz = uzb[i - c0];
-        if constexpr (E.has(Effect::Friction)) {
-          const float ri = p.radius[i];
-          spin[i].wx = ri * p.wx[i]; spin[i].wy = ri * p.wy[i]; spin[i].wz = ri * p.wz[i];
-        }
-      }
+      storeRecords(rec + c0, c1 - c0, qxb, qyb, qzb, p.radius.data() + c0, invMass + c0, uxb, uyb, uzb);
+      if constexpr (E.has(Effect::Friction)) storeSpin(spin + c0, c1 - c0, rwb[0], rwb[1], rwb[2]);
     }
   }
   return std::sqrt(maxD2);

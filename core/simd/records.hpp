@@ -304,4 +304,74 @@ inline void loadSpin(const SpinRecord* spin, const std::uint32_t* row, T& wx, T&
   wx = loadLanes<T>(b[0]); wy = loadLanes<T>(b[1]); wz = loadLanes<T>(b[2]);
 }
 
+/// Writes the drift's results into the records of `count` consecutive particles: positions
+/// and u from the drift's buffers, radius and 1/m from their columns (unchanged, but the
+/// stores are whole records). AVX-512 builds transpose 16 particles into 8 full-line stores
+/// (the inverse of loadRecords); the per-field scalar stores it replaces were ~a quarter of
+/// the frictionless drift (perf annotate). `dst` is 64-byte aligned at multiples of 16.
+inline void storeRecords(PairRecord* dst, std::ptrdiff_t count, const std::int32_t* qx, const std::int32_t* qy,
+                         const std::int32_t* qz, const float* radius, const float* invMass, const float* ux,
+                         const float* uy, const float* uz) {
+  std::ptrdiff_t i = 0;
+#if defined(DEM_RECORDS_AVX512)
+  for (; i + 16 <= count; i += 16) {
+    auto ldi = [&](const std::int32_t* v) { return _mm512_castsi512_ps(_mm512_loadu_si512(v + i)); };
+    __m512 f0 = ldi(qx), f1 = ldi(qy), f2 = ldi(qz), f3 = _mm512_loadu_ps(radius + i);
+    __m512 f4 = _mm512_loadu_ps(invMass + i), f5 = _mm512_loadu_ps(ux + i), f6 = _mm512_loadu_ps(uy + i), f7 = _mm512_loadu_ps(uz + i);
+    // Per 128-bit lane m: t pairs fields (0,1), (2,3), ... of particles 4m .. 4m+3.
+    __m512 t0 = _mm512_unpacklo_ps(f0, f1), t1 = _mm512_unpackhi_ps(f0, f1);
+    __m512 t2 = _mm512_unpacklo_ps(f2, f3), t3 = _mm512_unpackhi_ps(f2, f3);
+    __m512 t4 = _mm512_unpacklo_ps(f4, f5), t5 = _mm512_unpackhi_ps(f4, f5);
+    __m512 t6 = _mm512_unpacklo_ps(f6, f7), t7 = _mm512_unpackhi_ps(f6, f7);
+    auto lo = [](__m512 a, __m512 b) { return _mm512_castpd_ps(_mm512_unpacklo_pd(_mm512_castps_pd(a), _mm512_castps_pd(b))); };
+    auto hi = [](__m512 a, __m512 b) { return _mm512_castpd_ps(_mm512_unpackhi_pd(_mm512_castps_pd(a), _mm512_castps_pd(b))); };
+    // u_g, lane m: fields 0-3 (g < 4) or 4-7 (g >= 4) of particle 4m + g % 4.
+    __m512 u[8] = {lo(t0, t2), hi(t0, t2), lo(t1, t3), hi(t1, t3), lo(t4, t6), hi(t4, t6), lo(t5, t7), hi(t5, t7)};
+    for (int g = 0; g < 4; g += 2) {
+      // p: lanes 0, 1 of u_g and u_{g+4}; q: lanes 2, 3. Each store is particles k and k+1.
+      __m512 p0 = _mm512_shuffle_f32x4(u[g], u[g + 4], _MM_SHUFFLE(1, 0, 1, 0));
+      __m512 p1 = _mm512_shuffle_f32x4(u[g + 1], u[g + 5], _MM_SHUFFLE(1, 0, 1, 0));
+      __m512 q0 = _mm512_shuffle_f32x4(u[g], u[g + 4], _MM_SHUFFLE(3, 2, 3, 2));
+      __m512 q1 = _mm512_shuffle_f32x4(u[g + 1], u[g + 5], _MM_SHUFFLE(3, 2, 3, 2));
+      float* out = reinterpret_cast<float*>(dst + i);
+      _mm512_store_ps(out + 8 * (0 + g), _mm512_shuffle_f32x4(p0, p1, _MM_SHUFFLE(2, 0, 2, 0)));
+      _mm512_store_ps(out + 8 * (4 + g), _mm512_shuffle_f32x4(p0, p1, _MM_SHUFFLE(3, 1, 3, 1)));
+      _mm512_store_ps(out + 8 * (8 + g), _mm512_shuffle_f32x4(q0, q1, _MM_SHUFFLE(2, 0, 2, 0)));
+      _mm512_store_ps(out + 8 * (12 + g), _mm512_shuffle_f32x4(q0, q1, _MM_SHUFFLE(3, 1, 3, 1)));
+    }
+  }
+#endif
+  for (; i < count; ++i) {
+    PairRecord& r = dst[i];
+    r.qx = qx[i]; r.qy = qy[i]; r.qz = qz[i];
+    r.radius = radius[i]; r.invMass = invMass[i];
+    r.ux = ux[i]; r.uy = uy[i]; r.uz = uz[i];
+  }
+}
+
+/// Writes r w into the spin records of `count` consecutive particles (AVX-512: 16 particles as
+/// four full-line stores; the pad stays zero).
+inline void storeSpin(SpinRecord* dst, std::ptrdiff_t count, const float* rwx, const float* rwy, const float* rwz) {
+  std::ptrdiff_t i = 0;
+#if defined(DEM_RECORDS_AVX512)
+  for (; i + 16 <= count; i += 16) {
+    __m512 a = _mm512_loadu_ps(rwx + i), b = _mm512_loadu_ps(rwy + i), c = _mm512_loadu_ps(rwz + i), d = _mm512_setzero_ps();
+    __m512 t0 = _mm512_unpacklo_ps(a, b), t1 = _mm512_unpackhi_ps(a, b);
+    __m512 t2 = _mm512_unpacklo_ps(c, d), t3 = _mm512_unpackhi_ps(c, d);
+    auto lo = [](__m512 x, __m512 y) { return _mm512_castpd_ps(_mm512_unpacklo_pd(_mm512_castps_pd(x), _mm512_castps_pd(y))); };
+    auto hi = [](__m512 x, __m512 y) { return _mm512_castpd_ps(_mm512_unpackhi_pd(_mm512_castps_pd(x), _mm512_castps_pd(y))); };
+    // u_g, lane m: the record of particle 4m + g.
+    __m512 u0 = lo(t0, t2), u1 = hi(t0, t2), u2 = lo(t1, t3), u3 = hi(t1, t3);
+    __m512 p0 = _mm512_shuffle_f32x4(u0, u1, _MM_SHUFFLE(1, 0, 1, 0)), p1 = _mm512_shuffle_f32x4(u2, u3, _MM_SHUFFLE(1, 0, 1, 0));
+    __m512 q0 = _mm512_shuffle_f32x4(u0, u1, _MM_SHUFFLE(3, 2, 3, 2)), q1 = _mm512_shuffle_f32x4(u2, u3, _MM_SHUFFLE(3, 2, 3, 2));
+    float* out = reinterpret_cast<float*>(dst + i);
+    _mm512_store_ps(out + 0, _mm512_shuffle_f32x4(p0, p1, _MM_SHUFFLE(2, 0, 2, 0)));
+    _mm512_store_ps(out + 16, _mm512_shuffle_f32x4(p0, p1, _MM_SHUFFLE(3, 1, 3, 1)));
+    _mm512_store_ps(out + 32, _mm512_shuffle_f32x4(q0, q1, _MM_SHUFFLE(2, 0, 2, 0)));
+    _mm512_store_ps(out + 48, _mm512_shuffle_f32x4(q0, q1, _MM_SHUFFLE(3, 1, 3, 1)));
+  }
+#endif
+  for (; i < count; ++i) dst[i] = SpinRecord{rwx[i], rwy[i], rwz[i], 0.0f};
+}
+
 }  // namespace dem

@@ -191,3 +191,34 @@ TEST_CASE("simd kernel: 1 and 2 threads give the same forces and the same state 
     CHECK(hash[1] == hash[2]);
   }
 }
+
+TEST_CASE("the drift's record stores equal a repack from the columns, tails included", "[simd]") {
+  // The drift writes positions, u and r w into the records (AVX-512: transposed whole-line
+  // stores); a repack after it computes them from the columns instead. Both kernels read the
+  // records, so an error here would not show as a SIMD / scalar difference.
+  for (Dimension d : {Dimension::Three, Dimension::Two}) {
+    for (std::size_t n : {std::size_t(37), std::size_t(1000), std::size_t(5003)}) {
+      Fixture f(n, d, 5u + static_cast<unsigned>(n));
+      for (bool friction : {false, true}) {
+        std::uint32_t bits = static_cast<std::uint32_t>(Effect::Gravity) | static_cast<std::uint32_t>(Effect::NormalDamping);
+        if (friction) bits |= static_cast<std::uint32_t>(Effect::Friction);
+        if (d == Dimension::Two) bits |= static_cast<std::uint32_t>(Effect::Planar2D);
+        EffectSet e{bits};
+        INFO("n " << n << " effects " << bits);
+        Fixture g = f;
+        StepContext c = g.context(paperCoefficients(), 1);
+        c.gravity[1] = -9.81;
+        kernelFor(e).forces(c);  // forces for the drift's kick
+        c.kick = true;
+        kernelFor(e).kickDrift(c);
+        REQUIRE(g.list.packed);
+        auto rec = g.list.rec;
+        auto spin = g.list.spin;
+        g.list.packed = false;
+        kernelFor(e).forces(c);  // repacks first, from the drifted columns
+        CHECK(std::memcmp(rec.data(), g.list.rec.data(), rec.size() * sizeof(rec[0])) == 0);
+        if (friction) CHECK(std::memcmp(spin.data(), g.list.spin.data(), spin.size() * sizeof(spin[0])) == 0);
+      }
+    }
+  }
+}
