@@ -461,7 +461,7 @@ ForceTotals computeForcesSimd(StepContext& c) {
   c.partials->resize(chunks);
   ForceTotals* part = c.partials->data();
   const float dtf = static_cast<float>(c.dt);
-  const W dt(dtf), zero(0.0f), one(1.0f), quantum(L.frame.quantum);
+  const W dt(dtf), zero(0.0f), quantum(L.frame.quantum);
   const PairRecord* rec = L.rec.data();
   const SpinRecord* spin = L.spin.data();
   // Raw views: through the vectors, each history store could alias their data pointers, which
