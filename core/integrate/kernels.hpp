@@ -202,12 +202,18 @@ inline void kickRange(StepContext& c, std::size_t i0, std::size_t i1) {
     if constexpr (!E.has(Effect::Planar2D)) vz[i] += h * az;
   }
   if constexpr (E.has(Effect::Friction)) {
+    // Raw views here too: through the vectors the stores could alias their data pointers and
+    // the loop stayed scalar.
     const float hf = static_cast<float>(h);
+    float* __restrict wx = p.wx.data(); float* __restrict wy = p.wy.data(); float* __restrict wz = p.wz.data();
+    const float* __restrict tx = p.tx.data(); const float* __restrict ty = p.ty.data(); const float* __restrict tz = p.tz.data();
+    const float* __restrict invI = p.invInertia.data();
+#pragma omp simd
     for (std::size_t i = i0; i < i1; ++i) {
-      float ii = p.invInertia[i];
-      p.wx[i] += hf * p.tx[i] * ii;
-      p.wy[i] += hf * p.ty[i] * ii;
-      p.wz[i] += hf * p.tz[i] * ii;
+      float ii = invI[i];
+      wx[i] += hf * tx[i] * ii;
+      wy[i] += hf * ty[i] * ii;
+      wz[i] += hf * tz[i] * ii;
     }
   }
 }
@@ -462,6 +468,9 @@ ForceTotals computeForcesSimd(StepContext& c) {
   ForceTotals* part = c.partials->data();
   const float dtf = static_cast<float>(c.dt);
   const W dt(dtf), zero(0.0f), quantum(L.frame.quantum);
+  // A local copy: the history stores (float*) could alias c.pp's floats, which would make
+  // every row reload and re-broadcast the coefficients.
+  const ContactCoefficients pp = c.pp;
   const PairRecord* rec = L.rec.data();
   const SpinRecord* spin = L.spin.data();
   // Raw views: through the vectors, each history store could alias their data pointers, which
@@ -518,7 +527,7 @@ ForceTotals computeForcesSimd(StepContext& c) {
             qx = rwxi + rwxj; qy = rwyi + rwyj; qz = rwzi + rwzj;
             sx = loadLanes<W>(hsx + e); sy = loadLanes<W>(hsy + e); sz = loadLanes<W>(hsz + e);
           }
-          contactForce<E, W>(c.pp, dt, mEff, overlap, nx, ny, nz, vxi - uxj, vyi - uyj, vzi - uzj, qx, qy, qz, sx,
+          contactForce<E, W>(pp, dt, mEff, overlap, nx, ny, nz, vxi - uxj, vyi - uyj, vzi - uzj, qx, qy, qz, sx,
                              sy, sz, fx, fy, fz, tx, ty, tz, on);
           if constexpr (kFriction) {
             storeLanes(hsx + e, selectLanes(on, sx, zero));
