@@ -60,6 +60,7 @@ void run(const RunOptions& o) {
     world.emplace(std::move(spec));
   }
   World& w = *world;
+  validateFrameOptions(o.frames);
   std::string out = o.out.empty() ? fmt::format("out/{}", w.spec().name) : o.out;
   prepareOutputDir(out, o.out.empty());
   std::unique_ptr<FrameHooks> frames = makeFrameHooks(o.frames, w, until);

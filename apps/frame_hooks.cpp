@@ -3,7 +3,9 @@
 /// through the discharge and at the end.
 #include "frame_hooks.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <cstdio>
 #include <filesystem>
 #include <vector>
@@ -19,26 +21,30 @@ namespace dem::app {
 
 namespace {
 
+// The view the options describe; throws naming the first bad option.
+render::ViewOptions viewOf(const FrameOptions& o) {
+  render::ViewOptions v;
+  v.colour = render::parseColourScheme(o.color, "--color");
+  render::parseSize(o.size, v.width, v.height, "--size");
+  if (o.palette != "standard" && o.palette != "colorblind")
+    throw Error(fmt::format("--palette must be standard or colorblind, got '{}'", o.palette));
+  bool colourBlind = o.colorBlind || o.palette == "colorblind";
+  v.palette = colourBlind ? render::Palette::ColourBlind : render::Palette::Standard;
+  if (o.view == "orbit") v.view = render::ViewKind::Orbit;
+  else if (o.view != "front") throw Error(fmt::format("--view must be front or orbit, got '{}'", o.view));
+  return v;
+}
+
 class RecorderHooks final : public FrameHooks {
  public:
   RecorderHooks(const FrameOptions& o, const World& w, double until) : o_(o) {
+    validateFrameOptions(o);
     render::RecorderOptions ro;
-    ro.view.colour = render::parseColourScheme(o.color, "--color");
-    render::parseSize(o.size, ro.view.width, ro.view.height, "--size");
-    if (o.palette != "standard" && o.palette != "colorblind")
-      throw Error(fmt::format("--palette must be standard or colorblind, got '{}'", o.palette));
-    bool colourBlind = o.colorBlind || o.palette == "colorblind";
-    ro.view.palette = colourBlind ? render::Palette::ColourBlind : render::Palette::Standard;
-    if (o.view == "orbit") ro.view.view = render::ViewKind::Orbit;
-    else if (o.view != "front") throw Error(fmt::format("--view must be front or orbit, got '{}'", o.view));
-    if (o.fps < 1 || o.fps > 240) throw Error(fmt::format("--fps must be in 1..240, got {}", o.fps));
-    if (o.every < 1) throw Error(fmt::format("--every must be >= 1, got {}", o.every));
-    if (!(o.frameInterval >= 0.0)) throw Error(fmt::format("--frame-interval must be >= 0, got {}", o.frameInterval));
+    ro.view = viewOf(o);
     view_ = ro.view;
     ro.videoPath = o.video;
     ro.framesDir = o.framesDir;
     ro.fps = o.fps;
-    if (o.crf < 0 || o.crf > 51) throw Error(fmt::format("--crf must be in 0..51, got {}", o.crf));
     ro.crf = o.crf;
     ro.preset = o.preset;
     ro.every = o.every;
@@ -156,14 +162,32 @@ void addFrameOptions(CLI::App& run, FrameOptions& o) {
   run.add_option("--figures", o.figuresDir, "Write Fig. 3 (layers) and Fig. 4 (halves) style PNGs into this folder");
 }
 
-std::unique_ptr<FrameHooks> makeFrameHooks(const FrameOptions& o, const World& world, double until) {
-  if (o.video.empty() && o.framesDir.empty() && o.figuresDir.empty()) return nullptr;
-  if (!o.video.empty()) {
-    std::filesystem::path parent = std::filesystem::path(o.video).parent_path();
+void validateFrameOptions(const FrameOptions& o) {
+  viewOf(o);
+  if (o.fps < 1 || o.fps > 240) throw Error(fmt::format("--fps must be in 1..240, got {}", o.fps));
+  if (o.every < 1) throw Error(fmt::format("--every must be >= 1, got {}", o.every));
+  if (!(o.frameInterval >= 0.0)) throw Error(fmt::format("--frame-interval must be >= 0, got {}", o.frameInterval));
+  if (o.crf < 0 || o.crf > 51) throw Error(fmt::format("--crf must be in 0..51, got {}", o.crf));
+  static const char* const kPresets[] = {"ultrafast", "superfast", "veryfast", "faster", "fast",
+                                         "medium",    "slow",      "slower",   "veryslow", "placebo"};
+  if (std::find(std::begin(kPresets), std::end(kPresets), o.preset) == std::end(kPresets))
+    throw Error(fmt::format("--preset must be an x264 preset (ultrafast .. veryslow, placebo), got '{}'", o.preset));
+  // The folders the outputs go into must exist (the outputs themselves are created later).
+  auto parentExists = [](const std::string& option, const std::string& path) {
+    if (path.empty()) return;
+    std::filesystem::path parent = std::filesystem::path(path).lexically_normal().parent_path();
     std::error_code ec;
     if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
-      throw Error(fmt::format("--video {}: folder '{}' does not exist", o.video, parent.string()));
-  }
+      throw Error(fmt::format("{} {}: folder '{}' does not exist", option, path, parent.string()));
+  };
+  parentExists("--video", o.video);
+  parentExists("--frames", o.framesDir);
+  parentExists("--figures", o.figuresDir);
+}
+
+std::unique_ptr<FrameHooks> makeFrameHooks(const FrameOptions& o, const World& world, double until) {
+  validateFrameOptions(o);
+  if (o.video.empty() && o.framesDir.empty() && o.figuresDir.empty()) return nullptr;
   return std::make_unique<RecorderHooks>(o, world, until);
 }
 

@@ -44,6 +44,9 @@ class FrameHooks {
 
 /// Registers --video, --frames, --every, --fps, --size, --color, ... on `run`.
 void addFrameOptions(CLI::App& run, FrameOptions& o);
+/// Throws naming the first bad picture option, whether or not a picture was asked for (so a
+/// run refuses them before it writes anything).
+void validateFrameOptions(const FrameOptions& o);
 /// A sink for the options, or null when no picture was asked for (validates first).
 std::unique_ptr<FrameHooks> makeFrameHooks(const FrameOptions& o, const World& world, double until);
 

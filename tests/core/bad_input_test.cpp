@@ -101,6 +101,35 @@ TEST_CASE("bad input: output folder and usage", "[input]") {
   CHECK(std::filesystem::exists(dir + "/ok/snapshot_00000.vtp"));
 }
 
+TEST_CASE("bad input: picture options are refused before anything is written", "[input]") {
+  // With or without a picture output asked for: a bad value names its option, and the run's
+  // output folder is not created.
+  std::string dir = dem::test::scratchDir("bad-input-pictures");
+  const std::pair<const char*, const char*> bad[] = {
+      {"--palette nope", "--palette"},
+      {"--color nope", "--color"},
+      {"--view sideways", "--view"},
+      {"--preset warp", "--preset"},
+      {"--crf 99", "--crf"},
+      {"--fps 0", "--fps"},
+      {"--size 101x3", "--size"},
+  };
+  int k = 0;
+  for (const auto& [option, field] : bad) {
+    for (bool video : {false, true}) {
+      std::string name = "p";
+      name += std::to_string(k++);
+      name += ".toml";
+      std::string extra = option;
+      if (video) extra += " --video " + dir + "/v.mp4";
+      refused(dir, name, kGood, field, extra);
+    }
+  }
+  refused(dir, "frames.toml", kGood, "--frames", "--frames " + dir + "/missing/frames");
+  refused(dir, "figures.toml", kGood, "--figures", "--figures " + dir + "/missing/figures");
+  CHECK_FALSE(std::filesystem::exists(dir + "/v.mp4"));
+}
+
 TEST_CASE("dem info --json has the documented keys", "[input]") {
   auto r = runDem("info " + std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer.toml --json");
   INFO(r.output);
