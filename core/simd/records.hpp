@@ -307,8 +307,9 @@ inline void loadSpin(const SpinRecord* spin, const std::uint32_t* row, T& wx, T&
 /// Writes the drift's results into the records of `count` consecutive particles: positions
 /// and u from the drift's buffers, radius and 1/m from their columns (unchanged, but the
 /// stores are whole records). AVX-512 builds transpose 16 particles into 8 full-line stores
-/// (the inverse of loadRecords); the per-field scalar stores it replaces were ~a quarter of
-/// the frictionless drift (perf annotate). `dst` is 64-byte aligned at multiples of 16.
+/// (the inverse of loadRecords), AVX2 builds 8 particles into 8 record stores; the per-field
+/// scalar stores this replaces were ~a quarter of the frictionless drift (perf annotate).
+/// `dst` is 64-byte aligned at multiples of 16.
 inline void storeRecords(PairRecord* dst, std::ptrdiff_t count, const std::int32_t* qx, const std::int32_t* qy,
                          const std::int32_t* qz, const float* radius, const float* invMass, const float* ux,
                          const float* uy, const float* uz) {
@@ -339,6 +340,32 @@ inline void storeRecords(PairRecord* dst, std::ptrdiff_t count, const std::int32
       _mm512_store_ps(out + 8 * (8 + g), _mm512_shuffle_f32x4(q0, q1, _MM_SHUFFLE(2, 0, 2, 0)));
       _mm512_store_ps(out + 8 * (12 + g), _mm512_shuffle_f32x4(q0, q1, _MM_SHUFFLE(3, 1, 3, 1)));
     }
+  }
+#elif defined(DEM_RECORDS_AVX2)
+  for (; i + 8 <= count; i += 8) {
+    // The 8x8 transpose of loadRecords is its own inverse: fields in, records out.
+    __m256 f0 = _mm256_castsi256_ps(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(qx + i)));
+    __m256 f1 = _mm256_castsi256_ps(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(qy + i)));
+    __m256 f2 = _mm256_castsi256_ps(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(qz + i)));
+    __m256 f3 = _mm256_loadu_ps(radius + i), f4 = _mm256_loadu_ps(invMass + i);
+    __m256 f5 = _mm256_loadu_ps(ux + i), f6 = _mm256_loadu_ps(uy + i), f7 = _mm256_loadu_ps(uz + i);
+    __m256 t0 = _mm256_unpacklo_ps(f0, f1), t1 = _mm256_unpackhi_ps(f0, f1);
+    __m256 t2 = _mm256_unpacklo_ps(f2, f3), t3 = _mm256_unpackhi_ps(f2, f3);
+    __m256 t4 = _mm256_unpacklo_ps(f4, f5), t5 = _mm256_unpackhi_ps(f4, f5);
+    __m256 t6 = _mm256_unpacklo_ps(f6, f7), t7 = _mm256_unpackhi_ps(f6, f7);
+    __m256 s0 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0)), s1 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
+    __m256 s2 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0)), s3 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
+    __m256 v0 = _mm256_shuffle_ps(t4, t6, _MM_SHUFFLE(1, 0, 1, 0)), v1 = _mm256_shuffle_ps(t4, t6, _MM_SHUFFLE(3, 2, 3, 2));
+    __m256 v2 = _mm256_shuffle_ps(t5, t7, _MM_SHUFFLE(1, 0, 1, 0)), v3 = _mm256_shuffle_ps(t5, t7, _MM_SHUFFLE(3, 2, 3, 2));
+    float* out = reinterpret_cast<float*>(dst + i);
+    _mm256_store_ps(out + 0, _mm256_permute2f128_ps(s0, v0, 0x20));
+    _mm256_store_ps(out + 8, _mm256_permute2f128_ps(s1, v1, 0x20));
+    _mm256_store_ps(out + 16, _mm256_permute2f128_ps(s2, v2, 0x20));
+    _mm256_store_ps(out + 24, _mm256_permute2f128_ps(s3, v3, 0x20));
+    _mm256_store_ps(out + 32, _mm256_permute2f128_ps(s0, v0, 0x31));
+    _mm256_store_ps(out + 40, _mm256_permute2f128_ps(s1, v1, 0x31));
+    _mm256_store_ps(out + 48, _mm256_permute2f128_ps(s2, v2, 0x31));
+    _mm256_store_ps(out + 56, _mm256_permute2f128_ps(s3, v3, 0x31));
   }
 #endif
   for (; i < count; ++i) {
