@@ -93,7 +93,7 @@ World settledPack(const BenchOptions& o, std::size_t n, double& settleWall) {
       try {
         settleWall = 0;
         return World::readCheckpoint(file);
-      } catch (const Error& e) {
+      } catch (const std::exception& e) {  // dem::Error, or a corrupt file's bad_alloc
         // A cache written by another version: settle again and replace it.
         std::fprintf(stderr, "bench: %s; settling again\n", e.what());
       }

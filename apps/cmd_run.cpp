@@ -60,8 +60,8 @@ void run(const RunOptions& o) {
     world.emplace(std::move(spec));
   }
   World& w = *world;
-  validateFrameOptions(o.frames);
   std::string out = o.out.empty() ? fmt::format("out/{}", w.spec().name) : o.out;
+  validateFrameOptions(o.frames, out);
   prepareOutputDir(out, o.out.empty());
   std::unique_ptr<FrameHooks> frames = makeFrameHooks(o.frames, w, until);
 

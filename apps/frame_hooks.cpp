@@ -38,7 +38,6 @@ render::ViewOptions viewOf(const FrameOptions& o) {
 class RecorderHooks final : public FrameHooks {
  public:
   RecorderHooks(const FrameOptions& o, const World& w, double until) : o_(o) {
-    validateFrameOptions(o);
     render::RecorderOptions ro;
     ro.view = viewOf(o);
     view_ = ro.view;
@@ -162,7 +161,7 @@ void addFrameOptions(CLI::App& run, FrameOptions& o) {
   run.add_option("--figures", o.figuresDir, "Write Fig. 3 (layers) and Fig. 4 (halves) style PNGs into this folder");
 }
 
-void validateFrameOptions(const FrameOptions& o) {
+void validateFrameOptions(const FrameOptions& o, const std::string& outDir) {
   viewOf(o);
   if (o.fps < 1 || o.fps > 240) throw Error(fmt::format("--fps must be in 1..240, got {}", o.fps));
   if (o.every < 1) throw Error(fmt::format("--every must be >= 1, got {}", o.every));
@@ -172,12 +171,18 @@ void validateFrameOptions(const FrameOptions& o) {
                                          "medium",    "slow",      "slower",   "veryslow", "placebo"};
   if (std::find(std::begin(kPresets), std::end(kPresets), o.preset) == std::end(kPresets))
     throw Error(fmt::format("--preset must be an x264 preset (ultrafast .. veryslow, placebo), got '{}'", o.preset));
-  // The folders the outputs go into must exist (the outputs themselves are created later).
-  auto parentExists = [](const std::string& option, const std::string& path) {
+  // The folders the outputs go into must exist, or be the run's output folder (created next).
+  namespace fs = std::filesystem;
+  auto normal = [](const std::string& s) {
+    fs::path p = fs::path(s).lexically_normal();
+    return p.has_filename() ? p : p.parent_path();  // "x/frames/" is the folder x/frames
+  };
+  auto parentExists = [&](const std::string& option, const std::string& path) {
     if (path.empty()) return;
-    std::filesystem::path parent = std::filesystem::path(path).lexically_normal().parent_path();
+    fs::path parent = normal(path).parent_path();
+    if (!outDir.empty() && parent == normal(outDir)) return;
     std::error_code ec;
-    if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
+    if (!parent.empty() && !fs::is_directory(parent, ec))
       throw Error(fmt::format("{} {}: folder '{}' does not exist", option, path, parent.string()));
   };
   parentExists("--video", o.video);
@@ -186,7 +191,6 @@ void validateFrameOptions(const FrameOptions& o) {
 }
 
 std::unique_ptr<FrameHooks> makeFrameHooks(const FrameOptions& o, const World& world, double until) {
-  validateFrameOptions(o);
   if (o.video.empty() && o.framesDir.empty() && o.figuresDir.empty()) return nullptr;
   return std::make_unique<RecorderHooks>(o, world, until);
 }

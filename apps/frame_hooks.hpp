@@ -44,10 +44,12 @@ class FrameHooks {
 
 /// Registers --video, --frames, --every, --fps, --size, --color, ... on `run`.
 void addFrameOptions(CLI::App& run, FrameOptions& o);
-/// Throws naming the first bad picture option, whether or not a picture was asked for (so a
-/// run refuses them before it writes anything).
-void validateFrameOptions(const FrameOptions& o);
-/// A sink for the options, or null when no picture was asked for (validates first).
+/// Throws naming the first bad picture option, whether or not a picture was asked for, so a
+/// run refuses them before it writes anything. The folders that outputs go into must exist or
+/// be `outDir`, the run's output folder (created after this check).
+void validateFrameOptions(const FrameOptions& o, const std::string& outDir);
+/// A sink for the options (validated by validateFrameOptions), or null when no picture was
+/// asked for.
 std::unique_ptr<FrameHooks> makeFrameHooks(const FrameOptions& o, const World& world, double until);
 
 }  // namespace dem::app

@@ -54,7 +54,8 @@ enum class KernelKind : std::uint8_t { Scalar, Simd };
 inline const char* kernelName(KernelKind k) { return k == KernelKind::Simd ? "simd" : "scalar"; }
 
 /// First half kick and drift; returns the largest displacement from x0 (m). It
-/// also refreshes the packed records the force kernels read (c.list, when set and packed).
+/// also writes the packed records the force kernels read (c.list, when set; packing them
+/// first if a build or new grains left them stale).
 template <EffectSet E>
 double kickDrift(StepContext& c);
 /// Zeroes and accumulates forces (and torques) from particle and wall contacts, then (c.kick)

@@ -1,6 +1,7 @@
 /// Checkpoints: the scene text plus every allocated column and the loop state, so that a
 /// restart continues bit for bit. The neighbour list is not stored: it is a pure function of
 /// x0 and the storage order, both stored, and is rebuilt identically on load.
+#include <cctype>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -108,7 +109,10 @@ World World::readCheckpoint(const std::string& path) {
   r.pod(magic);
   if (std::memcmp(magic, kMagic, 7) == 0 && magic[7] != kMagic[7])
     throw Error(fmt::format("{}: checkpoint format {} is not this build's ({}): it was written by another version of dem; "
-                            "rerun from its scene file", path, magic[7], kMagic[7]));
+                            "rerun from its scene file", path,
+                            std::isprint(static_cast<unsigned char>(magic[7])) ? std::string(1, magic[7])
+                                                                                : std::to_string(static_cast<unsigned char>(magic[7])),
+                            kMagic[7]));
   if (std::memcmp(magic, kMagic, 8) != 0) throw Error(fmt::format("{}: not a dem checkpoint (bad magic)", path));
   std::string source;
   r.str(source);

@@ -149,14 +149,16 @@ inline float maxLanes(const T& v) {
 inline int countLanes(bool m) { return m ? 1 : 0; }
 template <class B>
 inline int countLanes(const B& m) {
-  const auto r = static_cast<typename B::register_type>(m);
+  [[maybe_unused]] const auto r = static_cast<typename B::register_type>(m);
 #if defined(__AVX512F__)
   if constexpr (B::size == 16) return __builtin_popcount(static_cast<unsigned>(r));
 #endif
 #if defined(__AVX__)
   if constexpr (B::size == 8) return __builtin_popcount(static_cast<unsigned>(_mm256_movemask_ps(r)));
 #endif
+#if defined(__SSE__)
   if constexpr (B::size == 4) return __builtin_popcount(static_cast<unsigned>(_mm_movemask_ps(r)));
+#endif
   int c = 0;
   for (std::size_t l = 0; l < B::size; ++l) c += m.get(l) ? 1 : 0;
   return c;
@@ -176,6 +178,26 @@ inline T fixedDifference(const I& a, const I& b, const T& quantum) {
   if constexpr (std::is_same_v<T, float>) return fixedDifference(a, b, quantum);
   else return xsimd::batch_cast<float>(a - b) * quantum;
 }
+
+#if defined(DEM_RECORDS_AVX2)
+/// The classic 8x8 fp32 transpose (unpack, shuffle, a 128-bit permute per output): records in,
+/// fields out, or the reverse, since it is its own inverse.
+inline void transpose8x8(__m256 (&m)[8]) {
+  __m256 t0 = _mm256_unpacklo_ps(m[0], m[1]), t1 = _mm256_unpackhi_ps(m[0], m[1]);
+  __m256 t2 = _mm256_unpacklo_ps(m[2], m[3]), t3 = _mm256_unpackhi_ps(m[2], m[3]);
+  __m256 t4 = _mm256_unpacklo_ps(m[4], m[5]), t5 = _mm256_unpackhi_ps(m[4], m[5]);
+  __m256 t6 = _mm256_unpacklo_ps(m[6], m[7]), t7 = _mm256_unpackhi_ps(m[6], m[7]);
+  // s_k: elements k (low half) and k + 4 (high half) of rows 0-3; v_k the same of rows 4-7.
+  __m256 s0 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0)), s1 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
+  __m256 s2 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0)), s3 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
+  __m256 v0 = _mm256_shuffle_ps(t4, t6, _MM_SHUFFLE(1, 0, 1, 0)), v1 = _mm256_shuffle_ps(t4, t6, _MM_SHUFFLE(3, 2, 3, 2));
+  __m256 v2 = _mm256_shuffle_ps(t5, t7, _MM_SHUFFLE(1, 0, 1, 0)), v3 = _mm256_shuffle_ps(t5, t7, _MM_SHUFFLE(3, 2, 3, 2));
+  m[0] = _mm256_permute2f128_ps(s0, v0, 0x20); m[1] = _mm256_permute2f128_ps(s1, v1, 0x20);
+  m[2] = _mm256_permute2f128_ps(s2, v2, 0x20); m[3] = _mm256_permute2f128_ps(s3, v3, 0x20);
+  m[4] = _mm256_permute2f128_ps(s0, v0, 0x31); m[5] = _mm256_permute2f128_ps(s1, v1, 0x31);
+  m[6] = _mm256_permute2f128_ps(s2, v2, 0x31); m[7] = _mm256_permute2f128_ps(s3, v3, 0x31);
+}
+#endif
 
 /// For kLanes records rec[row[l]]: every field as one register (int fields as I).
 template <class T, class I>
@@ -216,27 +238,12 @@ inline void loadRecords(const PairRecord* rec, const std::uint32_t* row, I& qx, 
 #endif
 #if defined(DEM_RECORDS_AVX2)
   if constexpr (!std::is_same_v<T, float> && T::size == 8) {
-    // The classic 8x8 fp32 transpose: one 256-bit load per record, unpack, shuffle, and a
-    // 128-bit permute per field.
-    auto ld = [&](int a) { return _mm256_load_ps(reinterpret_cast<const float*>(&rec[row[a]])); };
-    __m256 r0 = ld(0), r1 = ld(1), r2 = ld(2), r3 = ld(3), r4 = ld(4), r5 = ld(5), r6 = ld(6), r7 = ld(7);
-    __m256 t0 = _mm256_unpacklo_ps(r0, r1), t1 = _mm256_unpackhi_ps(r0, r1);
-    __m256 t2 = _mm256_unpacklo_ps(r2, r3), t3 = _mm256_unpackhi_ps(r2, r3);
-    __m256 t4 = _mm256_unpacklo_ps(r4, r5), t5 = _mm256_unpackhi_ps(r4, r5);
-    __m256 t6 = _mm256_unpacklo_ps(r6, r7), t7 = _mm256_unpackhi_ps(r6, r7);
-    // s_m: fields m (low half) and m + 4 (high half) of records 0-3; v_m the same of 4-7.
-    __m256 s0 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0)), s1 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
-    __m256 s2 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0)), s3 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
-    __m256 v0 = _mm256_shuffle_ps(t4, t6, _MM_SHUFFLE(1, 0, 1, 0)), v1 = _mm256_shuffle_ps(t4, t6, _MM_SHUFFLE(3, 2, 3, 2));
-    __m256 v2 = _mm256_shuffle_ps(t5, t7, _MM_SHUFFLE(1, 0, 1, 0)), v3 = _mm256_shuffle_ps(t5, t7, _MM_SHUFFLE(3, 2, 3, 2));
-    qx = I(_mm256_castps_si256(_mm256_permute2f128_ps(s0, v0, 0x20)));
-    qy = I(_mm256_castps_si256(_mm256_permute2f128_ps(s1, v1, 0x20)));
-    qz = I(_mm256_castps_si256(_mm256_permute2f128_ps(s2, v2, 0x20)));
-    r = T(_mm256_permute2f128_ps(s3, v3, 0x20));
-    im = T(_mm256_permute2f128_ps(s0, v0, 0x31));
-    ux = T(_mm256_permute2f128_ps(s1, v1, 0x31));
-    uy = T(_mm256_permute2f128_ps(s2, v2, 0x31));
-    uz = T(_mm256_permute2f128_ps(s3, v3, 0x31));
+    // One 256-bit load per record, then the 8x8 transpose.
+    __m256 m[8];
+    for (int a = 0; a < 8; ++a) m[a] = _mm256_load_ps(reinterpret_cast<const float*>(&rec[row[a]]));
+    transpose8x8(m);
+    qx = I(_mm256_castps_si256(m[0])); qy = I(_mm256_castps_si256(m[1])); qz = I(_mm256_castps_si256(m[2]));
+    r = T(m[3]); im = T(m[4]); ux = T(m[5]); uy = T(m[6]); uz = T(m[7]);
     return;
   }
 #endif
@@ -309,7 +316,8 @@ inline void loadSpin(const SpinRecord* spin, const std::uint32_t* row, T& wx, T&
 /// stores are whole records). AVX-512 builds transpose 16 particles into 8 full-line stores
 /// (the inverse of loadRecords), AVX2 builds 8 particles into 8 record stores; the per-field
 /// scalar stores this replaces were ~a quarter of the frictionless drift (perf annotate).
-/// `dst` is 64-byte aligned at multiples of 16.
+/// `dst` must be 64-byte aligned (AVX-512; 32 for AVX2): the drift passes rec + c0 with c0 a
+/// multiple of 256 into a 64-byte aligned column.
 inline void storeRecords(PairRecord* dst, std::ptrdiff_t count, const std::int32_t* qx, const std::int32_t* qy,
                          const std::int32_t* qz, const float* radius, const float* invMass, const float* ux,
                          const float* uy, const float* uz) {
@@ -344,28 +352,12 @@ inline void storeRecords(PairRecord* dst, std::ptrdiff_t count, const std::int32
 #elif defined(DEM_RECORDS_AVX2)
   for (; i + 8 <= count; i += 8) {
     // The 8x8 transpose of loadRecords is its own inverse: fields in, records out.
-    __m256 f0 = _mm256_castsi256_ps(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(qx + i)));
-    __m256 f1 = _mm256_castsi256_ps(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(qy + i)));
-    __m256 f2 = _mm256_castsi256_ps(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(qz + i)));
-    __m256 f3 = _mm256_loadu_ps(radius + i), f4 = _mm256_loadu_ps(invMass + i);
-    __m256 f5 = _mm256_loadu_ps(ux + i), f6 = _mm256_loadu_ps(uy + i), f7 = _mm256_loadu_ps(uz + i);
-    __m256 t0 = _mm256_unpacklo_ps(f0, f1), t1 = _mm256_unpackhi_ps(f0, f1);
-    __m256 t2 = _mm256_unpacklo_ps(f2, f3), t3 = _mm256_unpackhi_ps(f2, f3);
-    __m256 t4 = _mm256_unpacklo_ps(f4, f5), t5 = _mm256_unpackhi_ps(f4, f5);
-    __m256 t6 = _mm256_unpacklo_ps(f6, f7), t7 = _mm256_unpackhi_ps(f6, f7);
-    __m256 s0 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0)), s1 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
-    __m256 s2 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0)), s3 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
-    __m256 v0 = _mm256_shuffle_ps(t4, t6, _MM_SHUFFLE(1, 0, 1, 0)), v1 = _mm256_shuffle_ps(t4, t6, _MM_SHUFFLE(3, 2, 3, 2));
-    __m256 v2 = _mm256_shuffle_ps(t5, t7, _MM_SHUFFLE(1, 0, 1, 0)), v3 = _mm256_shuffle_ps(t5, t7, _MM_SHUFFLE(3, 2, 3, 2));
+    auto ldi = [&](const std::int32_t* v) { return _mm256_castsi256_ps(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(v + i))); };
+    __m256 m[8] = {ldi(qx), ldi(qy), ldi(qz), _mm256_loadu_ps(radius + i), _mm256_loadu_ps(invMass + i),
+                   _mm256_loadu_ps(ux + i), _mm256_loadu_ps(uy + i), _mm256_loadu_ps(uz + i)};
+    transpose8x8(m);
     float* out = reinterpret_cast<float*>(dst + i);
-    _mm256_store_ps(out + 0, _mm256_permute2f128_ps(s0, v0, 0x20));
-    _mm256_store_ps(out + 8, _mm256_permute2f128_ps(s1, v1, 0x20));
-    _mm256_store_ps(out + 16, _mm256_permute2f128_ps(s2, v2, 0x20));
-    _mm256_store_ps(out + 24, _mm256_permute2f128_ps(s3, v3, 0x20));
-    _mm256_store_ps(out + 32, _mm256_permute2f128_ps(s0, v0, 0x31));
-    _mm256_store_ps(out + 40, _mm256_permute2f128_ps(s1, v1, 0x31));
-    _mm256_store_ps(out + 48, _mm256_permute2f128_ps(s2, v2, 0x31));
-    _mm256_store_ps(out + 56, _mm256_permute2f128_ps(s3, v3, 0x31));
+    for (int a = 0; a < 8; ++a) _mm256_store_ps(out + 8 * a, m[a]);
   }
 #endif
   for (; i < count; ++i) {

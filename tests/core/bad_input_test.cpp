@@ -99,6 +99,11 @@ TEST_CASE("bad input: output folder and usage", "[input]") {
   CHECK(std::filesystem::exists(dir + "/ok/series.csv"));
   CHECK(std::filesystem::exists(dir + "/ok/checkpoint.bin"));
   CHECK(std::filesystem::exists(dir + "/ok/snapshot_00000.vtp"));
+  // Pictures may go into the output folder the run is about to create (trailing slash too).
+  r = runDem("run " + scene + " --out " + dir + "/fresh --frames " + dir + "/fresh/frames/ --size 64x48 --every 100");
+  INFO(r.output);
+  CHECK(r.exitCode == 0);
+  CHECK(std::filesystem::is_directory(dir + "/fresh/frames"));
 }
 
 TEST_CASE("bad input: picture options are refused before anything is written", "[input]") {
