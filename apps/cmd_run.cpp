@@ -62,8 +62,18 @@ void run(const RunOptions& o) {
   World& w = *world;
   std::string out = o.out.empty() ? fmt::format("out/{}", w.spec().name) : o.out;
   validateFrameOptions(o.frames, out);
+  std::error_code ec;
+  const bool fresh = !std::filesystem::exists(out, ec);
   prepareOutputDir(out, o.out.empty());
-  std::unique_ptr<FrameHooks> frames = makeFrameHooks(o.frames, w, until);
+  std::unique_ptr<FrameHooks> frames;
+  try {
+    frames = makeFrameHooks(o.frames, w, until);
+  } catch (...) {
+    // A picture output failed to open after the output folder was made (an encoder, a
+    // --figures path that is a file): leave no empty or half-written folder behind.
+    if (fresh) std::filesystem::remove_all(out, ec);
+    throw;
+  }
 
   const OutputSpec& os = w.spec().output;
   SeriesWriter series(out + "/series.csv", restarted);

@@ -52,7 +52,7 @@ class RecorderHooks final : public FrameHooks {
     next_ = w.time();
     if (!o.video.empty() || !o.framesDir.empty()) recorder_ = std::make_unique<render::Recorder>(ro);
     if (!o.figuresDir.empty()) {
-      prepareOutputDir(o.figuresDir, false);
+      prepareOutputDir(o.figuresDir, false, "--figures");
       double release = w.releaseTime();
       if (std::isfinite(release) && release < until) {
         figureTimes_ = {release, 0.5 * (release + until)};

@@ -18,23 +18,23 @@ double nowSeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-void prepareOutputDir(const std::string& dir, bool createParents) {
+void prepareOutputDir(const std::string& dir, bool createParents, const char* option) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::path p(dir);
   if (!fs::exists(p, ec)) {
     fs::path parent = p.parent_path();
     if (!createParents && !parent.empty() && !fs::is_directory(parent, ec))
-      throw Error(fmt::format("--out {}: parent folder '{}' does not exist", dir, parent.string()));
+      throw Error(fmt::format("{} {}: parent folder '{}' does not exist", option, dir, parent.string()));
     if (createParents ? !fs::create_directories(p, ec) : !fs::create_directory(p, ec))
-      throw Error(fmt::format("--out {}: cannot create folder: {}", dir, ec.message()));
+      throw Error(fmt::format("{} {}: cannot create folder: {}", option, dir, ec.message()));
   } else if (!fs::is_directory(p, ec)) {
-    throw Error(fmt::format("--out {}: exists and is not a folder", dir));
+    throw Error(fmt::format("{} {}: exists and is not a folder", option, dir));
   }
   fs::path probe = p / ".dem-write-test";
   {
     std::ofstream f(probe);
-    if (!f) throw Error(fmt::format("--out {}: folder is not writable", dir));
+    if (!f) throw Error(fmt::format("{} {}: folder is not writable", option, dir));
   }
   fs::remove(probe, ec);
 }

@@ -5,8 +5,8 @@
 namespace dem::app {
 
 /// Makes sure `dir` exists (creating it, and its parents only when `createParents`) and is
-/// writable; throws dem::Error naming the folder otherwise. Nothing else is written.
-void prepareOutputDir(const std::string& dir, bool createParents);
+/// writable; throws dem::Error naming `option` and the folder otherwise. Nothing else is written.
+void prepareOutputDir(const std::string& dir, bool createParents, const char* option = "--out");
 
 /// Progress on stderr (sim time, steps/s, ETA), only when stderr is a terminal.
 class Progress {

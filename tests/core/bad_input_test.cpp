@@ -131,6 +131,10 @@ TEST_CASE("bad input: picture options are refused before anything is written", "
     }
   }
   refused(dir, "frames.toml", kGood, "--frames", "--frames " + dir + "/missing/frames");
+  // Refused only once the output folder exists (the figures folder is a file): the folder the
+  // run created is removed again.
+  std::ofstream(dir + "/a_file") << "x";
+  refused(dir, "figfile.toml", kGood, "--figures", "--figures " + dir + "/a_file");
   refused(dir, "figures.toml", kGood, "--figures", "--figures " + dir + "/missing/figures");
   CHECK_FALSE(std::filesystem::exists(dir + "/v.mp4"));
 }
