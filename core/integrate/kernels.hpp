@@ -39,6 +39,18 @@
 
 namespace dem {
 
+/// a = f / m (+ g) in double: the one expression the drift, the fused kick and the repack share
+/// (the records' u must come out the same bits whichever of them computed it).
+template <EffectSet E>
+inline void accelerationOf(float fx, float fy, float fz, float invMass, double gx, double gy, double gz, double& ax,
+                           double& ay, double& az) {
+  double im = static_cast<double>(invMass);
+  ax = static_cast<double>(fx) * im;
+  ay = static_cast<double>(fy) * im;
+  az = static_cast<double>(fz) * im;
+  if constexpr (E.has(Effect::Gravity)) { ax += gx; ay += gy; az += gz; }
+}
+
 /// Fills the packed records from the columns (after a build: new order, count or frame). The
 /// records are the only home of the velocity the damping terms see, u (no column of its own:
 /// 12 bytes a grain less, 24 less streamed by every drift). Where a drift has just run
@@ -61,9 +73,8 @@ inline void packRecords(const StepContext& c) {
     r.radius = p.radius[i]; r.invMass = p.invMass[i];
     r.ux = static_cast<float>(p.vx[i]); r.uy = static_cast<float>(p.vy[i]); r.uz = static_cast<float>(p.vz[i]);
     if (c.kick && i < p.size()) {  // padding keeps u = 0, as the drift leaves it
-      double im = static_cast<double>(p.invMass[i]);
-      double ax = static_cast<double>(p.fx[i]) * im, ay = static_cast<double>(p.fy[i]) * im, az = static_cast<double>(p.fz[i]) * im;
-      if constexpr (E.has(Effect::Gravity)) { ax += gx; ay += gy; az += gz; }
+      double ax, ay, az;
+      accelerationOf<E>(p.fx[i], p.fy[i], p.fz[i], p.invMass[i], gx, gy, gz, ax, ay, az);
       r.ux = static_cast<float>(p.vx[i] + h * ax);
       r.uy = static_cast<float>(p.vy[i] + h * ay);
       if constexpr (!E.has(Effect::Planar2D)) r.uz = static_cast<float>(p.vz[i] + h * az);
@@ -117,9 +128,8 @@ double kickDrift(StepContext& c) {
     alignas(64) float rwb[3][kSub];
 #pragma omp simd
     for (std::ptrdiff_t i = c0; i < c1; ++i) {
-      double im = static_cast<double>(invMass[i]);
-      double ax = static_cast<double>(fx[i]) * im, ay = static_cast<double>(fy[i]) * im, az = static_cast<double>(fz[i]) * im;
-      if constexpr (E.has(Effect::Gravity)) { ax += gx; ay += gy; az += gz; }
+      double ax, ay, az;
+      accelerationOf<E>(fx[i], fy[i], fz[i], invMass[i], gx, gy, gz, ax, ay, az);
       // Half kick, drift, and the velocity predicted at the new time for the damping terms:
       // u = v(n+1/2) + a(n) dt/2 makes Eq. 3's dashpot see v(n+1) to O(dt^2), not v(n+1/2).
       vx[i] += h * ax;
@@ -194,9 +204,8 @@ inline void kickRange(StepContext& c, std::size_t i0, std::size_t i1) {
   const float* __restrict invMass = p.invMass.data();
 #pragma omp simd
   for (std::size_t i = i0; i < i1; ++i) {
-    double im = static_cast<double>(invMass[i]);
-    double ax = static_cast<double>(fx[i]) * im, ay = static_cast<double>(fy[i]) * im, az = static_cast<double>(fz[i]) * im;
-    if constexpr (E.has(Effect::Gravity)) { ax += gx; ay += gy; az += gz; }
+    double ax, ay, az;
+    accelerationOf<E>(fx[i], fy[i], fz[i], invMass[i], gx, gy, gz, ax, ay, az);
     vx[i] += h * ax;
     vy[i] += h * ay;
     if constexpr (!E.has(Effect::Planar2D)) vz[i] += h * az;
