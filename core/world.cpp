@@ -310,7 +310,7 @@ void World::rebuild(bool sort) {
       for (std::size_t k = 0; k < list_.neighbors(i); ++k) {
         std::size_t h = list_.historySlot(i, k);
         if (list_.sx[h] != 0.0f || list_.sy[h] != 0.0f || list_.sz[h] != 0.0f)
-          pairHist[p_.id[i]].push_back({p_.id[list_.bj[h]], list_.sx[h], list_.sy[h], list_.sz[h]});
+          pairHist[p_.id[i]].push_back({p_.id[list_.neighbor(i, k)], list_.sx[h], list_.sy[h], list_.sz[h]});
       }
       if (i + 1 < wallStart_.size())
         for (std::uint32_t s = wallStart_[i]; s < wallStart_[i + 1]; ++s)
@@ -357,7 +357,7 @@ void World::rebuild(bool sort) {
         for (const Kept& k : it->second)
           for (std::size_t m = 0; m < list_.neighbors(i); ++m) {
             std::size_t h = list_.historySlot(i, m);
-            if (p_.id[list_.bj[h]] == k.partner) {
+            if (p_.id[list_.neighbor(i, m)] == k.partner) {
               list_.sx[h] = k.sx; list_.sy[h] = k.sy; list_.sz[h] = k.sz;
               break;
             }
@@ -466,7 +466,7 @@ void World::advanceTo(double t) {
 std::size_t World::stateBytes() const {
   std::size_t b = p_.bytes();
   b += list_.count.capacity() * 2 + (list_.sx.capacity() + list_.sy.capacity() + list_.sz.capacity()) * 4;
-  b += list_.blockStart.capacity() * 4 + list_.bj.capacity() * 4 + list_.rec.capacity() * sizeof(PairRecord) +
+  b += list_.blockStart.capacity() * 4 + list_.offsetBytes() + list_.rec.capacity() * sizeof(PairRecord) +
        list_.spin.capacity() * sizeof(SpinRecord);
   b += wallStart_.capacity() * 4 + wallIndex_.capacity() * 2 + (wsx_.capacity() + wsy_.capacity() + wsz_.capacity()) * 4;
   return b;

@@ -62,9 +62,9 @@ inline void packRecords(const StepContext& c) {
   NeighborList& L = *c.list;
   const std::size_t np = p.paddedSize();
   const PositionFrame& fr = L.frame;
-  L.rec.resize(np + 1);
+  L.rec.resize(np);
   const bool rot = p.hasRotation();
-  L.spin.resize(rot ? np + 1 : 0);
+  L.spin.resize(rot ? np : 0);
   const double h = 0.5 * c.dt;
   const double gx = c.gravity[0], gy = c.gravity[1], gz = c.gravity[2];
   for (std::size_t i = 0; i < np; ++i) {
@@ -81,8 +81,6 @@ inline void packRecords(const StepContext& c) {
     }
     if (rot) L.spin[i] = {p.radius[i] * p.wx[i], p.radius[i] * p.wy[i], p.radius[i] * p.wz[i], 0.0f};
   }
-  L.rec[np] = dummyRecord();
-  if (rot) L.spin[np] = SpinRecord{};
   L.packed = true;
   L.packedN = p.size();
 }
@@ -401,8 +399,9 @@ inline ForceTotals reduceChunks(const ForceTotals* part, std::size_t chunks) {
   return total;
 }
 
-template <EffectSet E>
-ForceTotals computeForces(StepContext& c) {
+/// The scalar reference over one offset width (Off: the list's int16 or int32 j - i).
+template <EffectSet E, class Off>
+ForceTotals computeForcesOver(StepContext& c, const Off* off) {
   Particles& p = *c.p;
   NeighborList& L = *c.list;
   const std::size_t n = p.size();
@@ -426,14 +425,15 @@ ForceTotals computeForces(StepContext& c) {
       if constexpr (E.has(Effect::Friction)) { rwxi = spin[i].wx; rwyi = spin[i].wy; rwzi = spin[i].wz; }
       for (std::size_t k = 0; k < L.neighbors(i); ++k) {
         const std::size_t hs = L.historySlot(i, k);  // slot-major entry, shared with the SIMD kernel
-        const PairRecord& o = rec[L.bj[hs]];
+        const std::size_t j = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(i) + off[hs]);
+        const PairRecord& o = rec[j];
         // Exact integer differences, one rounding to fp32 (README, Precision).
         float dx = fixedDifference(me.qx, o.qx, quantum);
         float dy = fixedDifference(me.qy, o.qy, quantum);
         float dz = fixedDifference(me.qz, o.qz, quantum);
         float rs = ri + o.radius;
         float d2 = dx * dx + dy * dy + dz * dz;
-        if (!(d2 < rs * rs)) {
+        if (!(d2 > 0.0f && d2 < rs * rs)) {  // d2 = 0: the padding's self-pairs (never a real pair)
           if constexpr (E.has(Effect::Friction)) { L.sx[hs] = 0; L.sy[hs] = 0; L.sz[hs] = 0; }
           continue;
         }
@@ -444,7 +444,7 @@ ForceTotals computeForces(StepContext& c) {
         float qx = 0, qy = 0, qz = 0;
         float sx = 0, sy = 0, sz = 0;
         if constexpr (E.has(Effect::Friction)) {
-          const SpinRecord& w = spin[L.bj[hs]];
+          const SpinRecord& w = spin[j];
           qx = rwxi + w.wx; qy = rwyi + w.wy; qz = rwzi + w.wz;
           sx = L.sx[hs]; sy = L.sy[hs]; sz = L.sz[hs];
         }
@@ -463,7 +463,14 @@ ForceTotals computeForces(StepContext& c) {
 }
 
 template <EffectSet E>
-ForceTotals computeForcesSimd(StepContext& c) {
+ForceTotals computeForces(StepContext& c) {
+  const NeighborList& L = *c.list;
+  return L.narrow() ? computeForcesOver<E>(c, L.near.data()) : computeForcesOver<E>(c, L.far.data());
+}
+
+/// The SIMD kernel over one offset width (Off: the list's int16 or int32 j - i).
+template <EffectSet E, class Off>
+ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
   using W = Wide<float>;
   using I = typename IntOf<W>::type;
   constexpr std::size_t kL = kLanes;
@@ -484,7 +491,6 @@ ForceTotals computeForcesSimd(StepContext& c) {
   const SpinRecord* spin = L.spin.data();
   // Raw views: through the vectors, each history store could alias their data pointers, which
   // the loop then reloaded every row (perf annotate), with friction's registers already short.
-  const std::uint32_t* __restrict bj = L.bj.data();
   const std::uint32_t* __restrict blockStart = L.blockStart.data();
   float* __restrict hsx = L.sx.data(); float* __restrict hsy = L.sy.data(); float* __restrict hsz = L.sz.data();
   static_assert(kChunk % kBlock == 0 && kBlock % kLanes == 0);
@@ -499,27 +505,28 @@ ForceTotals computeForcesSimd(StepContext& c) {
         const std::size_t base = b * kBlock + h;
         if (base >= n) break;  // only padding lanes left
         // The lanes' own records (padding lanes are inert: radius 0, and only dummy partners).
-        alignas(64) std::uint32_t self[kL];
-        for (std::size_t l = 0; l < kL; ++l) self[l] = static_cast<std::uint32_t>(base + l);
+        const PairRecord* recBase = rec + base;  // rows index relative to the lanes' first particle
+        const SpinRecord* spinBase = kFriction ? spin + base : nullptr;
+        const SelfRow self;
         I qxi, qyi, qzi;
         W ri, imi, vxi, vyi, vzi, rwxi = zero, rwyi = zero, rwzi = zero;
-        loadRecords<W, I>(rec, self, qxi, qyi, qzi, ri, imi, vxi, vyi, vzi);
-        if constexpr (kFriction) loadSpin<W>(spin, self, rwxi, rwyi, rwzi);
+        loadRecords<W, I>(recBase, self, qxi, qyi, qzi, ri, imi, vxi, vyi, vzi);
+        if constexpr (kFriction) loadSpin<W>(spinBase, self, rwxi, rwyi, rwzi);
         W fx = zero, fy = zero, fz = zero, tx = zero, ty = zero, tz = zero;
         W maxOv = zero;
         int touching = 0;
         for (std::size_t k = 0; k < depth; ++k) {
           const std::size_t e = blockStart[b] + k * kBlock + h;
-          const std::uint32_t* row = bj + e;
+          const PartnerRow<Off> row{off + e};
           I qxj, qyj, qzj;
           W rj, imj, uxj, uyj, uzj;
-          loadRecords<W, I>(rec, row, qxj, qyj, qzj, rj, imj, uxj, uyj, uzj);
+          loadRecords<W, I>(recBase, row, qxj, qyj, qzj, rj, imj, uxj, uyj, uzj);
           W dx = fixedDifference(qxi, qxj, quantum);
           W dy = fixedDifference(qyi, qyj, quantum);
           W dz = fixedDifference(qzi, qzj, quantum);
           W rs = ri + rj;
           W d2 = dx * dx + dy * dy + dz * dz;
-          auto on = d2 < rs * rs;
+          auto on = (d2 > zero) & (d2 < rs * rs);  // d2 = 0: the padding's self-pairs
           if (!anyLane(on)) {
             // No lane touches: skip the row (most rows near the end of a block are padding).
             if constexpr (kFriction) { storeLanes(hsx + e, zero); storeLanes(hsy + e, zero); storeLanes(hsz + e, zero); }
@@ -532,7 +539,7 @@ ForceTotals computeForcesSimd(StepContext& c) {
           W qx = zero, qy = zero, qz = zero, sx = zero, sy = zero, sz = zero;
           if constexpr (kFriction) {
             W rwxj, rwyj, rwzj;
-            loadSpin<W>(spin, row, rwxj, rwyj, rwzj);
+            loadSpin<W>(spinBase, row, rwxj, rwyj, rwzj);
             qx = rwxi + rwxj; qy = rwyi + rwyj; qz = rwzi + rwzj;
             sx = loadLanes<W>(hsx + e); sy = loadLanes<W>(hsy + e); sz = loadLanes<W>(hsz + e);
           }
@@ -563,6 +570,12 @@ ForceTotals computeForcesSimd(StepContext& c) {
     part[static_cast<std::size_t>(ch)] = acc;
   }
   return reduceChunks(part, chunks);
+}
+
+template <EffectSet E>
+ForceTotals computeForcesSimd(StepContext& c) {
+  const NeighborList& L = *c.list;
+  return L.narrow() ? computeForcesSimdOver<E>(c, L.near.data()) : computeForcesSimdOver<E>(c, L.far.data());
 }
 
 }  // namespace dem

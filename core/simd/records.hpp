@@ -85,7 +85,7 @@ inline float fixedDifference(std::int32_t a, std::int32_t b, float quantum) {
 /// Everything a contact needs of one particle (32 bytes): position, radius, 1/m, velocity.
 struct alignas(32) PairRecord {
   std::int32_t qx = 0, qy = 0, qz = 0;  ///< fixed-point position (PositionFrame)
-  float radius = 0;                     ///< m (NaN for the dummy partner: it never touches)
+  float radius = 0;                     ///< m
   float invMass = 0;                    ///< 1/kg
   float ux = 0, uy = 0, uz = 0;         ///< predicted velocity, m/s
 };
@@ -99,13 +99,6 @@ struct alignas(16) SpinRecord {
 };
 static_assert(sizeof(SpinRecord) == 16);
 
-/// The record of padding slots: NaN radius, so `d2 < (r_i + r_j)^2` is false in every lane.
-inline PairRecord dummyRecord() {
-  PairRecord r;
-  r.radius = std::numeric_limits<float>::quiet_NaN();
-  r.invMass = 1.0f;
-  return r;
-}
 // Lane helpers that make one kernel template serve float (the reference) and Wide<float>.
 /// Lanes of T (1 for float).
 template <class T>
@@ -199,10 +192,23 @@ inline void transpose8x8(__m256 (&m)[8]) {
 }
 #endif
 
-/// For kLanes records rec[row[l]]: every field as one register (int fields as I).
-template <class T, class I>
-inline void loadRecords(const PairRecord* rec, const std::uint32_t* row, I& qx, I& qy, I& qz, T& r, T& im, T& ux,
-                        T& uy, T& uz) {
+/// The partners of one slot-major row of the neighbour list, relative to the row's first
+/// particle i0: lane l (particle i0 + l) has partner i0 + l + off[l] (off: the list's j - i,
+/// int16 or int32), so the loaders take rec + i0 and fold l into the address.
+template <class Off>
+struct PartnerRow {
+  const Off* off;
+  std::ptrdiff_t operator[](std::size_t l) const { return static_cast<std::ptrdiff_t>(l) + off[l]; }
+};
+/// The lanes' own particles, relative to the first.
+struct SelfRow {
+  std::ptrdiff_t operator[](std::size_t l) const { return static_cast<std::ptrdiff_t>(l); }
+};
+
+/// For kLanes records rec[row[l]]: every field as one register (int fields as I). `rec` is the
+/// record of the row's first particle (rows index relative to it).
+template <class T, class I, class Row>
+inline void loadRecords(const PairRecord* rec, const Row& row, I& qx, I& qy, I& qz, T& r, T& im, T& ux, T& uy, T& uz) {
 #if defined(DEM_RECORDS_AVX512)
   if constexpr (!std::is_same_v<T, float> && T::size == 16) {
     // R_k = [record(k) | record(k+8)]: the 8x8 fp32 transpose on both 256-bit halves, its last
@@ -266,8 +272,8 @@ inline void loadRecords(const PairRecord* rec, const std::uint32_t* row, I& qx, 
 }
 
 /// For kLanes partners j = row[l]: r_j w_j.
-template <class T>
-inline void loadSpin(const SpinRecord* spin, const std::uint32_t* row, T& wx, T& wy, T& wz) {
+template <class T, class Row>
+inline void loadSpin(const SpinRecord* spin, const Row& row, T& wx, T& wy, T& wz) {
 #if defined(DEM_RECORDS_AVX512)
   if constexpr (!std::is_same_v<T, float> && T::size == 16) {
     // R_k = records k, k+4, k+8, k+12 in its four 128-bit lanes; a 4x4 transpose per lane

@@ -81,30 +81,52 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
   layout(p, cellSize, dim);
   std::size_t n = p.size();
   std::size_t cells = static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2];
-  // Cell start table (particles are sorted by key after sortParticles; on a restart they are
-  // too, since the checkpoint holds the sorted order and x0).
+  // Cell start table. The particles are sorted by key (sortParticles; a restart too, since the
+  // checkpoint holds the sorted order and x0), so cell c holds indices [cellStart[c],
+  // cellStart[c+1]) and no member table is needed (4 bytes a grain less).
   cellStart_.assign(cells + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) ++cellStart_[keys_[i] + 1];
-  for (std::size_t c = 0; c < cells; ++c) cellStart_[c + 1] += cellStart_[c];
-  members_.resize(n);
-  {
-    std::vector<std::uint32_t> fill(cellStart_.begin(), cellStart_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) members_[fill[keys_[i]]++] = static_cast<std::uint32_t>(i);
+  for (std::size_t i = 0; i < n; ++i) {
+    DEM_ASSERT(i == 0 || keys_[i - 1] <= keys_[i]);
+    ++cellStart_[keys_[i] + 1];
   }
+  for (std::size_t c = 0; c < cells; ++c) cellStart_[c + 1] += cellStart_[c];
   // Positions move at most skin/2 from x0 before the next build; the frame has room for far more.
   double extent = std::max({hi_[0] - lo_[0], hi_[1] - lo_[1], hi_[2] - lo_[2]});
   list.frame = PositionFrame::covering(lo_, hi_, 2.0 * static_cast<double>(skin) + 0.05 * extent);
+
+  // Offset width: a neighbour of a particle in cell c lies in cells c - w .. c + w (keys
+  // x-fastest, w one plane, one row and one cell), so the index span of that key window bounds
+  // |j - i| before any pair is searched.
+  int zr = dim == Dimension::Three ? 1 : 0;
+  const std::size_t w = static_cast<std::size_t>(zr) * dims_[0] * dims_[1] + dims_[0] + 1;
+  std::size_t span = 0;
+  for (std::size_t c = 0; c < cells; ++c) {
+    if (cellStart_[c] == cellStart_[c + 1]) continue;
+    std::size_t lo = cellStart_[c >= w ? c - w : 0], hi = cellStart_[std::min(cells, c + w + 1)];
+    span = std::max(span, hi - 1 - lo);
+  }
+  const bool narrow = span <= static_cast<std::size_t>(std::min(narrowSpan_, NeighborList::kNarrowSpan));
 
   const std::size_t blocks = padded(n) / kBlock;
   list.count.assign(n, 0);
   list.total = 0;
   list.blockStart.assign(blocks + 1, 0);
-  list.bj.clear();
-  list.bj.reserve(padded(n) * 14);
-  const std::uint32_t dummy = list.dummy();
-  int zr = dim == Dimension::Three ? 1 : 0;
+  // The width in use keeps its capacity (a rebuild reuses it); the other is freed.
+  list.narrowOffsets = narrow;
+  Column<std::int16_t>& near = list.near;
+  Column<std::int32_t>& far = list.far;
+  if (narrow) {
+    Column<std::int32_t>().swap(far);
+    near.clear();
+    near.reserve(padded(n) * 14);
+  } else {
+    Column<std::int16_t>().swap(near);
+    far.clear();
+    far.reserve(padded(n) * 14);
+  }
+  std::size_t entries = 0;
   for (std::size_t b = 0; b < blocks; ++b) {
-    // The block's neighbours per particle, then laid out slot-major (padding: the dummy).
+    // The block's neighbours per particle, then laid out slot-major (padding: offset 0).
     std::size_t depth = 0;
     for (std::size_t l = 0; l < kBlock; ++l) {
       std::vector<std::uint32_t>& out = scratch_[l];
@@ -126,12 +148,17 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
             std::int32_t x = cx + dx;
             if (x < 0 || x >= dims_[0]) continue;
             std::size_t c = (static_cast<std::size_t>(z) * dims_[1] + y) * dims_[0] + x;
-            for (std::uint32_t m = cellStart_[c]; m < cellStart_[c + 1]; ++m) {
-              std::uint32_t j = members_[m];
+            for (std::uint32_t j = cellStart_[c]; j < cellStart_[c + 1]; ++j) {
               if (j == i) continue;
               float ddx = xi - p.x0[j], ddy = yi - p.y0[j], ddz = zi - p.z0[j];
               float cut = ri + p.radius[j];
-              if (ddx * ddx + ddy * ddy + ddz * ddz < cut * cut) out.push_back(j);
+              float d2 = ddx * ddx + ddy * ddy + ddz * ddz;
+              // The kernels skip d^2 = 0 (the padding's self-pairs): two grains at one point
+              // would pass through each other unnoticed, so they are refused here.
+              if (d2 == 0.0f)
+                throw Error(fmt::format("grains {} and {} are at the same position ({}, {}, {}) m: two grains cannot coincide",
+                                        p.id[i], p.id[j], xi, yi, zi));
+              if (d2 < cut * cut) out.push_back(j);
             }
           }
         }
@@ -143,11 +170,21 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
       list.total += out.size();
       depth = std::max(depth, out.size());
     }
-    const std::size_t base = list.bj.size();
-    list.bj.resize(base + depth * kBlock, dummy);
-    for (std::size_t l = 0; l < kBlock; ++l)
-      for (std::size_t k = 0; k < scratch_[l].size(); ++k) list.bj[base + k * kBlock + l] = scratch_[l][k];
-    list.blockStart[b + 1] = static_cast<std::uint32_t>(list.bj.size());
+    const std::size_t base = entries;
+    entries += depth * kBlock;
+    if (narrow) near.resize(entries, 0);
+    else far.resize(entries, 0);
+    for (std::size_t l = 0; l < kBlock; ++l) {
+      const auto i = static_cast<std::int64_t>(b * kBlock + l);
+      for (std::size_t k = 0; k < scratch_[l].size(); ++k) {
+        const std::int64_t off = static_cast<std::int64_t>(scratch_[l][k]) - i;
+        if (narrow) near[base + k * kBlock + l] = static_cast<std::int16_t>(off);
+        else far[base + k * kBlock + l] = static_cast<std::int32_t>(off);
+      }
+    }
+    if (entries > std::numeric_limits<std::uint32_t>::max())
+      throw Error(fmt::format("neighbour list of {} entries is too long (at most 2^32): too many grains or too large a skin", entries));
+    list.blockStart[b + 1] = static_cast<std::uint32_t>(entries);
   }
   list.packed = false;
 }

@@ -1,6 +1,7 @@
 #pragma once
 /// Sorted spatial hash: cell keys from positions, a counting sort that permutes every
 /// column, cell start/end tables, and the Verlet neighbour list built from them.
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -19,18 +20,28 @@ inline constexpr std::size_t kBlock = kPadding;
 
 /// A full (both-ways) Verlet list laid out slot-major per block of kBlock consecutive particles
 /// (what the SIMD kernel reads, lanes = particles): entry blockStart[b] + k * kBlock + l holds
-/// the k-th neighbour of particle b * kBlock + l, or dummy() once that particle has no more; a
-/// block is as deep as its busiest particle. The neighbours of a particle are ordered by cell,
-/// then index, so the list is a pure function of the reference positions x0 and the storage
-/// order. Each particle sums its own forces, so threads never write the same particle and
-/// results do not depend on the thread count. The dummy's record has a NaN radius: no lane
-/// ever touches it, so padding lanes and padding slots are inert without tails or masks.
-/// The scalar reference walks the same layout (neighbor()); tangential history is kept per
-/// entry for both kernels (historySlot()). There is no second (CSR) copy: at 50k grains it was
-/// 52 of the 276 bytes per particle.
+/// the k-th neighbour j of particle i = b * kBlock + l as the offset j - i, or 0 (i itself) once
+/// that particle has no more; a block is as deep as its busiest particle. The neighbours of a
+/// particle are ordered by cell, then index, so the list is a pure function of the reference
+/// positions x0 and the storage order. Each particle sums its own forces, so threads never
+/// write the same particle and results do not depend on the thread count. Padding lanes and
+/// padding slots are inert without tails or masks: a particle's distance to itself is exactly
+/// zero, and both kernels count a pair only at 0 < d^2 < (r_i + r_j)^2.
+///
+/// The offsets are int16 (`near`) whenever the build can prove every neighbour lies within
+/// kNarrowSpan storage indices, which the spatial sort makes the usual case (the 1M-grain bench
+/// bed spans 6.5k: cells x-fastest, so the window is two planes of cells), else int32 (`far`);
+/// exactly one of the two is filled. int16 halves the list (24 instead of 48 B a grain at 1M)
+/// and what the force pass streams of it. The scalar reference walks the same layout
+/// (neighbor()); tangential history is kept per entry for both kernels (historySlot()). There
+/// is no second (CSR) copy: at 50k grains it was 52 of the 276 bytes per particle.
 struct NeighborList {
-  std::vector<std::uint32_t> blockStart;  ///< size blocks+1, in entries of bj
-  Column<std::uint32_t> bj;               ///< slot-major neighbour indices (dummy() in padding)
+  /// Largest |j - i| the int16 layout takes.
+  static constexpr std::int32_t kNarrowSpan = 32767;
+  std::vector<std::uint32_t> blockStart;  ///< size blocks+1, in entries
+  Column<std::int16_t> near;              ///< slot-major offsets j - i (0 in padding), narrow builds
+  Column<std::int32_t> far;               ///< the same as int32, where some neighbour is further
+  bool narrowOffsets = true;              ///< which of near / far the last build filled
   std::vector<std::uint16_t> count;       ///< neighbours per particle (size n)
   std::size_t total = 0;                  ///< sum of count
   /// Accumulated tangential slip per slot-major entry (friction only; empty otherwise), m.
@@ -38,8 +49,8 @@ struct NeighborList {
   /// Fixed-point frame of the records' positions, set by every build from x0 (so a restart,
   /// which rebuilds from the saved x0, gets the same frame).
   PositionFrame frame;
-  /// Packed records per particle (padded(n) of them, then the dummy): what both force kernels
-  /// read, refreshed by every drift and fully repacked after a build (packed = false).
+  /// Packed records per particle (padded(n) of them): what both force kernels read, refreshed
+  /// by every drift and fully repacked after a build (packed = false).
   Column<PairRecord> rec;
   Column<SpinRecord> spin;  ///< friction only
   bool packed = false;      ///< rec/spin hold the current order and radii (reset by a build)
@@ -49,17 +60,23 @@ struct NeighborList {
   std::size_t size() const { return count.size(); }
   /// Neighbour slots (each touching-or-near pair twice).
   std::size_t slots() const { return total; }
+  /// Whether the offsets are int16 (near) rather than int32 (far).
+  bool narrow() const { return narrowOffsets; }
   /// History slots: the slot-major entries, padding included (the size of sx, sy, sz).
-  std::size_t historySlots() const { return bj.size(); }
-  /// Index of the dummy record.
-  std::uint32_t dummy() const { return static_cast<std::uint32_t>(padded(count.size())); }
+  std::size_t historySlots() const { return blockStart.empty() ? 0 : blockStart.back(); }
   /// Slot-major entry of the k-th neighbour of particle i.
   std::size_t historySlot(std::size_t i, std::size_t k) const {
     return blockStart[i / kBlock] + k * kBlock + i % kBlock;
   }
+  /// j - i of slot-major entry e (0 in padding).
+  std::ptrdiff_t offset(std::size_t e) const { return narrow() ? near[e] : far[e]; }
   /// Number of neighbours of i, and the k-th of them.
   std::size_t neighbors(std::size_t i) const { return count[i]; }
-  std::uint32_t neighbor(std::size_t i, std::size_t k) const { return bj[historySlot(i, k)]; }
+  std::uint32_t neighbor(std::size_t i, std::size_t k) const {
+    return static_cast<std::uint32_t>(static_cast<std::ptrdiff_t>(i) + offset(historySlot(i, k)));
+  }
+  /// Bytes of the offsets (capacity).
+  std::size_t offsetBytes() const { return near.capacity() * sizeof(near[0]) + far.capacity() * sizeof(far[0]); }
 };
 
 /// The grid of cells used for sorting and neighbour search.
@@ -71,6 +88,8 @@ class CellGrid {
   /// Builds cell tables from x0 (no reordering) and the neighbour list with cutoff
   /// r_i + r_j + skin measured on x0.
   void buildNeighbors(const Particles& p, float cellSize, float skin, Dimension dim, NeighborList& list);
+  /// Largest index span the int16 layout is used for (tests lower it to exercise int32).
+  void setNarrowSpan(std::int32_t span) { narrowSpan_ = span; }
 
   /// Number of cells in the last build.
   std::size_t cellCount() const { return cellStart_.empty() ? 0 : cellStart_.size() - 1; }
@@ -84,9 +103,9 @@ class CellGrid {
   std::int32_t dims_[3] = {1, 1, 1};
   std::vector<std::uint32_t> keys_;
   std::vector<std::uint32_t> cellStart_;  // size cells+1; particles of cell c: [cellStart[c], cellStart[c+1])
-  std::vector<std::uint32_t> members_;    // particle indices by cell
   std::vector<std::uint32_t> scratch_[kBlock];  // one block's neighbours while it is laid out
   double lo_[3] = {0, 0, 0}, hi_[3] = {0, 0, 0};  // bounds of x0 at the last layout
+  std::int32_t narrowSpan_ = NeighborList::kNarrowSpan;
 };
 
 }  // namespace dem

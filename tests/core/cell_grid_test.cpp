@@ -33,8 +33,8 @@ std::set<std::pair<std::uint32_t, std::uint32_t>> listPairs(const Particles& p, 
   return out;
 }
 
-// The slot-major layout: past its count every entry of a particle is the dummy, padding lanes
-// have none, and a block is exactly as deep as its busiest particle.
+// The slot-major layout: past its count every entry of a particle is offset 0 (itself), padding
+// lanes have none, and a block is exactly as deep as its busiest particle.
 void checkLayout(const Particles& p, const NeighborList& l) {
   std::size_t blocks = padded(p.size()) / kBlock, bad = 0;
   for (std::size_t b = 0; b < blocks; ++b) {
@@ -42,13 +42,14 @@ void checkLayout(const Particles& p, const NeighborList& l) {
     for (std::size_t i = b * kBlock; i < (b + 1) * kBlock; ++i) {
       std::size_t count = i < p.size() ? l.neighbors(i) : 0;
       busiest = std::max(busiest, count);
-      for (std::size_t k = count; k < depth; ++k) bad += l.bj[l.historySlot(i, k)] != l.dummy();
+      for (std::size_t k = count; k < depth; ++k) bad += l.offset(l.historySlot(i, k)) != 0;
     }
     CHECK(depth == busiest);
   }
   CHECK(bad == 0);
 }
 
+// Both offset widths: int16 (what these small sets get) and int32 (forced by a zero span).
 void checkAgainstBrute(Particles& p, float skin, Dimension dim) {
   float rmax = 0;
   for (std::size_t i = 0; i < p.size(); ++i) rmax = std::max(rmax, p.radius[i]);
@@ -56,13 +57,19 @@ void checkAgainstBrute(Particles& p, float skin, Dimension dim) {
   CellGrid grid;
   std::vector<ParticleIndex> order;
   grid.sortParticles(p, cell, dim, order);
-  NeighborList list;
-  grid.buildNeighbors(p, cell, skin, dim, list);
   auto brute = brutePairs(p, skin);
-  auto got = listPairs(p, list);
-  CHECK(list.slots() == got.size());  // no duplicates
-  CHECK(got == brute);
-  checkLayout(p, list);
+  for (std::int32_t span : {NeighborList::kNarrowSpan, 0}) {
+    INFO("narrow span " << span);
+    grid.setNarrowSpan(span);
+    NeighborList list;
+    grid.buildNeighbors(p, cell, skin, dim, list);
+    CHECK(list.narrow() == (span > 0));
+    CHECK((list.narrow() ? list.far.size() : list.near.size()) == 0);
+    auto got = listPairs(p, list);
+    CHECK(list.slots() == got.size());  // no duplicates
+    CHECK(got == brute);
+    checkLayout(p, list);
+  }
   // Sorted: cell keys never decrease along storage order, so ids got permuted consistently.
   std::set<std::uint32_t> ids(p.id.begin(), p.id.begin() + static_cast<std::ptrdiff_t>(p.size()));
   CHECK(ids.size() == p.size());
@@ -128,6 +135,21 @@ TEST_CASE("cell grid: a stray particle far away does not blow up the grid", "[sp
   grid.buildNeighbors(p, 0.012f, 0.002f, Dimension::Three, list);
   CHECK(grid.cellCount() <= 8 * p.size() + 64);
   CHECK(listPairs(p, list) == brutePairs(p, 0.002f));
+}
+
+TEST_CASE("cell grid: two grains at one point are refused by id", "[spatial]") {
+  Particles p;
+  for (int k = 0; k < 3; ++k) {
+    ParticleInit q;
+    q.x = k == 2 ? 0.0 : 0.02 * k; q.radius = 0.005f;
+    p.add(q);
+  }
+  CellGrid grid;
+  std::vector<ParticleIndex> order;
+  grid.sortParticles(p, 0.012f, Dimension::Three, order);
+  NeighborList list;
+  CHECK_THROWS_WITH(grid.buildNeighbors(p, 0.012f, 0.002f, Dimension::Three, list),
+                    Catch::Contains("grains 0 and 2 are at the same position") || Catch::Contains("grains 2 and 0 are at the same position"));
 }
 
 TEST_CASE("position frame: a power-of-two quantum, exact neighbour differences, clamped far away", "[spatial]") {

@@ -29,7 +29,7 @@ struct Fixture {
   std::vector<ForceTotals> partials;
   Dimension dim;
 
-  Fixture(std::size_t n, Dimension d, unsigned seed) : dim(d) {
+  Fixture(std::size_t n, Dimension d, unsigned seed, std::int32_t narrowSpan = NeighborList::kNarrowSpan) : dim(d) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     const double diam = 0.01, pitch = 0.99 * diam;
@@ -46,6 +46,7 @@ struct Fixture {
     }
     std::vector<ParticleIndex> order;
     grid.sortParticles(p, 0.012f, d, order);
+    grid.setNarrowSpan(narrowSpan);
     grid.buildNeighbors(p, 0.012f, 0.002f, d, list);
     for (std::size_t i = 0; i < n; ++i) {
       // The records take u = v at the start of a run (context().kick is off).
@@ -133,6 +134,28 @@ TEST_CASE("simd kernel equals the scalar reference bit for bit, every effect set
         if (n >= 37) CHECK(ts.pairSlots > n);  // the fixture really has contacts
         // Padding lanes stay inert.
         for (std::size_t i = n; i < a.p.paddedSize(); ++i) CHECK(b.p.fx[i] == 0.0f);
+      }
+    }
+  }
+}
+
+TEST_CASE("int16 and int32 neighbour offsets give the same forces, both kernels", "[simd]") {
+  // Same particles and history (same seed), one list forced to int32 offsets.
+  for (Dimension d : {Dimension::Three, Dimension::Two}) {
+    Fixture narrow(2003, d, 11u), wide(2003, d, 11u, 0);
+    REQUIRE(narrow.list.narrow());
+    REQUIRE_FALSE(wide.list.narrow());
+    for (std::uint32_t bits = 0; bits < kKernelVariants; ++bits) {
+      EffectSet e{bits};
+      if (e.has(Effect::Planar2D) != (d == Dimension::Two)) continue;
+      INFO("effects " << bits);
+      for (KernelKind kind : {KernelKind::Simd, KernelKind::Scalar}) {
+        ForceTotals tn, tw;
+        Fixture a = run(narrow, e, kind, paperCoefficients(), &tn);
+        Fixture b = run(wide, e, kind, paperCoefficients(), &tw);
+        checkSame(a, b, e.has(Effect::Friction));
+        CHECK(tn.pairSlots == tw.pairSlots);
+        CHECK(tn.pairSlots > 2003);
       }
     }
   }
