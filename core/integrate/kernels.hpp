@@ -504,7 +504,7 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
       for (std::size_t h = 0; h < kBlock; h += kL) {
         const std::size_t base = b * kBlock + h;
         if (base >= n) break;  // only padding lanes left
-        // The lanes' own records (padding lanes are inert: radius 0, and only dummy partners).
+        // The lanes' own records (padding lanes are inert: radius 0, and only themselves as partners).
         const PairRecord* recBase = rec + base;  // rows index relative to the lanes' first particle
         const SpinRecord* spinBase = kFriction ? spin + base : nullptr;
         const SelfRow self;
