@@ -280,8 +280,8 @@ void World::emitBatch(const EmitterSpec& e, int batch) {
   needRebuild_ = true;
 }
 
-void World::applyOutlet() {
-  if (!spec_.outlet.enabled) return;
+bool World::applyOutlet() {
+  if (!spec_.outlet.enabled) return false;
   std::size_t n = p_.size();
   removeFlags_.assign(n, 0);
   bool any = false;
@@ -297,30 +297,76 @@ void World::applyOutlet() {
     }
   }
   if (any) p_.removeFlagged(removeFlags_);
+  return any;
 }
+
+namespace {
+/// One tangential history entry kept through a sort: the partner (a grain's id, or a wall's
+/// index) and the slip.
+struct KeptSlip {
+  std::uint32_t partner;
+  float sx, sy, sz;
+};
+/// The non-zero history of particles [0, n) as runs per particle (start has n + 1 entries).
+struct KeptHistory {
+  std::vector<std::uint32_t> start;
+  std::vector<KeptSlip> entries;
+  /// Fills from the per-particle runs produced by each(i, emit) (two passes: exact sizes).
+  template <class Each>
+  void collect(std::size_t n, Each&& each) {
+    start.assign(n + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) each(i, [&](std::uint32_t, float, float, float) { ++start[i + 1]; });
+    for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+    entries.resize(start[n]);
+    for (std::size_t i = 0; i < n; ++i) {
+      std::uint32_t w = start[i];
+      each(i, [&](std::uint32_t partner, float sx, float sy, float sz) { entries[w++] = {partner, sx, sy, sz}; });
+    }
+  }
+};
+template <class C>
+void release(C& c) { C().swap(c); }
+}  // namespace
 
 void World::rebuild(bool sort) {
   bool friction = effects_.has(Effect::Friction);
   DepthMode depth = effects_.has(Effect::Planar2D) ? DepthMode::Ignore : DepthMode::Use;
-  // History keyed by id pairs, so it survives removal and reordering.
-  struct Kept { std::uint32_t partner; float sx, sy, sz; };
-  std::unordered_map<std::uint32_t, std::vector<Kept>> pairHist, wallHist;
+  // History is keyed by partner (grain id or wall), so it survives removal and reordering. It is
+  // kept as flat runs per old index (16 bytes per non-zero entry) and the old columns are freed
+  // before the sort, so a rebuild needs little more memory than the state it rebuilds (a hash
+  // map of vectors per grain had cost ~300 bytes a grain on top).
+  KeptHistory pairKept, wallKept;
+  std::size_t nKept = 0;
   if (friction && sort) {
-    for (std::size_t i = 0; i < list_.size() && i < p_.size(); ++i) {
+    nKept = std::min(list_.size(), p_.size());
+    pairKept.collect(nKept, [&](std::size_t i, auto&& emit) {
       for (std::size_t k = 0; k < list_.neighbors(i); ++k) {
         std::size_t h = list_.historySlot(i, k);
         if (list_.sx[h] != 0.0f || list_.sy[h] != 0.0f || list_.sz[h] != 0.0f)
-          pairHist[p_.id[i]].push_back({p_.id[list_.neighbor(i, k)], list_.sx[h], list_.sy[h], list_.sz[h]});
+          emit(p_.id[list_.neighbor(i, k)], list_.sx[h], list_.sy[h], list_.sz[h]);
       }
+    });
+    wallKept.collect(nKept, [&](std::size_t i, auto&& emit) {
       if (i + 1 < wallStart_.size())
         for (std::uint32_t s = wallStart_[i]; s < wallStart_[i + 1]; ++s)
-          if (wsx_[s] != 0.0f || wsy_[s] != 0.0f || wsz_[s] != 0.0f)
-            wallHist[p_.id[i]].push_back({wallIndex_[s], wsx_[s], wsy_[s], wsz_[s]});
-    }
+          if (wsx_[s] != 0.0f || wsy_[s] != 0.0f || wsz_[s] != 0.0f) emit(wallIndex_[s], wsx_[s], wsy_[s], wsz_[s]);
+    });
+    release(list_.sx); release(list_.sy); release(list_.sz);
+    release(wsx_); release(wsy_); release(wsz_);
   }
+  // The records are repacked after every build; freed here, they do not add to its peak.
+  release(list_.rec);
+  release(list_.spin);
+  // Storage index after the sort -> index the kept history was collected at.
+  std::vector<ParticleIndex> order;
+  std::vector<std::uint32_t> survivors;  // index after the outlet's removal -> before (if any removed)
   if (sort) {
-    applyOutlet();
-    std::vector<ParticleIndex> order;
+    const std::size_t before = p_.size();
+    if (applyOutlet() && friction) {
+      survivors.reserve(p_.size());
+      for (std::size_t i = 0; i < before; ++i)
+        if (!removeFlags_[i]) survivors.push_back(static_cast<std::uint32_t>(i));
+    }
     grid_.sortParticles(p_, cellSize_, spec_.simulation.dimension, order);
     for (std::size_t w = 0; w < walls_.size(); ++w)
       for (int a = 0; a < 3; ++a) wallDisp0_[3 * w + a] = walls_[w].displacement[a];
@@ -353,19 +399,23 @@ void World::rebuild(bool sort) {
     list_.sx.assign(slots, 0.0f); list_.sy.assign(slots, 0.0f); list_.sz.assign(slots, 0.0f);
     wsx_.assign(wslots, 0.0f); wsy_.assign(wslots, 0.0f); wsz_.assign(wslots, 0.0f);
     for (std::size_t i = 0; i < n; ++i) {
-      if (auto it = pairHist.find(p_.id[i]); it != pairHist.end())
-        for (const Kept& k : it->second)
-          for (std::size_t m = 0; m < list_.neighbors(i); ++m) {
+      std::size_t old = order[i];
+      if (!survivors.empty()) old = survivors[old];
+      if (old >= nKept) continue;  // emitted since the last build: no history yet
+      for (std::uint32_t e = pairKept.start[old]; e < pairKept.start[old + 1]; ++e) {
+        const KeptSlip& k = pairKept.entries[e];
+        for (std::size_t m = 0; m < list_.neighbors(i); ++m)
+          if (p_.id[list_.neighbor(i, m)] == k.partner) {
             std::size_t h = list_.historySlot(i, m);
-            if (p_.id[list_.neighbor(i, m)] == k.partner) {
-              list_.sx[h] = k.sx; list_.sy[h] = k.sy; list_.sz[h] = k.sz;
-              break;
-            }
+            list_.sx[h] = k.sx; list_.sy[h] = k.sy; list_.sz[h] = k.sz;
+            break;
           }
-      if (auto it = wallHist.find(p_.id[i]); it != wallHist.end())
-        for (const Kept& k : it->second)
-          for (std::uint32_t s = wallStart_[i]; s < wallStart_[i + 1]; ++s)
-            if (wallIndex_[s] == k.partner) { wsx_[s] = k.sx; wsy_[s] = k.sy; wsz_[s] = k.sz; break; }
+      }
+      for (std::uint32_t e = wallKept.start[old]; e < wallKept.start[old + 1]; ++e) {
+        const KeptSlip& k = wallKept.entries[e];
+        for (std::uint32_t s = wallStart_[i]; s < wallStart_[i + 1]; ++s)
+          if (wallIndex_[s] == k.partner) { wsx_[s] = k.sx; wsy_[s] = k.sy; wsz_[s] = k.sz; break; }
+      }
     }
   }
   needRebuild_ = false;

@@ -117,7 +117,9 @@ class World {
   void emitBatch(const EmitterSpec& e, int batch);
   std::vector<ParticleInit> latticeSites(const EmitterSpec& e, int batch) const;
   void rebuild(bool sort);
-  void applyOutlet();
+  /// Records outlet exits and removes grains below remove_below; true when any were removed
+  /// (their flags stay in removeFlags_).
+  bool applyOutlet();
   /// Views of the state for the step kernels (kick: the force pass ends with the second half kick).
   StepContext stepContext(bool kick);
   void computeForces(bool kick);

@@ -74,6 +74,7 @@ void CellGrid::sortParticles(Particles& p, float cellSize, Dimension dim, std::v
   for (std::size_t c = 0; c < cells; ++c) count[c + 1] += count[c];
   order.resize(n);
   for (std::size_t i = 0; i < n; ++i) order[count[keys_[i]]++] = static_cast<ParticleIndex>(i);
+  std::vector<std::uint32_t>().swap(keys_);  // recomputed by every layout: not kept between builds
   p.permute(order);
 }
 
@@ -186,6 +187,7 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
       throw Error(fmt::format("neighbour list of {} entries is too long (at most 2^32): too many grains or too large a skin", entries));
     list.blockStart[b + 1] = static_cast<std::uint32_t>(entries);
   }
+  std::vector<std::uint32_t>().swap(keys_);
   list.packed = false;
 }
 
