@@ -50,6 +50,13 @@ double peakRssBytes() {
   return static_cast<double>(u.ru_maxrss) * 1024.0;
 }
 
+/// The peak before any grain exists: what the binary and its libraries cost (dem maps the render
+/// libraries, ~77 MB with libLLVM; dem-bench ~5 MB), printed beside the per-grain figure.
+double startupRssBytes() {
+  static const double startup = peakRssBytes();
+  return startup;
+}
+
 struct PackResult {
   std::size_t particles = 0;
   int threads = 1;
@@ -142,22 +149,24 @@ PackResult runPack(const BenchOptions& o, std::size_t n) {
 }
 
 void benchPack(const BenchOptions& o) {
+  startupRssBytes();
   PackResult r = runPack(o, o.n);
   if (o.json) {
     std::printf("{\"bench\": \"pack\", \"particles\": %zu, \"steps\": %d, \"repeat\": %d, \"threads\": %d, \"kernel\": \"%s\", "
                 "\"arch\": \"%s\", \"friction\": %g, \"dt\": %g, \"particle_steps_per_s\": %.6g, \"ns_per_contact\": %.4g, "
-                "\"contacts_per_particle\": %.3f, \"bytes_per_particle\": %.1f, \"peak_rss_per_particle\": %.1f, "
+                "\"contacts_per_particle\": %.3f, \"bytes_per_particle\": %.1f, \"peak_rss_per_particle\": %.1f, \"startup_rss_mb\": %.1f, "
                 "\"rebuilds\": %llu, \"settle_s\": %g, \"settle_wall_s\": %.2f, \"state_hash\": \"%s\"}\n",
                 r.particles, o.steps, o.repeat, r.threads, o.kernel.c_str(), archName(), o.friction, r.dt, r.pps,
-                r.nsPerContact, r.contactsPerParticle, r.bytesPerParticle, r.rssPerParticle,
+                r.nsPerContact, r.contactsPerParticle, r.bytesPerParticle, r.rssPerParticle, startupRssBytes() / 1048576.0,
                 static_cast<unsigned long long>(r.rebuilds), o.settle, r.settleWall, r.hash.c_str());
   } else {
     std::printf("build: kernel %s, arch %s, %d threads\n", o.kernel.c_str(), archName(), r.threads);
     std::printf("pack: %zu grains, friction %g, %d steps x %d repeats (min), dt %g s\n", r.particles, o.friction, o.steps,
                 o.repeat, r.dt);
     std::printf("  %.4g particle-steps/s, %.3g ns per contact, %.2f contacts per particle, %.0f bytes per particle "
-                "(peak RSS %.0f)\n",
-                r.pps, r.nsPerContact, r.contactsPerParticle, r.bytesPerParticle, r.rssPerParticle);
+                "(peak RSS %.0f, of which %.0f MB at start-up)\n",
+                r.pps, r.nsPerContact, r.contactsPerParticle, r.bytesPerParticle, r.rssPerParticle,
+                startupRssBytes() / 1048576.0);
     std::printf("  state_hash %s\n", r.hash.c_str());
   }
   if (!o.expectHash.empty() && o.expectHash != r.hash)
@@ -165,6 +174,7 @@ void benchPack(const BenchOptions& o) {
 }
 
 void benchScaling(const BenchOptions& o) {
+  startupRssBytes();
   std::vector<std::size_t> sizes;
   std::stringstream ss(o.sizes);
   for (std::string item; std::getline(ss, item, ',');) {
@@ -175,6 +185,7 @@ void benchScaling(const BenchOptions& o) {
   }
   std::printf("build: kernel %s, arch %s, %d threads, friction %g, settle %g s, %d steps x %d repeats (min)\n",
               o.kernel.c_str(), archName(), o.threads, o.friction, o.settle, o.steps, o.repeat);
+  std::printf("start-up RSS %.1f MB (the binary and its libraries; included in peakRSS B/p)\n", startupRssBytes() / 1048576.0);
   std::printf("%10s %16s %12s %12s %14s %12s %10s\n", "particles", "particle-steps/s", "ns/p-step", "contacts/p",
               "state B/p", "peakRSS B/p", "rebuilds");
   for (std::size_t n : sizes) {
