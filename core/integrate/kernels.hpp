@@ -526,7 +526,7 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
           W dz = fixedDifference(qzi, qzj, quantum);
           W rs = ri + rj;
           W d2 = dx * dx + dy * dy + dz * dz;
-          auto on = (d2 > zero) & (d2 < rs * rs);  // d2 = 0: the padding's self-pairs
+          auto on = andLanes(d2 > zero, d2 < rs * rs);  // d2 = 0: the padding's self-pairs
           if (!anyLane(on)) {
             // No lane touches: skip the row (most rows near the end of a block are padding).
             if constexpr (kFriction) { storeLanes(hsx + e, zero); storeLanes(hsy + e, zero); storeLanes(hsz + e, zero); }

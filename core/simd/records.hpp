@@ -120,6 +120,10 @@ inline void storeLanes(float* p, const T& v) {
 inline float selectLanes(bool m, float a, float b) { return m ? a : b; }
 template <class B, class T>
 inline T selectLanes(const B& m, const T& a, const T& b) { return xsimd::select(m, a, b); }
+/// a && b per lane.
+inline bool andLanes(bool a, bool b) { return a && b; }
+template <class B>
+inline B andLanes(const B& a, const B& b) { return a & b; }
 inline bool anyLane(bool m) { return m; }
 template <class B>
 inline bool anyLane(const B& m) { return xsimd::any(m); }
