@@ -25,6 +25,12 @@
 /// - FMA contraction everywhere (-ffp-contract=fast, an upper bound for explicit fma in both
 ///   kernels): friction +5.6 %, frictionless +1.8 %; not worth exact software fma on SSE2 and
 ///   scalar builds;
+/// - the next step's kick and drift inside the force pass (session 4: each 256-grain span
+///   drifted as soon as no later row reads its records, i.e. L.reach indices behind the rows,
+///   the spans near a thread's ends after a barrier; World::advanceSteps fused all steps but the
+///   last, so the state between calls stayed step()'s; same hashes): 1M grains, 1 thread +0.6 %,
+///   2 threads +3 %, 50k -3.7 %. At 1M the rows run ~7k grains ahead of the drift, so the forces
+///   and records it re-reads have left L2 anyway; not worth a second step protocol;
 /// Not worth trying: neighbours ordered touching-first (to skip more rows). Counted with
 /// friction 0.5: 0.8 % of rows have no touching lane, and touching lanes fill 13.2 of the 16
 /// lanes of the rest, so there is little to skip; the Coulomb cap's branch runs in 0.9 % of rows.
