@@ -561,8 +561,8 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
         }
         acc.maxOverlap = std::max(acc.maxOverlap, static_cast<double>(maxLanes(maxOv)));
         acc.pairSlots += static_cast<std::size_t>(touching);
-        // Pair sums straight into the columns (padding lanes sum exact zeros), then walls and
-        // the kick per particle in order, as the reference.
+        // Pair sums straight into the columns (padding lanes sum exact zeros); walls and the
+        // kick follow per chunk, per particle in order, as the reference.
         storeLanes(&p.fx[base], fx); storeLanes(&p.fy[base], fy);
         storeLanes(&p.fz[base], E.has(Effect::Planar2D) ? zero : fz);
         if constexpr (kFriction) {
@@ -570,9 +570,12 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
           storeLanes(&p.ty[base], E.has(Effect::Planar2D) ? zero : ty);
           storeLanes(&p.tz[base], tz);
         }
-        finishRange<E>(c, base, std::min(n, base + kL), dtf, acc);
       }
     }
+    // Walls, torque factors and the kick once per chunk (the sums of its grains are final):
+    // per 16 lanes the short loops and calls were ~15 % of a friction step (perf). The same
+    // operations per grain, in the same grain order.
+    finishRange<E>(c, b0 * kBlock, std::min(n, b1 * kBlock), dtf, acc);
     part[static_cast<std::size_t>(ch)] = acc;
   }
   return reduceChunks(part, chunks);
