@@ -1,16 +1,14 @@
-/// `dem render` and `dem bench render`, plus the view flags `dem run` shares.
-#include <cstdio>
+/// `dem render` and `dem bench render`, plus the view flags `dem run` shares. The flags are
+/// parsed and checked here; the drawing runs in the render plugin (render_plugin.hpp).
 #include <functional>
 #include <memory>
 #include <string>
 
 #include "commands.hpp"
 #include "core/error.hpp"
-#include "core/world.hpp"
 #include "render/bench.hpp"
 #include "render/options.hpp"
-#include "render/recorder.hpp"
-#include "world_frame.hpp"
+#include "render_plugin.hpp"
 
 namespace dem::app {
 
@@ -83,9 +81,7 @@ void addRenderCommands(CLI::App& app) {
   auto view = addViewOptions(*cmd);
   cmd->callback([=]() {
     render::ViewOptions v = view();
-    World world = World::readCheckpoint(*checkpoint);
-    render::renderPng(frameOf(world), v, *png, *level);
-    std::printf("wrote %s (%zu grains, t = %.4f s)\n", png->c_str(), world.particles().size(), world.time());
+    renderPlugin().renderCheckpoint(*checkpoint, v, *png, *level);
   });
 }
 
@@ -115,8 +111,7 @@ void addBenchRenderCommands(CLI::App& bench) {
     o.video = !*noVideo;
     o.png = !*noPng;
     o.walls = !*noWalls;
-    render::BenchResult r = render::runRenderBench(o);
-    std::fputs((*json ? render::toJson(r) + "\n" : render::toText(r)).c_str(), stdout);
+    renderPlugin().benchRender(o, *json);
   });
 }
 

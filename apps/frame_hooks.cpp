@@ -1,4 +1,4 @@
-/// Frame hooks: `dem run`'s pictures. A video and PNG frames at a fixed simulated-time
+/// Frame hooks: `dem run`'s pictures (in the render plugin, libdem_render.so). A video and PNG frames at a fixed simulated-time
 /// interval, and paper-style figures (layers, Fig. 3; halves, Fig. 4) at the release, half-way
 /// through the discharge and at the end.
 #include "frame_hooks.hpp"
@@ -20,20 +20,6 @@
 namespace dem::app {
 
 namespace {
-
-// The view the options describe; throws naming the first bad option.
-render::ViewOptions viewOf(const FrameOptions& o) {
-  render::ViewOptions v;
-  v.colour = render::parseColourScheme(o.color, "--color");
-  render::parseSize(o.size, v.width, v.height, "--size");
-  if (o.palette != "standard" && o.palette != "colorblind")
-    throw Error(fmt::format("--palette must be standard or colorblind, got '{}'", o.palette));
-  bool colourBlind = o.colorBlind || o.palette == "colorblind";
-  v.palette = colourBlind ? render::Palette::ColourBlind : render::Palette::Standard;
-  if (o.view == "orbit") v.view = render::ViewKind::Orbit;
-  else if (o.view != "front") throw Error(fmt::format("--view must be front or orbit, got '{}'", o.view));
-  return v;
-}
 
 class RecorderHooks final : public FrameHooks {
  public:
@@ -145,53 +131,7 @@ class RecorderHooks final : public FrameHooks {
 
 }  // namespace
 
-void addFrameOptions(CLI::App& run, FrameOptions& o) {
-  run.add_option("--video", o.video, "Write an H.264 MP4 of the run (streamed, no temporary images)");
-  run.add_option("--frames", o.framesDir, "Write PNG frames into this folder");
-  run.add_option("--every", o.every, "PNG frames: keep every Nth video frame");
-  run.add_option("--fps", o.fps, "Video frames per second");
-  run.add_option("--size", o.size, "Frame size WxH (even numbers)");
-  run.add_option("--color", o.color, "Colour scheme: layers|halves|speed|age");
-  run.add_flag("--colorblind", o.colorBlind, "Colour-blind safe palette (Okabe-Ito, viridis)");
-  run.add_option("--palette", o.palette, "standard|colorblind (as dem render; --colorblind is the same)");
-  run.add_option("--view", o.view, "Camera: front (orthographic, the paper's view) or orbit");
-  run.add_option("--frame-interval", o.frameInterval, "Simulated seconds between frames (0: ~10 s of video)");
-  run.add_option("--preset", o.preset, "x264 preset (ultrafast .. veryslow; default veryfast)");
-  run.add_option("--crf", o.crf, "x264 quality, 0..51 (lower: better and bigger; default 23)");
-  run.add_option("--figures", o.figuresDir, "Write Fig. 3 (layers) and Fig. 4 (halves) style PNGs into this folder");
-}
-
-void validateFrameOptions(const FrameOptions& o, const std::string& outDir) {
-  viewOf(o);
-  if (o.fps < 1 || o.fps > 240) throw Error(fmt::format("--fps must be in 1..240, got {}", o.fps));
-  if (o.every < 1) throw Error(fmt::format("--every must be >= 1, got {}", o.every));
-  if (!(o.frameInterval >= 0.0)) throw Error(fmt::format("--frame-interval must be >= 0, got {}", o.frameInterval));
-  if (o.crf < 0 || o.crf > 51) throw Error(fmt::format("--crf must be in 0..51, got {}", o.crf));
-  static const char* const kPresets[] = {"ultrafast", "superfast", "veryfast", "faster", "fast",
-                                         "medium",    "slow",      "slower",   "veryslow", "placebo"};
-  if (std::find(std::begin(kPresets), std::end(kPresets), o.preset) == std::end(kPresets))
-    throw Error(fmt::format("--preset must be an x264 preset (ultrafast .. veryslow, placebo), got '{}'", o.preset));
-  // The folders the outputs go into must exist, or be the run's output folder (created next).
-  namespace fs = std::filesystem;
-  auto normal = [](const std::string& s) {
-    fs::path p = fs::path(s).lexically_normal();
-    return p.has_filename() ? p : p.parent_path();  // "x/frames/" is the folder x/frames
-  };
-  auto parentExists = [&](const std::string& option, const std::string& path) {
-    if (path.empty()) return;
-    fs::path parent = normal(path).parent_path();
-    if (!outDir.empty() && parent == normal(outDir)) return;
-    std::error_code ec;
-    if (!parent.empty() && !fs::is_directory(parent, ec))
-      throw Error(fmt::format("{} {}: folder '{}' does not exist", option, path, parent.string()));
-  };
-  parentExists("--video", o.video);
-  parentExists("--frames", o.framesDir);
-  parentExists("--figures", o.figuresDir);
-}
-
-std::unique_ptr<FrameHooks> makeFrameHooks(const FrameOptions& o, const World& world, double until) {
-  if (o.video.empty() && o.framesDir.empty() && o.figuresDir.empty()) return nullptr;
+std::unique_ptr<FrameHooks> makeRecorderHooks(const FrameOptions& o, const World& world, double until) {
   return std::make_unique<RecorderHooks>(o, world, until);
 }
 

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "core/world.hpp"
+#include "render/options.hpp"
 
 namespace dem::app {
 
@@ -48,8 +49,12 @@ void addFrameOptions(CLI::App& run, FrameOptions& o);
 /// run refuses them before it writes anything. The folders that outputs go into must exist or
 /// be `outDir`, the run's output folder (created after this check).
 void validateFrameOptions(const FrameOptions& o, const std::string& outDir);
+/// The view the options describe; throws naming the first bad option.
+render::ViewOptions viewOf(const FrameOptions& o);
 /// A sink for the options (validated by validateFrameOptions), or null when no picture was
-/// asked for.
+/// asked for; loads the render plugin only when one was (render_link.cpp).
 std::unique_ptr<FrameHooks> makeFrameHooks(const FrameOptions& o, const World& world, double until);
+/// The sink itself, in the render plugin (frame_hooks.cpp).
+std::unique_ptr<FrameHooks> makeRecorderHooks(const FrameOptions& o, const World& world, double until);
 
 }  // namespace dem::app

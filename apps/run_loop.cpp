@@ -14,10 +14,6 @@
 
 namespace dem::app {
 
-double nowSeconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
 void prepareOutputDir(const std::string& dir, bool createParents, const char* option) {
   namespace fs = std::filesystem;
   std::error_code ec;

@@ -1,5 +1,6 @@
 #pragma once
 /// Output-folder checks and the progress line shared by the run and bench commands.
+#include <chrono>
 #include <string>
 
 namespace dem::app {
@@ -21,7 +22,9 @@ class Progress {
   unsigned long long startSteps_ = 0;
 };
 
-/// Seconds since an arbitrary epoch (steady clock).
-double nowSeconds();
+/// Seconds since an arbitrary epoch (steady clock). Inline: the render plugin uses it too.
+inline double nowSeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 
 }  // namespace dem::app

@@ -6,3 +6,5 @@ target_include_directories(dem_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dem_core
   PUBLIC Eigen3::Eigen xsimd OpenMP::OpenMP_CXX dem_flags
   PRIVATE tomlplusplus::tomlplusplus fmt::fmt)
+# Position-independent: also linked into the render plugin (apps/render_plugin.hpp).
+set_target_properties(dem_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -53,3 +53,34 @@ TEST_CASE("dem --help and subcommand help exit 0", "[cli]") {
   CHECK(runDem("run --help").exitCode == 0);
   CHECK(runDem("bench pack --help").exitCode == 0);
 }
+
+TEST_CASE("dem loads the renderer only to draw: without the plugin, runs and benchmarks work", "[cli]") {
+  // A copy of dem with no libdem_render.so beside it.
+  std::string dir = dem::test::scratchDir("cli-no-plugin");
+  std::filesystem::copy_file(DEM_EXE, dir + "/dem");
+  std::filesystem::permissions(dir + "/dem", std::filesystem::perms::owner_exec, std::filesystem::perm_options::add);
+  auto run = [&](const std::string& args) {
+    dem::test::RunResult r{-1, {}};
+    std::FILE* p = popen((dir + "/dem " + args + " 2>&1").c_str(), "r");
+    char buf[4096];
+    while (p && std::fgets(buf, sizeof buf, p)) r.output += buf;
+    int status = p ? pclose(p) : -1;
+    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+  };
+  std::string scene = std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer_small.toml";
+  auto bench = run("bench pack --n 500 --steps 20 --repeat 1 --settle 0.001 --json");
+  INFO(bench.output);
+  CHECK(bench.exitCode == 0);
+  auto plain = run("run " + scene + " --until 0.01 --out " + dir + "/plain");
+  INFO(plain.output);
+  CHECK(plain.exitCode == 0);
+  CHECK(std::filesystem::exists(dir + "/plain/checkpoint.bin"));
+  // Drawing needs the plugin: a clear error naming it, and no half-made output folder.
+  auto video = run("run " + scene + " --until 0.01 --out " + dir + "/video --video " + dir + "/video/v.mp4");
+  INFO(video.output);
+  CHECK(video.exitCode == 1);
+  CHECK(video.output.find("cannot load the renderer") != std::string::npos);
+  CHECK(video.output.find("libdem_render.so") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir + "/video"));
+}

@@ -1,0 +1,72 @@
+/// `dem run`'s picture options: registration, validation and the view they describe. Built
+/// into both `dem` (which checks them before writing anything) and the render plugin.
+#include <algorithm>
+#include <filesystem>
+#include <iterator>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+#include "frame_hooks.hpp"
+
+namespace dem::app {
+
+render::ViewOptions viewOf(const FrameOptions& o) {
+  render::ViewOptions v;
+  v.colour = render::parseColourScheme(o.color, "--color");
+  render::parseSize(o.size, v.width, v.height, "--size");
+  if (o.palette != "standard" && o.palette != "colorblind")
+    throw Error(fmt::format("--palette must be standard or colorblind, got '{}'", o.palette));
+  bool colourBlind = o.colorBlind || o.palette == "colorblind";
+  v.palette = colourBlind ? render::Palette::ColourBlind : render::Palette::Standard;
+  if (o.view == "orbit") v.view = render::ViewKind::Orbit;
+  else if (o.view != "front") throw Error(fmt::format("--view must be front or orbit, got '{}'", o.view));
+  return v;
+}
+
+void addFrameOptions(CLI::App& run, FrameOptions& o) {
+  run.add_option("--video", o.video, "Write an H.264 MP4 of the run (streamed, no temporary images)");
+  run.add_option("--frames", o.framesDir, "Write PNG frames into this folder");
+  run.add_option("--every", o.every, "PNG frames: keep every Nth video frame");
+  run.add_option("--fps", o.fps, "Video frames per second");
+  run.add_option("--size", o.size, "Frame size WxH (even numbers)");
+  run.add_option("--color", o.color, "Colour scheme: layers|halves|speed|age");
+  run.add_flag("--colorblind", o.colorBlind, "Colour-blind safe palette (Okabe-Ito, viridis)");
+  run.add_option("--palette", o.palette, "standard|colorblind (as dem render; --colorblind is the same)");
+  run.add_option("--view", o.view, "Camera: front (orthographic, the paper's view) or orbit");
+  run.add_option("--frame-interval", o.frameInterval, "Simulated seconds between frames (0: ~10 s of video)");
+  run.add_option("--preset", o.preset, "x264 preset (ultrafast .. veryslow; default veryfast)");
+  run.add_option("--crf", o.crf, "x264 quality, 0..51 (lower: better and bigger; default 23)");
+  run.add_option("--figures", o.figuresDir, "Write Fig. 3 (layers) and Fig. 4 (halves) style PNGs into this folder");
+}
+
+void validateFrameOptions(const FrameOptions& o, const std::string& outDir) {
+  viewOf(o);
+  if (o.fps < 1 || o.fps > 240) throw Error(fmt::format("--fps must be in 1..240, got {}", o.fps));
+  if (o.every < 1) throw Error(fmt::format("--every must be >= 1, got {}", o.every));
+  if (!(o.frameInterval >= 0.0)) throw Error(fmt::format("--frame-interval must be >= 0, got {}", o.frameInterval));
+  if (o.crf < 0 || o.crf > 51) throw Error(fmt::format("--crf must be in 0..51, got {}", o.crf));
+  static const char* const kPresets[] = {"ultrafast", "superfast", "veryfast", "faster", "fast",
+                                         "medium",    "slow",      "slower",   "veryslow", "placebo"};
+  if (std::find(std::begin(kPresets), std::end(kPresets), o.preset) == std::end(kPresets))
+    throw Error(fmt::format("--preset must be an x264 preset (ultrafast .. veryslow, placebo), got '{}'", o.preset));
+  // The folders the outputs go into must exist, or be the run's output folder (created next).
+  namespace fs = std::filesystem;
+  auto normal = [](const std::string& s) {
+    fs::path p = fs::path(s).lexically_normal();
+    return p.has_filename() ? p : p.parent_path();  // "x/frames/" is the folder x/frames
+  };
+  auto parentExists = [&](const std::string& option, const std::string& path) {
+    if (path.empty()) return;
+    fs::path parent = normal(path).parent_path();
+    if (!outDir.empty() && parent == normal(outDir)) return;
+    std::error_code ec;
+    if (!parent.empty() && !fs::is_directory(parent, ec))
+      throw Error(fmt::format("{} {}: folder '{}' does not exist", option, path, parent.string()));
+  };
+  parentExists("--video", o.video);
+  parentExists("--frames", o.framesDir);
+  parentExists("--figures", o.figuresDir);
+}
+
+}  // namespace dem::app
