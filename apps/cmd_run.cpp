@@ -13,6 +13,7 @@
 #include "core/scenes/scene_file.hpp"
 #include "core/world.hpp"
 #include "frame_hooks.hpp"
+#include "render_plugin.hpp"
 #include "run_loop.hpp"
 
 namespace dem::app {
@@ -62,6 +63,8 @@ void run(const RunOptions& o) {
   World& w = *world;
   std::string out = o.out.empty() ? fmt::format("out/{}", w.spec().name) : o.out;
   validateFrameOptions(o.frames, out);
+  // Pictures need the render plugin: loaded (or refused, by name) before anything is written.
+  if (wantsPictures(o.frames)) renderPlugin();
   std::error_code ec;
   const bool fresh = !std::filesystem::exists(out, ec);
   prepareOutputDir(out, o.out.empty());

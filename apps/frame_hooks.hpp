@@ -49,6 +49,10 @@ void addFrameOptions(CLI::App& run, FrameOptions& o);
 /// run refuses them before it writes anything. The folders that outputs go into must exist or
 /// be `outDir`, the run's output folder (created after this check).
 void validateFrameOptions(const FrameOptions& o, const std::string& outDir);
+/// Whether the options ask for any picture (video, PNG frames or figures).
+inline bool wantsPictures(const FrameOptions& o) {
+  return !o.video.empty() || !o.framesDir.empty() || !o.figuresDir.empty();
+}
 /// The view the options describe; throws naming the first bad option.
 render::ViewOptions viewOf(const FrameOptions& o);
 /// A sink for the options (validated by validateFrameOptions), or null when no picture was

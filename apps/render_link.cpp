@@ -33,7 +33,7 @@ const RenderPluginApi& renderPlugin() {
 }
 
 std::unique_ptr<FrameHooks> makeFrameHooks(const FrameOptions& o, const World& world, double until) {
-  if (o.video.empty() && o.framesDir.empty() && o.figuresDir.empty()) return nullptr;
+  if (!wantsPictures(o)) return nullptr;
   return std::unique_ptr<FrameHooks>(renderPlugin().makeFrameHooks(o, world, until));
 }
 

@@ -324,8 +324,6 @@ struct KeptHistory {
     }
   }
 };
-template <class C>
-void release(C& c) { C().swap(c); }
 }  // namespace
 
 void World::rebuild(bool sort) {
@@ -351,12 +349,12 @@ void World::rebuild(bool sort) {
         for (std::uint32_t s = wallStart_[i]; s < wallStart_[i + 1]; ++s)
           if (wsx_[s] != 0.0f || wsy_[s] != 0.0f || wsz_[s] != 0.0f) emit(wallIndex_[s], wsx_[s], wsy_[s], wsz_[s]);
     });
-    release(list_.sx); release(list_.sy); release(list_.sz);
-    release(wsx_); release(wsy_); release(wsz_);
+    releaseMemory(list_.sx); releaseMemory(list_.sy); releaseMemory(list_.sz);
+    releaseMemory(wsx_); releaseMemory(wsy_); releaseMemory(wsz_);
   }
   // The records are repacked after every build; freed here, they do not add to its peak.
-  release(list_.rec);
-  release(list_.spin);
+  releaseMemory(list_.rec);
+  releaseMemory(list_.spin);
   // Storage index after the sort -> index the kept history was collected at.
   std::vector<ParticleIndex> order;
   std::vector<std::uint32_t> survivors;  // index after the outlet's removal -> before (if any removed)

@@ -470,8 +470,7 @@ ForceTotals computeForcesOver(StepContext& c, const Off* off) {
 
 template <EffectSet E>
 ForceTotals computeForces(StepContext& c) {
-  const NeighborList& L = *c.list;
-  return L.narrow() ? computeForcesOver<E>(c, L.near.data()) : computeForcesOver<E>(c, L.far.data());
+  return c.list->withOffsets([&](const auto* off) { return computeForcesOver<E>(c, off); });
 }
 
 /// The SIMD kernel over one offset width (Off: the list's int16 or int32 j - i).
@@ -583,8 +582,7 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
 
 template <EffectSet E>
 ForceTotals computeForcesSimd(StepContext& c) {
-  const NeighborList& L = *c.list;
-  return L.narrow() ? computeForcesSimdOver<E>(c, L.near.data()) : computeForcesSimdOver<E>(c, L.far.data());
+  return c.list->withOffsets([&](const auto* off) { return computeForcesSimdOver<E>(c, off); });
 }
 
 }  // namespace dem

@@ -18,6 +18,12 @@ inline constexpr std::size_t kAlignment = 64;
 template <class T>
 using Column = std::vector<T, xsimd::aligned_allocator<T, kAlignment>>;
 
+/// Frees a vector's memory (clear() keeps the capacity): for buffers rebuilt from scratch.
+template <class V>
+inline void releaseMemory(V& v) {
+  V().swap(v);
+}
+
 /// Rounds n up to the column padding.
 constexpr std::size_t padded(std::size_t n) { return (n + kPadding - 1) / kPadding * kPadding; }
 

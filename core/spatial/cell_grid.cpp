@@ -74,7 +74,7 @@ void CellGrid::sortParticles(Particles& p, float cellSize, Dimension dim, std::v
   for (std::size_t c = 0; c < cells; ++c) count[c + 1] += count[c];
   order.resize(n);
   for (std::size_t i = 0; i < n; ++i) order[count[keys_[i]]++] = static_cast<ParticleIndex>(i);
-  std::vector<std::uint32_t>().swap(keys_);  // recomputed by every layout: not kept between builds
+  releaseMemory(keys_);  // recomputed by every layout: not kept between builds
   p.permute(order);
 }
 
@@ -117,11 +117,11 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
   Column<std::int16_t>& near = list.near;
   Column<std::int32_t>& far = list.far;
   if (narrow) {
-    Column<std::int32_t>().swap(far);
+    releaseMemory(far);
     near.clear();
     near.reserve(padded(n) * 14);
   } else {
-    Column<std::int16_t>().swap(near);
+    releaseMemory(near);
     far.clear();
     far.reserve(padded(n) * 14);
   }
@@ -187,7 +187,7 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
       throw Error(fmt::format("neighbour list of {} entries is too long (at most 2^32): too many grains or too large a skin", entries));
     list.blockStart[b + 1] = static_cast<std::uint32_t>(entries);
   }
-  std::vector<std::uint32_t>().swap(keys_);
+  releaseMemory(keys_);
   list.packed = false;
 }
 

@@ -75,6 +75,12 @@ struct NeighborList {
   std::uint32_t neighbor(std::size_t i, std::size_t k) const {
     return static_cast<std::uint32_t>(static_cast<std::ptrdiff_t>(i) + offset(historySlot(i, k)));
   }
+  /// f(offsets) with the filled column's data (const std::int16_t* or const std::int32_t*):
+  /// how kernels templated on the width pick theirs.
+  template <class F>
+  decltype(auto) withOffsets(F&& f) const {
+    return narrow() ? f(near.data()) : f(far.data());
+  }
   /// Bytes of the offsets (capacity).
   std::size_t offsetBytes() const { return near.capacity() * sizeof(near[0]) + far.capacity() * sizeof(far[0]); }
 };

@@ -59,15 +59,7 @@ TEST_CASE("dem loads the renderer only to draw: without the plugin, runs and ben
   std::string dir = dem::test::scratchDir("cli-no-plugin");
   std::filesystem::copy_file(DEM_EXE, dir + "/dem");
   std::filesystem::permissions(dir + "/dem", std::filesystem::perms::owner_exec, std::filesystem::perm_options::add);
-  auto run = [&](const std::string& args) {
-    dem::test::RunResult r{-1, {}};
-    std::FILE* p = popen((dir + "/dem " + args + " 2>&1").c_str(), "r");
-    char buf[4096];
-    while (p && std::fgets(buf, sizeof buf, p)) r.output += buf;
-    int status = p ? pclose(p) : -1;
-    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
-  };
+  auto run = [&](const std::string& args) { return dem::test::runProgram(dir + "/dem", args); };
   std::string scene = std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer_small.toml";
   auto bench = run("bench pack --n 500 --steps 20 --repeat 1 --settle 0.001 --json");
   INFO(bench.output);

@@ -33,9 +33,9 @@ struct RunResult {
   std::string output;  // stdout and stderr together
 };
 
-/// Runs `dem ARGS` and captures its output and exit code.
-inline RunResult runDem(const std::string& args) {
-  std::string cmd = std::string(DEM_EXE) + " " + args + " 2>&1";
+/// Runs `EXE ARGS` and captures its output and exit code.
+inline RunResult runProgram(const std::string& exe, const std::string& args) {
+  std::string cmd = exe + " " + args + " 2>&1";
   RunResult r{-1, {}};
   std::FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -45,6 +45,9 @@ inline RunResult runDem(const std::string& args) {
   r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
 }
+
+/// Runs `dem ARGS` (the build's dem) and captures its output and exit code.
+inline RunResult runDem(const std::string& args) { return runProgram(DEM_EXE, args); }
 
 /// Two-body / few-body scenes: no gravity, no walls unless given, explicit particles.
 inline std::string fewBodyScene(const std::string& grain, const std::string& body, const std::string& sim = "") {
