@@ -345,9 +345,12 @@ void World::rebuild(bool sort) {
       }
     });
     wallKept.collect(nKept, [&](std::size_t i, auto&& emit) {
-      if (i + 1 < wallStart_.size())
-        for (std::uint32_t s = wallStart_[i]; s < wallStart_[i + 1]; ++s)
+      auto g = std::lower_bound(wallGrain_.begin(), wallGrain_.end(), static_cast<std::uint32_t>(i));
+      if (g != wallGrain_.end() && *g == i) {
+        std::size_t k = static_cast<std::size_t>(g - wallGrain_.begin());
+        for (std::uint32_t s = wallStart_[k]; s < wallStart_[k + 1]; ++s)
           if (wsx_[s] != 0.0f || wsy_[s] != 0.0f || wsz_[s] != 0.0f) emit(wallIndex_[s], wsx_[s], wsy_[s], wsz_[s]);
+      }
     });
     releaseMemory(list_.sx); releaseMemory(list_.sy); releaseMemory(list_.sz);
     releaseMemory(wsx_); releaseMemory(wsy_); releaseMemory(wsz_);
@@ -374,12 +377,13 @@ void World::rebuild(bool sort) {
 
   // Wall candidates: walls within r + skin of x0, with the walls where they stood at the rebuild.
   std::size_t n = p_.size();
-  wallStart_.assign(n + 1, 0);
+  wallGrain_.clear();
+  wallStart_.assign(1, 0);
   wallIndex_.clear();
   // The kernels hold the current displacement; shifting the point by (disp - disp0) measures
   // against the wall at its rebuild position without copying the kernels (no allocation).
   for (std::size_t i = 0; i < n; ++i) {
-    wallStart_[i] = static_cast<std::uint32_t>(wallIndex_.size());
+    const std::size_t had = wallIndex_.size();
     double reach = static_cast<double>(p_.radius[i]) + static_cast<double>(skin_);
     for (std::size_t w = 0; w < wallKernels_.size(); ++w) {
       const WallKernel& k = wallKernels_[w];
@@ -389,14 +393,20 @@ void World::rebuild(bool sort) {
       if (surfaceDistance(k, x + (k.disp[0] - d0[0]), y + (k.disp[1] - d0[1]), z + (k.disp[2] - d0[2]), depth).dist < reach)
         wallIndex_.push_back(static_cast<std::uint16_t>(w));
     }
+    if (wallIndex_.size() > had) {
+      wallGrain_.push_back(static_cast<std::uint32_t>(i));
+      wallStart_.push_back(static_cast<std::uint32_t>(wallIndex_.size()));
+    }
   }
-  wallStart_[n] = static_cast<std::uint32_t>(wallIndex_.size());
 
   if (friction && sort) {
     std::size_t slots = list_.historySlots(), wslots = wallIndex_.size();
     list_.sx.assign(slots, 0.0f); list_.sy.assign(slots, 0.0f); list_.sz.assign(slots, 0.0f);
     wsx_.assign(wslots, 0.0f); wsy_.assign(wslots, 0.0f); wsz_.assign(wslots, 0.0f);
+    std::size_t g = 0;  // wall grains are ascending: a cursor follows i
     for (std::size_t i = 0; i < n; ++i) {
+      while (g < wallGrain_.size() && wallGrain_[g] < i) ++g;
+      const bool hasWalls = g < wallGrain_.size() && wallGrain_[g] == i;
       std::size_t old = order[i];
       if (!survivors.empty()) old = survivors[old];
       if (old >= nKept) continue;  // emitted since the last build: no history yet
@@ -409,9 +419,9 @@ void World::rebuild(bool sort) {
             break;
           }
       }
-      for (std::uint32_t e = wallKept.start[old]; e < wallKept.start[old + 1]; ++e) {
+      for (std::uint32_t e = wallKept.start[old]; e < wallKept.start[old + 1] && hasWalls; ++e) {
         const KeptSlip& k = wallKept.entries[e];
-        for (std::uint32_t s = wallStart_[i]; s < wallStart_[i + 1]; ++s)
+        for (std::uint32_t s = wallStart_[g]; s < wallStart_[g + 1]; ++s)
           if (wallIndex_[s] == k.partner) { wsx_[s] = k.sx; wsy_[s] = k.sy; wsz_[s] = k.sz; break; }
       }
     }
@@ -425,6 +435,8 @@ StepContext World::stepContext(bool kick) {
   for (int a = 0; a < 3; ++a) c.gravity[a] = spec_.simulation.gravity[a];
   c.p = &p_;
   c.list = &list_;
+  c.wallGrain = wallGrain_.data();
+  c.wallGrains = wallGrain_.size();
   c.wallStart = wallStart_.data();
   c.wallIndex = wallIndex_.data();
   c.wsx = wsx_.data(); c.wsy = wsy_.data(); c.wsz = wsz_.data();
@@ -516,7 +528,7 @@ std::size_t World::stateBytes() const {
   b += list_.count.capacity() * 2 + (list_.sx.capacity() + list_.sy.capacity() + list_.sz.capacity()) * 4;
   b += list_.blockStart.capacity() * 4 + list_.offsetBytes() + list_.rec.capacity() * sizeof(PairRecord) +
        list_.spin.capacity() * sizeof(SpinRecord);
-  b += wallStart_.capacity() * 4 + wallIndex_.capacity() * 2 + (wsx_.capacity() + wsy_.capacity() + wsz_.capacity()) * 4;
+  b += (wallGrain_.capacity() + wallStart_.capacity()) * 4 + wallIndex_.capacity() * 2 + (wsx_.capacity() + wsy_.capacity() + wsz_.capacity()) * 4;
   return b;
 }
 

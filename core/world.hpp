@@ -135,7 +135,9 @@ class World {
   Particles p_;
   CellGrid grid_;
   NeighborList list_;
-  // Wall candidates per particle (CSR) and their tangential history (friction only).
+  // Wall candidates: the grains that have any (ascending), a CSR over them, and their
+  // tangential history (friction only).
+  std::vector<std::uint32_t> wallGrain_;
   std::vector<std::uint32_t> wallStart_;
   std::vector<std::uint16_t> wallIndex_;
   Column<float> wsx_, wsy_, wsz_;

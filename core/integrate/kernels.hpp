@@ -36,6 +36,7 @@
 /// lanes of the rest, so there is little to skip; the Coulomb cap's branch runs in 0.9 % of rows.
 #include <omp.h>
 
+#include <algorithm>
 #include <limits>
 #include <type_traits>
 #include <vector>
@@ -331,11 +332,13 @@ inline void storeSums(Particles& p, std::size_t i, float fx, float fy, float fz,
   }
 }
 
-/// Wall contacts of particle i (the candidates found at the last rebuild), added to the pair
-/// sums already stored in its force (and torque) columns. Scalar in both kernels, so they agree.
+/// Wall contacts of wall grain g (particle c.wallGrain[g], the candidates found at the last
+/// rebuild), added to the pair sums already stored in its force (and torque) columns. Scalar in
+/// both kernels, so they agree.
 template <EffectSet E>
-inline void addWalls(StepContext& c, std::size_t i, float dt, ForceTotals& acc) {
+inline void addWalls(StepContext& c, std::size_t g, float dt, ForceTotals& acc) {
   Particles& p = *c.p;
+  const std::size_t i = c.wallGrain[g];
   const DepthMode depth = E.has(Effect::Planar2D) ? DepthMode::Ignore : DepthMode::Use;
   const double xi = p.x[i], yi = p.y[i], zi = p.z[i];
   const float ri = p.radius[i], imi = p.invMass[i];
@@ -345,7 +348,7 @@ inline void addWalls(StepContext& c, std::size_t i, float dt, ForceTotals& acc) 
   if constexpr (E.has(Effect::Friction)) { wxi = p.wx[i]; wyi = p.wy[i]; wzi = p.wz[i]; }
   float fx = p.fx[i], fy = p.fy[i], fz = p.fz[i], tx = 0, ty = 0, tz = 0;
   if constexpr (E.has(Effect::Friction)) { tx = p.tx[i]; ty = p.ty[i]; tz = p.tz[i]; }
-  for (std::uint32_t s = c.wallStart[i]; s < c.wallStart[i + 1]; ++s) {
+  for (std::uint32_t s = c.wallStart[g]; s < c.wallStart[g + 1]; ++s) {
     const WallKernel& w = c.walls[c.wallIndex[s]];
     SurfaceDistance sd = w.active ? surfaceDistance(w, xi, yi, zi, depth) : SurfaceDistance{1e30, 0, 1, 0};
     float overlap = ri - static_cast<float>(sd.dist);
@@ -378,8 +381,9 @@ inline void addWalls(StepContext& c, std::size_t i, float dt, ForceTotals& acc) 
 /// sums are stored.
 template <EffectSet E>
 inline void finishRange(StepContext& c, std::size_t i0, std::size_t i1, float dt, ForceTotals& acc) {
-  for (std::size_t i = i0; i < i1; ++i)
-    if (c.wallStart[i + 1] > c.wallStart[i]) addWalls<E>(c, i, dt, acc);
+  const std::uint32_t* g = std::lower_bound(c.wallGrain, c.wallGrain + c.wallGrains, static_cast<std::uint32_t>(i0));
+  for (const std::uint32_t* end = c.wallGrain + c.wallGrains; g != end && *g < i1; ++g)
+    addWalls<E>(c, static_cast<std::size_t>(g - c.wallGrain), dt, acc);
   if constexpr (E.has(Effect::Friction)) {
     Particles& p = *c.p;
     float* __restrict tx = p.tx.data(); float* __restrict ty = p.ty.data(); float* __restrict tz = p.tz.data();
@@ -461,8 +465,9 @@ ForceTotals computeForcesOver(StepContext& c, const Off* off) {
         ++acc.pairSlots;
       }
       storeSums<E>(p, i, fx, fy, fz, tx, ty, tz);
-      finishRange<E>(c, i, i + 1, dt, acc);
     }
+    // As the SIMD kernel: walls, torque factors and the kick per chunk (per grain, in order).
+    finishRange<E>(c, begin, end, dt, acc);
     part[static_cast<std::size_t>(ch)] = acc;
   }
   return reduceChunks(part, chunks);

@@ -27,7 +27,12 @@ struct ForceTotals {
 struct StepContext {
   Particles* p = nullptr;
   NeighborList* list = nullptr;
-  const std::uint32_t* wallStart = nullptr;  // CSR over particles
+  // Wall candidates: the grains that have any (ascending indices), and a CSR over those grains
+  // into the wall indices (and the wall history). Only a bed's skin has walls near it, so a
+  // chunk visits its few wall grains instead of testing every grain (and 4 bytes a grain less).
+  const std::uint32_t* wallGrain = nullptr;
+  std::size_t wallGrains = 0;
+  const std::uint32_t* wallStart = nullptr;  // wallGrains + 1 entries
   const std::uint16_t* wallIndex = nullptr;
   float* wsx = nullptr;  // wall tangential history per wall slot (friction only)
   float* wsy = nullptr;

@@ -62,7 +62,7 @@ struct Fixture {
         list.sx[h] = static_cast<float>(2e-6 * u(rng)); list.sy[h] = static_cast<float>(2e-6 * u(rng));
         list.sz[h] = static_cast<float>(2e-6 * u(rng));
       }
-    wallStart.assign(n + 1, 0);
+    wallStart.assign(1, 0);  // no wall grains
   }
 
   StepContext context(const ContactCoefficients& k, int threads) {
