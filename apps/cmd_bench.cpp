@@ -64,7 +64,15 @@ struct PackResult {
   double settleWall = 0, dt = 0;
   std::uint64_t rebuilds = 0;
   std::string hash;
+  StateBytes parts;  // at the end of the timed steps
 };
+
+/// bytes_per_particle by part, as a JSON object (per grain, one decimal).
+std::string partsJson(const StateBytes& b, double n) {
+  return fmt::format("{{\"particles\": {:.1f}, \"records\": {:.1f}, \"neighbor_list\": {:.1f}, \"history\": {:.1f}, "
+                     "\"walls\": {:.1f}}}",
+                     b.particles / n, b.records / n, b.list / n, b.history / n, b.walls / n);
+}
 
 /// The settled packing's positions as a LAMMPS atom_style sphere data file (same box, same
 /// grains), so scripts/lammps_compare.sh times LAMMPS on the very state this engine times.
@@ -140,7 +148,8 @@ PackResult runPack(const BenchOptions& o, std::size_t n) {
   r.pps = np * o.steps / best;
   r.nsPerContact = best * 1e9 / o.steps / std::max(1.0, pairContacts);
   r.contactsPerParticle = pairContacts / np;
-  r.bytesPerParticle = static_cast<double>(w.stateBytes()) / np;
+  r.parts = w.stateParts();
+  r.bytesPerParticle = static_cast<double>(r.parts.total()) / np;
   r.rssPerParticle = peakRssBytes() / np;
   r.rebuilds = w.rebuilds() - rebuilds0;
   r.dt = w.timeStep().dt;
@@ -154,11 +163,11 @@ void benchPack(const BenchOptions& o) {
   if (o.json) {
     std::printf("{\"bench\": \"pack\", \"particles\": %zu, \"steps\": %d, \"repeat\": %d, \"threads\": %d, \"kernel\": \"%s\", "
                 "\"arch\": \"%s\", \"friction\": %g, \"dt\": %g, \"particle_steps_per_s\": %.6g, \"ns_per_contact\": %.4g, "
-                "\"contacts_per_particle\": %.3f, \"bytes_per_particle\": %.1f, \"peak_rss_per_particle\": %.1f, \"startup_rss_mb\": %.1f, "
+                "\"contacts_per_particle\": %.3f, \"bytes_per_particle\": %.1f, \"bytes_by_part\": %s, \"peak_rss_per_particle\": %.1f, \"startup_rss_mb\": %.1f, "
                 "\"rebuilds\": %llu, \"settle_s\": %g, \"settle_wall_s\": %.2f, \"state_hash\": \"%s\"}\n",
                 r.particles, o.steps, o.repeat, r.threads, o.kernel.c_str(), archName(), o.friction, r.dt, r.pps,
-                r.nsPerContact, r.contactsPerParticle, r.bytesPerParticle, r.rssPerParticle, startupRssBytes() / 1048576.0,
-                static_cast<unsigned long long>(r.rebuilds), o.settle, r.settleWall, r.hash.c_str());
+                r.nsPerContact, r.contactsPerParticle, r.bytesPerParticle, partsJson(r.parts, static_cast<double>(r.particles)).c_str(),
+                r.rssPerParticle, startupRssBytes() / 1048576.0, static_cast<unsigned long long>(r.rebuilds), o.settle, r.settleWall, r.hash.c_str());
   } else {
     std::printf("build: kernel %s, arch %s, %d threads\n", o.kernel.c_str(), archName(), r.threads);
     std::printf("pack: %zu grains, friction %g, %d steps x %d repeats (min), dt %g s\n", r.particles, o.friction, o.steps,
@@ -167,6 +176,9 @@ void benchPack(const BenchOptions& o) {
                 "(peak RSS %.0f, of which %.0f MB at start-up)\n",
                 r.pps, r.nsPerContact, r.contactsPerParticle, r.bytesPerParticle, r.rssPerParticle,
                 startupRssBytes() / 1048576.0);
+    const double np = static_cast<double>(r.particles);
+    std::printf("  bytes per particle by part: particles %.1f, records %.1f, neighbour list %.1f, slip history %.1f, walls %.1f\n",
+                r.parts.particles / np, r.parts.records / np, r.parts.list / np, r.parts.history / np, r.parts.walls / np);
     std::printf("  state_hash %s\n", r.hash.c_str());
   }
   if (!o.expectHash.empty() && o.expectHash != r.hash)

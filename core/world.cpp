@@ -523,12 +523,15 @@ void World::advanceTo(double t) {
   }
 }
 
-std::size_t World::stateBytes() const {
-  std::size_t b = p_.bytes();
-  b += list_.count.capacity() * 2 + (list_.sx.capacity() + list_.sy.capacity() + list_.sz.capacity()) * 4;
-  b += list_.blockStart.capacity() * 4 + list_.offsetBytes() + list_.rec.capacity() * sizeof(PairRecord) +
-       list_.spin.capacity() * sizeof(SpinRecord);
-  b += (wallGrain_.capacity() + wallStart_.capacity()) * 4 + wallIndex_.capacity() * 2 + (wsx_.capacity() + wsy_.capacity() + wsz_.capacity()) * 4;
+StateBytes World::stateParts() const {
+  StateBytes b;
+  b.particles = p_.bytes();
+  b.records = list_.rec.capacity() * sizeof(PairRecord) + list_.spin.capacity() * sizeof(SpinRecord);
+  b.list = list_.count.capacity() * sizeof(list_.count[0]) + list_.blockStart.capacity() * sizeof(list_.blockStart[0]) +
+           list_.offsetBytes();
+  b.history = (list_.sx.capacity() + list_.sy.capacity() + list_.sz.capacity() + wsx_.capacity() + wsy_.capacity() +
+               wsz_.capacity()) * sizeof(float);
+  b.walls = (wallGrain_.capacity() + wallStart_.capacity()) * sizeof(std::uint32_t) + wallIndex_.capacity() * sizeof(wallIndex_[0]);
   return b;
 }
 

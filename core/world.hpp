@@ -57,6 +57,16 @@ struct TimeStepInfo {
   double dt;           // s, the step used
 };
 
+/// Bytes of a world's state by part (World::stateParts).
+struct StateBytes {
+  std::size_t particles = 0;  ///< particle columns: position, velocity, x0, force, radius, 1/m, tag, id, spin
+  std::size_t records = 0;    ///< the packed records the force kernels read (and the spin records)
+  std::size_t list = 0;       ///< neighbour list: offsets, counts, block starts
+  std::size_t history = 0;    ///< tangential slip per list entry and per wall candidate (friction)
+  std::size_t walls = 0;      ///< wall candidates: grains, CSR, wall indices
+  std::size_t total() const { return particles + records + list + history + walls; }
+};
+
 /// A simulation.
 class World {
  public:
@@ -80,11 +90,11 @@ class World {
   std::size_t neighborSlots() const { return list_.slots(); }
   std::uint64_t rebuilds() const { return rebuilds_; }
   /// Bytes held by tangential history (0 unless friction is an effect).
-  std::size_t historyBytes() const {
-    return (list_.sx.capacity() + list_.sy.capacity() + list_.sz.capacity() + wsx_.capacity() + wsy_.capacity() + wsz_.capacity()) * sizeof(float);
-  }
+  std::size_t historyBytes() const { return stateParts().history; }
   /// Bytes held by particle columns, neighbour list and history.
-  std::size_t stateBytes() const;
+  std::size_t stateBytes() const { return stateParts().total(); }
+  /// The same by part (capacities), so a user can see where a grain's bytes go.
+  StateBytes stateParts() const;
   /// Box around emitter regions, obstacles, the outlet and the metering wall's end position.
   Eigen::AlignedBox3d bounds() const;
   /// Current diagnostics (kinetic energy summed in id order: independent of threads).

@@ -45,6 +45,16 @@ TEST_CASE("the frictionless dryer allocates no rotation or history columns; the 
   CHECK(rough.particles().wx.size() == rough.particles().paddedSize());
   CHECK(rough.historyBytes() > 0);
   CHECK(rough.stateBytes() > plain.stateBytes());
+  // The parts add up to the total; friction adds history and spin columns and records, the
+  // list and the wall tables are the same size for the same grains.
+  StateBytes a = plain.stateParts(), b = rough.stateParts();
+  CHECK(a.total() == plain.stateBytes());
+  CHECK(a.history == 0);
+  CHECK(b.history == rough.historyBytes());
+  CHECK(b.particles > a.particles);
+  CHECK(b.records > a.records);
+  CHECK(a.list == b.list);
+  CHECK(a.walls == b.walls);
 }
 
 TEST_CASE("effect names list what will run", "[effects]") {
