@@ -389,8 +389,14 @@ void World::rebuild(bool sort) {
       const WallKernel& k = wallKernels_[w];
       if (!k.active) continue;
       const double* d0 = &wallDisp0_[3 * w];
-      const double x = p_.x0[i], y = p_.y0[i], z = p_.z0[i];
-      if (surfaceDistance(k, x + (k.disp[0] - d0[0]), y + (k.disp[1] - d0[1]), z + (k.disp[2] - d0[2]), depth).dist < reach)
+      const double x = static_cast<double>(p_.x0[i]) + (k.disp[0] - d0[0]);
+      const double y = static_cast<double>(p_.y0[i]) + (k.disp[1] - d0[1]);
+      const double z = static_cast<double>(p_.z0[i]) + (k.disp[2] - d0[2]);
+      // The box first: most grains are far from most obstacles (the dryer's pipes), and the
+      // box is a lower bound of the distance, so the cull changes no candidate (margin for
+      // rounding).
+      if (boxGap(k, x, y, z, depth) > reach * (1.0 + 1e-9) + 1e-12) continue;
+      if (surfaceDistance(k, x, y, z, depth).dist < reach)
         wallIndex_.push_back(static_cast<std::uint16_t>(w));
     }
     if (wallIndex_.size() > had) {

@@ -12,6 +12,8 @@ namespace dem {
 
 namespace {
 
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
 void set3(double* d, const Eigen::Vector3d& s) { d[0] = s.x(); d[1] = s.y(); d[2] = s.z(); }
 
 SurfaceDistance fromVector(double dx, double dy, double dz) {
@@ -35,7 +37,7 @@ SurfaceDistance planeDistance(const WallKernel& w, double cx, double cy, double 
 }
 
 // A prism is polygon x interval, so its closest point is the pair of closest points.
-SurfaceDistance prismDistance(const WallKernel& w, double cx, double cy, double cz, DepthMode depth) {
+SurfaceDistance prismDistance(const WallKernel& w, double cx, double cy, double cz, DepthMode depth, double cutoff) {
   std::size_t m = w.vx.size();
   double worst = -std::numeric_limits<double>::infinity();
   std::size_t worstEdge = 0;
@@ -43,6 +45,9 @@ SurfaceDistance prismDistance(const WallKernel& w, double cx, double cy, double 
     double s = w.enx[e] * cx + w.eny[e] * cy - w.eoff[e];
     if (s > worst) { worst = s; worstEdge = e; }
   }
+  // The distance is at least the largest edge-line distance (the polygon lies inside every
+  // edge's half-plane): at or beyond the cutoff, that bound is the answer.
+  if (worst >= cutoff) return {worst, w.enx[worstEdge], w.eny[worstEdge], 0.0};
   bool useZ = depth == DepthMode::Use;
   double qz = useZ ? std::clamp(cz, w.z0, w.z1) : cz;
   if (worst <= 0.0 && qz == cz) {
@@ -122,6 +127,10 @@ WallKernel makeWallKernel(const Wall& wall, const ContactCoefficients& coeff) {
     w.hu = pl->halfU; w.hv = pl->halfV;
     if (!(w.hu > 0.0) || !(w.hv > 0.0))
       throw Error(fmt::format("wall '{}': half sizes must be > 0, got {} and {}", wall.name, w.hu, w.hv));
+    w.unbounded = std::isinf(w.hu) && std::isinf(w.hv);
+    // Never culled: a plane's "inside" (negative distance) is the whole half-space behind it,
+    // which no box holds, and its distance is three products anyway.
+    for (int a = 0; a < 3; ++a) { w.lo[a] = -kInf; w.hi[a] = kInf; }
   } else if (const auto* pr = std::get_if<Prism>(&wall.shape)) {
     w.kind = WallKernel::Kind::Prism;
     std::size_t m = pr->polygon.size();
@@ -140,7 +149,10 @@ WallKernel makeWallKernel(const Wall& wall, const ContactCoefficients& coeff) {
       w.enx.push_back(nrm.x()); w.eny.push_back(nrm.y()); w.eoff.push_back(nrm.dot(a));
     }
     w.z0 = pr->z0; w.z1 = pr->z1;
-  } else {
+    w.lo[0] = *std::min_element(w.vx.begin(), w.vx.end()); w.hi[0] = *std::max_element(w.vx.begin(), w.vx.end());
+    w.lo[1] = *std::min_element(w.vy.begin(), w.vy.end()); w.hi[1] = *std::max_element(w.vy.begin(), w.vy.end());
+    w.lo[2] = w.z0; w.hi[2] = w.z1;
+    w.depthFree = true;  } else {
     const auto& cy = std::get<Cylinder>(wall.shape);
     w.kind = WallKernel::Kind::Cylinder;
     Eigen::Vector3d axis = cy.b - cy.a;
@@ -149,16 +161,34 @@ WallKernel makeWallKernel(const Wall& wall, const ContactCoefficients& coeff) {
     Eigen::Vector3d n = axis.normalized();
     set3(w.p, cy.a); set3(w.n, n); set3(w.u, n.unitOrthogonal());
     w.hu = axis.norm(); w.hv = cy.radius;
+    for (int a = 0; a < 3; ++a) {
+      w.lo[a] = std::min(cy.a[a], cy.b[a]) - cy.radius;
+      w.hi[a] = std::max(cy.a[a], cy.b[a]) + cy.radius;
+    }
+    w.depthFree = true;
+    w.boxBounds2D = n.x() == 0.0 && n.y() == 0.0;  // infinite along its axis in 2D
   }
   return w;
 }
 
-SurfaceDistance surfaceDistance(const WallKernel& w, double cx, double cy, double cz, DepthMode depth) {
-  // Move the point into the wall's rest frame instead of moving the wall.
-  cx -= w.disp[0]; cy -= w.disp[1]; cz -= w.disp[2];
+double boxGap(const WallKernel& w, double cx, double cy, double cz, DepthMode depth) {
+  const double c[3] = {cx - w.disp[0], cy - w.disp[1], cz - w.disp[2]};
+  // 2D ignores prisms' depth and cylinders' caps: their box spans every z there.
+  const bool flat = depth == DepthMode::Ignore && w.depthFree;
+  if (flat && !w.boxBounds2D) return 0.0;
+  const int axes = flat ? 2 : 3;
+  double g2 = 0.0;
+  for (int a = 0; a < axes; ++a) {
+    double g = std::max({0.0, w.lo[a] - c[a], c[a] - w.hi[a]});
+    g2 += g * g;
+  }
+  return std::sqrt(g2);
+}
+
+SurfaceDistance solidDistance(const WallKernel& w, double cx, double cy, double cz, DepthMode depth, double cutoff) {
   switch (w.kind) {
     case WallKernel::Kind::Plane: return planeDistance(w, cx, cy, cz);
-    case WallKernel::Kind::Prism: return prismDistance(w, cx, cy, cz, depth);
+    case WallKernel::Kind::Prism: return prismDistance(w, cx, cy, cz, depth, cutoff);
     case WallKernel::Kind::Cylinder: return cylinderDistance(w, cx, cy, cz, depth);
   }
   return {std::numeric_limits<double>::infinity(), 0, 1, 0};

@@ -2,6 +2,7 @@
 /// Walls flattened for the step loop: plain doubles (no Eigen in kernels) and the exact
 /// distance from a sphere centre to each shape's surface (faces, edges and vertices).
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "core/contact/hooke_law.hpp"
@@ -31,6 +32,13 @@ struct WallKernel {
   // Prism: polygon vertices (x, y pairs) and outward edge normals with offsets; z range.
   std::vector<double> vx, vy, enx, eny, eoff;
   double z0 = 0, z1 = 0;
+  // Axis-aligned box around the solid at rest (infinite where it is unbounded): what boxGap
+  // measures against. In DepthMode::Ignore (2D) prisms and cylinders lose their depth: a
+  // prism's xy box still bounds it, a cylinder's only when its axis is z.
+  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  bool depthFree = false;   // the shape ignores z in DepthMode::Ignore (prisms, cylinders)
+  bool boxBounds2D = true;  // then its xy box still bounds it
+  bool unbounded = false;   // a plane without rim (infinite half sizes)
   double disp[3] = {0, 0, 0};   // m, current translation
   double vel[3] = {0, 0, 0};    // m/s
   ContactCoefficients coeff;
@@ -40,7 +48,30 @@ struct WallKernel {
 /// (non-convex or clockwise polygon, zero normal, non-positive radius).
 WallKernel makeWallKernel(const Wall& wall, const ContactCoefficients& coeff);
 
-/// Distance from point c to the wall's surface at its current displacement.
-SurfaceDistance surfaceDistance(const WallKernel& w, double cx, double cy, double cz, DepthMode depth);
+/// Distance from point c (in the wall's rest frame) to a bounded plane, a prism or a cylinder:
+/// the out-of-line part of surfaceDistance.
+SurfaceDistance solidDistance(const WallKernel& w, double cx, double cy, double cz, DepthMode depth, double cutoff);
+
+/// Distance from point c to the wall's surface at its current displacement. Where the exact
+/// distance is cutoff or more, a prism may return sooner with a lower bound that is still at
+/// least cutoff (the step's wall contacts pass the radius: a grain within the skin of a pipe
+/// but not touching it skips the nearest-edge search). Inline for unbounded planes (the
+/// dryer's side walls: most of a step's wall candidates), where the call cost more than the
+/// three products.
+inline SurfaceDistance surfaceDistance(const WallKernel& w, double cx, double cy, double cz, DepthMode depth,
+                                       double cutoff = std::numeric_limits<double>::infinity()) {
+  // Move the point into the wall's rest frame instead of moving the wall.
+  cx -= w.disp[0]; cy -= w.disp[1]; cz -= w.disp[2];
+  if (w.kind == WallKernel::Kind::Plane && w.unbounded) {
+    double s = (cx - w.p[0]) * w.n[0] + (cy - w.p[1]) * w.n[1] + (cz - w.p[2]) * w.n[2];
+    return {s, w.n[0], w.n[1], w.n[2]};
+  }
+  return solidDistance(w, cx, cy, cz, depth, cutoff);
+}
+
+/// Distance from point c to the wall's bounding box at its current displacement (0 inside):
+/// a lower bound of surfaceDistance for points outside the solid, so walls whose box is
+/// further than a reach cannot be within it (the rebuild's cull before the exact distance).
+double boxGap(const WallKernel& w, double cx, double cy, double cz, DepthMode depth);
 
 }  // namespace dem

@@ -350,7 +350,8 @@ inline void addWalls(StepContext& c, std::size_t g, float dt, ForceTotals& acc) 
   if constexpr (E.has(Effect::Friction)) { tx = p.tx[i]; ty = p.ty[i]; tz = p.tz[i]; }
   for (std::uint32_t s = c.wallStart[g]; s < c.wallStart[g + 1]; ++s) {
     const WallKernel& w = c.walls[c.wallIndex[s]];
-    SurfaceDistance sd = w.active ? surfaceDistance(w, xi, yi, zi, depth) : SurfaceDistance{1e30, 0, 1, 0};
+    // Cutoff r_i: beyond it the contact is off whatever the exact distance (overlap <= 0).
+    SurfaceDistance sd = w.active ? surfaceDistance(w, xi, yi, zi, depth, static_cast<double>(ri)) : SurfaceDistance{1e30, 0, 1, 0};
     float overlap = ri - static_cast<float>(sd.dist);
     if (overlap <= 0.0f) {
       if constexpr (E.has(Effect::Friction)) { c.wsx[s] = 0; c.wsy[s] = 0; c.wsz[s] = 0; }

@@ -1,5 +1,7 @@
 // Sphere against prisms, planes and cylinders: face, edge and vertex contacts.
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
@@ -141,4 +143,59 @@ radius = 0.005
   double minGap = 1e9;
   for (const auto& v : up) minGap = std::min(minGap, surfaceDistance(a, v.x(), v.y(), 0.0, DepthMode::Ignore).dist);
   CHECK(minGap == Approx(0.04).epsilon(1e-9));
+}
+
+TEST_CASE("wall culls are exact: the box gap bounds the distance, the cutoff keeps every distance below it", "[geometry]") {
+  // Random points around every shape kind, in 3D and 2D depth modes, with the walls displaced:
+  // the rebuild skips a wall when the box gap exceeds the reach, the step passes r as cutoff,
+  // so both must agree with the exact distance wherever it decides a contact.
+  std::vector<WallKernel> walls;
+  walls.push_back(lozenge(0.025));
+  Wall rim;
+  rim.name = "shelf";
+  rim.shape = Plane{{0.01, 0.02, 0.0}, Eigen::Vector3d(0.3, 1.0, 0.2), Eigen::Vector3d(1, 0, 0), 0.02, 0.01};
+  walls.push_back(makeWallKernel(rim, {}));
+  Wall side;
+  side.name = "side";
+  side.shape = Plane{{0.0, 0.0, 0.0}, Eigen::Vector3d(1.0, 0.5, 0.0)};
+  walls.push_back(makeWallKernel(side, {}));
+  Wall rod;
+  rod.name = "rod";
+  rod.shape = Cylinder{{-0.01, 0.0, 0.0}, {0.02, 0.01, 0.03}, 0.008};
+  walls.push_back(makeWallKernel(rod, {}));
+  Wall post;
+  post.name = "post";
+  post.shape = Cylinder{{0.0, 0.0, 0.0}, {0.0, 0.0, 0.04}, 0.01};
+  walls.push_back(makeWallKernel(post, {}));
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.06, 0.06);
+  int culled = 0, early = 0;
+  for (WallKernel& w : walls) {
+    w.disp[0] = 0.003; w.disp[1] = -0.002; w.disp[2] = 0.001;
+    for (DepthMode depth : {DepthMode::Use, DepthMode::Ignore}) {
+      for (int k = 0; k < 4000; ++k) {
+        double x = u(rng), y = u(rng), z = u(rng);
+        SurfaceDistance exact = surfaceDistance(w, x, y, z, depth);
+        double gap = boxGap(w, x, y, z, depth);
+        // Outside, the gap is a lower bound; inside the solid, the point is inside the box.
+        if (exact.dist > 0.0) CHECK(gap <= exact.dist + 1e-15);
+        else CHECK(gap == 0.0);
+        if (gap > 0.007) ++culled;
+        const double cutoff = 0.005;
+        SurfaceDistance cut = surfaceDistance(w, x, y, z, depth, cutoff);
+        if (exact.dist < cutoff) {
+          CHECK(cut.dist == exact.dist);
+          CHECK(cut.nx == exact.nx);
+          CHECK(cut.ny == exact.ny);
+          CHECK(cut.nz == exact.nz);
+        } else {
+          CHECK(cut.dist >= cutoff);
+          if (cut.dist != exact.dist) ++early;
+        }
+      }
+    }
+  }
+  // Both shortcuts are taken (the test would pass vacuously otherwise).
+  CHECK(culled > 1000);
+  CHECK(early > 100);
 }
