@@ -171,20 +171,6 @@ WallKernel makeWallKernel(const Wall& wall, const ContactCoefficients& coeff) {
   return w;
 }
 
-double boxGap(const WallKernel& w, double cx, double cy, double cz, DepthMode depth) {
-  const double c[3] = {cx - w.disp[0], cy - w.disp[1], cz - w.disp[2]};
-  // 2D ignores prisms' depth and cylinders' caps: their box spans every z there.
-  const bool flat = depth == DepthMode::Ignore && w.depthFree;
-  if (flat && !w.boxBounds2D) return 0.0;
-  const int axes = flat ? 2 : 3;
-  double g2 = 0.0;
-  for (int a = 0; a < axes; ++a) {
-    double g = std::max({0.0, w.lo[a] - c[a], c[a] - w.hi[a]});
-    g2 += g * g;
-  }
-  return std::sqrt(g2);
-}
-
 SurfaceDistance solidDistance(const WallKernel& w, double cx, double cy, double cz, DepthMode depth, double cutoff) {
   switch (w.kind) {
     case WallKernel::Kind::Plane: return planeDistance(w, cx, cy, cz);

@@ -1,6 +1,8 @@
 #pragma once
 /// Walls flattened for the step loop: plain doubles (no Eigen in kernels) and the exact
 /// distance from a sphere centre to each shape's surface (faces, edges and vertices).
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -72,6 +74,18 @@ inline SurfaceDistance surfaceDistance(const WallKernel& w, double cx, double cy
 /// Distance from point c to the wall's bounding box at its current displacement (0 inside):
 /// a lower bound of surfaceDistance for points outside the solid, so walls whose box is
 /// further than a reach cannot be within it (the rebuild's cull before the exact distance).
-double boxGap(const WallKernel& w, double cx, double cy, double cz, DepthMode depth);
+inline double boxGap(const WallKernel& w, double cx, double cy, double cz, DepthMode depth) {
+  const double c[3] = {cx - w.disp[0], cy - w.disp[1], cz - w.disp[2]};
+  // 2D ignores prisms' depth and cylinders' caps: their box spans every z there.
+  const bool flat = depth == DepthMode::Ignore && w.depthFree;
+  if (flat && !w.boxBounds2D) return 0.0;
+  const int axes = flat ? 2 : 3;
+  double g2 = 0.0;
+  for (int a = 0; a < axes; ++a) {
+    double g = std::max({0.0, w.lo[a] - c[a], c[a] - w.hi[a]});
+    g2 += g * g;
+  }
+  return std::sqrt(g2);
+}
 
 }  // namespace dem

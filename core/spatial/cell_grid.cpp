@@ -126,6 +126,8 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
     far.reserve(padded(n) * 14);
   }
   std::size_t entries = 0;
+  const float* x0 = p.x0.data(); const float* y0 = p.y0.data(); const float* z0 = p.z0.data();
+  const float* rad = p.radius.data();
   for (std::size_t b = 0; b < blocks; ++b) {
     // The block's neighbours per particle, then laid out slot-major (padding: offset 0).
     std::size_t depth = 0;
@@ -138,32 +140,44 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
       std::int32_t cx = static_cast<std::int32_t>(key % dims_[0]);
       std::int32_t cy = static_cast<std::int32_t>((key / dims_[0]) % dims_[1]);
       std::int32_t cz = static_cast<std::int32_t>(key / dims_[0] / dims_[1]);
-      float xi = p.x0[i], yi = p.y0[i], zi = p.z0[i], ri = p.radius[i] + skin;
+      float xi = x0[i], yi = y0[i], zi = z0[i], ri = rad[i] + skin;
+      std::size_t cnt = 0;
       for (int dz = -zr; dz <= zr; ++dz) {
         std::int32_t z = cz + dz;
         if (z < 0 || z >= dims_[2]) continue;
         for (int dy = -1; dy <= 1; ++dy) {
           std::int32_t y = cy + dy;
           if (y < 0 || y >= dims_[1]) continue;
-          for (int dx = -1; dx <= 1; ++dx) {
-            std::int32_t x = cx + dx;
-            if (x < 0 || x >= dims_[0]) continue;
-            std::size_t c = (static_cast<std::size_t>(z) * dims_[1] + y) * dims_[0] + x;
-            for (std::uint32_t j = cellStart_[c]; j < cellStart_[c + 1]; ++j) {
-              if (j == i) continue;
-              float ddx = xi - p.x0[j], ddy = yi - p.y0[j], ddz = zi - p.z0[j];
-              float cut = ri + p.radius[j];
-              float d2 = ddx * ddx + ddy * ddy + ddz * ddz;
-              // The kernels skip d^2 = 0 (the padding's self-pairs): two grains at one point
-              // would pass through each other unnoticed, so they are refused here.
-              if (d2 == 0.0f)
+          // Cells x-1 .. x+1 of a row are consecutive keys, so their grains are one index
+          // range: scanned without a branch per grain (a neighbour is ~1 candidate in 4, which
+          // the branch predicted badly), in the same order as cell by cell.
+          const std::size_t row = (static_cast<std::size_t>(z) * dims_[1] + y) * dims_[0];
+          const std::uint32_t jb = cellStart_[row + static_cast<std::size_t>(std::max(cx - 1, 0))];
+          const std::uint32_t je = cellStart_[row + static_cast<std::size_t>(std::min(cx + 1, dims_[0] - 1)) + 1];
+          out.resize(cnt + (je - jb));
+          std::uint32_t* o = out.data();
+          bool coincide = false;
+          for (std::uint32_t j = jb; j < je; ++j) {
+            float ddx = xi - x0[j], ddy = yi - y0[j], ddz = zi - z0[j];
+            float cut = ri + rad[j];
+            float d2 = ddx * ddx + ddy * ddy + ddz * ddz;
+            const bool self = j == i;
+            coincide |= d2 == 0.0f && !self;
+            o[cnt] = j;
+            cnt += static_cast<std::size_t>(d2 < cut * cut && !self);
+          }
+          // The kernels skip d^2 = 0 (the padding's self-pairs): two grains at one point
+          // would pass through each other unnoticed, so they are refused here.
+          if (coincide)
+            for (std::uint32_t j = jb; j < je; ++j) {
+              float ddx = xi - x0[j], ddy = yi - y0[j], ddz = zi - z0[j];
+              if (j != i && ddx * ddx + ddy * ddy + ddz * ddz == 0.0f)
                 throw Error(fmt::format("grains {} and {} are at the same position ({}, {}, {}) m: two grains cannot coincide",
                                         p.id[i], p.id[j], xi, yi, zi));
-              if (d2 < cut * cut) out.push_back(j);
             }
-          }
         }
       }
+      out.resize(cnt);
       if (out.size() > std::numeric_limits<std::uint16_t>::max())
         throw Error(fmt::format("particle {} has {} neighbours within r + skin (at most 65535): is the skin or a radius far too large?",
                                 i, out.size()));
