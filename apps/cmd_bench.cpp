@@ -59,7 +59,7 @@ double startupRssBytes() {
 
 struct PackResult {
   std::size_t particles = 0;
-  int threads = 1;
+  int threads = 1, threadsUsed = 1;
   double pps = 0, nsPerContact = 0, contactsPerParticle = 0, bytesPerParticle = 0, rssPerParticle = 0;
   double settleWall = 0, dt = 0;
   std::uint64_t rebuilds = 0;
@@ -145,6 +145,7 @@ PackResult runPack(const BenchOptions& o, std::size_t n) {
   double pairContacts = static_cast<double>(d.contacts - d.wallContacts);
   r.particles = w.particles().size();
   r.threads = w.threads();
+  r.threadsUsed = w.threadsUsed();
   r.pps = np * o.steps / best;
   r.nsPerContact = best * 1e9 / o.steps / std::max(1.0, pairContacts);
   r.contactsPerParticle = pairContacts / np;
@@ -161,15 +162,16 @@ void benchPack(const BenchOptions& o) {
   startupRssBytes();
   PackResult r = runPack(o, o.n);
   if (o.json) {
-    std::printf("{\"bench\": \"pack\", \"particles\": %zu, \"steps\": %d, \"repeat\": %d, \"threads\": %d, \"kernel\": \"%s\", "
+    std::printf("{\"bench\": \"pack\", \"particles\": %zu, \"steps\": %d, \"repeat\": %d, \"threads\": %d, \"threads_used\": %d, \"kernel\": \"%s\", "
                 "\"arch\": \"%s\", \"friction\": %g, \"dt\": %g, \"particle_steps_per_s\": %.6g, \"ns_per_contact\": %.4g, "
                 "\"contacts_per_particle\": %.3f, \"bytes_per_particle\": %.1f, \"bytes_by_part\": %s, \"peak_rss_per_particle\": %.1f, \"startup_rss_mb\": %.1f, "
                 "\"rebuilds\": %llu, \"settle_s\": %g, \"settle_wall_s\": %.2f, \"state_hash\": \"%s\"}\n",
-                r.particles, o.steps, o.repeat, r.threads, o.kernel.c_str(), archName(), o.friction, r.dt, r.pps,
+                r.particles, o.steps, o.repeat, r.threads, r.threadsUsed, o.kernel.c_str(), archName(), o.friction, r.dt, r.pps,
                 r.nsPerContact, r.contactsPerParticle, r.bytesPerParticle, partsJson(r.parts, static_cast<double>(r.particles)).c_str(),
                 r.rssPerParticle, startupRssBytes() / 1048576.0, static_cast<unsigned long long>(r.rebuilds), o.settle, r.settleWall, r.hash.c_str());
   } else {
-    std::printf("build: kernel %s, arch %s, %d threads\n", o.kernel.c_str(), archName(), r.threads);
+    std::printf("build: kernel %s, arch %s, %d threads (%d used at this size)\n", o.kernel.c_str(), archName(), r.threads,
+                r.threadsUsed);
     std::printf("pack: %zu grains, friction %g, %d steps x %d repeats (min), dt %g s\n", r.particles, o.friction, o.steps,
                 o.repeat, r.dt);
     std::printf("  %.4g particle-steps/s, %.3g ns per contact, %.2f contacts per particle, %.0f bytes per particle "
@@ -198,12 +200,13 @@ void benchScaling(const BenchOptions& o) {
   std::printf("build: kernel %s, arch %s, %d threads, friction %g, settle %g s, %d steps x %d repeats (min)\n",
               o.kernel.c_str(), archName(), o.threads, o.friction, o.settle, o.steps, o.repeat);
   std::printf("start-up RSS %.1f MB (the binary and its libraries; included in peakRSS B/p)\n", startupRssBytes() / 1048576.0);
-  std::printf("%10s %16s %12s %12s %14s %12s %10s\n", "particles", "particle-steps/s", "ns/p-step", "contacts/p",
-              "state B/p", "peakRSS B/p", "rebuilds");
+  std::printf("%10s %16s %12s %12s %14s %12s %10s %8s\n", "particles", "particle-steps/s", "ns/p-step", "contacts/p",
+              "state B/p", "peakRSS B/p", "rebuilds", "threads");
   for (std::size_t n : sizes) {
     PackResult r = runPack(o, n);
-    std::printf("%10zu %16.4g %12.2f %12.2f %14.1f %12.1f %10llu\n", r.particles, r.pps, 1e9 / r.pps,
-                r.contactsPerParticle, r.bytesPerParticle, r.rssPerParticle, static_cast<unsigned long long>(r.rebuilds));
+    std::printf("%10zu %16.4g %12.2f %12.2f %14.1f %12.1f %10llu %8d\n", r.particles, r.pps, 1e9 / r.pps,
+                r.contactsPerParticle, r.bytesPerParticle, r.rssPerParticle, static_cast<unsigned long long>(r.rebuilds),
+                r.threadsUsed);
     std::fflush(stdout);
   }
 }

@@ -108,8 +108,10 @@ class World {
   int batchCount() const;
   /// Time of the release event (infinite when the scene has none).
   double releaseTime() const;
-  /// Threads used by the step loop.
+  /// Threads the step loop may use (setThreads).
   int threads() const { return threads_; }
+  /// Threads it uses at the current size: fewer for a small scene (threadsFor).
+  int threadsUsed() const { return threadsFor(p_.size(), threads_); }
   void setThreads(int n);
   /// Force kernel: SIMD (default) or the scalar reference; both give the same state.
   KernelKind kernel() const { return kernel_; }

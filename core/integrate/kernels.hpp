@@ -124,7 +124,8 @@ double kickDrift(StepContext& c) {
   const float* __restrict invMass = p.invMass.data();
   constexpr std::ptrdiff_t kSub = 256;
   double maxD2 = 0.0;
-#pragma omp parallel for schedule(static) num_threads(c.threads) reduction(max : maxD2) if (n >= StepContext::kParallelMinParticles)
+  const int threads = threadsFor(static_cast<std::size_t>(n), c.threads);
+#pragma omp parallel for schedule(static) num_threads(threads) reduction(max : maxD2) if (threads > 1)
   for (std::ptrdiff_t c0 = 0; c0 < n; c0 += kSub) {
     const std::ptrdiff_t c1 = std::min(n, c0 + kSub);
     double d2buf[kSub];
@@ -424,7 +425,8 @@ ForceTotals computeForcesOver(StepContext& c, const Off* off) {
   const float quantum = L.frame.quantum;
   const PairRecord* rec = L.rec.data();
   const SpinRecord* spin = L.spin.data();
-#pragma omp parallel for schedule(static) num_threads(c.threads) if (static_cast<std::ptrdiff_t>(n) >= StepContext::kParallelMinParticles)
+  const int threads = threadsFor(n, c.threads);
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
   for (std::ptrdiff_t ch = 0; ch < static_cast<std::ptrdiff_t>(chunks); ++ch) {
     ForceTotals acc;
     const std::size_t begin = static_cast<std::size_t>(ch) * kChunk, end = std::min(n, begin + kChunk);
@@ -505,7 +507,8 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
   const std::uint32_t* __restrict blockStart = L.blockStart.data();
   float* __restrict hsx = L.sx.data(); float* __restrict hsy = L.sy.data(); float* __restrict hsz = L.sz.data();
   static_assert(kChunk % kBlock == 0 && kBlock % kLanes == 0);
-#pragma omp parallel for schedule(static) num_threads(c.threads) if (static_cast<std::ptrdiff_t>(n) >= StepContext::kParallelMinParticles)
+  const int threads = threadsFor(n, c.threads);
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
   for (std::ptrdiff_t ch = 0; ch < static_cast<std::ptrdiff_t>(chunks); ++ch) {
     ForceTotals acc;
     const std::size_t b0 = static_cast<std::size_t>(ch) * (kChunk / kBlock);

@@ -46,12 +46,23 @@ struct StepContext {
   /// The force kernels end with the step's second half kick of each particle (fused: no pass of
   /// its own). Off for the forces at the start of a run.
   bool kick = false;
-  /// Below this many particles the loops run on the calling thread: fork/join would cost more.
-  static constexpr std::ptrdiff_t kParallelMinParticles = 4096;
 };
 
 /// Fixed chunk of particles whose partial sums are reduced in order (thread-count independent).
 inline constexpr std::size_t kChunk = 1024;
+/// Chunks of work a thread needs before one more thread pays for its wake-ups.
+inline constexpr std::size_t kChunksPerThread = 3;
+
+/// Threads the loops over n particles use: at most `threads`, and one per kChunksPerThread
+/// chunks, so a small scene does not wake threads it cannot keep busy. Measured on the 2-core
+/// dev machine (VM: a passive thread's wake-up costs ~20 us, two per step): the dryer's 4500
+/// grains (5 chunks) ran 8.1-9.2k steps/s on 2 threads, 10.8-11.3k on 1; a 10k bed gained
+/// 1.37x from the second thread. Results do not depend on it (fixed chunks, ordered sums).
+inline int threadsFor(std::size_t n, int threads) {
+  const std::size_t chunks = (n + kChunk - 1) / kChunk;
+  const std::size_t most = std::max<std::size_t>(1, chunks / kChunksPerThread);
+  return static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(std::max(1, threads)), most));
+}
 
 /// Which force kernel a world runs: the scalar reference or the SIMD one (same results).
 enum class KernelKind : std::uint8_t { Scalar, Simd };

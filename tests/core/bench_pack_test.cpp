@@ -22,6 +22,7 @@ TEST_CASE("bench: packing throughput at small size, scalar vs SIMD, 1 vs 2 threa
       World w(packingScene(po));
       w.setKernel(c.kind);
       w.setThreads(c.threads);
+      REQUIRE(w.threadsUsed() == c.threads);
       for (int k = 0; k < 200; ++k) w.step();  // warm-up
       auto t0 = std::chrono::steady_clock::now();
       for (int k = 0; k < 400; ++k) w.step();

@@ -196,7 +196,7 @@ TEST_CASE("simd kernel: 1 and 2 threads give the same forces and the same state 
   // Whole worlds: the packing with friction, SIMD vs scalar and 1 vs 2 threads.
   for (double mu : {0.0, 0.5}) {
     PackingOptions po;
-    po.particles = 5000;
+    po.particles = 7000;  // 7 chunks: two threads used (threadsFor)
     po.friction = mu;
     std::uint64_t hash[3];
     int k = 0;
@@ -204,6 +204,7 @@ TEST_CASE("simd kernel: 1 and 2 threads give the same forces and the same state 
       World w(packingScene(po));
       w.setKernel(kind);
       w.setThreads(threads);
+      REQUIRE(w.threadsUsed() == threads);
       // The packing starts as a touching bed (~4.7 contacts per grain): every step has contacts.
       for (int s = 0; s < 600; ++s) w.step();
       CHECK(w.diagnostics().contacts > w.particles().size());

@@ -107,6 +107,16 @@ TEST_CASE("checkpoint reader refuses files that are not checkpoints", "[checkpoi
   CHECK_NOTHROW(World::readCheckpoint(good));
 }
 
+TEST_CASE("small scenes use fewer threads: one per three chunks of 1024 grains", "[threads]") {
+  CHECK(threadsFor(0, 4) == 1);
+  CHECK(threadsFor(4500, 2) == 1);   // the dryer: a second thread cost more than it gained
+  CHECK(threadsFor(6144, 2) == 2);
+  CHECK(threadsFor(10000, 16) == 3);
+  CHECK(threadsFor(50000, 16) == 16);
+  CHECK(threadsFor(200000, 1) == 1);
+  CHECK(threadsFor(200000, 0) == 1);  // never below one
+}
+
 TEST_CASE("golden state hash: 1 and 2 threads give the same state", "[threads]") {
   for (double mu : {0.0, 0.5}) {
     PackingOptions po;
@@ -116,6 +126,7 @@ TEST_CASE("golden state hash: 1 and 2 threads give the same state", "[threads]")
     for (int t = 1; t <= 2; ++t) {
       World w(packingScene(po));
       w.setThreads(t);
+      REQUIRE(w.threadsUsed() == t);
       for (int k = 0; k < 600; ++k) w.step();
       hash[t - 1] = w.stateHash();
     }
