@@ -175,7 +175,7 @@ void info(const std::string& path, bool json) {
   std::printf("dt           %.4g s (stable limit %.4g s, %.1f steps per contact)\n", ts.dt, ts.dtStable, ts.contactTime / ts.dt);
   std::printf("memory       ~%.0f bytes per particle, ~%.1f MB in all\n", perParticle, perParticle * planned / 1e6);
   std::printf("kernels      %s, %d threads", archName(), w.threads());
-  if (w.threadsUsed() < w.threads())
+  if (w.threadsUsed() < w.threads() && w.particles().size() > 0)
     std::printf(" (%d at the first %zu grains: one thread per %zu chunks of %zu)", w.threadsUsed(), w.particles().size(),
                 kChunksPerThread, kChunk);
   std::printf("\n");

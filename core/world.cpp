@@ -393,9 +393,9 @@ void World::rebuild(bool sort) {
       const double y = static_cast<double>(p_.y0[i]) + (k.disp[1] - d0[1]);
       const double z = static_cast<double>(p_.z0[i]) + (k.disp[2] - d0[2]);
       // The box first: most grains are far from most obstacles (the dryer's pipes), and the
-      // box is a lower bound of the distance, so the cull changes no candidate (margin for
-      // rounding).
-      if (boxGap(k, x, y, z, depth) > reach * (1.0 + 1e-9) + 1e-12) continue;
+      // box is a lower bound of the distance, so the cull changes no candidate (the margin
+      // covers the exact distance's rounding, which grows with the coordinates).
+      if (boxGap(k, x, y, z, depth) > reach * (1.0 + 1e-9) + 1e-12 * (1.0 + std::abs(x) + std::abs(y) + std::abs(z))) continue;
       if (surfaceDistance(k, x, y, z, depth).dist < reach)
         wallIndex_.push_back(static_cast<std::uint16_t>(w));
     }

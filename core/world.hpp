@@ -91,7 +91,7 @@ class World {
   std::uint64_t rebuilds() const { return rebuilds_; }
   /// Bytes held by tangential history (0 unless friction is an effect).
   std::size_t historyBytes() const { return stateParts().history; }
-  /// Bytes held by particle columns, neighbour list and history.
+  /// Bytes held by the state: every part of StateBytes.
   std::size_t stateBytes() const { return stateParts().total(); }
   /// The same by part (capacities), so a user can see where a grain's bytes go.
   StateBytes stateParts() const;

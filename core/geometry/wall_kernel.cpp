@@ -46,8 +46,10 @@ SurfaceDistance prismDistance(const WallKernel& w, double cx, double cy, double 
     if (s > worst) { worst = s; worstEdge = e; }
   }
   // The distance is at least the largest edge-line distance (the polygon lies inside every
-  // edge's half-plane): at or beyond the cutoff, that bound is the answer.
-  if (worst >= cutoff) return {worst, w.enx[worstEdge], w.eny[worstEdge], 0.0};
+  // edge's half-plane): at or beyond the cutoff, that bound is the answer. (A step's contact is
+  // off either way: float(worst) >= r_i. Bit-identical to the exact path unless the exact
+  // distance's rounding, ~|x| * 1e-16, reaches half a float ulp of r, i.e. |x| ~ 1e8 r.)
+  if (worst > 0.0 && worst >= cutoff) return {worst, w.enx[worstEdge], w.eny[worstEdge], 0.0};
   bool useZ = depth == DepthMode::Use;
   double qz = useZ ? std::clamp(cz, w.z0, w.z1) : cz;
   if (worst <= 0.0 && qz == cz) {
@@ -152,7 +154,8 @@ WallKernel makeWallKernel(const Wall& wall, const ContactCoefficients& coeff) {
     w.lo[0] = *std::min_element(w.vx.begin(), w.vx.end()); w.hi[0] = *std::max_element(w.vx.begin(), w.vx.end());
     w.lo[1] = *std::min_element(w.vy.begin(), w.vy.end()); w.hi[1] = *std::max_element(w.vy.begin(), w.vy.end());
     w.lo[2] = w.z0; w.hi[2] = w.z1;
-    w.depthFree = true;  } else {
+    w.depthFree = true;
+  } else {
     const auto& cy = std::get<Cylinder>(wall.shape);
     w.kind = WallKernel::Kind::Cylinder;
     Eigen::Vector3d axis = cy.b - cy.a;

@@ -55,7 +55,7 @@ WallKernel makeWallKernel(const Wall& wall, const ContactCoefficients& coeff);
 SurfaceDistance solidDistance(const WallKernel& w, double cx, double cy, double cz, DepthMode depth, double cutoff);
 
 /// Distance from point c to the wall's surface at its current displacement. Where the exact
-/// distance is cutoff or more, a prism may return sooner with a lower bound that is still at
+/// distance is cutoff (> 0) or more, a prism may return sooner with a lower bound that is still at
 /// least cutoff (the step's wall contacts pass the radius: a grain within the skin of a pipe
 /// but not touching it skips the nearest-edge search). Inline for unbounded planes (the
 /// dryer's side walls: most of a step's wall candidates), where the call cost more than the

@@ -151,6 +151,10 @@ TEST_CASE("wall culls are exact: the box gap bounds the distance, the cutoff kee
   // so both must agree with the exact distance wherever it decides a contact.
   std::vector<WallKernel> walls;
   walls.push_back(lozenge(0.025));
+  Wall column;  // a prism through all z
+  column.name = "column";
+  column.shape = Prism{{{-0.01, -0.02}, {0.02, -0.01}, {0.01, 0.02}}};
+  walls.push_back(makeWallKernel(column, {}));
   Wall rim;
   rim.name = "shelf";
   rim.shape = Plane{{0.01, 0.02, 0.0}, Eigen::Vector3d(0.3, 1.0, 0.2), Eigen::Vector3d(1, 0, 0), 0.02, 0.01};
@@ -169,7 +173,7 @@ TEST_CASE("wall culls are exact: the box gap bounds the distance, the cutoff kee
   walls.push_back(makeWallKernel(post, {}));
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-0.06, 0.06);
-  int culled = 0, early = 0;
+  int culled[2] = {0, 0}, early = 0;
   for (WallKernel& w : walls) {
     w.disp[0] = 0.003; w.disp[1] = -0.002; w.disp[2] = 0.001;
     for (DepthMode depth : {DepthMode::Use, DepthMode::Ignore}) {
@@ -180,7 +184,7 @@ TEST_CASE("wall culls are exact: the box gap bounds the distance, the cutoff kee
         // Outside, the gap is a lower bound; inside the solid, the point is inside the box.
         if (exact.dist > 0.0) CHECK(gap <= exact.dist + 1e-15);
         else CHECK(gap == 0.0);
-        if (gap > 0.007) ++culled;
+        if (gap > 0.007) ++culled[depth == DepthMode::Use ? 0 : 1];
         const double cutoff = 0.005;
         SurfaceDistance cut = surfaceDistance(w, x, y, z, depth, cutoff);
         if (exact.dist < cutoff) {
@@ -190,12 +194,14 @@ TEST_CASE("wall culls are exact: the box gap bounds the distance, the cutoff kee
           CHECK(cut.nz == exact.nz);
         } else {
           CHECK(cut.dist >= cutoff);
+          CHECK(cut.dist <= exact.dist + 1e-15);  // an early answer is a lower bound
           if (cut.dist != exact.dist) ++early;
         }
       }
     }
   }
   // Both shortcuts are taken (the test would pass vacuously otherwise).
-  CHECK(culled > 1000);
+  CHECK(culled[0] > 1000);
+  CHECK(culled[1] > 1000);
   CHECK(early > 100);
 }
