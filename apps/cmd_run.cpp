@@ -42,6 +42,13 @@ void applyOverrides(SceneSpec& s, const RunOptions& o) {
   if (o.threads >= 0) s.simulation.threads = o.threads;
 }
 
+/// "; N at the <when> G grains (...)" when a small scene uses fewer threads than it may, else "".
+std::string threadsNote(const World& w, const char* when) {
+  if (w.threadsUsed() >= w.threads() || w.particles().size() == 0) return {};
+  return fmt::format("; {} at the {} {} grains (one thread per {} chunks of {})", w.threadsUsed(), when, w.particles().size(),
+                     kChunksPerThread, kChunk);
+}
+
 void run(const RunOptions& o) {
   // Everything is validated before the first byte is written.
   std::optional<World> world;
@@ -130,12 +137,8 @@ void run(const RunOptions& o) {
   Diagnostics d = w.diagnostics();
   std::printf("scene %s: t = %.4f s, %llu steps (dt = %.3g s), %zu grains, %zu discharged\n", w.spec().name.c_str(), w.time(),
               static_cast<unsigned long long>(steps), w.timeStep().dt, w.particles().size(), w.exits().size());
-  std::printf("speed: %.0f steps/s, %.3g particle-steps/s on %d threads (%s kernels)", steps / std::max(simWall, 1e-9),
-              particleSteps / std::max(simWall, 1e-9), w.threads(), archName());
-  if (w.threadsUsed() < w.threads())
-    std::printf("; %d at the final %zu grains (one thread per %zu chunks of %zu)", w.threadsUsed(), w.particles().size(),
-                kChunksPerThread, kChunk);
-  std::printf("\n");
+  std::printf("speed: %.0f steps/s, %.3g particle-steps/s on %d threads (%s kernels)%s\n", steps / std::max(simWall, 1e-9),
+              particleSteps / std::max(simWall, 1e-9), w.threads(), archName(), threadsNote(w, "final").c_str());
   std::printf("wall time %.1f s: simulation %.0f %%", wall, 100.0 * simWall / std::max(wall, 1e-9));
   if (frames) frames->printShares(wall);
   std::printf(", output %.0f %%\n", 100.0 * (wall - simWall - (frames ? frames->seconds() : 0.0)) / std::max(wall, 1e-9));
@@ -174,11 +177,7 @@ void info(const std::string& path, bool json) {
   std::printf("contact time %.4g s (shortest family)\n", ts.contactTime);
   std::printf("dt           %.4g s (stable limit %.4g s, %.1f steps per contact)\n", ts.dt, ts.dtStable, ts.contactTime / ts.dt);
   std::printf("memory       ~%.0f bytes per particle, ~%.1f MB in all\n", perParticle, perParticle * planned / 1e6);
-  std::printf("kernels      %s, %d threads", archName(), w.threads());
-  if (w.threadsUsed() < w.threads() && w.particles().size() > 0)
-    std::printf(" (%d at the first %zu grains: one thread per %zu chunks of %zu)", w.threadsUsed(), w.particles().size(),
-                kChunksPerThread, kChunk);
-  std::printf("\n");
+  std::printf("kernels      %s, %d threads%s\n", archName(), w.threads(), threadsNote(w, "first").c_str());
 }
 
 }  // namespace

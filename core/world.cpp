@@ -345,12 +345,9 @@ void World::rebuild(bool sort) {
       }
     });
     wallKept.collect(nKept, [&](std::size_t i, auto&& emit) {
-      auto g = std::lower_bound(wallGrain_.begin(), wallGrain_.end(), static_cast<std::uint32_t>(i));
-      if (g != wallGrain_.end() && *g == i) {
-        std::size_t k = static_cast<std::size_t>(g - wallGrain_.begin());
-        for (std::uint32_t s = wallStart_[k]; s < wallStart_[k + 1]; ++s)
-          if (wsx_[s] != 0.0f || wsy_[s] != 0.0f || wsz_[s] != 0.0f) emit(wallIndex_[s], wsx_[s], wsy_[s], wsz_[s]);
-      }
+      const auto [s0, s1] = wallSlots(i);
+      for (std::uint32_t s = s0; s < s1; ++s)
+        if (wsx_[s] != 0.0f || wsy_[s] != 0.0f || wsz_[s] != 0.0f) emit(wallIndex_[s], wsx_[s], wsy_[s], wsz_[s]);
     });
     releaseMemory(list_.sx); releaseMemory(list_.sy); releaseMemory(list_.sz);
     releaseMemory(wsx_); releaseMemory(wsy_); releaseMemory(wsz_);
@@ -409,10 +406,7 @@ void World::rebuild(bool sort) {
     std::size_t slots = list_.historySlots(), wslots = wallIndex_.size();
     list_.sx.assign(slots, 0.0f); list_.sy.assign(slots, 0.0f); list_.sz.assign(slots, 0.0f);
     wsx_.assign(wslots, 0.0f); wsy_.assign(wslots, 0.0f); wsz_.assign(wslots, 0.0f);
-    std::size_t g = 0;  // wall grains are ascending: a cursor follows i
     for (std::size_t i = 0; i < n; ++i) {
-      while (g < wallGrain_.size() && wallGrain_[g] < i) ++g;
-      const bool hasWalls = g < wallGrain_.size() && wallGrain_[g] == i;
       std::size_t old = order[i];
       if (!survivors.empty()) old = survivors[old];
       if (old >= nKept) continue;  // emitted since the last build: no history yet
@@ -425,14 +419,22 @@ void World::rebuild(bool sort) {
             break;
           }
       }
-      for (std::uint32_t e = wallKept.start[old]; e < wallKept.start[old + 1] && hasWalls; ++e) {
+      const auto [s0, s1] = wallSlots(i);
+      for (std::uint32_t e = wallKept.start[old]; e < wallKept.start[old + 1]; ++e) {
         const KeptSlip& k = wallKept.entries[e];
-        for (std::uint32_t s = wallStart_[g]; s < wallStart_[g + 1]; ++s)
+        for (std::uint32_t s = s0; s < s1; ++s)
           if (wallIndex_[s] == k.partner) { wsx_[s] = k.sx; wsy_[s] = k.sy; wsz_[s] = k.sz; break; }
       }
     }
   }
   needRebuild_ = false;
+}
+
+std::pair<std::uint32_t, std::uint32_t> World::wallSlots(std::size_t i) const {
+  auto g = std::lower_bound(wallGrain_.begin(), wallGrain_.end(), static_cast<std::uint32_t>(i));
+  if (g == wallGrain_.end() || *g != i) return {0, 0};
+  const auto k = static_cast<std::size_t>(g - wallGrain_.begin());
+  return {wallStart_[k], wallStart_[k + 1]};
 }
 
 StepContext World::stepContext(bool kick) {

@@ -2,6 +2,7 @@
 /// The engine's API: a World built from a scene, advanced one step at a time.
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -132,6 +133,8 @@ class World {
   /// Records outlet exits and removes grains below remove_below; true when any were removed
   /// (their flags stay in removeFlags_).
   bool applyOutlet();
+  /// Wall candidate slots [first, second) of particle i (empty without candidates).
+  std::pair<std::uint32_t, std::uint32_t> wallSlots(std::size_t i) const;
   /// Views of the state for the step kernels (kick: the force pass ends with the second half kick).
   StepContext stepContext(bool kick);
   void computeForces(bool kick);
