@@ -15,6 +15,7 @@
 # The settled packs are made natively (2 threads) first; 1M takes ~2 minutes to settle, and
 # ~40 s per cachegrind run.
 set -eu
+case "${1:-}" in -h|--help) awk 'NR > 1 && !/^#/ { exit } NR > 1 { sub(/^# ?/, ""); print }' "$0"; exit 0 ;; esac
 MU=${1:-0}
 [ $# -gt 0 ] && shift
 SIZES=${*:-10000 100000 1000000}
