@@ -354,7 +354,6 @@ void World::rebuild(bool sort) {
   }
   // The records are repacked after every build; freed here, they do not add to its peak.
   releaseMemory(list_.rec);
-  releaseMemory(list_.spin);
   // Storage index after the sort -> index the kept history was collected at.
   std::vector<ParticleIndex> order;
   std::vector<std::uint32_t> survivors;  // index after the outlet's removal -> before (if any removed)
@@ -534,7 +533,7 @@ void World::advanceTo(double t) {
 StateBytes World::stateParts() const {
   StateBytes b;
   b.particles = p_.bytes();
-  b.records = list_.rec.capacity() * sizeof(PairRecord) + list_.spin.capacity() * sizeof(SpinRecord);
+  b.records = list_.rec.capacity() * sizeof(PairRecord);
   b.list = list_.count.capacity() * sizeof(list_.count[0]) + list_.blockStart.capacity() * sizeof(list_.blockStart[0]) +
            list_.offsetBytes();
   b.history = (list_.sx.capacity() + list_.sy.capacity() + list_.sz.capacity() + wsx_.capacity() + wsy_.capacity() +
@@ -580,8 +579,9 @@ Diagnostics World::diagnostics() const {
     double v2 = p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i];
     d.kineticEnergy += 0.5 * m * v2;
     if (p_.hasRotation()) {
-      double wx = p_.wx[i], wy = p_.wy[i], wz = p_.wz[i];
-      d.kineticEnergy += 0.5 * (wx * wx + wy * wy + wz * wz) / static_cast<double>(p_.invInertia[i]);
+      const SpinRecord& s = p_.spin[i];
+      double wx = s.wx, wy = s.wy, wz = s.wz;
+      d.kineticEnergy += 0.5 * (wx * wx + wy * wy + wz * wz) / static_cast<double>(s.invInertia);
     }
   }
   d.maxOverlap = lastMaxOverlap_;

@@ -9,7 +9,8 @@
 /// contactForce<E, T> in the same order per particle, so they agree bit for bit (tested); walls
 /// stay scalar and shared (a few contacts per wall-touching grain, not worth lanes). A step is
 /// two passes: kickDrift (half kick, drift, records refreshed) and the force pass, which ends
-/// each particle with its second half kick (c.kick).
+/// each particle with its second half kick (c.kick); with friction the spins' half kick follows
+/// the whole pass (kickSpins), because rows read each partner's w from its spin record.
 ///
 /// Measured (Zen 5, AVX-512, 16 lanes, settled 50k fcc bed, 1 thread; assets/bench/zen5-2core):
 /// with double positions in two records per partner, 3.8e7 particle-steps/s; with one record
@@ -58,6 +59,22 @@ inline void accelerationOf(float fx, float fy, float fz, float invMass, double g
   if constexpr (E.has(Effect::Gravity)) { ax += gx; ay += gy; az += gz; }
 }
 
+/// Half kick of the angular velocities of particles [i0, i1), w += dt/2 t / I, in their spin
+/// records: the drift's and the fused kick's (the same operations).
+inline void spinKick(Particles& p, float hf, std::size_t i0, std::size_t i1) {
+  // Raw views: through the vectors the stores could alias their data pointers and the loop
+  // stayed scalar.
+  SpinRecord* __restrict s = p.spin.data();
+  const float* __restrict tx = p.tx.data(); const float* __restrict ty = p.ty.data(); const float* __restrict tz = p.tz.data();
+#pragma omp simd
+  for (std::size_t i = i0; i < i1; ++i) {
+    float ii = s[i].invInertia;
+    s[i].wx += hf * tx[i] * ii;
+    s[i].wy += hf * ty[i] * ii;
+    s[i].wz += hf * tz[i] * ii;
+  }
+}
+
 /// Fills the packed records from the columns (after a build: new order, count or frame). The
 /// records are the only home of the velocity the damping terms see, u (no column of its own:
 /// 12 bytes a grain less, 24 less streamed by every drift). Where a drift has just run
@@ -70,8 +87,6 @@ inline void packRecords(const StepContext& c) {
   const std::size_t np = p.paddedSize();
   const PositionFrame& fr = L.frame;
   L.rec.resize(np);
-  const bool rot = p.hasRotation();
-  L.spin.resize(rot ? np : 0);
   const double h = 0.5 * c.dt;
   const double gx = c.gravity[0], gy = c.gravity[1], gz = c.gravity[2];
   for (std::size_t i = 0; i < np; ++i) {
@@ -86,7 +101,6 @@ inline void packRecords(const StepContext& c) {
       r.uy = static_cast<float>(p.vy[i] + h * ay);
       if constexpr (!E.has(Effect::Planar2D)) r.uz = static_cast<float>(p.vz[i] + h * az);
     }
-    if (rot) L.spin[i] = {p.radius[i] * p.wx[i], p.radius[i] * p.wy[i], p.radius[i] * p.wz[i], 0.0f};
   }
   L.packed = true;
   L.packedN = p.size();
@@ -104,12 +118,10 @@ double kickDrift(StepContext& c) {
   // Records not packed for this order and count (a restart, grains just emitted) are packed
   // first; the drift then overwrites their positions and u.
   PairRecord* rec = nullptr;
-  SpinRecord* spin = nullptr;
   PositionFrame frame;
   if (c.list) {
     if (!c.list->packed || c.list->packedN != p.size()) packRecords<E>(c);
     rec = c.list->rec.data();
-    spin = c.list->spin.data();
     frame = c.list->frame;
   }
   const double ox = frame.origin[0], oy = frame.origin[1], oz = frame.origin[2], qs = frame.scale;
@@ -131,7 +143,6 @@ double kickDrift(StepContext& c) {
     double d2buf[kSub];
     alignas(64) std::int32_t qxb[kSub], qyb[kSub], qzb[kSub];
     alignas(64) float uxb[kSub], uyb[kSub], uzb[kSub];
-    alignas(64) float rwb[3][kSub];
 #pragma omp simd
     for (std::ptrdiff_t i = c0; i < c1; ++i) {
       double ax, ay, az;
@@ -162,23 +173,7 @@ double kickDrift(StepContext& c) {
       qyb[i - c0] = PositionFrame::clampedTrunc((y[i] - oy) * qs);
       qzb[i - c0] = PositionFrame::clampedTrunc((z[i] - oz) * qs);
     }
-    if constexpr (E.has(Effect::Friction)) {
-      const float hf = static_cast<float>(h);
-      float* __restrict wx = p.wx.data(); float* __restrict wy = p.wy.data(); float* __restrict wz = p.wz.data();
-      const float* __restrict tx = p.tx.data(); const float* __restrict ty = p.ty.data(); const float* __restrict tz = p.tz.data();
-      const float* __restrict invI = p.invInertia.data();
-      const float* __restrict rad = p.radius.data();
-#pragma omp simd
-      for (std::ptrdiff_t i = c0; i < c1; ++i) {
-        float ii = invI[i];
-        wx[i] += hf * tx[i] * ii;
-        wy[i] += hf * ty[i] * ii;
-        wz[i] += hf * tz[i] * ii;
-        rwb[0][i - c0] = rad[i] * wx[i];
-        rwb[1][i - c0] = rad[i] * wy[i];
-        rwb[2][i - c0] = rad[i] * wz[i];
-      }
-    }
+    if constexpr (E.has(Effect::Friction)) spinKick(p, static_cast<float>(h), static_cast<std::size_t>(c0), static_cast<std::size_t>(c1));
     // The largest displacement, and whether any is NaN (reported as +inf so the caller sees it).
     double m = maxD2;
     int nan = 0;
@@ -189,17 +184,15 @@ double kickDrift(StepContext& c) {
       nan |= d2 != d2;
     }
     maxD2 = nan ? std::numeric_limits<double>::infinity() : m;
-    if (rec) {
-      storeRecords(rec + c0, c1 - c0, qxb, qyb, qzb, p.radius.data() + c0, invMass + c0, uxb, uyb, uzb);
-      if constexpr (E.has(Effect::Friction)) storeSpin(spin + c0, c1 - c0, rwb[0], rwb[1], rwb[2]);
-    }
+    if (rec) storeRecords(rec + c0, c1 - c0, qxb, qyb, qzb, p.radius.data() + c0, invMass + c0, uxb, uyb, uzb);
   }
   return std::sqrt(maxD2);
 }
 
-/// Second half kick of particles [i0, i1), fused into the force kernels (c.kick): the forces
-/// of a particle are final once its own row and its walls are summed, so the kick needs no pass
-/// of its own. Shared by both kernels (same operations per particle).
+/// Second half kick of the velocities of particles [i0, i1), fused into the force kernels
+/// (c.kick): the forces of a particle are final once its own row and its walls are summed, so
+/// the kick needs no pass of its own (the records, not v, are what other rows read). Shared by
+/// both kernels (same operations per particle).
 template <EffectSet E>
 inline void kickRange(StepContext& c, std::size_t i0, std::size_t i1) {
   Particles& p = *c.p;
@@ -216,20 +209,23 @@ inline void kickRange(StepContext& c, std::size_t i0, std::size_t i1) {
     vy[i] += h * ay;
     if constexpr (!E.has(Effect::Planar2D)) vz[i] += h * az;
   }
-  if constexpr (E.has(Effect::Friction)) {
-    // Raw views here too: through the vectors the stores could alias their data pointers and
-    // the loop stayed scalar.
-    const float hf = static_cast<float>(h);
-    float* __restrict wx = p.wx.data(); float* __restrict wy = p.wy.data(); float* __restrict wz = p.wz.data();
-    const float* __restrict tx = p.tx.data(); const float* __restrict ty = p.ty.data(); const float* __restrict tz = p.tz.data();
-    const float* __restrict invI = p.invInertia.data();
-#pragma omp simd
-    for (std::size_t i = i0; i < i1; ++i) {
-      float ii = invI[i];
-      wx[i] += hf * tx[i] * ii;
-      wy[i] += hf * ty[i] * ii;
-      wz[i] += hf * tz[i] * ii;
-    }
+  // The spins' half kick waits for the whole pass (kickSpins): later rows still read w.
+}
+
+/// The second half kick of every grain's angular velocity, after the force pass: the kernels
+/// read each partner's w from its spin record, so a grain's w may change only once no row can
+/// read it any more. Padding lanes have 1/I = 0 and stay at rest.
+template <EffectSet E>
+inline void kickSpins(StepContext& c) {
+  Particles& p = *c.p;
+  const std::size_t n = p.size();
+  const float hf = static_cast<float>(0.5 * c.dt);
+  const int threads = threadsFor(n, c.threads);
+  const std::ptrdiff_t chunks = static_cast<std::ptrdiff_t>((n + kChunk - 1) / kChunk);
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
+  for (std::ptrdiff_t ch = 0; ch < chunks; ++ch) {
+    const std::size_t i0 = static_cast<std::size_t>(ch) * kChunk;
+    spinKick(p, hf, i0, std::min(n, i0 + kChunk));
   }
 }
 
@@ -346,7 +342,7 @@ inline void addWalls(StepContext& c, std::size_t g, float dt, ForceTotals& acc) 
   const PairRecord& me = c.list->rec[i];  // u lives in the records only
   const float vxi = me.ux, vyi = me.uy, vzi = me.uz;
   float wxi = 0, wyi = 0, wzi = 0;
-  if constexpr (E.has(Effect::Friction)) { wxi = p.wx[i]; wyi = p.wy[i]; wzi = p.wz[i]; }
+  if constexpr (E.has(Effect::Friction)) { wxi = p.spin[i].wx; wyi = p.spin[i].wy; wzi = p.spin[i].wz; }
   float fx = p.fx[i], fy = p.fy[i], fz = p.fz[i], tx = 0, ty = 0, tz = 0;
   if constexpr (E.has(Effect::Friction)) { tx = p.tx[i]; ty = p.ty[i]; tz = p.tz[i]; }
   for (std::uint32_t s = c.wallStart[g]; s < c.wallStart[g + 1]; ++s) {
@@ -424,7 +420,7 @@ ForceTotals computeForcesOver(StepContext& c, const Off* off) {
   const float dt = static_cast<float>(c.dt);
   const float quantum = L.frame.quantum;
   const PairRecord* rec = L.rec.data();
-  const SpinRecord* spin = L.spin.data();
+  const SpinRecord* spin = p.spin.data();
   const int threads = threadsFor(n, c.threads);
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
   for (std::ptrdiff_t ch = 0; ch < static_cast<std::ptrdiff_t>(chunks); ++ch) {
@@ -435,7 +431,7 @@ ForceTotals computeForcesOver(StepContext& c, const Off* off) {
       const PairRecord& me = rec[i];
       const float ri = me.radius, imi = me.invMass;
       float rwxi = 0, rwyi = 0, rwzi = 0;
-      if constexpr (E.has(Effect::Friction)) { rwxi = spin[i].wx; rwyi = spin[i].wy; rwzi = spin[i].wz; }
+      if constexpr (E.has(Effect::Friction)) { rwxi = ri * spin[i].wx; rwyi = ri * spin[i].wy; rwzi = ri * spin[i].wz; }
       for (std::size_t k = 0; k < L.neighbors(i); ++k) {
         const std::size_t hs = L.historySlot(i, k);  // slot-major entry, shared with the SIMD kernel
         const std::size_t j = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(i) + off[hs]);
@@ -458,7 +454,7 @@ ForceTotals computeForcesOver(StepContext& c, const Off* off) {
         float sx = 0, sy = 0, sz = 0;
         if constexpr (E.has(Effect::Friction)) {
           const SpinRecord& w = spin[j];
-          qx = rwxi + w.wx; qy = rwyi + w.wy; qz = rwzi + w.wz;
+          qx = rwxi + o.radius * w.wx; qy = rwyi + o.radius * w.wy; qz = rwzi + o.radius * w.wz;
           sx = L.sx[hs]; sy = L.sy[hs]; sz = L.sz[hs];
         }
         contactForce<E, float>(c.pp, dt, mEff, overlap, nx, ny, nz, me.ux - o.ux, me.uy - o.uy, me.uz - o.uz, qx,
@@ -473,6 +469,8 @@ ForceTotals computeForcesOver(StepContext& c, const Off* off) {
     finishRange<E>(c, begin, end, dt, acc);
     part[static_cast<std::size_t>(ch)] = acc;
   }
+  if constexpr (E.has(Effect::Friction))
+    if (c.kick) kickSpins<E>(c);
   return reduceChunks(part, chunks);
 }
 
@@ -501,7 +499,7 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
   // every row reload and re-broadcast the coefficients.
   const ContactCoefficients pp = c.pp;
   const PairRecord* rec = L.rec.data();
-  const SpinRecord* spin = L.spin.data();
+  const SpinRecord* spin = p.spin.data();
   // Raw views: through the vectors, each history store could alias their data pointers, which
   // the loop then reloaded every row (perf annotate), with friction's registers already short.
   const std::uint32_t* __restrict blockStart = L.blockStart.data();
@@ -525,7 +523,10 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
         I qxi, qyi, qzi;
         W ri, imi, vxi, vyi, vzi, rwxi = zero, rwyi = zero, rwzi = zero;
         loadRecords<W, I>(recBase, self, qxi, qyi, qzi, ri, imi, vxi, vyi, vzi);
-        if constexpr (kFriction) loadSpin<W>(spinBase, self, rwxi, rwyi, rwzi);
+        if constexpr (kFriction) {
+          loadSpin<W>(spinBase, self, rwxi, rwyi, rwzi);
+          rwxi = ri * rwxi; rwyi = ri * rwyi; rwzi = ri * rwzi;
+        }
         W fx = zero, fy = zero, fz = zero, tx = zero, ty = zero, tz = zero;
         W maxOv = zero;
         int touching = 0;
@@ -552,9 +553,9 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
           W overlap = rs - d;
           W qx = zero, qy = zero, qz = zero, sx = zero, sy = zero, sz = zero;
           if constexpr (kFriction) {
-            W rwxj, rwyj, rwzj;
-            loadSpin<W>(spinBase, row, rwxj, rwyj, rwzj);
-            qx = rwxi + rwxj; qy = rwyi + rwyj; qz = rwzi + rwzj;
+            W wxj, wyj, wzj;
+            loadSpin<W>(spinBase, row, wxj, wyj, wzj);
+            qx = rwxi + rj * wxj; qy = rwyi + rj * wyj; qz = rwzi + rj * wzj;
             sx = loadLanes<W>(hsx + e); sy = loadLanes<W>(hsy + e); sz = loadLanes<W>(hsz + e);
           }
           contactForce<E, W>(pp, dt, mEff, overlap, nx, ny, nz, vxi - uxj, vyi - uyj, vzi - uzj, qx, qy, qz, sx,
@@ -586,6 +587,8 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
     finishRange<E>(c, b0 * kBlock, std::min(n, b1 * kBlock), dtf, acc);
     part[static_cast<std::size_t>(ch)] = acc;
   }
+  if constexpr (E.has(Effect::Friction))
+    if (c.kick) kickSpins<E>(c);
   return reduceChunks(part, chunks);
 }
 

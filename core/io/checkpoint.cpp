@@ -18,8 +18,9 @@ namespace dem {
 
 namespace {
 
-// The last byte is the format: '2' since the u columns moved into the neighbour records.
-constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '2'};
+// The last byte is the format: '2' since the u columns moved into the neighbour records, '3'
+// since angular velocity and 1/I are one spin record per grain.
+constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '3'};
 
 class Writer {
  public:

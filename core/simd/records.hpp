@@ -20,6 +20,7 @@
 #include <type_traits>
 
 #include "core/simd/wide.hpp"
+#include "core/state/particles.hpp"
 
 #if !defined(DEM_SIMD_SCALAR) && defined(__AVX512F__)
 #include <immintrin.h>
@@ -91,13 +92,6 @@ struct alignas(32) PairRecord {
 };
 static_assert(sizeof(PairRecord) == 32);
 
-/// Radius times angular velocity, what friction adds (16 bytes): the contact point's rotational
-/// velocity is (r_i w_i + r_j w_j) x (-n), so the product is stored, not recomputed per row.
-struct alignas(16) SpinRecord {
-  float wx = 0, wy = 0, wz = 0;  ///< r w, m/s
-  float pad = 0;
-};
-static_assert(sizeof(SpinRecord) == 16);
 
 // Lane helpers that make one kernel template serve float (the reference) and Wide<float>.
 /// Lanes of T (1 for float).
@@ -275,7 +269,7 @@ inline void loadRecords(const PairRecord* rec, const Row& row, I& qx, I& qy, I& 
   ux = loadLanes<T>(bf[2]); uy = loadLanes<T>(bf[3]); uz = loadLanes<T>(bf[4]);
 }
 
-/// For kLanes partners j = row[l]: r_j w_j.
+/// For kLanes partners j = row[l]: w_j (the particles' spin records; 1/I is not loaded).
 template <class T, class Row>
 inline void loadSpin(const SpinRecord* spin, const Row& row, T& wx, T& wy, T& wz) {
 #if defined(DEM_RECORDS_AVX512)
@@ -376,31 +370,6 @@ inline void storeRecords(PairRecord* dst, std::ptrdiff_t count, const std::int32
     r.radius = radius[i]; r.invMass = invMass[i];
     r.ux = ux[i]; r.uy = uy[i]; r.uz = uz[i];
   }
-}
-
-/// Writes r w into the spin records of `count` consecutive particles (AVX-512: 16 particles as
-/// four full-line stores; the pad stays zero).
-inline void storeSpin(SpinRecord* dst, std::ptrdiff_t count, const float* rwx, const float* rwy, const float* rwz) {
-  std::ptrdiff_t i = 0;
-#if defined(DEM_RECORDS_AVX512)
-  for (; i + 16 <= count; i += 16) {
-    __m512 a = _mm512_loadu_ps(rwx + i), b = _mm512_loadu_ps(rwy + i), c = _mm512_loadu_ps(rwz + i), d = _mm512_setzero_ps();
-    __m512 t0 = _mm512_unpacklo_ps(a, b), t1 = _mm512_unpackhi_ps(a, b);
-    __m512 t2 = _mm512_unpacklo_ps(c, d), t3 = _mm512_unpackhi_ps(c, d);
-    auto lo = [](__m512 x, __m512 y) { return _mm512_castpd_ps(_mm512_unpacklo_pd(_mm512_castps_pd(x), _mm512_castps_pd(y))); };
-    auto hi = [](__m512 x, __m512 y) { return _mm512_castpd_ps(_mm512_unpackhi_pd(_mm512_castps_pd(x), _mm512_castps_pd(y))); };
-    // u_g, lane m: the record of particle 4m + g.
-    __m512 u0 = lo(t0, t2), u1 = hi(t0, t2), u2 = lo(t1, t3), u3 = hi(t1, t3);
-    __m512 p0 = _mm512_shuffle_f32x4(u0, u1, _MM_SHUFFLE(1, 0, 1, 0)), p1 = _mm512_shuffle_f32x4(u2, u3, _MM_SHUFFLE(1, 0, 1, 0));
-    __m512 q0 = _mm512_shuffle_f32x4(u0, u1, _MM_SHUFFLE(3, 2, 3, 2)), q1 = _mm512_shuffle_f32x4(u2, u3, _MM_SHUFFLE(3, 2, 3, 2));
-    float* out = reinterpret_cast<float*>(dst + i);
-    _mm512_store_ps(out + 0, _mm512_shuffle_f32x4(p0, p1, _MM_SHUFFLE(2, 0, 2, 0)));
-    _mm512_store_ps(out + 16, _mm512_shuffle_f32x4(p0, p1, _MM_SHUFFLE(3, 1, 3, 1)));
-    _mm512_store_ps(out + 32, _mm512_shuffle_f32x4(q0, q1, _MM_SHUFFLE(2, 0, 2, 0)));
-    _mm512_store_ps(out + 48, _mm512_shuffle_f32x4(q0, q1, _MM_SHUFFLE(3, 1, 3, 1)));
-  }
-#endif
-  for (; i < count; ++i) dst[i] = SpinRecord{rwx[i], rwy[i], rwz[i], 0.0f};
 }
 
 }  // namespace dem

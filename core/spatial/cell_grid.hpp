@@ -52,8 +52,7 @@ struct NeighborList {
   /// Packed records per particle (padded(n) of them): what both force kernels read, refreshed
   /// by every drift and fully repacked after a build (packed = false).
   Column<PairRecord> rec;
-  Column<SpinRecord> spin;  ///< friction only
-  bool packed = false;      ///< rec/spin hold the current order and radii (reset by a build)
+  bool packed = false;      ///< rec holds the current order and radii (reset by a build)
   std::size_t packedN = 0;  ///< particles they were packed for
 
   /// Particles the list was built for.

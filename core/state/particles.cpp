@@ -31,7 +31,7 @@ ParticleIndex Particles::add(const ParticleInit& p) {
   invMass[k] = static_cast<float>(1.0 / mass);
   tag[k] = p.tag;
   id[k] = nextId_++;
-  if (hasRotation()) invInertia[k] = static_cast<float>(1.0 / (0.4 * mass * r * r));
+  if (hasRotation()) spin[k].invInertia = static_cast<float>(1.0 / (0.4 * mass * r * r));
   return static_cast<ParticleIndex>(k);
 }
 

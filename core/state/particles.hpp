@@ -17,6 +17,16 @@ using ParticleIndex = std::uint32_t;
 /// Which optional column groups exist. Frictionless scenes never allocate rotation.
 enum class RotationColumns : std::uint8_t { Absent, Present };
 
+/// A grain's angular velocity and inverse moment of inertia in one 16-byte record: the force
+/// kernels load it per partner (four at a time into 128-bit lanes, transposed in registers) and
+/// form r w there, one product per component, the same bits a stored r w had. One record instead
+/// of the four columns plus a derived r w record the kernels used to read: 16 bytes a grain less.
+struct alignas(16) SpinRecord {
+  float wx = 0, wy = 0, wz = 0;  ///< angular velocity, rad/s
+  float invInertia = 0;          ///< 1/(kg m^2) (0 in padding: inert)
+};
+static_assert(sizeof(SpinRecord) == 16);
+
 /// A new particle's initial state.
 struct ParticleInit {
   double x = 0, y = 0, z = 0;     // m
@@ -64,7 +74,7 @@ class Particles {
     f(x); f(y); f(z); f(x0); f(y0); f(z0);
     f(vx); f(vy); f(vz); f(fx); f(fy); f(fz);
     f(radius); f(invMass); f(tag); f(id);
-    if (hasRotation()) { f(wx); f(wy); f(wz); f(tx); f(ty); f(tz); f(invInertia); }
+    if (hasRotation()) { f(spin); f(tx); f(ty); f(tz); }
   }
 
   // Hot columns, public like Box2D's solver arrays: kernels index them directly.
@@ -76,9 +86,8 @@ class Particles {
   Column<float> invMass;           ///< 1/kg (0 in padding: inert lanes)
   Column<std::int32_t> tag;        ///< fill batch
   Column<std::uint32_t> id;        ///< stable ParticleId value
-  Column<float> wx, wy, wz;        ///< angular velocity, rad/s (rotation only)
+  Column<SpinRecord> spin;         ///< angular velocity and 1/I (rotation only)
   Column<float> tx, ty, tz;        ///< torque, N m (rotation only)
-  Column<float> invInertia;        ///< 1/(kg m^2) (rotation only)
 
  private:
   RotationColumns rotation_;

@@ -146,9 +146,9 @@ radius = {}
   w.advanceTo(0.25);  // sliding stops after 2 v0 / (7 mu g) = 0.097 s
   const Particles& p = w.particles();
   double v = p.vx[0];  // m/s
-  INFO(fmt::format("v = {:.5f} m/s, omega r = {:.5f} m/s", v, -double(p.wz[0]) * r));
+  INFO(fmt::format("v = {:.5f} m/s, omega r = {:.5f} m/s", v, -double(p.spin[0].wz) * r));
   CHECK(v == Approx(5.0 / 7.0).epsilon(0.01));
-  CHECK(-double(p.wz[0]) * r == Approx(v).epsilon(0.01));  // rolling without slip
+  CHECK(-double(p.spin[0].wz) * r == Approx(v).epsilon(0.01));  // rolling without slip
 }
 
 TEST_CASE("a resting bed: the floor carries the total weight within 0.5 %", "[physics]") {

@@ -52,7 +52,7 @@ struct Fixture {
       // The records take u = v at the start of a run (context().kick is off).
       p.vx[i] = static_cast<float>(0.1 * u(rng)); p.vy[i] = static_cast<float>(0.1 * u(rng));
       p.vz[i] = d == Dimension::Three ? static_cast<float>(0.1 * u(rng)) : 0.0f;
-      p.wx[i] = static_cast<float>(10 * u(rng)); p.wy[i] = static_cast<float>(10 * u(rng)); p.wz[i] = static_cast<float>(10 * u(rng));
+      p.spin[i].wx = static_cast<float>(10 * u(rng)); p.spin[i].wy = static_cast<float>(10 * u(rng)); p.spin[i].wz = static_cast<float>(10 * u(rng));
     }
     std::size_t slots = list.historySlots();
     list.sx.assign(slots, 0.0f); list.sy.assign(slots, 0.0f); list.sz.assign(slots, 0.0f);
@@ -237,11 +237,9 @@ TEST_CASE("the drift's record stores equal a repack from the columns, tails incl
         kernelFor(e).kickDrift(c);
         REQUIRE(g.list.packed);
         auto rec = g.list.rec;
-        auto spin = g.list.spin;
         g.list.packed = false;
         kernelFor(e).forces(c);  // repacks first, from the drifted columns
         CHECK(std::memcmp(rec.data(), g.list.rec.data(), rec.size() * sizeof(rec[0])) == 0);
-        if (friction) CHECK(std::memcmp(spin.data(), g.list.spin.data(), spin.size() * sizeof(spin[0])) == 0);
       }
     }
   }

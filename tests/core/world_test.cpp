@@ -33,8 +33,8 @@ TEST_CASE("the frictionless dryer allocates no rotation or history columns; the 
   CHECK(hasEffect(plain, Effect::Gravity));
   CHECK(hasEffect(plain, Effect::MovingWalls));
   CHECK_FALSE(plain.particles().hasRotation());
-  CHECK(plain.particles().wx.empty());
-  CHECK(plain.particles().invInertia.empty());
+  CHECK(plain.particles().spin.empty());
+  CHECK(plain.particles().tx.empty());
   CHECK(plain.historyBytes() == 0);
 
   std::string frictional = withGrainFriction(text, 0.4);
@@ -42,17 +42,17 @@ TEST_CASE("the frictionless dryer allocates no rotation or history columns; the 
   World rough(parseScene(frictional, "dryer_small+friction"));
   CHECK(hasEffect(rough, Effect::Friction));
   CHECK(rough.particles().hasRotation());
-  CHECK(rough.particles().wx.size() == rough.particles().paddedSize());
+  CHECK(rough.particles().spin.size() == rough.particles().paddedSize());
   CHECK(rough.historyBytes() > 0);
   CHECK(rough.stateBytes() > plain.stateBytes());
-  // The parts add up to the total; friction adds history and spin columns and records, the
+  // The parts add up to the total; friction adds history and the spin and torque columns, the
   // list and the wall tables are the same size for the same grains.
   StateBytes a = plain.stateParts(), b = rough.stateParts();
   CHECK(a.particles == plain.particles().bytes());
   CHECK(a.history == 0);
   CHECK(b.history > 0);
   CHECK(b.particles > a.particles);
-  CHECK(b.records > a.records);
+  CHECK(b.records == a.records);
   CHECK(a.list == b.list);
   CHECK(a.walls == b.walls);
 }
