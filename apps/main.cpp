@@ -1,9 +1,11 @@
 /// The `dem` command line: parse, dispatch, turn errors into one line and an exit code.
 #include "commands.hpp"
+#include "malloc_env.hpp"
 #include "omp_env.hpp"
 
 int main(int argc, char** argv) {
   dem::app::ensurePassiveOpenMpWait(argv);
+  dem::app::returnLargeBlocksToSystem();
   CLI::App app{"dem: a SIMD discrete element engine with a headless renderer"};
   app.require_subcommand(1);
   dem::app::addRunCommands(app);
