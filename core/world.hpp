@@ -61,7 +61,7 @@ struct TimeStepInfo {
 /// Bytes of a world's state by part (World::stateParts).
 struct StateBytes {
   std::size_t particles = 0;  ///< particle columns: position, velocity, x0, force, radius, 1/m, tag, id, spin
-  std::size_t records = 0;    ///< the packed records the force kernels read (and the spin records)
+  std::size_t records = 0;    ///< the packed records the force kernels read
   std::size_t list = 0;       ///< neighbour list: offsets, counts, block starts
   std::size_t history = 0;    ///< tangential slip per list entry and per wall candidate (friction)
   std::size_t walls = 0;      ///< wall candidates: grains, CSR, wall indices

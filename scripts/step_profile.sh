@@ -37,8 +37,8 @@ sums() {
        /^fn=/ { fn = substr($0, 4)
                 part = "other"
                 if (fn ~ /computeForces/) part = "force"
-                else if (fn ~ /finishRange|kickRange|addWalls/) part = "walls"
-                else if (fn ~ /kickDrift|storeRecords|storeSpin|packRecords/) part = "drift" }
+                else if (fn ~ /finishRange|kickRange|kickSpins|addWalls/) part = "walls"
+                else if (fn ~ /kickDrift|storeRecords|packRecords/) part = "drift" }
        /^[0-9]/ { for (k = 2; k <= NF && k <= ne + 1; ++k) s[part, ev[k - 1]] += $k }
        END { split("force walls drift other", parts, " ")
              for (p = 1; p <= 4; ++p)
@@ -52,7 +52,9 @@ for N in $SIZES; do
     :10000) A=10; B=30 ;;
     :100000) A=4; B=12 ;;
     :*) A=2; B=6 ;;
-    *) set -- $STEPS; A=$1; B=$2 ;;
+    *) set -- $STEPS
+       [ $# -eq 2 ] && [ "$1" -lt "$2" ] || { echo "step_profile: STEPS needs two step counts, the smaller first (got '$STEPS')" >&2; exit 1; }
+       A=$1; B=$2 ;;
   esac
   "$DEM" bench pack --n "$N" --settle 0.02 --steps 1 --repeat 1 --threads 2 --friction "$MU" --cache "$CACHE" >/dev/null
   for S in $A $B; do

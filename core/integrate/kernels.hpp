@@ -60,7 +60,7 @@ inline void accelerationOf(float fx, float fy, float fz, float invMass, double g
 }
 
 /// Half kick of the angular velocities of particles [i0, i1), w += dt/2 t / I, in their spin
-/// records: the drift's and the fused kick's (the same operations).
+/// records: the drift's and kickSpins' (the same operations).
 inline void spinKick(Particles& p, float hf, std::size_t i0, std::size_t i1) {
   // Raw views: through the vectors the stores could alias their data pointers and the loop
   // stayed scalar.
@@ -212,17 +212,18 @@ inline void kickRange(StepContext& c, std::size_t i0, std::size_t i1) {
   // The spins' half kick waits for the whole pass (kickSpins): later rows still read w.
 }
 
-/// The second half kick of every grain's angular velocity, after the force pass: the kernels
-/// read each partner's w from its spin record, so a grain's w may change only once no row can
-/// read it any more. Padding lanes have 1/I = 0 and stay at rest.
+/// The second half kick of every grain's angular velocity, after the force pass's rows: the
+/// kernels read each partner's w from its spin record, so a grain's w may change only once no
+/// row can read it any more. Called inside the force pass's parallel region, after its loop's
+/// barrier (the for below shares the chunks among that region's threads; alone, one thread).
 template <EffectSet E>
 inline void kickSpins(StepContext& c) {
   Particles& p = *c.p;
   const std::size_t n = p.size();
   const float hf = static_cast<float>(0.5 * c.dt);
-  const int threads = threadsFor(n, c.threads);
   const std::ptrdiff_t chunks = static_cast<std::ptrdiff_t>((n + kChunk - 1) / kChunk);
-#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
+  // nowait: the region's end is the barrier (a passive wait's wake-up costs ~20 us here).
+#pragma omp for schedule(static) nowait
   for (std::ptrdiff_t ch = 0; ch < chunks; ++ch) {
     const std::size_t i0 = static_cast<std::size_t>(ch) * kChunk;
     spinKick(p, hf, i0, std::min(n, i0 + kChunk));
@@ -375,8 +376,8 @@ inline void addWalls(StepContext& c, std::size_t g, float dt, ForceTotals& acc) 
   storeSums<E>(p, i, fx, fy, fz, tx, ty, tz);
 }
 
-/// Walls, the torques' factor -r_i, then the fused half kick, for particles [i0, i1) whose pair
-/// sums are stored.
+/// Walls, the torques' factor -r_i, then the fused half kick of the velocities (the spins'
+/// follows the pass: kickSpins), for particles [i0, i1) whose pair sums are stored.
 template <EffectSet E>
 inline void finishRange(StepContext& c, std::size_t i0, std::size_t i1, float dt, ForceTotals& acc) {
   const std::uint32_t* g = std::lower_bound(c.wallGrain, c.wallGrain + c.wallGrains, static_cast<std::uint32_t>(i0));
@@ -422,7 +423,10 @@ ForceTotals computeForcesOver(StepContext& c, const Off* off) {
   const PairRecord* rec = L.rec.data();
   const SpinRecord* spin = p.spin.data();
   const int threads = threadsFor(n, c.threads);
-#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
+  // One parallel region for the pass and the spins' kick after it (one wake-up a step, not two).
+#pragma omp parallel num_threads(threads) if (threads > 1)
+  {
+#pragma omp for schedule(static)
   for (std::ptrdiff_t ch = 0; ch < static_cast<std::ptrdiff_t>(chunks); ++ch) {
     ForceTotals acc;
     const std::size_t begin = static_cast<std::size_t>(ch) * kChunk, end = std::min(n, begin + kChunk);
@@ -469,8 +473,10 @@ ForceTotals computeForcesOver(StepContext& c, const Off* off) {
     finishRange<E>(c, begin, end, dt, acc);
     part[static_cast<std::size_t>(ch)] = acc;
   }
+  // The for's barrier has passed: every row has read its partners' w.
   if constexpr (E.has(Effect::Friction))
     if (c.kick) kickSpins<E>(c);
+  }
   return reduceChunks(part, chunks);
 }
 
@@ -506,7 +512,10 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
   float* __restrict hsx = L.sx.data(); float* __restrict hsy = L.sy.data(); float* __restrict hsz = L.sz.data();
   static_assert(kChunk % kBlock == 0 && kBlock % kLanes == 0);
   const int threads = threadsFor(n, c.threads);
-#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
+  // One parallel region for the pass and the spins' kick after it (one wake-up a step, not two).
+#pragma omp parallel num_threads(threads) if (threads > 1)
+  {
+#pragma omp for schedule(static)
   for (std::ptrdiff_t ch = 0; ch < static_cast<std::ptrdiff_t>(chunks); ++ch) {
     ForceTotals acc;
     const std::size_t b0 = static_cast<std::size_t>(ch) * (kChunk / kBlock);
@@ -587,8 +596,10 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
     finishRange<E>(c, b0 * kBlock, std::min(n, b1 * kBlock), dtf, acc);
     part[static_cast<std::size_t>(ch)] = acc;
   }
+  // The for's barrier has passed: every row has read its partners' w.
   if constexpr (E.has(Effect::Friction))
     if (c.kick) kickSpins<E>(c);
+  }
   return reduceChunks(part, chunks);
 }
 

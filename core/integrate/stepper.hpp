@@ -43,8 +43,9 @@ struct StepContext {
   double gravity[3] = {0, 0, 0};  // m/s^2
   int threads = 1;
   std::vector<ForceTotals>* partials = nullptr;  // per-chunk sums, owned by the caller
-  /// The force kernels end with the step's second half kick of each particle (fused: no pass of
-  /// its own). Off for the forces at the start of a run.
+  /// The force kernels end with the step's second half kick: of each particle's velocity per
+  /// chunk (fused: no pass of its own), of the spins after the rows (kickSpins, same parallel
+  /// region). Off for the forces at the start of a run.
   bool kick = false;
 };
 

@@ -217,7 +217,7 @@ TEST_CASE("simd kernel: 1 and 2 threads give the same forces and the same state 
 }
 
 TEST_CASE("the drift's record stores equal a repack from the columns, tails included", "[simd]") {
-  // The drift writes positions, u and r w into the records (AVX-512: transposed whole-line
+  // The drift writes positions and u into the records (AVX-512: transposed whole-line
   // stores); a repack after it computes them from the columns instead. Both kernels read the
   // records, so an error here would not show as a SIMD / scalar difference.
   for (Dimension d : {Dimension::Three, Dimension::Two}) {
