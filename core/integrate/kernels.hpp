@@ -216,11 +216,10 @@ inline void kickRange(StepContext& c, std::size_t i0, std::size_t i1) {
 /// kernels read each partner's w from its spin record, so a grain's w may change only once no
 /// row can read it any more. Called inside the force pass's parallel region, after its loop's
 /// barrier (the for below shares the chunks among that region's threads; alone, one thread).
-template <EffectSet E>
 inline void kickSpins(StepContext& c) {
   Particles& p = *c.p;
   const std::size_t n = p.size();
-  const float hf = static_cast<float>(0.5 * c.dt);
+  const float hf = static_cast<float>(0.5 * c.dt);  // as the drift's
   const std::ptrdiff_t chunks = static_cast<std::ptrdiff_t>((n + kChunk - 1) / kChunk);
   // nowait: the region's end is the barrier (a passive wait's wake-up costs ~20 us here).
 #pragma omp for schedule(static) nowait
@@ -475,7 +474,7 @@ ForceTotals computeForcesOver(StepContext& c, const Off* off) {
   }
   // The for's barrier has passed: every row has read its partners' w.
   if constexpr (E.has(Effect::Friction))
-    if (c.kick) kickSpins<E>(c);
+    if (c.kick) kickSpins(c);
   }
   return reduceChunks(part, chunks);
 }
@@ -598,7 +597,7 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
   }
   // The for's barrier has passed: every row has read its partners' w.
   if constexpr (E.has(Effect::Friction))
-    if (c.kick) kickSpins<E>(c);
+    if (c.kick) kickSpins(c);
   }
   return reduceChunks(part, chunks);
 }

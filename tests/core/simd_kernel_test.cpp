@@ -198,7 +198,11 @@ TEST_CASE("simd kernel: 1 and 2 threads give the same forces and the same state 
     PackingOptions po;
     po.particles = 7000;  // 7 chunks: two threads used (threadsFor)
     po.friction = mu;
+    // The hash covers positions and velocities; the spins (kicked after each force pass, not
+    // with the velocities) and torques are compared bit for bit.
     std::uint64_t hash[3];
+    std::vector<SpinRecord> spin[3];
+    std::vector<float> torque[3];
     int k = 0;
     for (auto [kind, threads] : {std::pair{KernelKind::Scalar, 1}, std::pair{KernelKind::Simd, 1}, std::pair{KernelKind::Simd, 2}}) {
       World w(packingScene(po));
@@ -208,11 +212,25 @@ TEST_CASE("simd kernel: 1 and 2 threads give the same forces and the same state 
       // The packing starts as a touching bed (~4.7 contacts per grain): every step has contacts.
       for (int s = 0; s < 600; ++s) w.step();
       CHECK(w.diagnostics().contacts > w.particles().size());
+      const Particles& p = w.particles();
+      spin[k].assign(p.spin.begin(), p.spin.end());
+      torque[k].assign(p.tz.begin(), p.tz.end());
       hash[k++] = w.stateHash();
     }
     INFO("friction " << mu);
     CHECK(hash[0] == hash[1]);
     CHECK(hash[1] == hash[2]);
+    REQUIRE((mu > 0) == !spin[0].empty());
+    for (int run = 1; run < 3; ++run) {
+      REQUIRE(spin[run].size() == spin[0].size());
+      CHECK(std::memcmp(spin[0].data(), spin[run].data(), spin[0].size() * sizeof(SpinRecord)) == 0);
+      CHECK(torque[run] == torque[0]);
+    }
+    if (mu > 0) {  // the spins did turn: the comparison is not of zeros
+      float most = 0;
+      for (const SpinRecord& s : spin[0]) most = std::max(most, std::abs(s.wx) + std::abs(s.wy) + std::abs(s.wz));
+      CHECK(most > 0.0f);
+    }
   }
 }
 

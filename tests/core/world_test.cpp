@@ -1,5 +1,4 @@
 // Effect sets, checkpoints, thread independence and the dryer scene.
-#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <regex>
@@ -123,37 +122,16 @@ TEST_CASE("golden state hash: 1 and 2 threads give the same state", "[threads]")
     PackingOptions po;
     po.particles = 6000;  // 6 chunks: two threads used (threadsFor; REQUIRE below)
     po.friction = mu;
-    // SIMD on 1 and 2 threads, then the scalar reference on 2. The hash covers positions and
-    // velocities; the spins (kicked after each force pass) and torques are compared bit for bit.
-    std::uint64_t hash[3];
-    std::vector<SpinRecord> spin[3];
-    std::vector<float> torque[3];
-    for (int run = 0; run < 3; ++run) {
+    std::uint64_t hash[2];
+    for (int t = 1; t <= 2; ++t) {
       World w(packingScene(po));
-      const int t = run == 0 ? 1 : 2;
       w.setThreads(t);
-      if (run == 2) w.setKernel(KernelKind::Scalar);
       REQUIRE(w.threadsUsed() == t);
       for (int k = 0; k < 600; ++k) w.step();
-      hash[run] = w.stateHash();
-      const Particles& p = w.particles();
-      spin[run].assign(p.spin.begin(), p.spin.end());
-      torque[run].assign(p.tz.begin(), p.tz.end());
+      hash[t - 1] = w.stateHash();
     }
     INFO("friction " << mu);
     CHECK(hash[0] == hash[1]);
-    CHECK(hash[0] == hash[2]);
-    REQUIRE((mu > 0) == !spin[0].empty());
-    for (int run = 1; run < 3; ++run) {
-      REQUIRE(spin[run].size() == spin[0].size());
-      CHECK(std::memcmp(spin[0].data(), spin[run].data(), spin[0].size() * sizeof(SpinRecord)) == 0);
-      CHECK(torque[run] == torque[0]);
-    }
-    if (mu > 0) {  // the spins did turn: the comparison is not of zeros
-      float most = 0;
-      for (const SpinRecord& s : spin[0]) most = std::max(most, std::abs(s.wx) + std::abs(s.wy) + std::abs(s.wz));
-      CHECK(most > 0.0f);
-    }
   }
 }
 
