@@ -202,6 +202,7 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
     list.blockStart[b + 1] = static_cast<std::uint32_t>(entries);
   }
   releaseMemory(keys_);
+  releaseMemory(cellStart_);
   list.packed = false;
 }
 

@@ -97,7 +97,7 @@ class CellGrid {
   void setNarrowSpan(std::int32_t span) { narrowSpan_ = span; }
 
   /// Number of cells in the last build.
-  std::size_t cellCount() const { return cellStart_.empty() ? 0 : cellStart_.size() - 1; }
+  std::size_t cellCount() const { return static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2]; }
 
  private:
   void layout(const Particles& p, float cellSize, Dimension dim);
@@ -107,7 +107,9 @@ class CellGrid {
   float inv_ = 1.0f;
   std::int32_t dims_[3] = {1, 1, 1};
   std::vector<std::uint32_t> keys_;
-  std::vector<std::uint32_t> cellStart_;  // size cells+1; particles of cell c: [cellStart[c], cellStart[c+1])
+  // Size cells+1; particles of cell c: [cellStart[c], cellStart[c+1]). Only the build reads it,
+  // so it is freed after (~3 bytes a grain at 1M: one cell per grain or so).
+  std::vector<std::uint32_t> cellStart_;
   std::vector<std::uint32_t> scratch_[kBlock];  // one block's neighbours while it is laid out
   double lo_[3] = {0, 0, 0}, hi_[3] = {0, 0, 0};  // bounds of x0 at the last layout
   std::int32_t narrowSpan_ = NeighborList::kNarrowSpan;
