@@ -110,6 +110,7 @@ void run(const RunOptions& o) {
   double t0 = nowSeconds();
   double simWall = 0.0;
   std::uint64_t steps0 = w.steps();
+  const std::uint64_t rebuilds0 = w.rebuilds();
   double particleSteps = 0.0;
   std::size_t overlapWarnings = 0;
   emit();
@@ -135,8 +136,9 @@ void run(const RunOptions& o) {
   double wall = nowSeconds() - t0;
   std::uint64_t steps = w.steps() - steps0;
   Diagnostics d = w.diagnostics();
-  std::printf("scene %s: t = %.4f s, %llu steps (dt = %.3g s), %zu grains, %zu discharged\n", w.spec().name.c_str(), w.time(),
-              static_cast<unsigned long long>(steps), w.timeStep().dt, w.particles().size(), w.exits().size());
+  std::printf("scene %s: t = %.4f s, %llu steps (dt = %.3g s, %llu neighbour-list builds), %zu grains, %zu discharged\n",
+              w.spec().name.c_str(), w.time(), static_cast<unsigned long long>(steps), w.timeStep().dt,
+              static_cast<unsigned long long>(w.rebuilds() - rebuilds0), w.particles().size(), w.exits().size());
   std::printf("speed: %.0f steps/s, %.3g particle-steps/s on %d threads (%s kernels)%s\n", steps / std::max(simWall, 1e-9),
               particleSteps / std::max(simWall, 1e-9), w.threads(), archName(), threadsNote(w, "final").c_str());
   std::printf("wall time %.1f s: simulation %.0f %%", wall, 100.0 * simWall / std::max(wall, 1e-9));

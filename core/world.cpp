@@ -56,7 +56,7 @@ World::World(SceneSpec spec) : World(std::move(spec), RestoreTag{}) {
       ++batchesDone_[e];
     }
   }
-  rebuild(true);
+  rebuild();
   computeForces(false);
 }
 
@@ -326,7 +326,7 @@ struct KeptHistory {
 };
 }  // namespace
 
-void World::rebuild(bool sort) {
+void World::rebuild() {
   bool friction = effects_.has(Effect::Friction);
   DepthMode depth = effects_.has(Effect::Planar2D) ? DepthMode::Ignore : DepthMode::Use;
   // History is keyed by partner (grain id or wall), so it survives removal and reordering. It is
@@ -335,7 +335,7 @@ void World::rebuild(bool sort) {
   // map of vectors per grain had cost ~300 bytes a grain on top).
   KeptHistory pairKept, wallKept;
   std::size_t nKept = 0;
-  if (friction && sort) {
+  if (friction) {
     nKept = std::min(list_.size(), p_.size());
     pairKept.collect(nKept, [&](std::size_t i, auto&& emit) {
       for (std::size_t k = 0; k < list_.neighbors(i); ++k) {
@@ -357,21 +357,21 @@ void World::rebuild(bool sort) {
   // Storage index after the sort -> index the kept history was collected at.
   std::vector<ParticleIndex> order;
   std::vector<std::uint32_t> survivors;  // index after the outlet's removal -> before (if any removed)
-  if (sort) {
-    const std::size_t before = p_.size();
-    if (applyOutlet() && friction) {
-      survivors.reserve(p_.size());
-      for (std::size_t i = 0; i < before; ++i)
-        if (!removeFlags_[i]) survivors.push_back(static_cast<std::uint32_t>(i));
-    }
-    grid_.sortParticles(p_, cellSize_, spec_.simulation.dimension, order);
-    for (std::size_t w = 0; w < walls_.size(); ++w)
-      for (int a = 0; a < 3; ++a) wallDisp0_[3 * w + a] = walls_[w].displacement[a];
+  const std::size_t before = p_.size();
+  if (applyOutlet() && friction) {
+    survivors.reserve(p_.size());
+    for (std::size_t i = 0; i < before; ++i)
+      if (!removeFlags_[i]) survivors.push_back(static_cast<std::uint32_t>(i));
   }
+  grid_.sortParticles(p_, cellSize_, spec_.simulation.dimension, order);
+  for (std::size_t w = 0; w < walls_.size(); ++w)
+    for (int a = 0; a < 3; ++a) wallDisp0_[3 * w + a] = walls_[w].displacement[a];
   grid_.buildNeighbors(p_, cellSize_, skin_, spec_.simulation.dimension, list_);
   ++rebuilds_;
+  moved_ = 0.0;
 
-  // Wall candidates: walls within r + skin of x0, with the walls where they stood at the rebuild.
+  // Wall candidates: walls within r + skin of the build positions, with the walls where they
+  // stood at the rebuild.
   std::size_t n = p_.size();
   wallGrain_.clear();
   wallStart_.assign(1, 0);
@@ -385,9 +385,9 @@ void World::rebuild(bool sort) {
       const WallKernel& k = wallKernels_[w];
       if (!k.active) continue;
       const double* d0 = &wallDisp0_[3 * w];
-      const double x = static_cast<double>(p_.x0[i]) + (k.disp[0] - d0[0]);
-      const double y = static_cast<double>(p_.y0[i]) + (k.disp[1] - d0[1]);
-      const double z = static_cast<double>(p_.z0[i]) + (k.disp[2] - d0[2]);
+      const double x = static_cast<double>(buildPosition(p_.x[i])) + (k.disp[0] - d0[0]);
+      const double y = static_cast<double>(buildPosition(p_.y[i])) + (k.disp[1] - d0[1]);
+      const double z = static_cast<double>(buildPosition(p_.z[i])) + (k.disp[2] - d0[2]);
       // The box first: most grains are far from most obstacles (the dryer's pipes), and the
       // box is a lower bound of the distance, so the cull changes no candidate (the margin
       // covers the exact distance's rounding, which grows with the coordinates).
@@ -401,7 +401,7 @@ void World::rebuild(bool sort) {
     }
   }
 
-  if (friction && sort) {
+  if (friction) {
     std::size_t slots = list_.historySlots(), wslots = wallIndex_.size();
     list_.sx.assign(slots, 0.0f); list_.sy.assign(slots, 0.0f); list_.sz.assign(slots, 0.0f);
     wsx_.assign(wslots, 0.0f); wsy_.assign(wslots, 0.0f); wsz_.assign(wslots, 0.0f);
@@ -491,7 +491,9 @@ StepStatus World::step() {
   // The views are taken before a rebuild may reallocate the wall candidates; only the drift uses them.
   StepContext c = stepContext(false);
   const KernelEntry& k = kernelFor(effects_, kernel_);
-  double maxDisp = k.kickDrift(c);
+  // No grain can have moved further since the last build than the sum of every drift's
+  // largest step (no reference positions kept: 12 bytes a grain less).
+  moved_ += k.kickDrift(c);
 
   // Moving walls.
   double maxWallDisp = 0.0;
@@ -507,14 +509,14 @@ StepStatus World::step() {
   }
   time_ += dt;
   ++steps_;
-  if (!std::isfinite(maxDisp)) return status | StepStatus::NonFinite;
+  if (!std::isfinite(moved_)) return status | StepStatus::NonFinite;
 
-  // Rebuild when a pair could have closed the skin: 2 * max particle displacement, or a
-  // particle and a wall moving towards each other.
+  // Rebuild when a pair could have closed the skin: 2 * the displacement bound, or a particle
+  // and a wall moving towards each other.
   const double skin = skin_;
-  if (needRebuild_ || 2.0 * maxDisp > skin || maxDisp + maxWallDisp > skin) {
+  if (needRebuild_ || 2.0 * moved_ > skin || moved_ + maxWallDisp > skin) {
     std::size_t before = p_.size();
-    rebuild(true);
+    rebuild();
     status = status | StepStatus::Rebuilt;
     if (p_.size() < before) status = status | StepStatus::ParticlesRemoved;
   }

@@ -60,7 +60,7 @@ struct TimeStepInfo {
 
 /// Bytes of a world's state by part (World::stateParts).
 struct StateBytes {
-  std::size_t particles = 0;  ///< particle columns: position, velocity, x0, force, radius, 1/m, tag, id, spin
+  std::size_t particles = 0;  ///< particle columns: position, velocity, force, radius, 1/m, tag, id, spin
   std::size_t records = 0;    ///< the packed records the force kernels read
   std::size_t list = 0;       ///< neighbour list: offsets, counts, block starts
   std::size_t history = 0;    ///< tangential slip per list entry and per wall candidate (friction)
@@ -129,10 +129,15 @@ class World {
   void setup();
   void emitBatch(const EmitterSpec& e, int batch);
   std::vector<ParticleInit> latticeSites(const EmitterSpec& e, int batch) const;
-  void rebuild(bool sort);
+  /// Applies the outlet, sorts, builds the neighbour list and wall candidates, carries the
+  /// tangential history over, and resets the displacement bound.
+  void rebuild();
   /// Records outlet exits and removes grains below remove_below; true when any were removed
   /// (their flags stay in removeFlags_).
   bool applyOutlet();
+  /// Throws unless the restored neighbour list and wall candidates index only live grains and
+  /// walls (readCheckpoint); sets the list's total.
+  void checkRestoredLayout(const std::string& path);
   /// Wall candidate slots [first, second) of particle i (empty without candidates).
   std::pair<std::uint32_t, std::uint32_t> wallSlots(std::size_t i) const;
   /// Views of the state for the step kernels (kick: the force pass ends with the second half kick).
@@ -170,6 +175,9 @@ class World {
   float cellSize_ = 0.0f;
   float skin_ = 0.0f;
   float maxRadius_ = 0.0f;
+  // Bound on any grain's displacement since the last build: the sum of each drift's largest
+  // step, m (what the rebuild trigger compares with the skin).
+  double moved_ = 0.0;
   double lastMaxOverlap_ = 0.0;
   std::size_t lastContacts_ = 0, lastWallContacts_ = 0;
   double lastWallForce_[3] = {0, 0, 0};

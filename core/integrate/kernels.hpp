@@ -132,7 +132,6 @@ double kickDrift(StepContext& c) {
   double* __restrict x = p.x.data(); double* __restrict y = p.y.data(); double* __restrict z = p.z.data();
   double* __restrict vx = p.vx.data(); double* __restrict vy = p.vy.data(); double* __restrict vz = p.vz.data();
   const float* __restrict fx = p.fx.data(); const float* __restrict fy = p.fy.data(); const float* __restrict fz = p.fz.data();
-  const float* __restrict x0 = p.x0.data(); const float* __restrict y0 = p.y0.data(); const float* __restrict z0 = p.z0.data();
   const float* __restrict invMass = p.invMass.data();
   constexpr std::ptrdiff_t kSub = 256;
   double maxD2 = 0.0;
@@ -151,20 +150,19 @@ double kickDrift(StepContext& c) {
       // u = v(n+1/2) + a(n) dt/2 makes Eq. 3's dashpot see v(n+1) to O(dt^2), not v(n+1/2).
       vx[i] += h * ax;
       vy[i] += h * ay;
-      x[i] += dt * vx[i];
-      y[i] += dt * vy[i];
+      const double sx = dt * vx[i], sy = dt * vy[i];  // this step's displacement
+      x[i] += sx;
+      y[i] += sy;
       uxb[i - c0] = static_cast<float>(vx[i] + h * ax);
       uyb[i - c0] = static_cast<float>(vy[i] + h * ay);
       uzb[i - c0] = static_cast<float>(vz[i]);
-      double dx = x[i] - static_cast<double>(x0[i]);
-      double dy = y[i] - static_cast<double>(y0[i]);
-      double d2 = dx * dx + dy * dy;
+      double d2 = sx * sx + sy * sy;
       if constexpr (!E.has(Effect::Planar2D)) {
         vz[i] += h * az;
-        z[i] += dt * vz[i];
+        const double sz = dt * vz[i];
+        z[i] += sz;
         uzb[i - c0] = static_cast<float>(vz[i] + h * az);
-        double dz = z[i] - static_cast<double>(z0[i]);
-        d2 += dz * dz;
+        d2 += sz * sz;
       }
       d2buf[i - c0] = d2;
       // PositionFrame::encode, written out so the loop vectorises (the same operations; by
@@ -174,7 +172,7 @@ double kickDrift(StepContext& c) {
       qzb[i - c0] = PositionFrame::clampedTrunc((z[i] - oz) * qs);
     }
     if constexpr (E.has(Effect::Friction)) spinKick(p, static_cast<float>(h), static_cast<std::size_t>(c0), static_cast<std::size_t>(c1));
-    // The largest displacement, and whether any is NaN (reported as +inf so the caller sees it).
+    // The largest step, and whether any is NaN (reported as +inf so the caller sees it).
     double m = maxD2;
     int nan = 0;
 #pragma omp simd reduction(max : m) reduction(| : nan)

@@ -70,7 +70,8 @@ enum class KernelKind : std::uint8_t { Scalar, Simd };
 /// "scalar" or "simd".
 inline const char* kernelName(KernelKind k) { return k == KernelKind::Simd ? "simd" : "scalar"; }
 
-/// First half kick and drift; returns the largest displacement from x0 (m). It
+/// First half kick and drift; returns the largest displacement of a grain in this step (m;
+/// +inf if any is NaN), which the world sums into its bound since the last build. It
 /// also writes the packed records the force kernels read (c.list, when set; packing them
 /// first if a build or new grains left them stale).
 template <EffectSet E>

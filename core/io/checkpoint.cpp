@@ -1,7 +1,9 @@
-/// Checkpoints: the scene text plus every allocated column and the loop state, so that a
-/// restart continues bit for bit. The neighbour list is not stored: it is a pure function of
-/// x0 and the storage order, both stored, and is rebuilt identically on load.
+/// Checkpoints: the scene text plus every allocated column, the neighbour list and wall
+/// candidates of the last build, and the loop state, so that a restart continues bit for bit.
+/// The list is stored because nothing kept could rebuild it: it was measured on the positions
+/// at its build, which the state does not keep (the rebuild trigger bounds displacements).
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -19,8 +21,9 @@ namespace dem {
 namespace {
 
 // The last byte is the format: '2' since the u columns moved into the neighbour records, '3'
-// since angular velocity and 1/I are one spin record per grain.
-constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '3'};
+// since angular velocity and 1/I are one spin record per grain, '4' since the list and wall
+// candidates are stored instead of the positions at the last build.
+constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '4'};
 
 class Writer {
  public:
@@ -93,6 +96,14 @@ void World::writeCheckpoint(const std::string& path) const {
     std::uint32_t next = p_.nextId();
     w.pod(next);
     const_cast<Particles&>(p_).forEachColumn([&](auto& c) { w.vec(c); });
+    w.pod(moved_);
+    w.pod(list_.frame);
+    w.pod(list_.narrowOffsets);
+    w.vec(list_.blockStart);
+    w.vec(list_.narrowOffsets ? list_.near : Column<std::int16_t>{});
+    w.vec(list_.narrowOffsets ? Column<std::int32_t>{} : list_.far);
+    w.vec(list_.count);
+    w.vec(wallGrain_); w.vec(wallStart_); w.vec(wallIndex_);
     w.vec(list_.sx); w.vec(list_.sy); w.vec(list_.sz);
     w.vec(wsx_); w.vec(wsy_); w.vec(wsz_);
     w.pod(lastMaxOverlap_); w.pod(lastContacts_); w.pod(lastWallContacts_); w.pod(lastWallForce_);
@@ -144,14 +155,42 @@ World World::readCheckpoint(const std::string& path) {
     if (c.size() != padded(n)) throw Error(fmt::format("{}: checkpoint column has {} entries, expected {}", path, c.size(), padded(n)));
   });
   w.refreshWallKernels();
-  w.rebuild(false);
   w.rebuilds_ = rebuilds;
+  r.pod(w.moved_);
+  NeighborList& L = w.list_;
+  r.pod(L.frame);
+  r.pod(L.narrowOffsets);
+  r.vec(L.blockStart); r.vec(L.near); r.vec(L.far); r.vec(L.count);
+  r.vec(w.wallGrain_); r.vec(w.wallStart_); r.vec(w.wallIndex_);
+  w.checkRestoredLayout(path);
   r.vec(w.list_.sx); r.vec(w.list_.sy); r.vec(w.list_.sz);
   r.vec(w.wsx_); r.vec(w.wsy_); r.vec(w.wsz_);
   if (w.effects_.has(Effect::Friction) && (w.list_.sx.size() != w.list_.historySlots() || w.wsx_.size() != w.wallIndex_.size()))
     throw Error(fmt::format("{}: checkpoint history does not match the rebuilt neighbour list", path));
   r.pod(w.lastMaxOverlap_); r.pod(w.lastContacts_); r.pod(w.lastWallContacts_); r.pod(w.lastWallForce_);
+  w.needRebuild_ = false;
   return w;
+}
+
+void World::checkRestoredLayout(const std::string& path) {
+  // A damaged file must not send the kernels outside the columns: every index is checked.
+  const auto corrupt = [&](const std::string& what) {
+    return Error(fmt::format("{}: checkpoint is corrupt ({})", path, what));
+  };
+  NeighborList& L = list_;
+  const std::size_t n = p_.size();
+  if (!std::isfinite(moved_) || moved_ < 0.0) throw corrupt(fmt::format("displacement bound {}", moved_));
+  if (!(L.frame.scale > 0.0) || !std::isfinite(L.frame.scale)) throw corrupt("position frame");
+  const std::string why = L.layoutError(n);
+  if (!why.empty()) throw corrupt(why);
+  if (wallStart_.size() != wallGrain_.size() + 1 || wallStart_[0] != 0 || wallStart_.back() != wallIndex_.size())
+    throw corrupt("wall candidates");
+  for (std::size_t g = 0; g < wallGrain_.size(); ++g)
+    if (wallStart_[g + 1] <= wallStart_[g] || wallGrain_[g] >= n || (g > 0 && wallGrain_[g] <= wallGrain_[g - 1]))
+      throw corrupt("wall candidates");
+  for (std::uint16_t wi : wallIndex_)
+    if (wi >= walls_.size()) throw corrupt("wall candidates");
+  L.packed = false;
 }
 
 }  // namespace dem

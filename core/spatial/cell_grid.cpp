@@ -16,16 +16,45 @@ namespace {
 constexpr double kMaxCellsPerParticle = 8.0;
 }  // namespace
 
+std::string NeighborList::layoutError(std::size_t n) {
+  const std::size_t np = padded(n), blocks = np / kBlock;
+  if (blockStart.size() != blocks + 1 || blockStart[0] != 0) return "neighbour blocks";
+  for (std::size_t b = 0; b < blocks; ++b)
+    if (blockStart[b + 1] < blockStart[b] || (blockStart[b + 1] - blockStart[b]) % kBlock != 0) return "neighbour blocks";
+  const std::size_t entries = blockStart.back();
+  if ((narrow() ? near.size() : far.size()) != entries || (narrow() ? far.size() : near.size()) != 0) return "neighbour offsets";
+  if (count.size() != n) return "neighbour counts";
+  total = 0;
+  for (std::size_t i = 0; i < np; ++i) {
+    const std::size_t depth = (blockStart[i / kBlock + 1] - blockStart[i / kBlock]) / kBlock;
+    const std::size_t cnt = i < n ? count[i] : 0;
+    if (cnt > depth) return "neighbour counts";
+    for (std::size_t k = 0; k < depth; ++k) {
+      const std::ptrdiff_t off = offset(historySlot(i, k));
+      const std::ptrdiff_t j = static_cast<std::ptrdiff_t>(i) + off;
+      if (k < cnt ? (off == 0 || j < 0 || j >= static_cast<std::ptrdiff_t>(n)) : off != 0) return "neighbour offsets";
+    }
+    total += cnt;
+  }
+  return "";
+}
+
 void CellGrid::layout(const Particles& p, float cellSize, Dimension dim) {
   DEM_ASSERT(cellSize > 0.0f);
   std::size_t n = p.size();
+  bx_.resize(n); by_.resize(n); bz_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    bx_[i] = buildPosition(p.x[i]);
+    by_[i] = buildPosition(p.y[i]);
+    bz_[i] = buildPosition(p.z[i]);
+  }
   float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
   if (n > 0) {
-    lo[0] = hi[0] = p.x0[0]; lo[1] = hi[1] = p.y0[0]; lo[2] = hi[2] = p.z0[0];
+    lo[0] = hi[0] = bx_[0]; lo[1] = hi[1] = by_[0]; lo[2] = hi[2] = bz_[0];
     for (std::size_t i = 1; i < n; ++i) {
-      lo[0] = std::min(lo[0], p.x0[i]); hi[0] = std::max(hi[0], p.x0[i]);
-      lo[1] = std::min(lo[1], p.y0[i]); hi[1] = std::max(hi[1], p.y0[i]);
-      lo[2] = std::min(lo[2], p.z0[i]); hi[2] = std::max(hi[2], p.z0[i]);
+      lo[0] = std::min(lo[0], bx_[i]); hi[0] = std::max(hi[0], bx_[i]);
+      lo[1] = std::min(lo[1], by_[i]); hi[1] = std::max(hi[1], by_[i]);
+      lo[2] = std::min(lo[2], bz_[i]); hi[2] = std::max(hi[2], bz_[i]);
     }
   }
   for (int a = 0; a < 3; ++a) { lo_[a] = lo[a]; hi_[a] = hi[a]; }
@@ -43,7 +72,11 @@ void CellGrid::layout(const Particles& p, float cellSize, Dimension dim) {
     dims_[a] = a < axes ? static_cast<std::int32_t>(std::floor((hi[a] - lo[a]) * inv_)) + 1 : 1;
   }
   keys_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) keys_[i] = keyOf(p.x0[i], p.y0[i], p.z0[i]);
+  for (std::size_t i = 0; i < n; ++i) keys_[i] = keyOf(bx_[i], by_[i], bz_[i]);
+}
+
+void CellGrid::releaseBuildPositions() {
+  releaseMemory(bx_); releaseMemory(by_); releaseMemory(bz_);
 }
 
 std::uint32_t CellGrid::keyOf(float x, float y, float z) const {
@@ -56,11 +89,6 @@ std::uint32_t CellGrid::keyOf(float x, float y, float z) const {
 
 void CellGrid::sortParticles(Particles& p, float cellSize, Dimension dim, std::vector<ParticleIndex>& order) {
   std::size_t n = p.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    p.x0[i] = static_cast<float>(p.x[i]);
-    p.y0[i] = static_cast<float>(p.y[i]);
-    p.z0[i] = static_cast<float>(p.z[i]);
-  }
   layout(p, cellSize, dim);
   // Counting sort by cell key (cells x-fastest): stable, O(n + cells). Tried and dropped
   // (session 3, 1M-grain bench bed, 1 thread, best of 4 alternating runs): cells along a Morton
@@ -74,7 +102,9 @@ void CellGrid::sortParticles(Particles& p, float cellSize, Dimension dim, std::v
   for (std::size_t c = 0; c < cells; ++c) count[c + 1] += count[c];
   order.resize(n);
   for (std::size_t i = 0; i < n; ++i) order[count[keys_[i]]++] = static_cast<ParticleIndex>(i);
-  releaseMemory(keys_);  // recomputed by every layout: not kept between builds
+  // Recomputed by every layout: not kept between builds (nor through the permutation).
+  releaseMemory(keys_);
+  releaseBuildPositions();
   p.permute(order);
 }
 
@@ -82,16 +112,16 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
   layout(p, cellSize, dim);
   std::size_t n = p.size();
   std::size_t cells = static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2];
-  // Cell start table. The particles are sorted by key (sortParticles; a restart too, since the
-  // checkpoint holds the sorted order and x0), so cell c holds indices [cellStart[c],
-  // cellStart[c+1]) and no member table is needed (4 bytes a grain less).
+  // Cell start table. The particles are sorted by key (sortParticles, just before), so cell c
+  // holds indices [cellStart[c], cellStart[c+1]) and no member table is needed (4 bytes a grain
+  // less).
   cellStart_.assign(cells + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     DEM_ASSERT(i == 0 || keys_[i - 1] <= keys_[i]);
     ++cellStart_[keys_[i] + 1];
   }
   for (std::size_t c = 0; c < cells; ++c) cellStart_[c + 1] += cellStart_[c];
-  // Positions move at most skin/2 from x0 before the next build; the frame has room for far more.
+  // Positions move at most skin/2 from here before the next build; the frame has room for far more.
   double extent = std::max({hi_[0] - lo_[0], hi_[1] - lo_[1], hi_[2] - lo_[2]});
   list.frame = PositionFrame::covering(lo_, hi_, 2.0 * static_cast<double>(skin) + 0.05 * extent);
 
@@ -126,7 +156,7 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
     far.reserve(padded(n) * 14);
   }
   std::size_t entries = 0;
-  const float* x0 = p.x0.data(); const float* y0 = p.y0.data(); const float* z0 = p.z0.data();
+  const float* x0 = bx_.data(); const float* y0 = by_.data(); const float* z0 = bz_.data();
   const float* rad = p.radius.data();
   for (std::size_t b = 0; b < blocks; ++b) {
     // The block's neighbours per particle, then laid out slot-major (padding: offset 0).
@@ -203,6 +233,7 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
   }
   releaseMemory(keys_);
   releaseMemory(cellStart_);
+  releaseBuildPositions();
   list.packed = false;
 }
 

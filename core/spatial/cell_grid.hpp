@@ -3,6 +3,7 @@
 /// column, cell start/end tables, and the Verlet neighbour list built from them.
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "core/simd/records.hpp"
@@ -22,8 +23,8 @@ inline constexpr std::size_t kBlock = kPadding;
 /// (what the SIMD kernel reads, lanes = particles): entry blockStart[b] + k * kBlock + l holds
 /// the k-th neighbour j of particle i = b * kBlock + l as the offset j - i, or 0 (i itself) once
 /// that particle has no more; a block is as deep as its busiest particle. The neighbours of a
-/// particle are ordered by cell, then index, so the list is a pure function of the reference
-/// positions x0 and the storage order. Each particle sums its own forces, so threads never
+/// particle are ordered by cell, then index, so the list is a pure function of the positions at
+/// its build (rounded to fp32) and the storage order. Each particle sums its own forces, so threads never
 /// write the same particle and results do not depend on the thread count. Padding lanes and
 /// padding slots are inert without tails or masks: a particle's distance to itself is exactly
 /// zero, and both kernels count a pair only at 0 < d^2 < (r_i + r_j)^2.
@@ -46,8 +47,8 @@ struct NeighborList {
   std::size_t total = 0;                  ///< sum of count
   /// Accumulated tangential slip per slot-major entry (friction only; empty otherwise), m.
   Column<float> sx, sy, sz;
-  /// Fixed-point frame of the records' positions, set by every build from x0 (so a restart,
-  /// which rebuilds from the saved x0, gets the same frame).
+  /// Fixed-point frame of the records' positions, set by every build from the positions then
+  /// (a checkpoint stores it with the list).
   PositionFrame frame;
   /// Packed records per particle (padded(n) of them): what both force kernels read, refreshed
   /// by every drift and fully repacked after a build (packed = false).
@@ -82,16 +83,24 @@ struct NeighborList {
   }
   /// Bytes of the offsets (capacity).
   std::size_t offsetBytes() const { return near.capacity() * sizeof(near[0]) + far.capacity() * sizeof(far[0]); }
+  /// Why the blocks, counts and offsets are not a list of n particles (every neighbour a live
+  /// particle other than itself, padding 0), or "" when they are; sets total. Checkpoints call
+  /// it so that a damaged file cannot send the kernels outside the columns.
+  std::string layoutError(std::size_t n);
 };
+
+/// The position a build measures for coordinate v: the double rounded to fp32 (the cells, the
+/// cutoff test and the wall candidates all use it).
+inline float buildPosition(double v) { return static_cast<float>(v); }
 
 /// The grid of cells used for sorting and neighbour search.
 class CellGrid {
  public:
-  /// Sets x0 := x, computes cell keys and counting-sorts every particle column by key.
-  /// `order` receives the permutation applied (new index k held old index order[k]).
+  /// Computes cell keys from the positions (rounded to fp32) and counting-sorts every particle
+  /// column by key. `order` receives the permutation applied (new index k held old index order[k]).
   void sortParticles(Particles& p, float cellSize, Dimension dim, std::vector<ParticleIndex>& order);
-  /// Builds cell tables from x0 (no reordering) and the neighbour list with cutoff
-  /// r_i + r_j + skin measured on x0.
+  /// Builds cell tables from the positions (no reordering) and the neighbour list with cutoff
+  /// r_i + r_j + skin measured on the positions rounded to fp32 (buildPosition).
   void buildNeighbors(const Particles& p, float cellSize, float skin, Dimension dim, NeighborList& list);
   /// Largest index span the int16 layout is used for (tests lower it to exercise int32).
   void setNarrowSpan(std::int32_t span) { narrowSpan_ = span; }
@@ -100,7 +109,9 @@ class CellGrid {
   std::size_t cellCount() const { return static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2]; }
 
  private:
+  /// Takes the build positions (fp32), the bounds, the cell size and the keys from p.
   void layout(const Particles& p, float cellSize, Dimension dim);
+  void releaseBuildPositions();
   std::uint32_t keyOf(float x, float y, float z) const;
 
   float origin_[3] = {0, 0, 0};
@@ -111,7 +122,10 @@ class CellGrid {
   // so it is freed after (~3 bytes a grain at 1M: one cell per grain or so).
   std::vector<std::uint32_t> cellStart_;
   std::vector<std::uint32_t> scratch_[kBlock];  // one block's neighbours while it is laid out
-  double lo_[3] = {0, 0, 0}, hi_[3] = {0, 0, 0};  // bounds of x0 at the last layout
+  double lo_[3] = {0, 0, 0}, hi_[3] = {0, 0, 0};  // bounds of the build positions at the last layout
+  // The positions a build measures, rounded to fp32 once: only while it runs (12 bytes a grain
+  // that the state no longer keeps; the rebuild trigger bounds displacements instead).
+  Column<float> bx_, by_, bz_;
   std::int32_t narrowSpan_ = NeighborList::kNarrowSpan;
 };
 

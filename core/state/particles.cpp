@@ -23,7 +23,6 @@ ParticleIndex Particles::add(const ParticleInit& p) {
   std::size_t k = count_;
   resize(count_ + 1);
   x[k] = p.x; y[k] = p.y; z[k] = p.z;
-  x0[k] = static_cast<float>(p.x); y0[k] = static_cast<float>(p.y); z0[k] = static_cast<float>(p.z);
   vx[k] = p.vx; vy[k] = p.vy; vz[k] = p.vz;
   radius[k] = p.radius;
   double r = p.radius;

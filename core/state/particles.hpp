@@ -71,7 +71,7 @@ class Particles {
   /// Calls f(column) for every allocated column, in a fixed order (sort, checkpoint, hash).
   template <class F>
   void forEachColumn(F&& f) {
-    f(x); f(y); f(z); f(x0); f(y0); f(z0);
+    f(x); f(y); f(z);
     f(vx); f(vy); f(vz); f(fx); f(fy); f(fz);
     f(radius); f(invMass); f(tag); f(id);
     if (hasRotation()) { f(spin); f(tx); f(ty); f(tz); }
@@ -79,7 +79,6 @@ class Particles {
 
   // Hot columns, public like Box2D's solver arrays: kernels index them directly.
   Column<double> x, y, z;          ///< position, m
-  Column<float> x0, y0, z0;        ///< position at the last neighbour-list build, m
   Column<double> vx, vy, vz;       ///< velocity, m/s (double: fp32 loses g*dt/2 increments, README)
   Column<float> fx, fy, fz;        ///< force, N
   Column<float> radius;            ///< m (0 in padding)

@@ -13,13 +13,15 @@ using namespace dem;
 
 namespace {
 
-// Pairs (by id) within r_i + r_j + skin, measured on x0 exactly as the list is.
+// Pairs (by id) within r_i + r_j + skin, measured on the fp32 build positions exactly as the
+// list is.
 std::set<std::pair<std::uint32_t, std::uint32_t>> brutePairs(const Particles& p, float skin) {
   std::set<std::pair<std::uint32_t, std::uint32_t>> out;
   for (std::size_t i = 0; i < p.size(); ++i)
     for (std::size_t j = 0; j < p.size(); ++j) {
       if (i == j) continue;
-      float dx = p.x0[i] - p.x0[j], dy = p.y0[i] - p.y0[j], dz = p.z0[i] - p.z0[j];
+      float dx = buildPosition(p.x[i]) - buildPosition(p.x[j]), dy = buildPosition(p.y[i]) - buildPosition(p.y[j]),
+            dz = buildPosition(p.z[i]) - buildPosition(p.z[j]);
       float cut = p.radius[i] + skin + p.radius[j];
       if (dx * dx + dy * dy + dz * dz < cut * cut) out.insert({p.id[i], p.id[j]});
     }
@@ -69,6 +71,7 @@ void checkAgainstBrute(Particles& p, float skin, Dimension dim) {
     CHECK(list.slots() == got.size());  // no duplicates
     CHECK(got == brute);
     checkLayout(p, list);
+    CHECK(list.layoutError(p.size()).empty());
   }
   // Sorted: cell keys never decrease along storage order, so ids got permuted consistently.
   std::set<std::uint32_t> ids(p.id.begin(), p.id.begin() + static_cast<std::ptrdiff_t>(p.size()));
@@ -90,6 +93,43 @@ TEST_CASE("cell grid: neighbour list equals brute force on random sets", "[spati
     }
     checkAgainstBrute(p, 0.002f, Dimension::Three);
   }
+}
+
+TEST_CASE("neighbour list check: a damaged list (as from a corrupt checkpoint) is refused", "[spatial][checkpoint]") {
+  Particles p;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 0.05);
+  for (int k = 0; k < 200; ++k) {
+    ParticleInit q;
+    q.x = u(rng); q.y = u(rng); q.z = u(rng);
+    p.add(q);
+  }
+  CellGrid grid;
+  std::vector<ParticleIndex> order;
+  grid.sortParticles(p, 0.012f, Dimension::Three, order);
+  NeighborList good;
+  grid.buildNeighbors(p, 0.012f, 0.002f, Dimension::Three, good);
+  const std::size_t total = good.total;
+  good.total = 0;
+  REQUIRE(good.layoutError(p.size()).empty());
+  CHECK(good.total == total);  // recomputed from the counts
+  std::size_t i = 0;
+  while (good.neighbors(i) == 0) ++i;
+  const std::size_t first = good.historySlot(i, 0);
+  auto damaged = [&](auto&& change) {
+    NeighborList l = good;
+    change(l);
+    return l.layoutError(p.size());
+  };
+  // A neighbour outside the columns, a grain as its own neighbour, a neighbour in a padding slot.
+  CHECK(damaged([&](NeighborList& l) { l.near[first] = static_cast<std::int16_t>(-static_cast<std::ptrdiff_t>(i) - 1); }) == "neighbour offsets");
+  CHECK(damaged([&](NeighborList& l) { l.near[first] = 0; }) == "neighbour offsets");
+  CHECK(damaged([&](NeighborList& l) { l.count[i] = 0; }) == "neighbour offsets");
+  // Counts deeper than the block, blocks that do not add up, lists of another size.
+  CHECK(damaged([&](NeighborList& l) { l.count[i] = 60000; }) == "neighbour counts");
+  CHECK(damaged([&](NeighborList& l) { l.blockStart[1] += 1; }) == "neighbour blocks");
+  CHECK(damaged([&](NeighborList& l) { l.near.pop_back(); }) == "neighbour offsets");
+  CHECK(NeighborList(good).layoutError(p.size() + 1) != "");
 }
 
 TEST_CASE("cell grid: particles exactly on cell and domain edges", "[spatial]") {
