@@ -12,7 +12,8 @@ inline render::FrameInput frameOf(const World& w) {
   f.spheres.x = p.x.data();
   f.spheres.y = p.y.data();
   f.spheres.z = p.z.data();
-  f.spheres.radius = p.radius.data();
+  f.spheres.radius = p.rec.empty() ? nullptr : &p.rec[0].radius;  // radius lives in the packed records
+  f.spheres.radiusStride = sizeof(PairRecord) / sizeof(float);
   f.spheres.tag = p.tag.data();
   f.spheres.id = p.id.data();
   f.spheres.vx = p.vx.data();

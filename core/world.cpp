@@ -264,7 +264,7 @@ void World::emitBatch(const EmitterSpec& e, int batch) {
           if (it == occupied.end()) continue;
           for (std::uint32_t j : it->second) {
             double ddx = q.x - p_.x[j], ddy = q.y - p_.y[j], ddz = q.z - p_.z[j];
-            double rs = r + static_cast<double>(p_.radius[j]);
+            double rs = r + static_cast<double>(p_.rec[j].radius);
             if (ddx * ddx + ddy * ddy + ddz * ddz < rs * rs) return false;
           }
         }
@@ -352,8 +352,6 @@ void World::rebuild() {
     releaseMemory(list_.sx); releaseMemory(list_.sy); releaseMemory(list_.sz);
     releaseMemory(wsx_); releaseMemory(wsy_); releaseMemory(wsz_);
   }
-  // The records are repacked after every build; freed here, they do not add to its peak.
-  releaseMemory(list_.rec);
   // Storage index after the sort -> index the kept history was collected at.
   std::vector<ParticleIndex> order;
   std::vector<std::uint32_t> survivors;  // index after the outlet's removal -> before (if any removed)
@@ -380,7 +378,7 @@ void World::rebuild() {
   // against the wall at its rebuild position without copying the kernels (no allocation).
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t had = wallIndex_.size();
-    double reach = static_cast<double>(p_.radius[i]) + static_cast<double>(skin_);
+    double reach = static_cast<double>(p_.rec[i].radius) + static_cast<double>(skin_);
     for (std::size_t w = 0; w < wallKernels_.size(); ++w) {
       const WallKernel& k = wallKernels_[w];
       if (!k.active) continue;
@@ -534,8 +532,8 @@ void World::advanceTo(double t) {
 
 StateBytes World::stateParts() const {
   StateBytes b;
-  b.particles = p_.bytes();
-  b.records = list_.rec.capacity() * sizeof(PairRecord);
+  b.particles = p_.bytes() - p_.recordBytes();
+  b.records = p_.recordBytes();
   b.list = list_.count.capacity() * sizeof(list_.count[0]) + list_.blockStart.capacity() * sizeof(list_.blockStart[0]) +
            list_.offsetBytes();
   b.history = (list_.sx.capacity() + list_.sy.capacity() + list_.sz.capacity() + wsx_.capacity() + wsy_.capacity() +
@@ -577,7 +575,7 @@ Eigen::AlignedBox3d World::bounds() const {
 Diagnostics World::diagnostics() const {
   Diagnostics d;
   for (std::size_t i = 0; i < p_.size(); ++i) {
-    double m = 1.0 / static_cast<double>(p_.invMass[i]);
+    double m = 1.0 / static_cast<double>(p_.rec[i].invMass);
     double v2 = p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i];
     d.kineticEnergy += 0.5 * m * v2;
     if (p_.hasRotation()) {

@@ -75,28 +75,27 @@ inline void spinKick(Particles& p, float hf, std::size_t i0, std::size_t i1) {
   }
 }
 
-/// Fills the packed records from the columns (after a build: new order, count or frame). The
-/// records are the only home of the velocity the damping terms see, u (no column of its own:
-/// 12 bytes a grain less, 24 less streamed by every drift). Where a drift has just run
-/// (c.kick: the forces of a step) u is recomputed from v and the forces still in the columns,
-/// with the drift's own expression, so it is the same bits; at the start of a run u = v.
+/// Refreshes the records' positions and u from the columns (after a build: new order, count or
+/// frame); radius and 1/m, whose home the records are, stay. The records are the only home of
+/// the velocity the damping terms see, u (no column of its own: 12 bytes a grain less, 24 less
+/// streamed by every drift). Where a drift has just run (c.kick: the forces of a step) u is
+/// recomputed from v and the forces still in the columns, with the drift's own expression, so
+/// it is the same bits; at the start of a run u = v.
 template <EffectSet E>
 inline void packRecords(const StepContext& c) {
-  const Particles& p = *c.p;
+  Particles& p = *c.p;
   NeighborList& L = *c.list;
   const std::size_t np = p.paddedSize();
   const PositionFrame& fr = L.frame;
-  L.rec.resize(np);
   const double h = 0.5 * c.dt;
   const double gx = c.gravity[0], gy = c.gravity[1], gz = c.gravity[2];
   for (std::size_t i = 0; i < np; ++i) {
-    PairRecord& r = L.rec[i];
+    PairRecord& r = p.rec[i];
     r.qx = fr.encode(p.x[i], 0); r.qy = fr.encode(p.y[i], 1); r.qz = fr.encode(p.z[i], 2);
-    r.radius = p.radius[i]; r.invMass = p.invMass[i];
     r.ux = static_cast<float>(p.vx[i]); r.uy = static_cast<float>(p.vy[i]); r.uz = static_cast<float>(p.vz[i]);
     if (c.kick && i < p.size()) {  // padding keeps u = 0, as the drift leaves it
       double ax, ay, az;
-      accelerationOf<E>(p.fx[i], p.fy[i], p.fz[i], p.invMass[i], gx, gy, gz, ax, ay, az);
+      accelerationOf<E>(p.fx[i], p.fy[i], p.fz[i], r.invMass, gx, gy, gz, ax, ay, az);
       r.ux = static_cast<float>(p.vx[i] + h * ax);
       r.uy = static_cast<float>(p.vy[i] + h * ay);
       if constexpr (!E.has(Effect::Planar2D)) r.uz = static_cast<float>(p.vz[i] + h * az);
@@ -117,11 +116,11 @@ double kickDrift(StepContext& c) {
   // computes them (saves a pass over the columns per step).
   // Records not packed for this order and count (a restart, grains just emitted) are packed
   // first; the drift then overwrites their positions and u.
-  PairRecord* rec = nullptr;
+  PairRecord* rec = p.rec.data();
   PositionFrame frame;
-  if (c.list) {
+  const bool records = c.list != nullptr;
+  if (records) {
     if (!c.list->packed || c.list->packedN != p.size()) packRecords<E>(c);
-    rec = c.list->rec.data();
     frame = c.list->frame;
   }
   const double ox = frame.origin[0], oy = frame.origin[1], oz = frame.origin[2], qs = frame.scale;
@@ -132,7 +131,6 @@ double kickDrift(StepContext& c) {
   double* __restrict x = p.x.data(); double* __restrict y = p.y.data(); double* __restrict z = p.z.data();
   double* __restrict vx = p.vx.data(); double* __restrict vy = p.vy.data(); double* __restrict vz = p.vz.data();
   const float* __restrict fx = p.fx.data(); const float* __restrict fy = p.fy.data(); const float* __restrict fz = p.fz.data();
-  const float* __restrict invMass = p.invMass.data();
   constexpr std::ptrdiff_t kSub = 256;
   double maxD2 = 0.0;
   const int threads = threadsFor(static_cast<std::size_t>(n), c.threads);
@@ -142,10 +140,14 @@ double kickDrift(StepContext& c) {
     double d2buf[kSub];
     alignas(64) std::int32_t qxb[kSub], qyb[kSub], qzb[kSub];
     alignas(64) float uxb[kSub], uyb[kSub], uzb[kSub];
+    // Radius and 1/m from the records (their only home) for the kick and the records' rewrite:
+    // the lines are about to be written anyway.
+    alignas(64) float rb[kSub], imb[kSub];
+    for (std::ptrdiff_t i = c0; i < c1; ++i) { rb[i - c0] = rec[i].radius; imb[i - c0] = rec[i].invMass; }
 #pragma omp simd
     for (std::ptrdiff_t i = c0; i < c1; ++i) {
       double ax, ay, az;
-      accelerationOf<E>(fx[i], fy[i], fz[i], invMass[i], gx, gy, gz, ax, ay, az);
+      accelerationOf<E>(fx[i], fy[i], fz[i], imb[i - c0], gx, gy, gz, ax, ay, az);
       // Half kick, drift, and the velocity predicted at the new time for the damping terms:
       // u = v(n+1/2) + a(n) dt/2 makes Eq. 3's dashpot see v(n+1) to O(dt^2), not v(n+1/2).
       vx[i] += h * ax;
@@ -182,7 +184,7 @@ double kickDrift(StepContext& c) {
       nan |= d2 != d2;
     }
     maxD2 = nan ? std::numeric_limits<double>::infinity() : m;
-    if (rec) storeRecords(rec + c0, c1 - c0, qxb, qyb, qzb, p.radius.data() + c0, invMass + c0, uxb, uyb, uzb);
+    if (records) storeRecords(rec + c0, c1 - c0, qxb, qyb, qzb, rb, imb, uxb, uyb, uzb);
   }
   return std::sqrt(maxD2);
 }
@@ -198,11 +200,11 @@ inline void kickRange(StepContext& c, std::size_t i0, std::size_t i1) {
   const double gx = c.gravity[0], gy = c.gravity[1], gz = c.gravity[2];
   double* __restrict vx = p.vx.data(); double* __restrict vy = p.vy.data(); double* __restrict vz = p.vz.data();
   const float* __restrict fx = p.fx.data(); const float* __restrict fy = p.fy.data(); const float* __restrict fz = p.fz.data();
-  const float* __restrict invMass = p.invMass.data();
+  const PairRecord* __restrict rec = p.rec.data();
 #pragma omp simd
   for (std::size_t i = i0; i < i1; ++i) {
     double ax, ay, az;
-    accelerationOf<E>(fx[i], fy[i], fz[i], invMass[i], gx, gy, gz, ax, ay, az);
+    accelerationOf<E>(fx[i], fy[i], fz[i], rec[i].invMass, gx, gy, gz, ax, ay, az);
     vx[i] += h * ax;
     vy[i] += h * ay;
     if constexpr (!E.has(Effect::Planar2D)) vz[i] += h * az;
@@ -336,8 +338,8 @@ inline void addWalls(StepContext& c, std::size_t g, float dt, ForceTotals& acc) 
   const std::size_t i = c.wallGrain[g];
   const DepthMode depth = E.has(Effect::Planar2D) ? DepthMode::Ignore : DepthMode::Use;
   const double xi = p.x[i], yi = p.y[i], zi = p.z[i];
-  const float ri = p.radius[i], imi = p.invMass[i];
-  const PairRecord& me = c.list->rec[i];  // u lives in the records only
+  const PairRecord& me = p.rec[i];  // radius, 1/m and u live in the records only
+  const float ri = me.radius, imi = me.invMass;
   const float vxi = me.ux, vyi = me.uy, vzi = me.uz;
   float wxi = 0, wyi = 0, wzi = 0;
   if constexpr (E.has(Effect::Friction)) { wxi = p.spin[i].wx; wyi = p.spin[i].wy; wzi = p.spin[i].wz; }
@@ -383,10 +385,11 @@ inline void finishRange(StepContext& c, std::size_t i0, std::size_t i1, float dt
   if constexpr (E.has(Effect::Friction)) {
     Particles& p = *c.p;
     float* __restrict tx = p.tx.data(); float* __restrict ty = p.ty.data(); float* __restrict tz = p.tz.data();
-    const float* __restrict r = p.radius.data();
+    const PairRecord* __restrict rec = p.rec.data();
 #pragma omp simd
     for (std::size_t i = i0; i < i1; ++i) {
-      tx[i] *= -r[i]; ty[i] *= -r[i]; tz[i] *= -r[i];
+      const float r = rec[i].radius;
+      tx[i] *= -r; ty[i] *= -r; tz[i] *= -r;
     }
   }
   if (c.kick) kickRange<E>(c, i0, i1);
@@ -417,7 +420,7 @@ ForceTotals computeForcesOver(StepContext& c, const Off* off) {
   ForceTotals* part = c.partials->data();
   const float dt = static_cast<float>(c.dt);
   const float quantum = L.frame.quantum;
-  const PairRecord* rec = L.rec.data();
+  const PairRecord* rec = c.p->rec.data();
   const SpinRecord* spin = p.spin.data();
   const int threads = threadsFor(n, c.threads);
   // One parallel region for the pass and the spins' kick after it (one wake-up a step, not two).
@@ -501,7 +504,7 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
   // A local copy: the history stores (float*) could alias c.pp's floats, which would make
   // every row reload and re-broadcast the coefficients.
   const ContactCoefficients pp = c.pp;
-  const PairRecord* rec = L.rec.data();
+  const PairRecord* rec = c.p->rec.data();
   const SpinRecord* spin = p.spin.data();
   // Raw views: through the vectors, each history store could alias their data pointers, which
   // the loop then reloaded every row (perf annotate), with friction's registers already short.

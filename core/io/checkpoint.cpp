@@ -22,8 +22,9 @@ namespace {
 
 // The last byte is the format: '2' since the u columns moved into the neighbour records, '3'
 // since angular velocity and 1/I are one spin record per grain, '4' since the list and wall
-// candidates are stored instead of the positions at the last build.
-constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '4'};
+// candidates are stored instead of the positions at the last build, '5' since radius and 1/m
+// live in the records only.
+constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '5'};
 
 class Writer {
  public:

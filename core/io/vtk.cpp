@@ -30,7 +30,7 @@ void writeVtp(const World& world, const std::string& path) {
   std::fprintf(f, "      <Points>\n");
   dataArray(f, "Float64", "Points", 3, n, [&](std::FILE* o, std::size_t i) { std::fprintf(o, "%.9g %.9g %.9g\n", p.x[i], p.y[i], p.z[i]); });
   std::fprintf(f, "      </Points>\n      <PointData Scalars=\"radius\">\n");
-  dataArray(f, "Float32", "radius", 1, n, [&](std::FILE* o, std::size_t i) { std::fprintf(o, "%.6g\n", double(p.radius[i])); });
+  dataArray(f, "Float32", "radius", 1, n, [&](std::FILE* o, std::size_t i) { std::fprintf(o, "%.6g\n", double(p.rec[i].radius)); });
   dataArray(f, "Int32", "tag", 1, n, [&](std::FILE* o, std::size_t i) { std::fprintf(o, "%d\n", p.tag[i]); });
   dataArray(f, "UInt32", "id", 1, n, [&](std::FILE* o, std::size_t i) { std::fprintf(o, "%u\n", p.id[i]); });
   dataArray(f, "Float32", "velocity", 3, n, [&](std::FILE* o, std::size_t i) {

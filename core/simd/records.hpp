@@ -83,15 +83,6 @@ inline float fixedDifference(std::int32_t a, std::int32_t b, float quantum) {
   return static_cast<float>(d) * quantum;
 }
 
-/// Everything a contact needs of one particle (32 bytes): position, radius, 1/m, velocity.
-struct alignas(32) PairRecord {
-  std::int32_t qx = 0, qy = 0, qz = 0;  ///< fixed-point position (PositionFrame)
-  float radius = 0;                     ///< m
-  float invMass = 0;                    ///< 1/kg
-  float ux = 0, uy = 0, uz = 0;         ///< predicted velocity, m/s
-};
-static_assert(sizeof(PairRecord) == 32);
-
 
 // Lane helpers that make one kernel template serve float (the reference) and Wide<float>.
 /// Lanes of T (1 for float).

@@ -42,8 +42,9 @@ std::string NeighborList::layoutError(std::size_t n) {
 void CellGrid::layout(const Particles& p, float cellSize, Dimension dim) {
   DEM_ASSERT(cellSize > 0.0f);
   std::size_t n = p.size();
-  bx_.resize(n); by_.resize(n); bz_.resize(n);
+  bx_.resize(n); by_.resize(n); bz_.resize(n); br_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
+    br_[i] = p.rec[i].radius;
     bx_[i] = buildPosition(p.x[i]);
     by_[i] = buildPosition(p.y[i]);
     bz_[i] = buildPosition(p.z[i]);
@@ -76,7 +77,7 @@ void CellGrid::layout(const Particles& p, float cellSize, Dimension dim) {
 }
 
 void CellGrid::releaseBuildPositions() {
-  releaseMemory(bx_); releaseMemory(by_); releaseMemory(bz_);
+  releaseMemory(bx_); releaseMemory(by_); releaseMemory(bz_); releaseMemory(br_);
 }
 
 std::uint32_t CellGrid::keyOf(float x, float y, float z) const {
@@ -157,7 +158,7 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
   }
   std::size_t entries = 0;
   const float* x0 = bx_.data(); const float* y0 = by_.data(); const float* z0 = bz_.data();
-  const float* rad = p.radius.data();
+  const float* rad = br_.data();
   for (std::size_t b = 0; b < blocks; ++b) {
     // The block's neighbours per particle, then laid out slot-major (padding: offset 0).
     std::size_t depth = 0;

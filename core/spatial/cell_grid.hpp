@@ -50,10 +50,9 @@ struct NeighborList {
   /// Fixed-point frame of the records' positions, set by every build from the positions then
   /// (a checkpoint stores it with the list).
   PositionFrame frame;
-  /// Packed records per particle (padded(n) of them): what both force kernels read, refreshed
-  /// by every drift and fully repacked after a build (packed = false).
-  Column<PairRecord> rec;
-  bool packed = false;      ///< rec holds the current order and radii (reset by a build)
+  /// Whether the particles' records (Particles::rec) hold positions in this frame and u for the
+  /// current order: reset by a build; the next drift refreshes them first.
+  bool packed = false;
   std::size_t packedN = 0;  ///< particles they were packed for
 
   /// Particles the list was built for.
@@ -126,6 +125,7 @@ class CellGrid {
   // The positions a build measures, rounded to fp32 once: only while it runs (12 bytes a grain
   // that the state no longer keeps; the rebuild trigger bounds displacements instead).
   Column<float> bx_, by_, bz_;
+  Column<float> br_;  // the radii, contiguous for the cutoff test (the records hold them)
   std::int32_t narrowSpan_ = NeighborList::kNarrowSpan;
 };
 

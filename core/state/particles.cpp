@@ -24,10 +24,10 @@ ParticleIndex Particles::add(const ParticleInit& p) {
   resize(count_ + 1);
   x[k] = p.x; y[k] = p.y; z[k] = p.z;
   vx[k] = p.vx; vy[k] = p.vy; vz[k] = p.vz;
-  radius[k] = p.radius;
+  rec[k].radius = p.radius;
   double r = p.radius;
   double mass = static_cast<double>(p.density) * 4.0 / 3.0 * std::numbers::pi * r * r * r;
-  invMass[k] = static_cast<float>(1.0 / mass);
+  rec[k].invMass = static_cast<float>(1.0 / mass);
   tag[k] = p.tag;
   id[k] = nextId_++;
   if (hasRotation()) spin[k].invInertia = static_cast<float>(1.0 / (0.4 * mass * r * r));
@@ -49,12 +49,23 @@ void Particles::removeFlagged(std::span<const std::uint8_t> flags) {
 
 void Particles::permute(std::span<const ParticleIndex> order) {
   DEM_ASSERT(order.size() == count_);
+  // Each cycle k -> order[k] -> order[order[k]] ... is walked once per column: the first value
+  // is held aside, every other moves once. `done` marks the indices already placed.
+  std::vector<bool> done;
   forEachColumn([&](auto& c) {
-    using Col = std::remove_reference_t<decltype(c)>;
-    Col tmp(c.size());
-    for (std::size_t k = 0; k < order.size(); ++k) tmp[k] = c[order[k]];
-    for (std::size_t k = order.size(); k < c.size(); ++k) tmp[k] = c[k];
-    c.swap(tmp);
+    done.assign(order.size(), false);
+    for (std::size_t s = 0; s < order.size(); ++s) {
+      if (done[s]) continue;
+      auto first = c[s];
+      std::size_t k = s;
+      for (;;) {
+        done[k] = true;
+        const std::size_t j = order[k];
+        if (j == s) { c[k] = first; break; }
+        c[k] = c[j];
+        k = j;
+      }
+    }
   });
 }
 

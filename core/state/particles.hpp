@@ -27,6 +27,18 @@ struct alignas(16) SpinRecord {
 };
 static_assert(sizeof(SpinRecord) == 16);
 
+/// Everything a contact needs of one particle (32 bytes), what the force kernels load per
+/// partner: the fixed-point position (PositionFrame, core/simd/records.hpp) and predicted
+/// velocity u, which every drift rewrites, and the radius and 1/m, whose only home this is
+/// (no columns of their own: 8 bytes a grain less).
+struct alignas(32) PairRecord {
+  std::int32_t qx = 0, qy = 0, qz = 0;  ///< fixed-point position (derived from x at each drift)
+  float radius = 0;                     ///< m (0 in padding)
+  float invMass = 0;                    ///< 1/kg (0 in padding: inert lanes)
+  float ux = 0, uy = 0, uz = 0;         ///< predicted velocity, m/s (derived at each drift)
+};
+static_assert(sizeof(PairRecord) == 32);
+
 /// A new particle's initial state.
 struct ParticleInit {
   double x = 0, y = 0, z = 0;     // m
@@ -43,6 +55,8 @@ struct ParticleInit {
 /// Positions are double: an fp32 absolute coordinate in a 1 m tower rounds to ~6e-8 m, which is
 /// ~6 % of a deep bed's 1e-6 m overlap (see README, "Precision"). Everything else is fp32.
 /// Padding lanes (size() .. capacity()) hold radius 0 and inverse mass 0, so they are inert.
+/// Radius and 1/m live in the packed records (rec) only; the records' position and u are
+/// refreshed by every drift (after a build or new grains, packed first: NeighborList::packed).
 class Particles {
  public:
   explicit Particles(RotationColumns rotation = RotationColumns::Absent);
@@ -58,13 +72,16 @@ class Particles {
   ParticleIndex add(const ParticleInit& init);
   /// Removes the particles whose flag is non-zero, keeping the order of the rest.
   void removeFlagged(std::span<const std::uint8_t> flags);
-  /// Reorders every column so that new index k holds old index order[k].
+  /// Reorders every column so that new index k holds old index order[k], in place (cycles of
+  /// the permutation: no column-sized copy at a rebuild's peak).
   void permute(std::span<const ParticleIndex> order);
   /// The next id add() will hand out (stored in checkpoints).
   std::uint32_t nextId() const { return nextId_; }
   void setNextId(std::uint32_t next) { nextId_ = next; }
-  /// Bytes held by the columns (capacity, not size).
+  /// Bytes held by the columns (capacity, not size), records included.
   std::size_t bytes() const;
+  /// Bytes held by the records (part of bytes()).
+  std::size_t recordBytes() const { return rec.capacity() * sizeof(PairRecord); }
   /// Resizes every column for n live particles (padding refilled inert); used by checkpoints.
   void resize(std::size_t n);
 
@@ -73,7 +90,7 @@ class Particles {
   void forEachColumn(F&& f) {
     f(x); f(y); f(z);
     f(vx); f(vy); f(vz); f(fx); f(fy); f(fz);
-    f(radius); f(invMass); f(tag); f(id);
+    f(rec); f(tag); f(id);
     if (hasRotation()) { f(spin); f(tx); f(ty); f(tz); }
   }
 
@@ -81,8 +98,7 @@ class Particles {
   Column<double> x, y, z;          ///< position, m
   Column<double> vx, vy, vz;       ///< velocity, m/s (double: fp32 loses g*dt/2 increments, README)
   Column<float> fx, fy, fz;        ///< force, N
-  Column<float> radius;            ///< m (0 in padding)
-  Column<float> invMass;           ///< 1/kg (0 in padding: inert lanes)
+  Column<PairRecord> rec;          ///< radius and 1/m (state), fixed-point position and u (derived)
   Column<std::int32_t> tag;        ///< fill batch
   Column<std::uint32_t> id;        ///< stable ParticleId value
   Column<SpinRecord> spin;         ///< angular velocity and 1/I (rotation only)

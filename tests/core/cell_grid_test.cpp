@@ -22,7 +22,7 @@ std::set<std::pair<std::uint32_t, std::uint32_t>> brutePairs(const Particles& p,
       if (i == j) continue;
       float dx = buildPosition(p.x[i]) - buildPosition(p.x[j]), dy = buildPosition(p.y[i]) - buildPosition(p.y[j]),
             dz = buildPosition(p.z[i]) - buildPosition(p.z[j]);
-      float cut = p.radius[i] + skin + p.radius[j];
+      float cut = p.rec[i].radius + skin + p.rec[j].radius;
       if (dx * dx + dy * dy + dz * dz < cut * cut) out.insert({p.id[i], p.id[j]});
     }
   return out;
@@ -54,7 +54,7 @@ void checkLayout(const Particles& p, const NeighborList& l) {
 // Both offset widths: int16 (what these small sets get) and int32 (forced by a zero span).
 void checkAgainstBrute(Particles& p, float skin, Dimension dim) {
   float rmax = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) rmax = std::max(rmax, p.radius[i]);
+  for (std::size_t i = 0; i < p.size(); ++i) rmax = std::max(rmax, p.rec[i].radius);
   float cell = 2 * rmax + skin;
   CellGrid grid;
   std::vector<ParticleIndex> order;

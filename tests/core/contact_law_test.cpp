@@ -46,9 +46,9 @@ Collision collide(double r1, double r2, double v, double e, double dt) {
   World w(parseScene(collisionScene(r1, r2, v, e, dt), "collision"));
   const Particles& p = w.particles();
   auto byId = [&](std::uint32_t id) { return p.id[0] == id ? 0u : 1u; };
-  auto overlap = [&]() { return static_cast<double>(p.radius[0] + p.radius[1]) - std::abs(p.x[1] - p.x[0]); };
+  auto overlap = [&]() { return static_cast<double>(p.rec[0].radius + p.rec[1].radius) - std::abs(p.x[1] - p.x[0]); };
   auto relV = [&]() { return p.vx[byId(0)] - p.vx[byId(1)]; };
-  auto momentum = [&]() { return p.vx[0] / double(p.invMass[0]) + p.vx[1] / double(p.invMass[1]); };
+  auto momentum = [&]() { return p.vx[0] / double(p.rec[0].invMass) + p.vx[1] / double(p.rec[1].invMass); };
   Collision c{};
   c.momentumBefore = momentum();
   double v0 = relV();
@@ -159,7 +159,7 @@ TEST_CASE("a resting bed: the floor carries the total weight within 0.5 %", "[ph
   w.advanceTo(0.05);
   INFO(fmt::format("kinetic energy after settling {:.3g} J", w.diagnostics().kineticEnergy));
   double weight = 0.0;
-  for (std::size_t i = 0; i < w.particles().size(); ++i) weight += 9.81 / double(w.particles().invMass[i]);
+  for (std::size_t i = 0; i < w.particles().size(); ++i) weight += 9.81 / double(w.particles().rec[i].invMass);
   // Average the floor force over 0.02 s so the remaining elastic ringing cancels.
   double sum = 0;
   int n = 0;
@@ -183,7 +183,7 @@ TEST_CASE("a resting bed: the floor carries the total weight within 0.5 %", "[ph
   int pairs = 0;
   for (std::size_t i = 0; i < p.size(); ++i)
     for (std::size_t j = i + 1; j < p.size(); ++j) {
-      double rs = double(p.radius[i]) + double(p.radius[j]);
+      double rs = double(p.rec[i].radius) + double(p.rec[j].radius);
       auto dist = [](double ax, double ay, double az, double bx, double by, double bz) {
         return std::sqrt((ax - bx) * (ax - bx) + (ay - by) * (ay - by) + (az - bz) * (az - bz));
       };

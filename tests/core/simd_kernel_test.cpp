@@ -254,10 +254,10 @@ TEST_CASE("the drift's record stores equal a repack from the columns, tails incl
         c.kick = true;
         kernelFor(e).kickDrift(c);
         REQUIRE(g.list.packed);
-        auto rec = g.list.rec;
+        auto rec = g.p.rec;
         g.list.packed = false;
         kernelFor(e).forces(c);  // repacks first, from the drifted columns
-        CHECK(std::memcmp(rec.data(), g.list.rec.data(), rec.size() * sizeof(rec[0])) == 0);
+        CHECK(std::memcmp(rec.data(), g.p.rec.data(), rec.size() * sizeof(rec[0])) == 0);
       }
     }
   }
