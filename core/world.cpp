@@ -196,7 +196,8 @@ double World::releaseTime() const {
                                                            : spec_.release.time;
 }
 
-std::vector<ParticleInit> World::latticeSites(const EmitterSpec& e, int batch) const {
+template <class F>
+void World::forEachSite(const EmitterSpec& e, int batch, F&& visit) const {
   bool planar = effects_.has(Effect::Planar2D);
   DepthMode depth = planar ? DepthMode::Ignore : DepthMode::Use;
   double r = e.radius, near = e.spacing * 2.0 * r;
@@ -208,7 +209,6 @@ std::vector<ParticleInit> World::latticeSites(const EmitterSpec& e, int batch) c
   int nx = static_cast<int>(std::floor((e.max.x() - e.min.x() - 2 * r - shift) / pitch)) + 1;
   int ny = static_cast<int>(std::floor((e.max.y() - e.min.y() - 2 * r) / rise)) + 1;
   int nz = planar ? 1 : static_cast<int>(std::floor((e.max.z() - e.min.z() - 2 * r - shift) / pitch)) + 1;
-  std::vector<ParticleInit> sites;
   std::uint64_t site = 0;
   // Bottom layer first, so a capped batch fills the region from below.
   for (int iy = 0; iy < ny; ++iy)
@@ -231,16 +231,21 @@ std::vector<ParticleInit> World::latticeSites(const EmitterSpec& e, int batch) c
         pi.radius = static_cast<float>(r);
         pi.density = static_cast<float>(spec_.grain.density);
         pi.tag = e.firstTag + batch;
-        sites.push_back(pi);
+        if (!visit(pi)) return;
       }
+}
+
+std::size_t World::sitesPerBatch(const EmitterSpec& e, int batch) const {
+  const std::size_t cap = e.perBatch > 0 ? static_cast<std::size_t>(e.perBatch) : std::numeric_limits<std::size_t>::max();
+  std::size_t sites = 0;
+  forEachSite(e, batch, [&](const ParticleInit&) { return ++sites < cap; });
   return sites;
 }
 
 std::size_t World::plannedParticles() const {
   std::size_t total = spec_.particles.size();
   for (const EmitterSpec& e : spec_.emitters) {
-    std::size_t sites = latticeSites(e, 0).size();
-    if (e.perBatch > 0) sites = std::min(sites, static_cast<std::size_t>(e.perBatch));
+    const std::size_t sites = sitesPerBatch(e, 0);
     total += sites * static_cast<std::size_t>(e.batches);
   }
   return total;
@@ -270,13 +275,19 @@ void World::emitBatch(const EmitterSpec& e, int batch) {
         }
     return true;
   };
+  // The sites are visited, not listed (a 1M-grain batch would hold 64 bytes a grain of them at
+  // the set-up's peak), and the columns reserved once for the most this batch can place, so
+  // they do not grow by doubling (old and new copies at once).
+  p_.reserve(p_.size() + sitesPerBatch(e, batch));
   int placed = 0;
-  for (const ParticleInit& q : latticeSites(e, batch)) {
-    if (e.perBatch > 0 && placed >= e.perBatch) break;
-    if (!freeOfGrains(q)) continue;
-    p_.add(q);
-    ++placed;
-  }
+  forEachSite(e, batch, [&](const ParticleInit& q) {
+    if (e.perBatch > 0 && placed >= e.perBatch) return false;
+    if (freeOfGrains(q)) {
+      p_.add(q);
+      ++placed;
+    }
+    return true;
+  });
   needRebuild_ = true;
 }
 

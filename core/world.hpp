@@ -128,7 +128,12 @@ class World {
   World(SceneSpec spec, RestoreTag);
   void setup();
   void emitBatch(const EmitterSpec& e, int batch);
-  std::vector<ParticleInit> latticeSites(const EmitterSpec& e, int batch) const;
+  /// Calls visit(site) for the emitter's lattice sites of a batch that are clear of walls, in
+  /// order, until it returns false.
+  template <class F>
+  void forEachSite(const EmitterSpec& e, int batch, F&& visit) const;
+  /// The sites of a batch clear of walls, at most per_batch of them.
+  std::size_t sitesPerBatch(const EmitterSpec& e, int batch) const;
   /// Applies the outlet, sorts, builds the neighbour list and wall candidates, carries the
   /// tangential history over, and resets the displacement bound.
   void rebuild();

@@ -84,6 +84,10 @@ class Particles {
   std::size_t recordBytes() const { return rec.capacity() * sizeof(PairRecord); }
   /// Resizes every column for n live particles (padding refilled inert); used by checkpoints.
   void resize(std::size_t n);
+  /// Reserves every column for n particles (emitters, before a batch).
+  void reserve(std::size_t n) {
+    forEachColumn([&](auto& c) { c.reserve(padded(n)); });
+  }
 
   /// Calls f(column) for every allocated column, in a fixed order (sort, checkpoint, hash).
   template <class F>
