@@ -82,14 +82,14 @@ void writeLammpsData(const World& w, const std::string& path) {
   const Particles& p = w.particles();
   Eigen::AlignedBox3d box = w.bounds();
   double top = box.min().y();
-  for (std::size_t i = 0; i < p.size(); ++i) top = std::max(top, p.y[i] + 2.0 * static_cast<double>(p.rec[i].radius));
+  for (std::size_t i = 0; i < p.size(); ++i) top = std::max(top, p.py(i) + 2.0 * static_cast<double>(p.rec[i].radius));
   std::fprintf(f, "dem settled packing, %zu grains, t = %.6g s\n\n%zu atoms\n1 atom types\n\n", p.size(), w.time(), p.size());
   std::fprintf(f, "%.17g %.17g xlo xhi\n%.17g %.17g ylo yhi\n%.17g %.17g zlo zhi\n\nAtoms # sphere\n\n", box.min().x(),
                box.max().x(), box.min().y(), top, box.min().z(), box.max().z());
   for (std::size_t i = 0; i < p.size(); ++i) {
     double r = static_cast<double>(p.rec[i].radius), m = 1.0 / static_cast<double>(p.rec[i].invMass);
     double rho = m / (4.0 / 3.0 * 3.14159265358979323846 * r * r * r);
-    std::fprintf(f, "%u 1 %.9g %.9g %.17g %.17g %.17g\n", p.id[i] + 1, 2.0 * r, rho, p.x[i], p.y[i], p.z[i]);
+    std::fprintf(f, "%u 1 %.9g %.9g %.17g %.17g %.17g\n", p.id[i] + 1, 2.0 * r, rho, p.px(i), p.py(i), p.pz(i));
   }
   std::fprintf(f, "\nVelocities\n\n");
   for (std::size_t i = 0; i < p.size(); ++i)

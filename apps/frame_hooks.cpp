@@ -59,7 +59,7 @@ class RecorderHooks final : public FrameHooks {
     double t = w.time(), half = 0.5 * w.timeStep().dt;
     if (recorder_ && t + half >= next_) {
       double s = nowSeconds();
-      recorder_->addFrame(frameOf(w));
+      recorder_->addFrame(WorldFrame(w).input());
       seconds_ += nowSeconds() - s;
       while (next_ <= t + half) next_ += interval_;
     }
@@ -106,7 +106,8 @@ class RecorderHooks final : public FrameHooks {
  private:
   void figure(const World& w) {
     double s = nowSeconds();
-    render::FrameInput f = frameOf(w);
+    const WorldFrame frame(w);
+    const render::FrameInput& f = frame.input();
     std::string stamp = fmt::format("t{:06.3f}s", w.time());
     render::ViewOptions layers = view_;
     layers.colour = render::ColourScheme::Layers;

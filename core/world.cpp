@@ -260,7 +260,7 @@ void World::emitBatch(const EmitterSpec& e, int batch) {
     return (c(x) << 42) | (c(y) << 21) | c(z);
   };
   std::unordered_map<std::int64_t, std::vector<std::uint32_t>> occupied;
-  for (std::size_t i = 0; i < p_.size(); ++i) occupied[cellKey(p_.x[i], p_.y[i], p_.z[i])].push_back(static_cast<std::uint32_t>(i));
+  for (std::size_t i = 0; i < p_.size(); ++i) occupied[cellKey(p_.px(i), p_.py(i), p_.pz(i))].push_back(static_cast<std::uint32_t>(i));
   auto freeOfGrains = [&](const ParticleInit& q) {
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
@@ -268,7 +268,7 @@ void World::emitBatch(const EmitterSpec& e, int batch) {
           auto it = occupied.find(cellKey(q.x + dx * h, q.y + dy * h, q.z + dz * h));
           if (it == occupied.end()) continue;
           for (std::uint32_t j : it->second) {
-            double ddx = q.x - p_.x[j], ddy = q.y - p_.y[j], ddz = q.z - p_.z[j];
+            double ddx = q.x - p_.px(j), ddy = q.y - p_.py(j), ddz = q.z - p_.pz(j);
             double rs = r + static_cast<double>(p_.rec[j].radius);
             if (ddx * ddx + ddy * ddy + ddz * ddz < rs * rs) return false;
           }
@@ -298,11 +298,12 @@ bool World::applyOutlet() {
   bool any = false;
   if (exited_.size() < p_.nextId()) exited_.resize(p_.nextId(), 0);
   for (std::size_t i = 0; i < n; ++i) {
-    if (p_.y[i] < spec_.outlet.y && !exited_[p_.id[i]]) {
+    const double y = p_.py(i);
+    if (y < spec_.outlet.y && !exited_[p_.id[i]]) {
       exited_[p_.id[i]] = 1;
       exits_.push_back({p_.id[i], p_.tag[i], time_});
     }
-    if (p_.y[i] < spec_.outlet.removeBelow) {
+    if (y < spec_.outlet.removeBelow) {
       removeFlags_[i] = 1;
       any = true;
     }
@@ -376,6 +377,9 @@ void World::rebuild() {
   for (std::size_t w = 0; w < walls_.size(); ++w)
     for (int a = 0; a < 3; ++a) wallDisp0_[3 * w + a] = walls_[w].displacement[a];
   grid_.buildNeighbors(p_, cellSize_, skin_, spec_.simulation.dimension, list_);
+  // The positions in the tightest frame over them (the finer the quantum, the finer the
+  // records' neighbour differences).
+  p_.reframe(grid_.buildFrame());
   ++rebuilds_;
   moved_ = 0.0;
 
@@ -394,9 +398,9 @@ void World::rebuild() {
       const WallKernel& k = wallKernels_[w];
       if (!k.active) continue;
       const double* d0 = &wallDisp0_[3 * w];
-      const double x = static_cast<double>(buildPosition(p_.x[i])) + (k.disp[0] - d0[0]);
-      const double y = static_cast<double>(buildPosition(p_.y[i])) + (k.disp[1] - d0[1]);
-      const double z = static_cast<double>(buildPosition(p_.z[i])) + (k.disp[2] - d0[2]);
+      const double x = static_cast<double>(buildPosition(p_.px(i))) + (k.disp[0] - d0[0]);
+      const double y = static_cast<double>(buildPosition(p_.py(i))) + (k.disp[1] - d0[1]);
+      const double z = static_cast<double>(buildPosition(p_.pz(i))) + (k.disp[2] - d0[2]);
       // The box first: most grains are far from most obstacles (the dryer's pipes), and the
       // box is a lower bound of the distance, so the cull changes no candidate (the margin
       // covers the exact distance's rounding, which grows with the coordinates).
@@ -613,7 +617,8 @@ std::uint64_t World::stateHash() const {
   };
   for (std::uint32_t i : byId) {
     mix(&p_.id[i], 4);
-    mix(&p_.x[i], 8); mix(&p_.y[i], 8); mix(&p_.z[i], 8);
+    const double x[3] = {p_.px(i), p_.py(i), p_.pz(i)};
+    mix(&x[0], 8); mix(&x[1], 8); mix(&x[2], 8);
     mix(&p_.vx[i], 8); mix(&p_.vy[i], 8); mix(&p_.vz[i], 8);
   }
   return h;

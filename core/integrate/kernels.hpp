@@ -75,8 +75,8 @@ inline void spinKick(Particles& p, float hf, std::size_t i0, std::size_t i1) {
   }
 }
 
-/// Refreshes the records' positions and u from the columns (after a build: new order, count or
-/// frame); radius and 1/m, whose home the records are, stay. The records are the only home of
+/// Refreshes the records' u from the columns (after a build: new order or count); the position
+/// quanta, radius and 1/m, whose home the records are, stay. The records are the only home of
 /// the velocity the damping terms see, u (no column of its own: 12 bytes a grain less, 24 less
 /// streamed by every drift). Where a drift has just run (c.kick: the forces of a step) u is
 /// recomputed from v and the forces still in the columns, with the drift's own expression, so
@@ -86,12 +86,10 @@ inline void packRecords(const StepContext& c) {
   Particles& p = *c.p;
   NeighborList& L = *c.list;
   const std::size_t np = p.paddedSize();
-  const PositionFrame& fr = L.frame;
   const double h = 0.5 * c.dt;
   const double gx = c.gravity[0], gy = c.gravity[1], gz = c.gravity[2];
   for (std::size_t i = 0; i < np; ++i) {
     PairRecord& r = p.rec[i];
-    r.qx = fr.encode(p.x[i], 0); r.qy = fr.encode(p.y[i], 1); r.qz = fr.encode(p.z[i], 2);
     r.ux = static_cast<float>(p.vx[i]); r.uy = static_cast<float>(p.vy[i]); r.uz = static_cast<float>(p.vz[i]);
     if (c.kick && i < p.size()) {  // padding keeps u = 0, as the drift leaves it
       double ax, ay, az;
@@ -105,6 +103,27 @@ inline void packRecords(const StepContext& c) {
   L.packedN = p.size();
 }
 
+/// Position quanta, radius and 1/m of the first whole registers' worth of `count` consecutive
+/// records into field arrays (transposed in registers, as the force kernels load them);
+/// returns how many were done (0 in scalar builds: the caller's loop does the rest).
+template <class W>
+inline std::ptrdiff_t loadOwnFields(const PairRecord* rec, std::ptrdiff_t count, std::int32_t* qx, std::int32_t* qy,
+                                    std::int32_t* qz, float* radius, float* invMass) {
+  std::ptrdiff_t k = 0;
+  if constexpr (!std::is_same_v<W, float>) {
+    using I = typename IntOf<W>::type;
+    constexpr auto kL = static_cast<std::ptrdiff_t>(W::size);
+    for (; k + kL <= count; k += kL) {
+      I x, y, z;
+      W r, im, ux, uy, uz;
+      loadRecords<W, I>(rec + k, SelfRow{}, x, y, z, r, im, ux, uy, uz);
+      x.store_aligned(qx + k); y.store_aligned(qy + k); z.store_aligned(qz + k);
+      r.store_aligned(radius + k); im.store_aligned(invMass + k);
+    }
+  }
+  return k;
+}
+
 template <EffectSet E>
 double kickDrift(StepContext& c) {
   Particles& p = *c.p;
@@ -113,22 +132,18 @@ double kickDrift(StepContext& c) {
   const double dt = c.dt;
   const double gx = c.gravity[0], gy = c.gravity[1], gz = c.gravity[2];
   // The packed records both force kernels read are refreshed here, fused with the drift that
-  // computes them (saves a pass over the columns per step).
-  // Records not packed for this order and count (a restart, grains just emitted) are packed
-  // first; the drift then overwrites their positions and u.
+  // computes them (saves a pass over the columns per step): their position quanta move with the
+  // grain (they are the position's whole part), u is recomputed. Records whose u is not set for
+  // this order and count (a restart, grains just emitted) get it first; the drift then
+  // overwrites it.
   PairRecord* rec = p.rec.data();
-  PositionFrame frame;
-  const bool records = c.list != nullptr;
-  if (records) {
-    if (!c.list->packed || c.list->packedN != p.size()) packRecords<E>(c);
-    frame = c.list->frame;
-  }
-  const double ox = frame.origin[0], oy = frame.origin[1], oz = frame.origin[2], qs = frame.scale;
+  if (c.list && (!c.list->packed || c.list->packedN != p.size())) packRecords<E>(c);
+  const double qs = p.frame().scale;
   // Raw restrict pointers, a sub-chunk buffer for the displacement and `omp simd`: with the
   // max/NaN test and the record stores inside it, GCC kept this loop scalar (22 % of a SIMD step
   // on the settled 50k pack, perf); split and marked, the arithmetic loop vectorises (lanes are
   // independent particles: the results are the same as the scalar loop's, IEEE ops without FMA).
-  double* __restrict x = p.x.data(); double* __restrict y = p.y.data(); double* __restrict z = p.z.data();
+  std::int32_t* __restrict rx = p.rx.data(); std::int32_t* __restrict ry = p.ry.data(); std::int32_t* __restrict rz = p.rz.data();
   double* __restrict vx = p.vx.data(); double* __restrict vy = p.vy.data(); double* __restrict vz = p.vz.data();
   const float* __restrict fx = p.fx.data(); const float* __restrict fy = p.fy.data(); const float* __restrict fz = p.fz.data();
   constexpr std::ptrdiff_t kSub = 256;
@@ -140,10 +155,17 @@ double kickDrift(StepContext& c) {
     double d2buf[kSub];
     alignas(64) std::int32_t qxb[kSub], qyb[kSub], qzb[kSub];
     alignas(64) float uxb[kSub], uyb[kSub], uzb[kSub];
-    // Radius and 1/m from the records (their only home) for the kick and the records' rewrite:
-    // the lines are about to be written anyway.
+    // Position quanta, radius and 1/m from the records (their only home) for the drift, the kick
+    // and the records' rewrite: the lines are about to be written anyway.
+    // Loaded kLanes records at a time and transposed in registers, as the force kernels do (a
+    // strided per-field loop became gathers: -10 % of a frictionless step).
     alignas(64) float rb[kSub], imb[kSub];
-    for (std::ptrdiff_t i = c0; i < c1; ++i) { rb[i - c0] = rec[i].radius; imb[i - c0] = rec[i].invMass; }
+    const std::ptrdiff_t k0 = loadOwnFields<Wide<float>>(rec + c0, c1 - c0, qxb, qyb, qzb, rb, imb);
+    for (std::ptrdiff_t k = k0; k < c1 - c0; ++k) {
+      const PairRecord& r = rec[c0 + k];
+      qxb[k] = r.qx; qyb[k] = r.qy; qzb[k] = r.qz;
+      rb[k] = r.radius; imb[k] = r.invMass;
+    }
 #pragma omp simd
     for (std::ptrdiff_t i = c0; i < c1; ++i) {
       double ax, ay, az;
@@ -152,9 +174,9 @@ double kickDrift(StepContext& c) {
       // u = v(n+1/2) + a(n) dt/2 makes Eq. 3's dashpot see v(n+1) to O(dt^2), not v(n+1/2).
       vx[i] += h * ax;
       vy[i] += h * ay;
-      const double sx = dt * vx[i], sy = dt * vy[i];  // this step's displacement
-      x[i] += sx;
-      y[i] += sy;
+      const double sx = dt * vx[i], sy = dt * vy[i];  // this step's displacement, m
+      advanceFixed(qxb[i - c0], rx[i], sx * qs);
+      advanceFixed(qyb[i - c0], ry[i], sy * qs);
       uxb[i - c0] = static_cast<float>(vx[i] + h * ax);
       uyb[i - c0] = static_cast<float>(vy[i] + h * ay);
       uzb[i - c0] = static_cast<float>(vz[i]);
@@ -162,16 +184,11 @@ double kickDrift(StepContext& c) {
       if constexpr (!E.has(Effect::Planar2D)) {
         vz[i] += h * az;
         const double sz = dt * vz[i];
-        z[i] += sz;
+        advanceFixed(qzb[i - c0], rz[i], sz * qs);
         uzb[i - c0] = static_cast<float>(vz[i] + h * az);
         d2 += sz * sz;
       }
       d2buf[i - c0] = d2;
-      // PositionFrame::encode, written out so the loop vectorises (the same operations; by
-      // value: std::min/max return references, which GCC turned into gathers here).
-      qxb[i - c0] = PositionFrame::clampedTrunc((x[i] - ox) * qs);
-      qyb[i - c0] = PositionFrame::clampedTrunc((y[i] - oy) * qs);
-      qzb[i - c0] = PositionFrame::clampedTrunc((z[i] - oz) * qs);
     }
     if constexpr (E.has(Effect::Friction)) spinKick(p, static_cast<float>(h), static_cast<std::size_t>(c0), static_cast<std::size_t>(c1));
     // The largest step, and whether any is NaN (reported as +inf so the caller sees it).
@@ -184,7 +201,7 @@ double kickDrift(StepContext& c) {
       nan |= d2 != d2;
     }
     maxD2 = nan ? std::numeric_limits<double>::infinity() : m;
-    if (records) storeRecords(rec + c0, c1 - c0, qxb, qyb, qzb, rb, imb, uxb, uyb, uzb);
+    storeRecords(rec + c0, c1 - c0, qxb, qyb, qzb, rb, imb, uxb, uyb, uzb);
   }
   return std::sqrt(maxD2);
 }
@@ -337,7 +354,7 @@ inline void addWalls(StepContext& c, std::size_t g, float dt, ForceTotals& acc) 
   Particles& p = *c.p;
   const std::size_t i = c.wallGrain[g];
   const DepthMode depth = E.has(Effect::Planar2D) ? DepthMode::Ignore : DepthMode::Use;
-  const double xi = p.x[i], yi = p.y[i], zi = p.z[i];
+  const double xi = p.px(i), yi = p.py(i), zi = p.pz(i);
   const PairRecord& me = p.rec[i];  // radius, 1/m and u live in the records only
   const float ri = me.radius, imi = me.invMass;
   const float vxi = me.ux, vyi = me.uy, vzi = me.uz;
@@ -419,7 +436,7 @@ ForceTotals computeForcesOver(StepContext& c, const Off* off) {
   c.partials->resize(chunks);  // reuses its capacity: no allocation once warm
   ForceTotals* part = c.partials->data();
   const float dt = static_cast<float>(c.dt);
-  const float quantum = L.frame.quantum;
+  const float quantum = p.frame().quantum;
   const PairRecord* rec = c.p->rec.data();
   const SpinRecord* spin = p.spin.data();
   const int threads = threadsFor(n, c.threads);
@@ -500,7 +517,7 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
   c.partials->resize(chunks);
   ForceTotals* part = c.partials->data();
   const float dtf = static_cast<float>(c.dt);
-  const W dt(dtf), zero(0.0f), quantum(L.frame.quantum);
+  const W dt(dtf), zero(0.0f), quantum(p.frame().quantum);
   // A local copy: the history stores (float*) could alias c.pp's floats, which would make
   // every row reload and re-broadcast the coefficients.
   const ContactCoefficients pp = c.pp;

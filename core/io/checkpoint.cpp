@@ -23,8 +23,8 @@ namespace {
 // The last byte is the format: '2' since the u columns moved into the neighbour records, '3'
 // since angular velocity and 1/I are one spin record per grain, '4' since the list and wall
 // candidates are stored instead of the positions at the last build, '5' since radius and 1/m
-// live in the records only.
-constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '5'};
+// live in the records only, '6' since positions are fixed point (quanta in the records).
+constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '6'};
 
 class Writer {
  public:
@@ -98,7 +98,9 @@ void World::writeCheckpoint(const std::string& path) const {
     w.pod(next);
     const_cast<Particles&>(p_).forEachColumn([&](auto& c) { w.vec(c); });
     w.pod(moved_);
-    w.pod(list_.frame);
+    // Field by field: the struct's tail padding would write indeterminate bytes.
+    const PositionFrame& frame = p_.frame();
+    w.pod(frame.origin); w.pod(frame.scale); w.pod(frame.quantum);
     w.pod(list_.narrowOffsets);
     w.vec(list_.blockStart);
     w.vec(list_.narrowOffsets ? list_.near : Column<std::int16_t>{});
@@ -159,7 +161,9 @@ World World::readCheckpoint(const std::string& path) {
   w.rebuilds_ = rebuilds;
   r.pod(w.moved_);
   NeighborList& L = w.list_;
-  r.pod(L.frame);
+  PositionFrame frame;
+  r.pod(frame.origin); r.pod(frame.scale); r.pod(frame.quantum);
+  w.p_.restoreFrame(frame);
   r.pod(L.narrowOffsets);
   r.vec(L.blockStart); r.vec(L.near); r.vec(L.far); r.vec(L.count);
   r.vec(w.wallGrain_); r.vec(w.wallStart_); r.vec(w.wallIndex_);
@@ -181,7 +185,8 @@ void World::checkRestoredLayout(const std::string& path) {
   NeighborList& L = list_;
   const std::size_t n = p_.size();
   if (!std::isfinite(moved_) || moved_ < 0.0) throw corrupt(fmt::format("displacement bound {}", moved_));
-  if (!(L.frame.scale > 0.0) || !std::isfinite(L.frame.scale)) throw corrupt("position frame");
+  const PositionFrame& f = p_.frame();
+  if (!(f.scale > 0.0) || !std::isfinite(f.scale) || static_cast<double>(f.quantum) * f.scale != 1.0) throw corrupt("position frame");
   const std::string why = L.layoutError(n);
   if (!why.empty()) throw corrupt(why);
   if (wallStart_.size() != wallGrain_.size() + 1 || wallStart_[0] != 0 || wallStart_.back() != wallIndex_.size())

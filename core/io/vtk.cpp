@@ -28,7 +28,7 @@ void writeVtp(const World& world, const std::string& path) {
   std::fprintf(f, "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n");
   std::fprintf(f, "  <PolyData>\n    <Piece NumberOfPoints=\"%zu\" NumberOfVerts=\"0\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n", n);
   std::fprintf(f, "      <Points>\n");
-  dataArray(f, "Float64", "Points", 3, n, [&](std::FILE* o, std::size_t i) { std::fprintf(o, "%.9g %.9g %.9g\n", p.x[i], p.y[i], p.z[i]); });
+  dataArray(f, "Float64", "Points", 3, n, [&](std::FILE* o, std::size_t i) { std::fprintf(o, "%.9g %.9g %.9g\n", p.px(i), p.py(i), p.pz(i)); });
   std::fprintf(f, "      </Points>\n      <PointData Scalars=\"radius\">\n");
   dataArray(f, "Float32", "radius", 1, n, [&](std::FILE* o, std::size_t i) { std::fprintf(o, "%.6g\n", double(p.rec[i].radius)); });
   dataArray(f, "Int32", "tag", 1, n, [&](std::FILE* o, std::size_t i) { std::fprintf(o, "%d\n", p.tag[i]); });

@@ -7,8 +7,9 @@
 /// the partner, i.e. 8 gathers per row of 16 neighbours. Loading each partner's 32-byte record
 /// and transposing 16 of them in registers was 2.6-4x faster in the probes.
 ///
-/// Positions in the records are 32-bit fixed point in a frame set at every list build
-/// (PositionFrame): the difference of two neighbours is an exact integer, rounded once to fp32
+/// Positions in the records are the whole quanta of the particles' fixed-point positions, in a
+/// frame set at every list build (PositionFrame, core/state/position_frame.hpp): the
+/// difference of two neighbours is an exact integer, rounded once to fp32
 /// and scaled by a power of two. That is as precise as rounding a double difference to fp32,
 /// up to the quantum (extent / 2^30, ~1e-9 m for a 1 m tower; README, Precision), and it makes
 /// the record 8 x 32 bits: position, radius, 1/m and velocity in one load, where double
@@ -21,6 +22,7 @@
 
 #include "core/simd/wide.hpp"
 #include "core/state/particles.hpp"
+#include "core/state/position_frame.hpp"
 
 #if !defined(DEM_SIMD_SCALAR) && defined(__AVX512F__)
 #include <immintrin.h>
@@ -38,43 +40,6 @@
 #endif
 
 namespace dem {
-
-/// Maps positions to int32: q = floor((x - origin) * scale) in [0, 2^31), x ~ origin + q * quantum.
-/// The quantum is a power of two, so a difference of q scales to metres exactly.
-struct PositionFrame {
-  double origin[3] = {0, 0, 0};  ///< m (2^30 quanta below the centre of the covered box)
-  double scale = 1.0;            ///< 1 / quantum, 1/m
-  float quantum = 1.0f;          ///< m
-
-  /// The frame whose int32 range covers [lo, hi] widened by `margin` on every side with room
-  /// to spare (q within 2^30 of 2^30 inside it), at the finest power-of-two quantum that does.
-  static PositionFrame covering(const double lo[3], const double hi[3], double margin) {
-    PositionFrame f;
-    double half = 1e-6;
-    for (int a = 0; a < 3; ++a) half = std::max(half, 0.5 * (hi[a] - lo[a]) + margin);
-    int e = 0;
-    std::frexp(half, &e);  // half <= 2^e = 2^30 quanta
-    f.quantum = static_cast<float>(std::ldexp(1.0, e - 30));
-    f.scale = std::ldexp(1.0, 30 - e);
-    // The box's centre maps to 2^30: every coordinate inside is in [0, 2^31), so truncation
-    // is floor and the cells are uniform (no double-width cell at zero).
-    for (int a = 0; a < 3; ++a) f.origin[a] = 0.5 * (lo[a] + hi[a]) - std::ldexp(1.0, e);
-    return f;
-  }
-  /// Fixed-point coordinate of v on `axis`; clamped, so a position far outside the frame
-  /// cannot overflow (it would be wrong, not undefined). The drift writes the same expression
-  /// out in its vectorised loop (kickDrift).
-  std::int32_t encode(double v, int axis) const {
-    return clampedTrunc((v - origin[axis]) * scale);
-  }
-  /// t clamped to [0, kLimit], then truncated; NaN gives 0 (not undefined behaviour).
-  static std::int32_t clampedTrunc(double t) {
-    t = t > 0.0 ? t : 0.0;
-    t = t < kLimit ? t : kLimit;
-    return static_cast<std::int32_t>(t);
-  }
-  static constexpr double kLimit = 2147483000.0;
-};
 
 /// The contact difference of two fixed-point coordinates in metres: an exact wrapping integer
 /// difference, one rounding to fp32, an exact power-of-two scale. Bit-identical to the SIMD form.

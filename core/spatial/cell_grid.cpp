@@ -45,9 +45,9 @@ void CellGrid::layout(const Particles& p, float cellSize, Dimension dim) {
   bx_.resize(n); by_.resize(n); bz_.resize(n); br_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     br_[i] = p.rec[i].radius;
-    bx_[i] = buildPosition(p.x[i]);
-    by_[i] = buildPosition(p.y[i]);
-    bz_[i] = buildPosition(p.z[i]);
+    bx_[i] = buildPosition(p.px(i));
+    by_[i] = buildPosition(p.py(i));
+    bz_[i] = buildPosition(p.pz(i));
   }
   float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
   if (n > 0) {
@@ -124,7 +124,7 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
   for (std::size_t c = 0; c < cells; ++c) cellStart_[c + 1] += cellStart_[c];
   // Positions move at most skin/2 from here before the next build; the frame has room for far more.
   double extent = std::max({hi_[0] - lo_[0], hi_[1] - lo_[1], hi_[2] - lo_[2]});
-  list.frame = PositionFrame::covering(lo_, hi_, 2.0 * static_cast<double>(skin) + 0.05 * extent);
+  frame_ = PositionFrame::covering(lo_, hi_, 2.0 * static_cast<double>(skin) + 0.05 * extent);
 
   // Offset width: a neighbour of a particle in cell c lies in cells c - w .. c + w (keys
   // x-fastest, w one plane, one row and one cell), so the index span of that key window bounds

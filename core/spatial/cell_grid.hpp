@@ -47,9 +47,6 @@ struct NeighborList {
   std::size_t total = 0;                  ///< sum of count
   /// Accumulated tangential slip per slot-major entry (friction only; empty otherwise), m.
   Column<float> sx, sy, sz;
-  /// Fixed-point frame of the records' positions, set by every build from the positions then
-  /// (a checkpoint stores it with the list).
-  PositionFrame frame;
   /// Whether the particles' records (Particles::rec) hold positions in this frame and u for the
   /// current order: reset by a build; the next drift refreshes them first.
   bool packed = false;
@@ -101,6 +98,9 @@ class CellGrid {
   /// Builds cell tables from the positions (no reordering) and the neighbour list with cutoff
   /// r_i + r_j + skin measured on the positions rounded to fp32 (buildPosition).
   void buildNeighbors(const Particles& p, float cellSize, float skin, Dimension dim, NeighborList& list);
+  /// The tightest fixed-point frame over the last build's positions, with room for them to
+  /// move until the next (the world reframes the particles in it).
+  const PositionFrame& buildFrame() const { return frame_; }
   /// Largest index span the int16 layout is used for (tests lower it to exercise int32).
   void setNarrowSpan(std::int32_t span) { narrowSpan_ = span; }
 
@@ -127,6 +127,7 @@ class CellGrid {
   Column<float> bx_, by_, bz_;
   Column<float> br_;  // the radii, contiguous for the cutoff test (the records hold them)
   std::int32_t narrowSpan_ = NeighborList::kNarrowSpan;
+  PositionFrame frame_;
 };
 
 }  // namespace dem

@@ -20,9 +20,12 @@ void Particles::resize(std::size_t n) {
 
 ParticleIndex Particles::add(const ParticleInit& p) {
   DEM_ASSERT(p.radius > 0.0f && p.density > 0.0f);
+  frameFor(p.x, p.y, p.z);
   std::size_t k = count_;
   resize(count_ + 1);
-  x[k] = p.x; y[k] = p.y; z[k] = p.z;
+  frame_.encode(p.x, 0, rec[k].qx, rx[k]);
+  frame_.encode(p.y, 1, rec[k].qy, ry[k]);
+  frame_.encode(p.z, 2, rec[k].qz, rz[k]);
   vx[k] = p.vx; vy[k] = p.vy; vz[k] = p.vz;
   rec[k].radius = p.radius;
   double r = p.radius;
@@ -32,6 +35,46 @@ ParticleIndex Particles::add(const ParticleInit& p) {
   id[k] = nextId_++;
   if (hasRotation()) spin[k].invInertia = static_cast<float>(1.0 / (0.4 * mass * r * r));
   return static_cast<ParticleIndex>(k);
+}
+
+void Particles::bounds(double lo[3], double hi[3]) const {
+  for (int a = 0; a < 3; ++a) lo[a] = hi[a] = 0.0;
+  for (std::size_t i = 0; i < count_; ++i) {
+    const double v[3] = {px(i), py(i), pz(i)};
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = i == 0 ? v[a] : std::min(lo[a], v[a]);
+      hi[a] = i == 0 ? v[a] : std::max(hi[a], v[a]);
+    }
+  }
+}
+
+void Particles::frameFor(double x, double y, double z) {
+  // 2^20 quanta of room: the point and a step or two past it.
+  constexpr double kRoom = 1048576.0;
+  if (framed_ && frame_.holds(x, 0, kRoom) && frame_.holds(y, 1, kRoom) && frame_.holds(z, 2, kRoom)) return;
+  // The new point and every grain so far, with a margin as wide as their extent: a line of
+  // grains placed outward from one end reframes a logarithmic number of times, not per grain.
+  double lo[3], hi[3];
+  bounds(lo, hi);
+  const double v[3] = {x, y, z};
+  double extent = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    if (count_ == 0) lo[a] = hi[a] = v[a];
+    lo[a] = std::min(lo[a], v[a]);
+    hi[a] = std::max(hi[a], v[a]);
+    extent = std::max(extent, hi[a] - lo[a]);
+  }
+  reframe(PositionFrame::covering(lo, hi, std::max(extent, 0.05)));
+}
+
+void Particles::reframe(const PositionFrame& f) {
+  for (std::size_t i = 0; i < count_; ++i) {
+    f.reencode(frame_, 0, rec[i].qx, rx[i]);
+    f.reencode(frame_, 1, rec[i].qy, ry[i]);
+    f.reencode(frame_, 2, rec[i].qz, rz[i]);
+  }
+  frame_ = f;
+  framed_ = true;
 }
 
 void Particles::removeFlagged(std::span<const std::uint8_t> flags) {

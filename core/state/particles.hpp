@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/simd/wide.hpp"
+#include "core/state/position_frame.hpp"
 
 namespace dem {
 
@@ -28,11 +29,11 @@ struct alignas(16) SpinRecord {
 static_assert(sizeof(SpinRecord) == 16);
 
 /// Everything a contact needs of one particle (32 bytes), what the force kernels load per
-/// partner: the fixed-point position (PositionFrame, core/simd/records.hpp) and predicted
-/// velocity u, which every drift rewrites, and the radius and 1/m, whose only home this is
-/// (no columns of their own: 8 bytes a grain less).
+/// partner: the whole quanta of its fixed-point position (PositionFrame), the radius and 1/m,
+/// whose only home this is (8 bytes a grain less), and the predicted velocity u, which every
+/// drift rewrites.
 struct alignas(32) PairRecord {
-  std::int32_t qx = 0, qy = 0, qz = 0;  ///< fixed-point position (derived from x at each drift)
+  std::int32_t qx = 0, qy = 0, qz = 0;  ///< whole quanta of the position (state: PositionFrame)
   float radius = 0;                     ///< m (0 in padding)
   float invMass = 0;                    ///< 1/kg (0 in padding: inert lanes)
   float ux = 0, uy = 0, uz = 0;         ///< predicted velocity, m/s (derived at each drift)
@@ -52,7 +53,8 @@ struct ParticleInit {
 ///
 /// Velocities are double for the same reason in time: a half kick g*dt/2 = 2.5e-5 m/s is ~1/4000 of
 /// a 0.1 m/s speed, so fp32 accumulation drifts (0.1 % after 0.3 s of free fall, measured).
-/// Positions are double: an fp32 absolute coordinate in a 1 m tower rounds to ~6e-8 m, which is
+/// Positions are 64-bit fixed point (position_frame.hpp): the whole quanta in the records, the
+/// residual in rx, ry, rz; an fp32 absolute coordinate in a 1 m tower would round to ~6e-8 m,
 /// ~6 % of a deep bed's 1e-6 m overlap (see README, "Precision"). Everything else is fp32.
 /// Padding lanes (size() .. capacity()) hold radius 0 and inverse mass 0, so they are inert.
 /// Radius and 1/m live in the packed records (rec) only; the records' position and u are
@@ -75,11 +77,23 @@ class Particles {
   /// Reorders every column so that new index k holds old index order[k], in place (cycles of
   /// the permutation: no column-sized copy at a rebuild's peak).
   void permute(std::span<const ParticleIndex> order);
+  /// Replaces the frame without re-expressing positions (checkpoints restore it with them).
+  void restoreFrame(const PositionFrame& f) { frame_ = f; framed_ = true; }
   /// The next id add() will hand out (stored in checkpoints).
   std::uint32_t nextId() const { return nextId_; }
   void setNextId(std::uint32_t next) { nextId_ = next; }
   /// Bytes held by the columns (capacity, not size), records included.
   std::size_t bytes() const;
+  /// Position of particle i, m.
+  double px(std::size_t i) const { return frame_.decode(rec[i].qx, rx[i], 0); }
+  double py(std::size_t i) const { return frame_.decode(rec[i].qy, ry[i], 1); }
+  double pz(std::size_t i) const { return frame_.decode(rec[i].qz, rz[i], 2); }
+  /// The frame the positions are expressed in.
+  const PositionFrame& frame() const { return frame_; }
+  /// Re-expresses every position in frame f (a build: the tightest frame over the grains).
+  void reframe(const PositionFrame& f);
+  /// Bounds of the live positions (lo = hi = 0 when empty).
+  void bounds(double lo[3], double hi[3]) const;
   /// Bytes held by the records (part of bytes()).
   std::size_t recordBytes() const { return rec.capacity() * sizeof(PairRecord); }
   /// Resizes every column for n live particles (padding refilled inert); used by checkpoints.
@@ -92,14 +106,14 @@ class Particles {
   /// Calls f(column) for every allocated column, in a fixed order (sort, checkpoint, hash).
   template <class F>
   void forEachColumn(F&& f) {
-    f(x); f(y); f(z);
+    f(rx); f(ry); f(rz);
     f(vx); f(vy); f(vz); f(fx); f(fy); f(fz);
     f(rec); f(tag); f(id);
     if (hasRotation()) { f(spin); f(tx); f(ty); f(tz); }
   }
 
   // Hot columns, public like Box2D's solver arrays: kernels index them directly.
-  Column<double> x, y, z;          ///< position, m
+  Column<std::int32_t> rx, ry, rz;  ///< position residuals, 2^-32 quanta (the whole quanta: rec)
   Column<double> vx, vy, vz;       ///< velocity, m/s (double: fp32 loses g*dt/2 increments, README)
   Column<float> fx, fy, fz;        ///< force, N
   Column<PairRecord> rec;          ///< radius and 1/m (state), fixed-point position and u (derived)
@@ -109,7 +123,12 @@ class Particles {
   Column<float> tx, ty, tz;        ///< torque, N m (rotation only)
 
  private:
+  /// Grows the frame (reframing every grain) unless it holds (x, y, z) with room to spare.
+  void frameFor(double x, double y, double z);
+
   RotationColumns rotation_;
+  PositionFrame frame_;
+  bool framed_ = false;  // a frame was set (the default one holds nothing useful)
   std::size_t count_ = 0;
   std::uint32_t nextId_ = 0;
 };

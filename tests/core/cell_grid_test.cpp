@@ -20,8 +20,8 @@ std::set<std::pair<std::uint32_t, std::uint32_t>> brutePairs(const Particles& p,
   for (std::size_t i = 0; i < p.size(); ++i)
     for (std::size_t j = 0; j < p.size(); ++j) {
       if (i == j) continue;
-      float dx = buildPosition(p.x[i]) - buildPosition(p.x[j]), dy = buildPosition(p.y[i]) - buildPosition(p.y[j]),
-            dz = buildPosition(p.z[i]) - buildPosition(p.z[j]);
+      float dx = buildPosition(p.px(i)) - buildPosition(p.px(j)), dy = buildPosition(p.py(i)) - buildPosition(p.py(j)),
+            dz = buildPosition(p.pz(i)) - buildPosition(p.pz(j));
       float cut = p.rec[i].radius + skin + p.rec[j].radius;
       if (dx * dx + dy * dy + dz * dz < cut * cut) out.insert({p.id[i], p.id[j]});
     }
@@ -192,7 +192,7 @@ TEST_CASE("cell grid: two grains at one point are refused by id", "[spatial]") {
                     Catch::Contains("grains 0 and 2 are at the same position") || Catch::Contains("grains 2 and 0 are at the same position"));
 }
 
-TEST_CASE("position frame: a power-of-two quantum, exact neighbour differences, clamped far away", "[spatial]") {
+TEST_CASE("position frame: a power-of-two quantum, exact neighbour differences, exact reframing", "[spatial]") {
   // A 1.2 m tower plus a margin: the frame's int32 coordinates stay within 2^30 of 2^30.
   const double lo[3] = {-0.3, 0.0, -0.05}, hi[3] = {0.3, 1.2, 0.05}, margin = 0.01;
   PositionFrame f = PositionFrame::covering(lo, hi, margin);
@@ -200,25 +200,65 @@ TEST_CASE("position frame: a power-of-two quantum, exact neighbour differences, 
   CHECK(std::frexp(double(f.quantum), &e) == 0.5);  // a power of two
   CHECK(double(f.quantum) * f.scale == 1.0);
   for (int a = 0; a < 3; ++a) {
-    CHECK(f.encode(lo[a] - margin, a) >= 0);
-    CHECK(f.encode(hi[a] + margin, a) <= std::numeric_limits<std::int32_t>::max());
-    CHECK(std::abs(double(f.encode(0.5 * (lo[a] + hi[a]), a)) - std::ldexp(1.0, 30)) <= 1.0);
+    CHECK(std::floor(f.origin[a] * f.scale) == f.origin[a] * f.scale);  // whole quanta
+    CHECK(f.holds(lo[a] - margin, a, 0.0));
+    CHECK(f.holds(hi[a] + margin, a, 0.0));
+    CHECK(std::abs(double(f.quanta(0.5 * (lo[a] + hi[a]), a)) - std::ldexp(1.0, 30)) <= 2.0);
   }
+  CHECK_FALSE(f.holds(1e6, 0, 0.0));
   // The finest such quantum: half of it would not cover the tower.
-  CHECK(0.5 * (hi[1] - lo[1]) + margin > std::ldexp(1.0, 29) * double(f.quantum));
+  CHECK(0.5 * (hi[1] - lo[1]) + margin > std::ldexp(1.0, 29) * double(f.quantum) - 2.0 * double(f.quantum));
   // Two grains 0.01 m apart anywhere in the tower: the difference is the double one to within
-  // the quantum plus fp32's rounding of 0.01 m.
+  // the quantum plus fp32's rounding of 0.01 m; encode and decode round-trip to a double's ulp.
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  double worst = 0;
+  double worst = 0, trip = 0;
   for (int k = 0; k < 10000; ++k) {
     double a = lo[1] + (hi[1] - lo[1]) * u(rng), b = a - 0.01 * u(rng);
-    double got = double(fixedDifference(f.encode(a, 1), f.encode(b, 1), f.quantum));
+    double got = double(fixedDifference(f.quanta(a, 1), f.quanta(b, 1), f.quantum));
     worst = std::max(worst, std::abs(got - (a - b)));
+    std::int32_t q = 0, r = 0;
+    f.encode(a, 1, q, r);
+    trip = std::max(trip, std::abs(f.decode(q, r, 1) - a));
   }
-  INFO("worst difference error " << worst << " m, quantum " << f.quantum << " m");
+  INFO("worst difference error " << worst << " m, round trip " << trip << " m, quantum " << f.quantum << " m");
   CHECK(worst <= double(f.quantum) + std::ldexp(0.01, -24));
-  // Far outside the frame the coordinate clamps (wrong, but defined), it never wraps.
-  CHECK(f.encode(1e6, 0) == static_cast<std::int32_t>(PositionFrame::kLimit));
-  CHECK(f.encode(-1e6, 0) == 0);
+  CHECK(trip <= 4e-16);
+  // Reframing: into a finer frame (a bed that spread) and back is exact to the bit; into a
+  // coarser one it moves a position by less than 2^-32 of that quantum.
+  const double lo2[3] = {-0.1, 0.2, -0.02}, hi2[3] = {0.1, 0.5, 0.02};
+  PositionFrame g = PositionFrame::covering(lo2, hi2, 0.001);
+  REQUIRE(g.quantum < f.quantum);
+  for (int k = 0; k < 1000; ++k) {
+    double v = 0.25 + 0.2 * u(rng);
+    std::int32_t q = 0, r = 0;
+    f.encode(v, 1, q, r);
+    const std::int32_t q0 = q, r0 = r;
+    const double before = f.decode(q, r, 1);
+    g.reencode(f, 1, q, r);
+    CHECK(std::abs(g.decode(q, r, 1) - before) <= 2e-16);
+    f.reencode(g, 1, q, r);
+    CHECK(q == q0);
+    CHECK(r == r0);
+  }
+}
+
+TEST_CASE("fixed-point positions keep a creeping grain's motion that a double would round", "[spatial][physics]") {
+  // 10^6 steps of 1.23e-15 m at y = 1 m: 1.23e-9 m in all. A double at 1 m rounds each step
+  // to whole ulps (2.2e-16 m), ~10 % off; the fixed-point position keeps it to 1e-6.
+  const double lo[3] = {-0.3, 0.0, -0.05}, hi[3] = {0.3, 1.2, 0.05};
+  const PositionFrame f = PositionFrame::covering(lo, hi, 0.01);
+  std::int32_t q = 0, r = 0;
+  f.encode(1.0, 1, q, r);
+  const double start = f.decode(q, r, 1);
+  const double step = 1.23e-15;
+  double plain = 1.0;
+  for (int k = 0; k < 1000000; ++k) {
+    advanceFixed(q, r, step * f.scale);
+    plain += step;
+  }
+  const double moved = f.decode(q, r, 1) - start;
+  INFO("fixed point moved " << moved << " m, double " << plain - 1.0 << " m");
+  CHECK(std::abs(moved - 1.23e-9) < 1.23e-9 * 1e-6 + 4e-16);
+  CHECK(std::abs((plain - 1.0) - 1.23e-9) > 1.23e-9 * 0.01);  // what the fixed point avoids
 }

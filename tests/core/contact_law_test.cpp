@@ -46,7 +46,7 @@ Collision collide(double r1, double r2, double v, double e, double dt) {
   World w(parseScene(collisionScene(r1, r2, v, e, dt), "collision"));
   const Particles& p = w.particles();
   auto byId = [&](std::uint32_t id) { return p.id[0] == id ? 0u : 1u; };
-  auto overlap = [&]() { return static_cast<double>(p.rec[0].radius + p.rec[1].radius) - std::abs(p.x[1] - p.x[0]); };
+  auto overlap = [&]() { return static_cast<double>(p.rec[0].radius + p.rec[1].radius) - std::abs(p.px(1) - p.px(0)); };
   auto relV = [&]() { return p.vx[byId(0)] - p.vx[byId(1)]; };
   auto momentum = [&]() { return p.vx[0] / double(p.rec[0].invMass) + p.vx[1] / double(p.rec[1].invMass); };
   Collision c{};
@@ -114,8 +114,8 @@ radius = 0.005
   double y = 1.0 + 2.0 * t - 0.5 * 9.81 * t * t;
   double x = 0.3 * t;
   // Velocity Verlet is exact for constant acceleration; what is left is double round-off.
-  CHECK(std::abs(p.y[0] - y) < 1e-10);
-  CHECK(std::abs(p.x[0] - x) < 1e-10);
+  CHECK(std::abs(p.py(0) - y) < 1e-10);
+  CHECK(std::abs(p.px(0) - x) < 1e-10);
   CHECK(p.vy[0] == Approx(2.0 - 9.81 * t).margin(1e-10));
 }
 
@@ -187,16 +187,16 @@ TEST_CASE("a resting bed: the floor carries the total weight within 0.5 %", "[ph
       auto dist = [](double ax, double ay, double az, double bx, double by, double bz) {
         return std::sqrt((ax - bx) * (ax - bx) + (ay - by) * (ay - by) + (az - bz) * (az - bz));
       };
-      double exact = rs - dist(p.x[i], p.y[i], p.z[i], p.x[j], p.y[j], p.z[j]);
+      double exact = rs - dist(p.px(i), p.py(i), p.pz(i), p.px(j), p.py(j), p.pz(j));
       if (exact <= 0) continue;
       auto f = [](double v) { return static_cast<double>(static_cast<float>(v)); };
-      double lifted = rs - dist(f(p.x[i]), f(p.y[i] + 1.0), f(p.z[i]), f(p.x[j]), f(p.y[j] + 1.0), f(p.z[j]));
-      float dx = static_cast<float>(p.x[i] - p.x[j]), dy = static_cast<float>((p.y[i] + 1.0) - (p.y[j] + 1.0)),
-            dz = static_cast<float>(p.z[i] - p.z[j]);
+      double lifted = rs - dist(f(p.px(i)), f(p.py(i) + 1.0), f(p.pz(i)), f(p.px(j)), f(p.py(j) + 1.0), f(p.pz(j)));
+      float dx = static_cast<float>(p.px(i) - p.px(j)), dy = static_cast<float>((p.py(i) + 1.0) - (p.py(j) + 1.0)),
+            dz = static_cast<float>(p.pz(i) - p.pz(j));
       double viaDouble = rs - double(std::sqrt(dx * dx + dy * dy + dz * dz));
-      float kx = fixedDifference(frame.encode(p.x[i], 0), frame.encode(p.x[j], 0), frame.quantum);
-      float ky = fixedDifference(frame.encode(p.y[i] + 1.0, 1), frame.encode(p.y[j] + 1.0, 1), frame.quantum);
-      float kz = fixedDifference(frame.encode(p.z[i], 2), frame.encode(p.z[j], 2), frame.quantum);
+      float kx = fixedDifference(frame.quanta(p.px(i), 0), frame.quanta(p.px(j), 0), frame.quantum);
+      float ky = fixedDifference(frame.quanta(p.py(i) + 1.0, 1), frame.quanta(p.py(j) + 1.0, 1), frame.quantum);
+      float kz = fixedDifference(frame.quanta(p.pz(i), 2), frame.quanta(p.pz(j), 2), frame.quantum);
       double kernel = rs - double(std::sqrt(kx * kx + ky * ky + kz * kz));
       errF += std::abs(lifted - exact);
       errD += std::abs(viaDouble - exact);

@@ -158,7 +158,7 @@ radius = 0.005
   const Particles& p = w.particles();
   REQUIRE(p.size() > 0);
   for (std::size_t i = 0; i < p.size(); ++i) {
-    CHECK(p.z[i] == 0.0);
+    CHECK(p.pz(i) == 0.0);
     CHECK(p.vz[i] == 0.0);
   }
 }
@@ -181,9 +181,9 @@ TEST_CASE("dryer: fills in coloured batches, releases, and grains leave through 
   CHECK(bottom->displacement.y() == Approx(-0.1 * 0.1).margin(1e-5));
   // Nothing escaped sideways or through a pipe: every grain is inside the chamber.
   for (std::size_t i = 0; i < p.size(); ++i) {
-    CHECK(p.x[i] > 0.0);
-    CHECK(p.x[i] < 0.3198);
-    CHECK(p.z[i] > 0.0);
-    CHECK(p.z[i] < 0.04);
+    CHECK(p.px(i) > 0.0);
+    CHECK(p.px(i) < 0.3198);
+    CHECK(p.pz(i) > 0.0);
+    CHECK(p.pz(i) < 0.04);
   }
 }

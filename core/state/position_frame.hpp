@@ -1,0 +1,104 @@
+#pragma once
+/// Positions as 64-bit fixed point: a whole number of quanta q (int32, what the force kernels
+/// read from the packed records, where it lives) and a residual r (int32, in 2^-32 quanta, a
+/// column of its own), in a frame whose quantum is a power of two.
+///
+/// Why: the records need the int32 q anyway (an exact neighbour difference, one rounding to
+/// fp32), so a double position beside them held the same coordinate twice. q + r 2^-32 quanta
+/// resolves ~2e-19 m in a 1 m tower, finer than a double's ~1e-16 m there: nothing a double
+/// position kept is lost, and the state is 12 bytes a grain smaller.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+namespace dem {
+
+/// Maps positions to quanta: x = origin + (q + r 2^-32) quantum, q in [0, 2^31), r in
+/// [-2^31, 2^31). The quantum is a power of two and the origin a whole number of quanta, so a
+/// difference of q scales to metres exactly and a change of frame is integer arithmetic.
+struct PositionFrame {
+  double origin[3] = {0, 0, 0};  ///< m (about 2^30 quanta below the centre of the covered box)
+  double scale = 1.0;            ///< 1 / quantum, 1/m
+  float quantum = 1.0f;          ///< m
+
+  /// The frame whose int32 range covers [lo, hi] widened by `margin` on every side with room
+  /// to spare (q within 2^30 of 2^30 inside it), at the finest power-of-two quantum that does.
+  static PositionFrame covering(const double lo[3], const double hi[3], double margin) {
+    PositionFrame f;
+    double half = 1e-6;
+    for (int a = 0; a < 3; ++a) half = std::max(half, 0.5 * (hi[a] - lo[a]) + margin);
+    int e = 0;
+    std::frexp(half, &e);  // half <= 2^e = 2^30 quanta
+    // One quantum more, so that the origin's rounding down to whole quanta keeps the range.
+    if (std::ldexp(half, 30 - e) > std::ldexp(1.0, 30) - 2.0) ++e;
+    f.quantum = static_cast<float>(std::ldexp(1.0, e - 30));
+    f.scale = std::ldexp(1.0, 30 - e);
+    // The box's centre maps to about 2^30: every coordinate inside is in [0, 2^31).
+    for (int a = 0; a < 3; ++a)
+      f.origin[a] = std::floor((0.5 * (lo[a] + hi[a]) - std::ldexp(1.0, e)) * f.scale) / f.scale;
+    return f;
+  }
+  /// Whether v on `axis` lies inside the int32 range with `room` quanta to spare at each end.
+  bool holds(double v, int axis, double room) const {
+    const double t = (v - origin[axis]) * scale;
+    return t >= room && t <= 2147483647.0 - room;
+  }
+  /// The whole and residual quanta of v on `axis` (v inside the frame: holds()).
+  void encode(double v, int axis, std::int32_t& q, std::int32_t& r) const {
+    const double t = (v - origin[axis]) * scale;
+    const double k = std::nearbyint(t);
+    q = static_cast<std::int32_t>(k);
+    r = static_cast<std::int32_t>(std::min((t - k) * kResidualScale, 2147483647.0));
+  }
+  /// The whole quanta of v on `axis` (encode's q).
+  std::int32_t quanta(double v, int axis) const {
+    std::int32_t q = 0, r = 0;
+    encode(v, axis, q, r);
+    return q;
+  }
+  /// The position of (q, r) on `axis`, m (rounded to double).
+  double decode(std::int32_t q, std::int32_t r, int axis) const {
+    return origin[axis] + (static_cast<double>(q) + static_cast<double>(r) * kResidualUnit) * static_cast<double>(quantum);
+  }
+  /// (q, r) of frame `from` re-expressed in this frame: exact where this quantum is as fine or
+  /// finer, rounded down to 2^-32 of this quantum where it is coarser. Both origins are whole
+  /// quanta of their frames, so everything is an integer in units of 2^-32 of the finer quantum.
+  void reencode(const PositionFrame& from, int axis, std::int32_t& q, std::int32_t& r) const {
+    int ea = 0, eb = 0;
+    std::frexp(static_cast<double>(from.quantum), &ea);
+    std::frexp(static_cast<double>(quantum), &eb);
+    const int fine = std::min(ea, eb);
+    __extension__ typedef __int128 Wide;  // GCC and Clang; __extension__: no -Wpedantic note
+    const auto whole = [](double o, double s) { return static_cast<Wide>(static_cast<std::int64_t>(o * s)); };
+    const Wide p = ((whole(from.origin[axis], from.scale) << 32) + ((static_cast<Wide>(q) << 32) + r)) << (ea - fine);
+    const Wide o = (whole(origin[axis], scale) << 32) << (eb - fine);
+    const Wide fixed = (p - o) >> (eb - fine);  // arithmetic shift: floor
+    const Wide k = (fixed + (Wide(1) << 31)) >> 32;
+    q = static_cast<std::int32_t>(k);
+    r = static_cast<std::int32_t>(fixed - (k << 32));
+  }
+
+  static constexpr double kResidualScale = 4294967296.0;       ///< 2^32
+  static constexpr double kResidualUnit = 1.0 / 4294967296.0;  ///< 2^-32
+};
+
+/// t truncated to int32 after clamping to its range (NaN gives the lower end): with the clamp
+/// GCC vectorises the conversion, which it does not where an out-of-range value could trap.
+inline std::int32_t clampedInt(double t) {
+  t = t > -2147483648.0 ? t : -2147483648.0;
+  t = t < 2147483647.0 ? t : 2147483647.0;
+  return static_cast<std::int32_t>(t);
+}
+
+/// Moves a fixed-point coordinate (whole quanta q, residual r in 2^-32 quanta) by `step`
+/// quanta: the nearest whole part goes to q, the rest stays in r. Written for the drift's
+/// vectorised loop: nearbyint (which GCC vectorises where floor is not, under the default
+/// trapping-math) and two clamped conversions; the sum is exact to ~2^-37 quanta.
+inline void advanceFixed(std::int32_t& q, std::int32_t& r, double step) {
+  const double t = static_cast<double>(r) * PositionFrame::kResidualUnit + step;
+  const double k = std::nearbyint(t);
+  q = static_cast<std::int32_t>(static_cast<std::uint32_t>(q) + static_cast<std::uint32_t>(clampedInt(k)));
+  r = clampedInt((t - k) * PositionFrame::kResidualScale);
+}
+
+}  // namespace dem
