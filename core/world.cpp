@@ -549,7 +549,7 @@ StateBytes World::stateParts() const {
   StateBytes b;
   b.particles = p_.bytes() - p_.recordBytes();
   b.records = p_.recordBytes();
-  b.list = list_.count.capacity() * sizeof(list_.count[0]) + list_.blockStart.capacity() * sizeof(list_.blockStart[0]) +
+  b.list = list_.blockStart.capacity() * sizeof(list_.blockStart[0]) +
            list_.offsetBytes();
   b.history = (list_.sx.capacity() + list_.sy.capacity() + list_.sz.capacity() + wsx_.capacity() + wsy_.capacity() +
                wsz_.capacity()) * sizeof(float);

@@ -453,8 +453,10 @@ ForceTotals computeForcesOver(StepContext& c, const Off* off) {
       const float ri = me.radius, imi = me.invMass;
       float rwxi = 0, rwyi = 0, rwzi = 0;
       if constexpr (E.has(Effect::Friction)) { rwxi = ri * spin[i].wx; rwyi = ri * spin[i].wy; rwzi = ri * spin[i].wz; }
-      for (std::size_t k = 0; k < L.neighbors(i); ++k) {
+      const std::size_t depth = L.depth(i);
+      for (std::size_t k = 0; k < depth; ++k) {
         const std::size_t hs = L.historySlot(i, k);  // slot-major entry, shared with the SIMD kernel
+        if (off[hs] == 0) break;                     // the end of i's neighbours (padding slots)
         const std::size_t j = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(i) + off[hs]);
         const PairRecord& o = rec[j];
         // Exact integer differences, one rounding to fp32 (README, Precision).

@@ -23,8 +23,9 @@ namespace {
 // The last byte is the format: '2' since the u columns moved into the neighbour records, '3'
 // since angular velocity and 1/I are one spin record per grain, '4' since the list and wall
 // candidates are stored instead of the positions at the last build, '5' since radius and 1/m
-// live in the records only, '6' since positions are fixed point (quanta in the records).
-constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '6'};
+// live in the records only, '6' since positions are fixed point (quanta in the records), '7'
+// since the list stores no neighbour counts.
+constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '7'};
 
 class Writer {
  public:
@@ -105,7 +106,6 @@ void World::writeCheckpoint(const std::string& path) const {
     w.vec(list_.blockStart);
     w.vec(list_.narrowOffsets ? list_.near : Column<std::int16_t>{});
     w.vec(list_.narrowOffsets ? Column<std::int32_t>{} : list_.far);
-    w.vec(list_.count);
     w.vec(wallGrain_); w.vec(wallStart_); w.vec(wallIndex_);
     w.vec(list_.sx); w.vec(list_.sy); w.vec(list_.sz);
     w.vec(wsx_); w.vec(wsy_); w.vec(wsz_);
@@ -165,7 +165,7 @@ World World::readCheckpoint(const std::string& path) {
   r.pod(frame.origin); r.pod(frame.scale); r.pod(frame.quantum);
   w.p_.restoreFrame(frame);
   r.pod(L.narrowOffsets);
-  r.vec(L.blockStart); r.vec(L.near); r.vec(L.far); r.vec(L.count);
+  r.vec(L.blockStart); r.vec(L.near); r.vec(L.far);
   r.vec(w.wallGrain_); r.vec(w.wallStart_); r.vec(w.wallIndex_);
   w.checkRestoredLayout(path);
   r.vec(w.list_.sx); r.vec(w.list_.sy); r.vec(w.list_.sz);

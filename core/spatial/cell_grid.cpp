@@ -23,19 +23,19 @@ std::string NeighborList::layoutError(std::size_t n) {
     if (blockStart[b + 1] < blockStart[b] || (blockStart[b + 1] - blockStart[b]) % kBlock != 0) return "neighbour blocks";
   const std::size_t entries = blockStart.back();
   if ((narrow() ? near.size() : far.size()) != entries || (narrow() ? far.size() : near.size()) != 0) return "neighbour offsets";
-  if (count.size() != n) return "neighbour counts";
   total = 0;
   for (std::size_t i = 0; i < np; ++i) {
-    const std::size_t depth = (blockStart[i / kBlock + 1] - blockStart[i / kBlock]) / kBlock;
-    const std::size_t cnt = i < n ? count[i] : 0;
-    if (cnt > depth) return "neighbour counts";
-    for (std::size_t k = 0; k < depth; ++k) {
+    const std::size_t d = depth(i);
+    bool ended = i >= n;  // padding lanes have no neighbours
+    for (std::size_t k = 0; k < d; ++k) {
       const std::ptrdiff_t off = offset(historySlot(i, k));
       const std::ptrdiff_t j = static_cast<std::ptrdiff_t>(i) + off;
-      if (k < cnt ? (off == 0 || j < 0 || j >= static_cast<std::ptrdiff_t>(n)) : off != 0) return "neighbour offsets";
+      if (off == 0) { ended = true; continue; }
+      if (ended || j < 0 || j >= static_cast<std::ptrdiff_t>(n)) return "neighbour offsets";
+      ++total;
     }
-    total += cnt;
   }
+  built = n;
   return "";
 }
 
@@ -140,7 +140,7 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
   const bool narrow = span <= static_cast<std::size_t>(std::min(narrowSpan_, NeighborList::kNarrowSpan));
 
   const std::size_t blocks = padded(n) / kBlock;
-  list.count.assign(n, 0);
+  list.built = n;
   list.total = 0;
   list.blockStart.assign(blocks + 1, 0);
   // The width in use keeps its capacity (a rebuild reuses it); the other is freed.
@@ -212,7 +212,6 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
       if (out.size() > std::numeric_limits<std::uint16_t>::max())
         throw Error(fmt::format("particle {} has {} neighbours within r + skin (at most 65535): is the skin or a radius far too large?",
                                 i, out.size()));
-      list.count[i] = static_cast<std::uint16_t>(out.size());
       list.total += out.size();
       depth = std::max(depth, out.size());
     }

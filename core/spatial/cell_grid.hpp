@@ -43,8 +43,8 @@ struct NeighborList {
   Column<std::int16_t> near;              ///< slot-major offsets j - i (0 in padding), narrow builds
   Column<std::int32_t> far;               ///< the same as int32, where some neighbour is further
   bool narrowOffsets = true;              ///< which of near / far the last build filled
-  std::vector<std::uint16_t> count;       ///< neighbours per particle (size n)
-  std::size_t total = 0;                  ///< sum of count
+  std::size_t built = 0;                  ///< particles the list was built for
+  std::size_t total = 0;                  ///< neighbour slots in use (not padding)
   /// Accumulated tangential slip per slot-major entry (friction only; empty otherwise), m.
   Column<float> sx, sy, sz;
   /// Whether the particles' records (Particles::rec) hold positions in this frame and u for the
@@ -53,7 +53,7 @@ struct NeighborList {
   std::size_t packedN = 0;  ///< particles they were packed for
 
   /// Particles the list was built for.
-  std::size_t size() const { return count.size(); }
+  std::size_t size() const { return built; }
   /// Neighbour slots (each touching-or-near pair twice).
   std::size_t slots() const { return total; }
   /// Whether the offsets are int16 (near) rather than int32 (far).
@@ -66,8 +66,16 @@ struct NeighborList {
   }
   /// j - i of slot-major entry e (0 in padding).
   std::ptrdiff_t offset(std::size_t e) const { return narrow() ? near[e] : far[e]; }
-  /// Number of neighbours of i, and the k-th of them.
-  std::size_t neighbors(std::size_t i) const { return count[i]; }
+  /// Slots of i's block per particle (its busiest particle's neighbours).
+  std::size_t depth(std::size_t i) const { return (blockStart[i / kBlock + 1] - blockStart[i / kBlock]) / kBlock; }
+  /// Number of neighbours of i: its slots up to the first offset 0 (no count is stored: a
+  /// neighbour is never i itself, so 0 ends the row; 2 bytes a grain less). And the k-th.
+  std::size_t neighbors(std::size_t i) const {
+    const std::size_t d = depth(i);
+    std::size_t k = 0;
+    while (k < d && offset(historySlot(i, k)) != 0) ++k;
+    return k;
+  }
   std::uint32_t neighbor(std::size_t i, std::size_t k) const {
     return static_cast<std::uint32_t>(static_cast<std::ptrdiff_t>(i) + offset(historySlot(i, k)));
   }
@@ -79,8 +87,8 @@ struct NeighborList {
   }
   /// Bytes of the offsets (capacity).
   std::size_t offsetBytes() const { return near.capacity() * sizeof(near[0]) + far.capacity() * sizeof(far[0]); }
-  /// Why the blocks, counts and offsets are not a list of n particles (every neighbour a live
-  /// particle other than itself, padding 0), or "" when they are; sets total. Checkpoints call
+  /// Why the blocks and offsets are not a list of n particles (every neighbour a live particle
+  /// other than itself, then only padding 0), or "" when they are; sets built and total. Checkpoints call
   /// it so that a damaged file cannot send the kernels outside the columns.
   std::string layoutError(std::size_t n);
 };

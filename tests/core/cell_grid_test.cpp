@@ -112,7 +112,7 @@ TEST_CASE("neighbour list check: a damaged list (as from a corrupt checkpoint) i
   const std::size_t total = good.total;
   good.total = 0;
   REQUIRE(good.layoutError(p.size()).empty());
-  CHECK(good.total == total);  // recomputed from the counts
+  CHECK(good.total == total);  // recomputed from the slots
   std::size_t i = 0;
   while (good.neighbors(i) == 0) ++i;
   const std::size_t first = good.historySlot(i, 0);
@@ -121,15 +121,25 @@ TEST_CASE("neighbour list check: a damaged list (as from a corrupt checkpoint) i
     change(l);
     return l.layoutError(p.size());
   };
-  // A neighbour outside the columns, a grain as its own neighbour, a neighbour in a padding slot.
+  // A neighbour outside the columns; a neighbour after the row's end (offset 0); a neighbour of a
+  // padding lane (200 grains: lanes 200-207 of the last block are padding).
   CHECK(damaged([&](NeighborList& l) { l.near[first] = static_cast<std::int16_t>(-static_cast<std::ptrdiff_t>(i) - 1); }) == "neighbour offsets");
-  CHECK(damaged([&](NeighborList& l) { l.near[first] = 0; }) == "neighbour offsets");
-  CHECK(damaged([&](NeighborList& l) { l.count[i] = 0; }) == "neighbour offsets");
-  // Counts deeper than the block, blocks that do not add up, lists of another size.
-  CHECK(damaged([&](NeighborList& l) { l.count[i] = 60000; }) == "neighbour counts");
+  std::size_t g = 0;
+  while (g < p.size() && good.depth(g) < good.neighbors(g) + 2) ++g;
+  REQUIRE(g < p.size());
+  CHECK(damaged([&](NeighborList& l) { l.near[l.historySlot(g, l.neighbors(g) + 1)] = l.near[l.historySlot(g, 0)]; }) == "neighbour offsets");
+  REQUIRE(padded(p.size()) > p.size());
+  CHECK(damaged([&](NeighborList& l) { l.near[l.historySlot(p.size(), 0)] = -1; }) == "neighbour offsets");
+  // Blocks that do not add up, offsets that do not fill them, lists of another size.
   CHECK(damaged([&](NeighborList& l) { l.blockStart[1] += 1; }) == "neighbour blocks");
   CHECK(damaged([&](NeighborList& l) { l.near.pop_back(); }) == "neighbour offsets");
-  CHECK(NeighborList(good).layoutError(p.size() + 1) != "");
+  CHECK(NeighborList(good).layoutError(p.size() + kBlock) == "neighbour blocks");
+  // The neighbour counts come from the slots: the row up to its first 0.
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const std::size_t m = good.neighbors(k);
+    CHECK(m <= good.depth(k));
+    if (m < good.depth(k)) CHECK(good.offset(good.historySlot(k, m)) == 0);
+  }
 }
 
 TEST_CASE("cell grid: particles exactly on cell and domain edges", "[spatial]") {
