@@ -81,6 +81,8 @@ void World::setup() {
   for (std::size_t k = 0; k < spec_.particles.size(); ++k) {
     const ParticleInit& q = spec_.particles[k];
     requirePositive(q.radius, fmt::format("particle[{}].radius", k));
+    if (q.tag < kTagMin || q.tag > kTagMax)
+      throw Error(fmt::format("particle[{}].tag must be in [{}, {}], got {}", k, kTagMin, kTagMax, q.tag));
     if (sim.dimension == Dimension::Two && (q.z != 0.0 || q.vz != 0.0))
       throw Error(fmt::format("particle[{}]: a 2D scene needs z = 0 and vz = 0", k));
   }
@@ -96,6 +98,9 @@ void World::setup() {
     std::string f = fmt::format("emitter[{}]", e);
     requirePositive(em.radius, f + ".radius");
     if (em.batches < 1) throw Error(fmt::format("{}.batches must be >= 1, got {}", f, em.batches));
+    if (em.firstTag < kTagMin || em.batches - 1 > kTagMax - em.firstTag)
+      throw Error(fmt::format("{}.first_tag: the batches' tags {} .. {} must lie in [{}, {}]", f, em.firstTag,
+                              static_cast<long long>(em.firstTag) + em.batches - 1, kTagMin, kTagMax));
     if (em.perBatch < 0) throw Error(fmt::format("{}.per_batch must be >= 0, got {}", f, em.perBatch));
     requireNonNegative(em.start, f + ".start");
     requireNonNegative(em.interval, f + ".interval");

@@ -86,7 +86,7 @@ SyntheticPacking::SyntheticPacking(std::size_t n, int depthLayers) {
   vz.resize(count);
   const double top = y.empty() ? 1.0 : y.back() + r;
   for (std::size_t i = 0; i < count; ++i) {
-    tag[i] = std::min(batches - 1, static_cast<int>(y[i] / top * batches));
+    tag[i] = static_cast<std::int16_t>(std::min(batches - 1, static_cast<int>(y[i] / top * batches)));
     id[i] = static_cast<std::uint32_t>(i);
     vx[i] = static_cast<float>(0.05 * hashUnit(7 * i));
     vy[i] = static_cast<float>(-0.8 * (0.5 + 0.5 * hashUnit(7 * i + 1)));

@@ -18,7 +18,7 @@ struct SyntheticPacking {
   std::vector<double> x, y, z;  // m
   std::vector<float> radius;
   std::vector<double> vx, vy, vz;
-  std::vector<std::int32_t> tag;
+  std::vector<std::int16_t> tag;
   std::vector<std::uint32_t> id;
   std::vector<Wall> walls;
   Eigen::AlignedBox3d bounds;

@@ -20,7 +20,7 @@ struct SphereView {
   const double* y = nullptr;          // m
   const double* z = nullptr;          // m
   const float* radius = nullptr;      // m
-  const std::int32_t* tag = nullptr;  // fill batch, 0-based
+  const std::int16_t* tag = nullptr;  // fill batch, 0-based
   const std::uint32_t* id = nullptr;  // stable particle id (ParticleId)
   const double* vx = nullptr;         // m/s
   const double* vy = nullptr;         // m/s

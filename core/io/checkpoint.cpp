@@ -24,8 +24,8 @@ namespace {
 // since angular velocity and 1/I are one spin record per grain, '4' since the list and wall
 // candidates are stored instead of the positions at the last build, '5' since radius and 1/m
 // live in the records only, '6' since positions are fixed point (quanta in the records), '7'
-// since the list stores no neighbour counts.
-constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '7'};
+// since the list stores no neighbour counts, '8' since tags are 16-bit.
+constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '8'};
 
 class Writer {
  public:

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fstream>
 #include <initializer_list>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -58,7 +59,9 @@ class Fields {
     const toml::node* n = t_.get(key);
     if (!n) return fallback;
     if (!n->is_integer()) fail(key, "must be an integer");
-    return static_cast<int>(*n->value<std::int64_t>());
+    const std::int64_t v = *n->value<std::int64_t>();
+    if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max()) fail(key, fmt::format("{} is out of range", v));
+    return static_cast<int>(v);
   }
   std::string string(std::string_view key, const std::string& fallback) const {
     const toml::node* n = t_.get(key);

@@ -31,7 +31,8 @@ ParticleIndex Particles::add(const ParticleInit& p) {
   double r = p.radius;
   double mass = static_cast<double>(p.density) * 4.0 / 3.0 * std::numbers::pi * r * r * r;
   rec[k].invMass = static_cast<float>(1.0 / mass);
-  tag[k] = p.tag;
+  DEM_ASSERT(p.tag >= kTagMin && p.tag <= kTagMax);
+  tag[k] = static_cast<std::int16_t>(p.tag);
   id[k] = nextId_++;
   if (hasRotation()) spin[k].invInertia = static_cast<float>(1.0 / (0.4 * mass * r * r));
   return static_cast<ParticleIndex>(k);

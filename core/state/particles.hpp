@@ -40,13 +40,16 @@ struct alignas(32) PairRecord {
 };
 static_assert(sizeof(PairRecord) == 32);
 
+/// Range of a grain's tag (fill batch), what its 16-bit column holds.
+inline constexpr int kTagMin = -32768, kTagMax = 32767;
+
 /// A new particle's initial state.
 struct ParticleInit {
   double x = 0, y = 0, z = 0;     // m
   double vx = 0, vy = 0, vz = 0;  // m/s
   float radius = 0.005f;          // m
   float density = 1000.0f;        // kg/m^3
-  std::int32_t tag = 0;           // fill batch (colour layer)
+  std::int32_t tag = 0;           // fill batch (colour layer), in [kTagMin, kTagMax]
 };
 
 /// Structure-of-arrays particle storage.
@@ -117,7 +120,7 @@ class Particles {
   Column<double> vx, vy, vz;       ///< velocity, m/s (double: fp32 loses g*dt/2 increments, README)
   Column<float> fx, fy, fz;        ///< force, N
   Column<PairRecord> rec;          ///< radius and 1/m (state), fixed-point position and u (derived)
-  Column<std::int32_t> tag;        ///< fill batch
+  Column<std::int16_t> tag;        ///< fill batch (16-bit: 2 bytes a grain less)
   Column<std::uint32_t> id;        ///< stable ParticleId value
   Column<SpinRecord> spin;         ///< angular velocity and 1/I (rotation only)
   Column<float> tx, ty, tz;        ///< torque, N m (rotation only)

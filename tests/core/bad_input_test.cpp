@@ -63,6 +63,10 @@ TEST_CASE("bad input: values name their field", "[input]") {
   refused(dir, "wallkn.toml", std::string(kGood) + "[walls]\nkn = 0\n", "walls.kn");
   refused(dir, "dtneg.toml", replaced(kGood, "until = 0.001", "until = 0.001\ndt = -1e-6"), "simulation.dt");
   refused(dir, "type.toml", std::string(kGood) + "[[wall]]\ntype = \"sphere\"\n", "wall[0].type");
+  // Tags are 16-bit in the state: out of range is refused by field, not wrapped.
+  refused(dir, "tag.toml", replaced(kGood, "radius = 0.005", "radius = 0.005\nfirst_tag = 32767\nbatches = 2"), "emitter[0].first_tag");
+  refused(dir, "ptag.toml", std::string(kGood) + "[[particle]]\nposition = [0.1, 0.1, 0.1]\nradius = 0.005\ntag = 40000\n",
+          "particle[0].tag");
 }
 
 TEST_CASE("bad input: a time step at or above the stable limit names both numbers", "[input]") {

@@ -15,7 +15,7 @@ struct TinyScene {
   std::vector<double> x, y, z;
   std::vector<float> radius;
   std::vector<double> vx, vy, vz;
-  std::vector<std::int32_t> tag;
+  std::vector<std::int16_t> tag;
   std::vector<std::uint32_t> id;
   std::vector<Wall> walls;
   Eigen::AlignedBox3d bounds{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.4, 0.3, 0.1)};
