@@ -121,7 +121,8 @@ void run(const RunOptions& o) {
     simWall += nowSeconds() - s0;
     particleSteps += static_cast<double>(w.particles().size());
     if (any(st, StepStatus::NonFinite))
-      throw Error(fmt::format("state became non-finite at t = {:.6f} s (step {}); reduce simulation.dt", w.time(), w.steps()));
+      throw Error(fmt::format("state became non-finite (or a grain jumped over two skins in a step) at t = {:.6f} s (step {}); reduce simulation.dt",
+                              w.time(), w.steps()));
     if (any(st, StepStatus::LargeOverlap)) ++overlapWarnings;
     emit();
     if (frames) frames->frame(w);

@@ -1,6 +1,7 @@
 #pragma once
 /// The read-only view of a World that the renderer draws: pointers into its SoA columns, and
-/// the positions decoded from its fixed-point state into buffers this object owns.
+/// the positions (decoded from fixed point) and radii (from the packed records) copied into
+/// buffers this object owns.
 #include <vector>
 
 #include "core/world.hpp"
@@ -14,13 +15,15 @@ class WorldFrame {
   explicit WorldFrame(const World& w) {
     const Particles& p = w.particles();
     const std::size_t n = p.size();
-    x_.resize(n); y_.resize(n); z_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) { x_[i] = p.px(i); y_[i] = p.py(i); z_[i] = p.pz(i); }
+    x_.resize(n); y_.resize(n); z_.resize(n); radius_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      x_[i] = p.px(i); y_[i] = p.py(i); z_[i] = p.pz(i);
+      radius_[i] = p.rec[i].radius;
+    }
     f_.spheres.x = x_.data();
     f_.spheres.y = y_.data();
     f_.spheres.z = z_.data();
-    f_.spheres.radius = p.rec.empty() ? nullptr : &p.rec[0].radius;  // radius lives in the packed records
-    f_.spheres.radiusStride = sizeof(PairRecord) / sizeof(float);
+    f_.spheres.radius = radius_.data();
     f_.spheres.tag = p.tag.data();
     f_.spheres.id = p.id.data();
     f_.spheres.vx = p.vx.data();
@@ -39,6 +42,7 @@ class WorldFrame {
 
  private:
   std::vector<double> x_, y_, z_;
+  std::vector<float> radius_;
   render::FrameInput f_;
 };
 

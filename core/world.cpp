@@ -283,7 +283,9 @@ void World::emitBatch(const EmitterSpec& e, int batch) {
   // The sites are visited, not listed (a 1M-grain batch would hold 64 bytes a grain of them at
   // the set-up's peak), and the columns reserved once for the most this batch can place, so
   // they do not grow by doubling (old and new copies at once).
-  p_.reserve(p_.size() + sitesPerBatch(e, batch));
+  // Growing by half at least: many small batches (the dryer's) do not copy every column each.
+  const std::size_t need = p_.size() + sitesPerBatch(e, batch);
+  if (need > p_.capacity()) p_.reserve(std::max(need, p_.capacity() + p_.capacity() / 2));
   int placed = 0;
   forEachSite(e, batch, [&](const ParticleInit& q) {
     if (e.perBatch > 0 && placed >= e.perBatch) return false;
@@ -355,7 +357,8 @@ void World::rebuild() {
   if (friction) {
     nKept = std::min(list_.size(), p_.size());
     pairKept.collect(nKept, [&](std::size_t i, auto&& emit) {
-      for (std::size_t k = 0; k < list_.neighbors(i); ++k) {
+      const std::size_t count = list_.neighbors(i);  // a scan of the row: once per grain
+      for (std::size_t k = 0; k < count; ++k) {
         std::size_t h = list_.historySlot(i, k);
         if (list_.sx[h] != 0.0f || list_.sy[h] != 0.0f || list_.sz[h] != 0.0f)
           emit(p_.id[list_.neighbor(i, k)], list_.sx[h], list_.sy[h], list_.sz[h]);
@@ -386,7 +389,6 @@ void World::rebuild() {
   // records' neighbour differences).
   p_.reframe(grid_.buildFrame());
   ++rebuilds_;
-  moved_ = 0.0;
 
   // Wall candidates: walls within r + skin of the build positions, with the walls where they
   // stood at the rebuild.
@@ -396,16 +398,24 @@ void World::rebuild() {
   wallIndex_.clear();
   // The kernels hold the current displacement; shifting the point by (disp - disp0) measures
   // against the wall at its rebuild position without copying the kernels (no allocation).
+  // The list and the candidates were measured on the fp32 build positions, so the displacement
+  // bound starts at the farthest any grain is from its own: a pair may close that much before
+  // it has moved at all.
+  double rounding2 = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t had = wallIndex_.size();
     double reach = static_cast<double>(p_.rec[i].radius) + static_cast<double>(skin_);
+    const double px = p_.px(i), py = p_.py(i), pz = p_.pz(i);
+    const double bx = static_cast<double>(buildPosition(px)), by = static_cast<double>(buildPosition(py)),
+                 bz = static_cast<double>(buildPosition(pz));
+    rounding2 = std::max(rounding2, (px - bx) * (px - bx) + (py - by) * (py - by) + (pz - bz) * (pz - bz));
     for (std::size_t w = 0; w < wallKernels_.size(); ++w) {
       const WallKernel& k = wallKernels_[w];
       if (!k.active) continue;
       const double* d0 = &wallDisp0_[3 * w];
-      const double x = static_cast<double>(buildPosition(p_.px(i))) + (k.disp[0] - d0[0]);
-      const double y = static_cast<double>(buildPosition(p_.py(i))) + (k.disp[1] - d0[1]);
-      const double z = static_cast<double>(buildPosition(p_.pz(i))) + (k.disp[2] - d0[2]);
+      const double x = bx + (k.disp[0] - d0[0]);
+      const double y = by + (k.disp[1] - d0[1]);
+      const double z = bz + (k.disp[2] - d0[2]);
       // The box first: most grains are far from most obstacles (the dryer's pipes), and the
       // box is a lower bound of the distance, so the cull changes no candidate (the margin
       // covers the exact distance's rounding, which grows with the coordinates).
@@ -418,6 +428,7 @@ void World::rebuild() {
       wallStart_.push_back(static_cast<std::uint32_t>(wallIndex_.size()));
     }
   }
+  moved_ = std::sqrt(rounding2);
 
   if (friction) {
     std::size_t slots = list_.historySlots(), wslots = wallIndex_.size();
@@ -427,9 +438,10 @@ void World::rebuild() {
       std::size_t old = order[i];
       if (!survivors.empty()) old = survivors[old];
       if (old >= nKept) continue;  // emitted since the last build: no history yet
+      const std::size_t count = list_.neighbors(i);
       for (std::uint32_t e = pairKept.start[old]; e < pairKept.start[old + 1]; ++e) {
         const KeptSlip& k = pairKept.entries[e];
-        for (std::size_t m = 0; m < list_.neighbors(i); ++m)
+        for (std::size_t m = 0; m < count; ++m)
           if (p_.id[list_.neighbor(i, m)] == k.partner) {
             std::size_t h = list_.historySlot(i, m);
             list_.sx[h] = k.sx; list_.sy[h] = k.sy; list_.sz[h] = k.sz;
@@ -527,7 +539,9 @@ StepStatus World::step() {
   }
   time_ += dt;
   ++steps_;
-  if (!std::isfinite(moved_)) return status | StepStatus::NonFinite;
+  // Past twice the skin a grain may have left the fixed-point frame, which only has that much
+  // room beyond the build's positions (a step of > 1.5 skins: ~600 m/s for the paper's grains).
+  if (!std::isfinite(moved_) || moved_ > 2.0 * static_cast<double>(skin_)) return status | StepStatus::NonFinite;
 
   // Rebuild when a pair could have closed the skin: 2 * the displacement bound, or a particle
   // and a wall moving towards each other.
@@ -546,7 +560,7 @@ StepStatus World::step() {
 void World::advanceTo(double t) {
   while (time_ + 0.5 * timeStep_.dt < t) {
     if (any(step(), StepStatus::NonFinite))
-      throw Error(fmt::format("state became non-finite at t = {} s (step {}): dt too large for the stiffness?", time_, steps_));
+      throw Error(fmt::format("state became non-finite (or a grain jumped over two skins in a step) at t = {} s (step {}): dt too large for the stiffness?", time_, steps_));
   }
 }
 

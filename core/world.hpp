@@ -25,7 +25,7 @@ enum class StepStatus : std::uint32_t {
   ParticlesRemoved = 1u << 2,  ///< the outlet removed grains (informational)
   Released = 1u << 3,          ///< the release event fired (informational)
   LargeOverlap = 1u << 4,      ///< some overlap exceeds 10 % of a radius: dt or stiffness too loose; warn
-  NonFinite = 1u << 5,         ///< a position or velocity is NaN/inf: stop the run and report
+  NonFinite = 1u << 5,         ///< a velocity is NaN/inf or a grain jumped > 2 skins: stop the run and report
 };
 constexpr StepStatus operator|(StepStatus a, StepStatus b) {
   return static_cast<StepStatus>(static_cast<std::uint32_t>(a) | static_cast<std::uint32_t>(b));
@@ -60,9 +60,9 @@ struct TimeStepInfo {
 
 /// Bytes of a world's state by part (World::stateParts).
 struct StateBytes {
-  std::size_t particles = 0;  ///< particle columns: position, velocity, force, radius, 1/m, tag, id, spin
-  std::size_t records = 0;    ///< the packed records the force kernels read
-  std::size_t list = 0;       ///< neighbour list: offsets, counts, block starts
+  std::size_t particles = 0;  ///< particle columns: position residuals, velocity, force, tag, id, spin, torque
+  std::size_t records = 0;    ///< the packed records: position quanta, radius, 1/m, u (what the kernels read)
+  std::size_t list = 0;       ///< neighbour list: offsets, block starts
   std::size_t history = 0;    ///< tangential slip per list entry and per wall candidate (friction)
   std::size_t walls = 0;      ///< wall candidates: grains, CSR, wall indices
   std::size_t total() const { return particles + records + list + history + walls; }

@@ -12,8 +12,7 @@
 namespace dem::render {
 
 /// Read-only view of the particle columns. Arrays may be padded beyond `count`; only
-/// [0, count) is read. The radii may be strided (the core keeps them in its packed records):
-/// radius i is radius[i * radiusStride]. `tag`, `id` and the velocities may be null when the colour scheme
+/// [0, count) is read. `tag`, `id` and the velocities may be null when the colour scheme
 /// does not need them (layers needs tag, halves and age need id, speed needs velocities).
 struct SphereView {
   const double* x = nullptr;          // m
@@ -26,9 +25,6 @@ struct SphereView {
   const double* vy = nullptr;         // m/s
   const double* vz = nullptr;         // m/s
   std::size_t count = 0;
-  std::size_t radiusStride = 1;       // floats from one radius to the next
-
-  float radiusAt(std::size_t i) const { return radius[i * radiusStride]; }
 };
 
 /// One frame's worth of state.

@@ -340,7 +340,7 @@ struct FrameRenderer::Impl {
 
     // Camera from the bounds; the largest radius pads the depth range.
     float maxRadius = 0;
-    for (std::size_t i = 0; i < n; ++i) maxRadius = std::max(maxRadius, s.radiusAt(i));
+    for (std::size_t i = 0; i < n; ++i) maxRadius = std::max(maxRadius, s.radius[i]);
     const Camera cam = frameCamera(options, frame.bounds, maxRadius);
     const bool ortho = cam.ortho;
 
@@ -357,8 +357,8 @@ struct FrameRenderer::Impl {
       for (std::size_t i = 0; i < n; ++i)
         screen[i] = {static_cast<float>((s.x[i] - cam.origin.x() - cam.left) * ppm),
                      static_cast<float>((cam.top - (s.y[i] - cam.origin.y())) * ppm),
-                     static_cast<float>(static_cast<double>(s.radiusAt(i)) * ppm), static_cast<float>(s.z[i] - cam.origin.z()),
-                     s.radiusAt(i)};
+                     static_cast<float>(static_cast<double>(s.radius[i]) * ppm), static_cast<float>(s.z[i] - cam.origin.z()),
+                     s.radius[i]};
       culler.cull(screen, options.width, options.height, keep);
       local.cullMs = msSince(tc);
     } else {
@@ -373,7 +373,7 @@ struct FrameRenderer::Impl {
       packed[4 * k + 0] = static_cast<float>(s.x[i]) - ox;
       packed[4 * k + 1] = static_cast<float>(s.y[i]) - oy;
       packed[4 * k + 2] = static_cast<float>(s.z[i]) - oz;
-      packed[4 * k + 3] = s.radiusAt(i);
+      packed[4 * k + 3] = s.radius[i];
       packedColours[k] = colours[i];
     }
     local.submitted = m;

@@ -71,9 +71,9 @@ enum class KernelKind : std::uint8_t { Scalar, Simd };
 inline const char* kernelName(KernelKind k) { return k == KernelKind::Simd ? "simd" : "scalar"; }
 
 /// First half kick and drift; returns the largest displacement of a grain in this step (m;
-/// +inf if any is NaN), which the world sums into its bound since the last build. It
-/// also writes the packed records the force kernels read (c.list, when set; packing them
-/// first if a build or new grains left them stale).
+/// +inf if any is NaN), which the world sums into its bound since the last build. It moves the
+/// positions' whole quanta in the packed records and rewrites their u (set first from v when a
+/// build or new grains left it stale: c.list's packed).
 template <EffectSet E>
 double kickDrift(StepContext& c);
 /// Zeroes and accumulates forces (and torques) from particle and wall contacts, then (c.kick)

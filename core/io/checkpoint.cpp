@@ -66,6 +66,13 @@ class Reader {
     if (!in_) throw Error(fmt::format("{}: checkpoint is truncated", path_));
   }
   void str(std::string& s) { vec(s); }
+  /// A bool stored as one byte: anything but 0 or 1 is a damaged file (not a bool to load).
+  void flag(bool& b) {
+    std::uint8_t v = 0;
+    pod(v);
+    if (v > 1) throw Error(fmt::format("{}: checkpoint is corrupt (flag byte {})", path_, v));
+    b = v == 1;
+  }
 
  private:
   std::ifstream in_;
@@ -135,16 +142,19 @@ World World::readCheckpoint(const std::string& path) {
   r.pod(w.time_); r.pod(w.steps_);
   std::uint64_t rebuilds = 0;
   r.pod(rebuilds);
-  r.pod(w.released_);
+  r.flag(w.released_);
   r.vec(w.batchesDone_);
+  if (w.batchesDone_.size() != w.spec_.emitters.size())
+    throw Error(fmt::format("{}: checkpoint has {} emitters, its scene {}", path, w.batchesDone_.size(), w.spec_.emitters.size()));
   r.vec(w.exits_);
   r.vec(w.exited_);
   r.vec(w.wallDisp0_);
+  if (w.wallDisp0_.size() != 3 * w.walls_.size()) throw Error(fmt::format("{}: checkpoint is corrupt (wall displacements)", path));
   std::uint64_t nw = 0;
   r.pod(nw);
   if (nw != w.walls_.size()) throw Error(fmt::format("{}: checkpoint has {} walls, its scene {}", path, nw, w.walls_.size()));
   for (Wall& wall : w.walls_) {
-    r.pod(wall.active);
+    r.flag(wall.active);
     for (int a = 0; a < 3; ++a) { r.pod(wall.velocity[a]); r.pod(wall.displacement[a]); }
   }
   std::uint64_t n = 0;
@@ -164,7 +174,7 @@ World World::readCheckpoint(const std::string& path) {
   PositionFrame frame;
   r.pod(frame.origin); r.pod(frame.scale); r.pod(frame.quantum);
   w.p_.restoreFrame(frame);
-  r.pod(L.narrowOffsets);
+  r.flag(L.narrowOffsets);
   r.vec(L.blockStart); r.vec(L.near); r.vec(L.far);
   r.vec(w.wallGrain_); r.vec(w.wallStart_); r.vec(w.wallIndex_);
   w.checkRestoredLayout(path);
@@ -185,8 +195,21 @@ void World::checkRestoredLayout(const std::string& path) {
   NeighborList& L = list_;
   const std::size_t n = p_.size();
   if (!std::isfinite(moved_) || moved_ < 0.0) throw corrupt(fmt::format("displacement bound {}", moved_));
+  // The frame: a power-of-two quantum and origins of whole quanta within a double's integers
+  // (what reencode's integer arithmetic assumes).
   const PositionFrame& f = p_.frame();
-  if (!(f.scale > 0.0) || !std::isfinite(f.scale) || static_cast<double>(f.quantum) * f.scale != 1.0) throw corrupt("position frame");
+  int e = 0;
+  if (!(f.quantum > 0.0f) || std::frexp(static_cast<double>(f.quantum), &e) != 0.5 || static_cast<double>(f.quantum) * f.scale != 1.0)
+    throw corrupt("position frame");
+  for (double o : f.origin) {
+    const double k = o * f.scale;
+    if (!std::isfinite(k) || std::abs(k) > 9.0e15 || k != std::floor(k)) throw corrupt("position frame");
+  }
+  // Ids within the ones handed out (outputs index by id), padding lanes inert.
+  for (std::size_t i = 0; i < n; ++i)
+    if (p_.id[i] >= p_.nextId()) throw corrupt(fmt::format("particle id {} of {}", p_.id[i], p_.nextId()));
+  for (std::size_t i = n; i < p_.paddedSize(); ++i)
+    if (p_.rec[i].radius != 0.0f || p_.rec[i].invMass != 0.0f) throw corrupt("padding records");
   const std::string why = L.layoutError(n);
   if (!why.empty()) throw corrupt(why);
   if (wallStart_.size() != wallGrain_.size() + 1 || wallStart_[0] != 0 || wallStart_.back() != wallIndex_.size())

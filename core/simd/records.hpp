@@ -8,7 +8,8 @@
 /// and transposing 16 of them in registers was 2.6-4x faster in the probes.
 ///
 /// Positions in the records are the whole quanta of the particles' fixed-point positions, in a
-/// frame set at every list build (PositionFrame, core/state/position_frame.hpp): the
+/// frame set at every list build and widened when a grain is added outside it (PositionFrame,
+/// core/state/position_frame.hpp): the
 /// difference of two neighbours is an exact integer, rounded once to fp32
 /// and scaled by a power of two. That is as precise as rounding a double difference to fp32,
 /// up to the quantum (extent / 2^30, ~1e-9 m for a 1 m tower; README, Precision), and it makes

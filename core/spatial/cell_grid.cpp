@@ -122,7 +122,8 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
     ++cellStart_[keys_[i] + 1];
   }
   for (std::size_t c = 0; c < cells; ++c) cellStart_[c + 1] += cellStart_[c];
-  // Positions move at most skin/2 from here before the next build; the frame has room for far more.
+  // Positions move at most skin/2 and a step from here before the next build (the world stops
+  // past two skins); the frame has room for 2 skins and 5 % of the extent more.
   double extent = std::max({hi_[0] - lo_[0], hi_[1] - lo_[1], hi_[2] - lo_[2]});
   frame_ = PositionFrame::covering(lo_, hi_, 2.0 * static_cast<double>(skin) + 0.05 * extent);
 

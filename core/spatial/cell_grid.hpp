@@ -47,8 +47,8 @@ struct NeighborList {
   std::size_t total = 0;                  ///< neighbour slots in use (not padding)
   /// Accumulated tangential slip per slot-major entry (friction only; empty otherwise), m.
   Column<float> sx, sy, sz;
-  /// Whether the particles' records (Particles::rec) hold positions in this frame and u for the
-  /// current order: reset by a build; the next drift refreshes them first.
+  /// Whether the particles' records (Particles::rec) hold u for the current order: reset by a
+  /// build; the next drift sets it first (their positions, radii and 1/m are state).
   bool packed = false;
   std::size_t packedN = 0;  ///< particles they were packed for
 

@@ -50,8 +50,9 @@ void Particles::bounds(double lo[3], double hi[3]) const {
 }
 
 void Particles::frameFor(double x, double y, double z) {
-  // 2^20 quanta of room: the point and a step or two past it.
-  constexpr double kRoom = 1048576.0;
+  // 1/32 of the range as room (6 cm in a 1 m frame): the grain may drift a step or more before
+  // the build that emitting it asks for.
+  constexpr double kRoom = 67108864.0;
   if (framed_ && frame_.holds(x, 0, kRoom) && frame_.holds(y, 1, kRoom) && frame_.holds(z, 2, kRoom)) return;
   // The new point and every grain so far, with a margin as wide as their extent: a line of
   // grains placed outward from one end reframes a logarithmic number of times, not per grain.

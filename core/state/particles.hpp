@@ -36,7 +36,7 @@ struct alignas(32) PairRecord {
   std::int32_t qx = 0, qy = 0, qz = 0;  ///< whole quanta of the position (state: PositionFrame)
   float radius = 0;                     ///< m (0 in padding)
   float invMass = 0;                    ///< 1/kg (0 in padding: inert lanes)
-  float ux = 0, uy = 0, uz = 0;         ///< predicted velocity, m/s (derived at each drift)
+  float ux = 0, uy = 0, uz = 0;         ///< predicted velocity, m/s (recomputed by each drift)
 };
 static_assert(sizeof(PairRecord) == 32);
 
@@ -61,7 +61,9 @@ struct ParticleInit {
 /// ~6 % of a deep bed's 1e-6 m overlap (see README, "Precision"). Everything else is fp32.
 /// Padding lanes (size() .. capacity()) hold radius 0 and inverse mass 0, so they are inert.
 /// Radius and 1/m live in the packed records (rec) only; the records' position and u are
-/// refreshed by every drift (after a build or new grains, packed first: NeighborList::packed).
+/// The records' position quanta are the only home of the position's whole part (the drift
+/// moves them); their u is recomputed by every drift (after a build or new grains, first set
+/// from v: NeighborList::packed).
 class Particles {
  public:
   explicit Particles(RotationColumns rotation = RotationColumns::Absent);
@@ -101,6 +103,8 @@ class Particles {
   std::size_t recordBytes() const { return rec.capacity() * sizeof(PairRecord); }
   /// Resizes every column for n live particles (padding refilled inert); used by checkpoints.
   void resize(std::size_t n);
+  /// Particles the columns hold without reallocating.
+  std::size_t capacity() const { return rec.capacity(); }
   /// Reserves every column for n particles (emitters, before a batch).
   void reserve(std::size_t n) {
     forEachColumn([&](auto& c) { c.reserve(padded(n)); });
@@ -119,7 +123,7 @@ class Particles {
   Column<std::int32_t> rx, ry, rz;  ///< position residuals, 2^-32 quanta (the whole quanta: rec)
   Column<double> vx, vy, vz;       ///< velocity, m/s (double: fp32 loses g*dt/2 increments, README)
   Column<float> fx, fy, fz;        ///< force, N
-  Column<PairRecord> rec;          ///< radius and 1/m (state), fixed-point position and u (derived)
+  Column<PairRecord> rec;          ///< position quanta, radius and 1/m (state), u (recomputed each drift)
   Column<std::int16_t> tag;        ///< fill batch (16-bit: 2 bytes a grain less)
   Column<std::uint32_t> id;        ///< stable ParticleId value
   Column<SpinRecord> spin;         ///< angular velocity and 1/I (rotation only)

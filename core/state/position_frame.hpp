@@ -13,8 +13,9 @@
 
 namespace dem {
 
-/// Maps positions to quanta: x = origin + (q + r 2^-32) quantum, q in [0, 2^31), r in
-/// [-2^31, 2^31). The quantum is a power of two and the origin a whole number of quanta, so a
+/// Maps positions to quanta: x = origin + (q + r 2^-32) quantum, r in [-2^31, 2^31), q in
+/// [0, 2^31) for the box a frame was made to cover (covering; a grain may move a little past it
+/// before the next build's frame, which the margin allows for). The quantum is a power of two and the origin a whole number of quanta, so a
 /// difference of q scales to metres exactly and a change of frame is integer arithmetic.
 struct PositionFrame {
   double origin[3] = {0, 0, 0};  ///< m (about 2^30 quanta below the centre of the covered box)
