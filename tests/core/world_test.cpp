@@ -187,3 +187,30 @@ TEST_CASE("dryer: fills in coloured batches, releases, and grains leave through 
     CHECK(p.pz(i) < 0.04);
   }
 }
+
+TEST_CASE("a grain jumping past two skins in one step stops the run: it could leave the position frame", "[physics][input]") {
+  // Skin 0.2 d = 2 mm; 1000 m/s moves 5 mm in a 5e-6 s step. The fixed-point frame has room for
+  // two skins past the build's positions, so the step is refused as non-finite, not wrapped.
+  const std::string scene = R"(
+[simulation]
+gravity = [0, 0, 0]
+dt = 5e-6
+[[particle]]
+position = [0, 0, 0]
+velocity = [1000, 0, 0]
+radius = 0.005
+[[particle]]
+position = [0.5, 0, 0]
+radius = 0.005
+)";
+  World w(parseScene(scene, "jump"));
+  CHECK(any(w.step(), StepStatus::NonFinite));
+  CHECK_THROWS_WITH(World(parseScene(scene, "jump")).advanceTo(1e-4), Catch::Contains("two skins"));
+  // 100 m/s (0.5 mm a step) is a fast grain, not an explosion: it runs, rebuilding as it goes.
+  World slow(parseScene(std::regex_replace(scene, std::regex("1000, 0, 0"), "100, 0, 0"), "fast"));
+  CHECK_NOTHROW(slow.advanceTo(2e-4));
+  CHECK(slow.rebuilds() > 3);
+  const Particles& p = slow.particles();
+  const std::size_t fast = p.id[0] == 0 ? 0 : 1;  // the storage order is the sort's
+  CHECK(std::abs(p.px(fast) - 0.02) < 1e-9);  // 100 m/s for 2e-4 s
+}
