@@ -78,6 +78,15 @@ void checkAgainstBrute(Particles& p, float skin, Dimension dim) {
   CHECK(ids.size() == p.size());
 }
 
+// Sorts p and builds its list in 3D with 12 mm cells and a 2 mm skin (10 mm grains).
+NeighborList sortAndBuild(Particles& p, CellGrid& grid) {
+  std::vector<ParticleIndex> order;
+  grid.sortParticles(p, 0.012f, Dimension::Three, order);
+  NeighborList list;
+  grid.buildNeighbors(p, 0.012f, 0.002f, Dimension::Three, list);
+  return list;
+}
+
 }  // namespace
 
 TEST_CASE("cell grid: neighbour list equals brute force on random sets", "[spatial]") {
@@ -105,10 +114,7 @@ TEST_CASE("neighbour list check: a damaged list (as from a corrupt checkpoint) i
     p.add(q);
   }
   CellGrid grid;
-  std::vector<ParticleIndex> order;
-  grid.sortParticles(p, 0.012f, Dimension::Three, order);
-  NeighborList good;
-  grid.buildNeighbors(p, 0.012f, 0.002f, Dimension::Three, good);
+  NeighborList good = sortAndBuild(p, grid);
   const std::size_t total = good.total;
   good.total = 0;
   REQUIRE(good.layoutError(p.size()).empty());
@@ -179,10 +185,7 @@ TEST_CASE("cell grid: a stray particle far away does not blow up the grid", "[sp
   far.x = 1000.0; far.y = -500.0; far.radius = 0.005f;
   p.add(far);
   CellGrid grid;
-  std::vector<ParticleIndex> order;
-  grid.sortParticles(p, 0.012f, Dimension::Three, order);
-  NeighborList list;
-  grid.buildNeighbors(p, 0.012f, 0.002f, Dimension::Three, list);
+  NeighborList list = sortAndBuild(p, grid);
   CHECK(grid.cellCount() <= 8 * p.size() + 64);
   CHECK(listPairs(p, list) == brutePairs(p, 0.002f));
 }
