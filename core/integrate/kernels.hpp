@@ -437,7 +437,7 @@ ForceTotals computeForcesOver(StepContext& c, const Off* off) {
   ForceTotals* part = c.partials->data();
   const float dt = static_cast<float>(c.dt);
   const float quantum = p.frame().quantum;
-  const PairRecord* rec = c.p->rec.data();
+  const PairRecord* rec = p.rec.data();
   const SpinRecord* spin = p.spin.data();
   const int threads = threadsFor(n, c.threads);
   // One parallel region for the pass and the spins' kick after it (one wake-up a step, not two).
@@ -523,7 +523,7 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
   // A local copy: the history stores (float*) could alias c.pp's floats, which would make
   // every row reload and re-broadcast the coefficients.
   const ContactCoefficients pp = c.pp;
-  const PairRecord* rec = c.p->rec.data();
+  const PairRecord* rec = p.rec.data();
   const SpinRecord* spin = p.spin.data();
   // Raw views: through the vectors, each history store could alias their data pointers, which
   // the loop then reloaded every row (perf annotate), with friction's registers already short.

@@ -195,16 +195,7 @@ void World::checkRestoredLayout(const std::string& path) {
   NeighborList& L = list_;
   const std::size_t n = p_.size();
   if (!std::isfinite(moved_) || moved_ < 0.0) throw corrupt(fmt::format("displacement bound {}", moved_));
-  // The frame: a power-of-two quantum and origins of whole quanta within a double's integers
-  // (what reencode's integer arithmetic assumes).
-  const PositionFrame& f = p_.frame();
-  int e = 0;
-  if (!(f.quantum > 0.0f) || std::frexp(static_cast<double>(f.quantum), &e) != 0.5 || static_cast<double>(f.quantum) * f.scale != 1.0)
-    throw corrupt("position frame");
-  for (double o : f.origin) {
-    const double k = o * f.scale;
-    if (!std::isfinite(k) || std::abs(k) > 9.0e15 || k != std::floor(k)) throw corrupt("position frame");
-  }
+  if (!p_.frame().wellFormed()) throw corrupt("position frame");
   // Ids within the ones handed out (outputs index by id), padding lanes inert.
   for (std::size_t i = 0; i < n; ++i)
     if (p_.id[i] >= p_.nextId()) throw corrupt(fmt::format("particle id {} of {}", p_.id[i], p_.nextId()));

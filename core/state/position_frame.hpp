@@ -13,6 +13,14 @@
 
 namespace dem {
 
+/// t truncated to int32 after clamping to its range (NaN gives the lower end): with the clamp
+/// GCC vectorises the conversion, which it does not where an out-of-range value could trap.
+inline std::int32_t clampedInt(double t) {
+  t = t > -2147483648.0 ? t : -2147483648.0;
+  t = t < 2147483647.0 ? t : 2147483647.0;
+  return static_cast<std::int32_t>(t);
+}
+
 /// Maps positions to quanta: x = origin + (q + r 2^-32) quantum, r in [-2^31, 2^31), q in
 /// [0, 2^31) for the box a frame was made to cover (covering; a grain may move a little past it
 /// before the next build's frame, which the margin allows for). The quantum is a power of two and the origin a whole number of quanta, so a
@@ -39,6 +47,18 @@ struct PositionFrame {
       f.origin[a] = std::floor((0.5 * (lo[a] + hi[a]) - std::ldexp(1.0, e)) * f.scale) / f.scale;
     return f;
   }
+  /// Whether this is a frame reencode can work with: a power-of-two quantum, its scale the exact
+  /// inverse, origins of whole quanta within a double's integers (checkpoints check it).
+  bool wellFormed() const {
+    int e = 0;
+    if (!(quantum > 0.0f) || std::frexp(static_cast<double>(quantum), &e) != 0.5 || static_cast<double>(quantum) * scale != 1.0)
+      return false;
+    for (double o : origin) {
+      const double k = o * scale;
+      if (!std::isfinite(k) || std::abs(k) > 9.0e15 || k != std::floor(k)) return false;
+    }
+    return true;
+  }
   /// Whether v on `axis` lies inside the int32 range with `room` quanta to spare at each end.
   bool holds(double v, int axis, double room) const {
     const double t = (v - origin[axis]) * scale;
@@ -48,8 +68,8 @@ struct PositionFrame {
   void encode(double v, int axis, std::int32_t& q, std::int32_t& r) const {
     const double t = (v - origin[axis]) * scale;
     const double k = std::nearbyint(t);
-    q = static_cast<std::int32_t>(k);
-    r = static_cast<std::int32_t>(std::min((t - k) * kResidualScale, 2147483647.0));
+    q = clampedInt(k);
+    r = clampedInt((t - k) * kResidualScale);
   }
   /// The whole quanta of v on `axis` (encode's q).
   std::int32_t quanta(double v, int axis) const {
@@ -82,14 +102,6 @@ struct PositionFrame {
   static constexpr double kResidualScale = 4294967296.0;       ///< 2^32
   static constexpr double kResidualUnit = 1.0 / 4294967296.0;  ///< 2^-32
 };
-
-/// t truncated to int32 after clamping to its range (NaN gives the lower end): with the clamp
-/// GCC vectorises the conversion, which it does not where an out-of-range value could trap.
-inline std::int32_t clampedInt(double t) {
-  t = t > -2147483648.0 ? t : -2147483648.0;
-  t = t < 2147483647.0 ? t : 2147483647.0;
-  return static_cast<std::int32_t>(t);
-}
 
 /// Moves a fixed-point coordinate (whole quanta q, residual r in 2^-32 quanta) by `step`
 /// quanta: the nearest whole part goes to q, the rest stays in r. Written for the drift's

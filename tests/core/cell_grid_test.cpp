@@ -212,6 +212,13 @@ TEST_CASE("position frame: a power-of-two quantum, exact neighbour differences, 
   int e = 0;
   CHECK(std::frexp(double(f.quantum), &e) == 0.5);  // a power of two
   CHECK(double(f.quantum) * f.scale == 1.0);
+  CHECK(f.wellFormed());
+  PositionFrame bad = f;
+  bad.quantum = 3.0f; bad.scale = 1.0 / 3.0;  // not a power of two
+  CHECK_FALSE(bad.wellFormed());
+  bad = f;
+  bad.origin[1] += 0.5 * double(f.quantum);  // not whole quanta
+  CHECK_FALSE(bad.wellFormed());
   for (int a = 0; a < 3; ++a) {
     CHECK(std::floor(f.origin[a] * f.scale) == f.origin[a] * f.scale);  // whole quanta
     CHECK(f.holds(lo[a] - margin, a, 0.0));
