@@ -45,13 +45,12 @@ void WallBins::build(const std::vector<WallKernel>& walls, const double* shift, 
     std::uint32_t* r = &range_[6 * w];
     const WallKernel& k = walls[w];
     if (!k.active) { r[0] = 1; r[1] = 0; continue; }  // nothing covered: the search skips it
-    // 2D ignores prisms' depth and cylinders' caps (boxGap): such a wall spans every z.
-    const bool flat = depth == DepthMode::Ignore && k.depthFree;
-    const bool everywhere = flat && !k.boxBounds2D;
+    // The axes boxGap measures; on the others (2D: z, or every axis) the wall spans the grid.
+    const int axes = boxAxes(k, depth);
     bool bounded = false;
     for (int a = 0; a < 3; ++a) {
       std::uint32_t first = 0, last = dims_[a] - 1;
-      if (!everywhere && !(flat && a == 2)) {
+      if (a < axes) {
         const double s = shift[3 * w + a];
         const double wl = k.lo[a] + s, wh = k.hi[a] + s;
         const double slack = 1e-9 * (1.0 + mag + std::abs(s) + (std::isfinite(k.lo[a]) ? std::abs(k.lo[a]) : 0.0) +

@@ -32,8 +32,11 @@ class WallBins {
   std::span<const std::uint16_t> walls(std::uint32_t b) const {
     return {entries_.data() + start_[b], entries_.data() + start_[b + 1]};
   }
-  /// Whether wall w's box bounds nothing on the axes boxGap measures (planes): its gap is 0
-  /// wherever a point is, so the search skips the cull (exactly what the cull would keep).
+  /// Whether wall w's box bounds nothing on the axes boxGap measures (boxAxes; planes): its
+  /// gap is 0 wherever a point is, so the search skips the cull (exactly what the cull would
+  /// keep). Kept for speed: on the softened dryer (kn / 1000, 4500 grains, 2149 builds; taskset
+  /// -c 1, 8 alternating runs) the wall search took 0.125-0.133 ms a build with the skip and
+  /// 0.140-0.146 ms calling boxGap for the planes too.
   bool boxless(std::size_t w) const { return boxless_[w] != 0; }
   /// Number of bins of the last build.
   std::size_t bins() const { return start_.empty() ? 0 : start_.size() - 2; }

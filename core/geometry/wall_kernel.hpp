@@ -71,15 +71,22 @@ inline SurfaceDistance surfaceDistance(const WallKernel& w, double cx, double cy
   return solidDistance(w, cx, cy, cz, depth, cutoff);
 }
 
+/// The axes (x, y, z in order) on which wall w's box bounds it in `depth` mode, the axes boxGap
+/// measures: 3; 2 where 2D ignores a prism's depth or a cylinder's caps (the box spans every z);
+/// 0 where the xy box does not bound it either (a cylinder whose axis is not z), so it spans
+/// everywhere. WallBins bins a wall on the same axes.
+inline int boxAxes(const WallKernel& w, DepthMode depth) {
+  if (depth == DepthMode::Ignore && w.depthFree) return w.boxBounds2D ? 2 : 0;
+  return 3;
+}
+
 /// Distance from point c to the wall's bounding box at its current displacement (0 inside):
 /// a lower bound of surfaceDistance for points outside the solid, so walls whose box is
 /// further than a reach cannot be within it (the rebuild's cull before the exact distance).
+/// 0 for an unbounded plane (its box is infinite) and where boxAxes is 0.
 inline double boxGap(const WallKernel& w, double cx, double cy, double cz, DepthMode depth) {
   const double c[3] = {cx - w.disp[0], cy - w.disp[1], cz - w.disp[2]};
-  // 2D ignores prisms' depth and cylinders' caps: their box spans every z there.
-  const bool flat = depth == DepthMode::Ignore && w.depthFree;
-  if (flat && !w.boxBounds2D) return 0.0;
-  const int axes = flat ? 2 : 3;
+  const int axes = boxAxes(w, depth);
   double g2 = 0.0;
   for (int a = 0; a < axes; ++a) {
     double g = std::max({0.0, w.lo[a] - c[a], c[a] - w.hi[a]});

@@ -209,6 +209,29 @@ TEST_CASE("wall culls are exact: the box gap bounds the distance, the cutoff kee
   CHECK(early > 100);
 }
 
+TEST_CASE("box axes: what the box bounds per shape and depth mode", "[geometry]") {
+  auto kernel = [](Shape shape) {
+    Wall w;
+    w.name = "wall";
+    w.shape = std::move(shape);
+    return makeWallKernel(w, {});
+  };
+  const WallKernel prism = lozenge(0.025);
+  const WallKernel zAxis = kernel(Cylinder{{0.0, 0.0, 0.0}, {0.0, 0.0, 0.04}, 0.01});
+  const WallKernel slanted = kernel(Cylinder{{0.0, 0.0, 0.0}, {0.02, 0.01, 0.03}, 0.01});
+  const WallKernel plane = kernel(Plane{{0.0, 0.0, 0.0}, Eigen::Vector3d(0.0, 1.0, 0.0)});
+  for (const WallKernel* w : {&prism, &zAxis, &slanted, &plane}) CHECK(boxAxes(*w, DepthMode::Use) == 3);
+  CHECK(boxAxes(prism, DepthMode::Ignore) == 2);
+  CHECK(boxAxes(zAxis, DepthMode::Ignore) == 2);
+  CHECK(boxAxes(slanted, DepthMode::Ignore) == 0);
+  CHECK(boxAxes(plane, DepthMode::Ignore) == 3);
+  // Off the box in z only: measured in 3D, not in 2D; no axis at all gives 0 anywhere.
+  CHECK(boxGap(prism, 0.0, 0.0, 0.1, DepthMode::Use) == Approx(0.06));
+  CHECK(boxGap(prism, 0.0, 0.0, 0.1, DepthMode::Ignore) == 0.0);
+  CHECK(boxGap(slanted, 1.0, 1.0, 0.0, DepthMode::Ignore) == 0.0);
+  CHECK(boxGap(plane, 1.0, -1.0, 1.0, DepthMode::Use) == 0.0);
+}
+
 TEST_CASE("wall bins: a grain's bin keeps every wall candidate of the full search, in order", "[geometry]") {
   // The rebuild's wall search (box cull, then the exact distance against r + skin) over every
   // wall and over the walls of the grain's bin must give the same candidates in the same order,
