@@ -349,33 +349,26 @@ struct KeptHistory {
 void World::rebuild() {
   bool friction = effects_.has(Effect::Friction);
   DepthMode depth = effects_.has(Effect::Planar2D) ? DepthMode::Ignore : DepthMode::Use;
-  // History is keyed by partner (a grain by its index here, which the carry-over maps to its
-  // index after the sort; a wall by its index), so it survives removal and reordering. It is
-  // kept as flat runs per old index (16 bytes per non-zero entry) and the old columns are freed
-  // before the sort, so a rebuild needs little more memory than the state it rebuilds (a hash
-  // map of vectors per grain had cost ~300 bytes a grain on top).
+  // History is keyed by storage index, not by id: each entry is kept under its grain's index
+  // before the outlet and the sort, with the partner's index there (a wall: its wall index);
+  // the carry-over maps both through the outlet's survivors and the sort's permutation to
+  // their indices after, so it survives removal and reordering. It is kept as flat runs per
+  // old index (16 bytes per non-zero entry) and the old columns are freed before the sort, so
+  // a rebuild needs little more memory than the state it rebuilds (a hash map of vectors per
+  // grain had cost ~300 bytes a grain on top).
   KeptHistory pairKept, wallKept;
   std::size_t nKept = 0;
   if (friction) {
     nKept = std::min(list_.size(), p_.size());
-    // Slot-major, as the list lies: per block, slot k of every lane, so each particle's entries
-    // come in k order; past a row's end the offset is 0. (A row per particle through
-    // neighbors(), branching per test, was 0.56 of a 2.05 ms rebuild on the softened dryer
-    // with friction 0.5; 0.23 ms now.)
+    // In the list's own order (forEachEntry): each particle's entries in k order, as collect
+    // needs; past a row's end the offset is 0.
     pairKept.collect(nKept, [&](auto&& emit) {
-      const std::size_t blocks = padded(nKept) / kBlock;
-      for (std::size_t b = 0; b < blocks; ++b) {
-        const std::size_t lanes = std::min(kBlock, nKept - b * kBlock);
-        for (std::size_t row = list_.blockStart[b]; row < list_.blockStart[b + 1]; row += kBlock)
-          for (std::size_t l = 0; l < lanes; ++l) {
-            const std::size_t h = row + l;
-            const std::ptrdiff_t off = list_.offset(h);
-            // One branch, not one per test: which entries hold slip is unpredictable.
-            const bool kept = (off != 0) & (int(list_.sx[h] != 0.0f) | int(list_.sy[h] != 0.0f) | int(list_.sz[h] != 0.0f));
-            emit(kept, b * kBlock + l, static_cast<std::uint32_t>(static_cast<std::ptrdiff_t>(b * kBlock + l) + off),
-                 list_.sx[h], list_.sy[h], list_.sz[h]);
-          }
-      }
+      list_.forEachEntry(nKept, [&](std::size_t i, std::size_t h, std::ptrdiff_t off) {
+        // One branch, not one per test: which entries hold slip is unpredictable.
+        const bool kept = (off != 0) & (int(list_.sx[h] != 0.0f) | int(list_.sy[h] != 0.0f) | int(list_.sz[h] != 0.0f));
+        emit(kept, i, static_cast<std::uint32_t>(static_cast<std::ptrdiff_t>(i) + off), list_.sx[h], list_.sy[h],
+             list_.sz[h]);
+      });
     });
     wallKept.collect(nKept, [&](auto&& emit) {
       for (std::size_t g = 0; g < wallGrain_.size() && wallGrain_[g] < nKept; ++g)
@@ -476,7 +469,7 @@ void World::rebuild() {
       if (pairKept.start[old] < pairKept.start[old + 1]) {
         // The entries come in old index order, which the sort mostly keeps: each search goes
         // on from the last match and starts over only where the new order turned back.
-        const std::size_t d = list_.depth(i), slot0 = list_.historySlot(i, 0);
+        const std::size_t d = list_.depth(i);
         list_.withOffsets([&](const auto* offsets) {
           std::size_t m = 0;
           std::ptrdiff_t last = std::numeric_limits<std::ptrdiff_t>::min();
@@ -488,7 +481,7 @@ void World::rebuild() {
             if (want < last) m = 0;
             last = want;
             for (; m < d; ++m) {
-              const std::size_t h = slot0 + m * kBlock;
+              const std::size_t h = list_.historySlot(i, m);
               const std::ptrdiff_t off = offsets[h];
               if (off == want) { list_.sx[h] = k.sx; list_.sy[h] = k.sy; list_.sz[h] = k.sz; break; }
               if (off == 0 || off > want) break;  // the row's end (offset 0), or past j

@@ -1,6 +1,7 @@
 #pragma once
 /// Sorted spatial hash: cell keys from positions, a counting sort that permutes every
 /// column, cell start/end tables, and the Verlet neighbour list built from them.
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -36,8 +37,8 @@ inline constexpr std::size_t kBlock = kPadding;
 /// bed spans 6.5k: cells x-fastest, so the window is two planes of cells), else int32 (`far`);
 /// exactly one of the two is filled. int16 halves the list (24 instead of 48 B a grain at 1M)
 /// and what the force pass streams of it. The scalar reference walks the same layout
-/// (neighbor()); tangential history is kept per entry for both kernels (historySlot()). There
-/// is no second (CSR) copy: at 50k grains it was 52 of the 276 bytes per particle.
+/// (historySlot()), and tangential history is kept per entry for both kernels. There is no
+/// second (CSR) copy: at 50k grains it was 52 of the 276 bytes per particle.
 struct NeighborList {
   /// Largest |j - i| the int16 layout takes.
   static constexpr std::int32_t kNarrowSpan = 32767;
@@ -70,8 +71,24 @@ struct NeighborList {
   std::ptrdiff_t offset(std::size_t e) const { return narrow() ? near[e] : far[e]; }
   /// Slots of i's block per particle (its busiest particle's neighbours).
   std::size_t depth(std::size_t i) const { return (blockStart[i / kBlock + 1] - blockStart[i / kBlock]) / kBlock; }
+  /// f(i, e, off) for every slot-major entry e of particles [0, n) (n <= size()), as the list
+  /// lies: block by block, slot k of every lane, so each particle's entries come in k order,
+  /// particles interleaved; off is the entry's j - i, 0 past the end of i's row. For walks over
+  /// the whole list (the rebuild's history collect): a row per particle, branching per test,
+  /// was 0.56 of a 2.05 ms rebuild on the softened dryer with friction 0.5; this walk 0.23 ms.
+  template <class F>
+  void forEachEntry(std::size_t n, F&& f) const {
+    const std::size_t blocks = padded(n) / kBlock;
+    for (std::size_t b = 0; b < blocks; ++b) {
+      const std::size_t lanes = std::min(kBlock, n - b * kBlock);
+      for (std::size_t row = blockStart[b]; row < blockStart[b + 1]; row += kBlock)
+        for (std::size_t l = 0; l < lanes; ++l) f(b * kBlock + l, row + l, offset(row + l));
+    }
+  }
   /// Number of neighbours of i: its slots up to the first offset 0 (no count is stored: a
   /// neighbour is never i itself, so 0 ends the row; 2 bytes a grain less). And the k-th.
+  /// Used by tests and checks; the kernels and the rebuild walk the slots themselves
+  /// (historySlot(), forEachEntry()).
   std::size_t neighbors(std::size_t i) const {
     const std::size_t d = depth(i);
     std::size_t k = 0;
