@@ -80,14 +80,12 @@ void Particles::reframe(const PositionFrame& f) {
       rec[i].qy = static_cast<std::int32_t>(static_cast<std::uint32_t>(rec[i].qy) + dy);
       rec[i].qz = static_cast<std::int32_t>(static_cast<std::uint32_t>(rec[i].qz) + dz);
     }
-    frame_ = f;
-    framed_ = true;
-    return;
-  }
-  for (std::size_t i = 0; i < count_; ++i) {
-    f.reencode(frame_, 0, rec[i].qx, rx[i]);
-    f.reencode(frame_, 1, rec[i].qy, ry[i]);
-    f.reencode(frame_, 2, rec[i].qz, rz[i]);
+  } else {
+    for (std::size_t i = 0; i < count_; ++i) {
+      f.reencode(frame_, 0, rec[i].qx, rx[i]);
+      f.reencode(frame_, 1, rec[i].qy, ry[i]);
+      f.reencode(frame_, 2, rec[i].qz, rz[i]);
+    }
   }
   frame_ = f;
   framed_ = true;

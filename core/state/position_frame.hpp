@@ -90,9 +90,8 @@ struct PositionFrame {
     std::frexp(static_cast<double>(quantum), &eb);
     const int fine = std::min(ea, eb);
     __extension__ typedef __int128 Wide;  // GCC and Clang; __extension__: no -Wpedantic note
-    const auto whole = [](double o, double s) { return static_cast<Wide>(static_cast<std::int64_t>(o * s)); };
-    const Wide p = ((whole(from.origin[axis], from.scale) << 32) + ((static_cast<Wide>(q) << 32) + r)) << (ea - fine);
-    const Wide o = (whole(origin[axis], scale) << 32) << (eb - fine);
+    const Wide p = ((static_cast<Wide>(from.wholeQuanta(axis)) << 32) + ((static_cast<Wide>(q) << 32) + r)) << (ea - fine);
+    const Wide o = (static_cast<Wide>(wholeQuanta(axis)) << 32) << (eb - fine);
     const Wide fixed = (p - o) >> (eb - fine);  // arithmetic shift: floor
     const Wide k = (fixed + (Wide(1) << 31)) >> 32;
     q = static_cast<std::int32_t>(k);
@@ -104,10 +103,10 @@ struct PositionFrame {
   /// quanta reencode shifts nothing, so its fixed value is ((w_from - w_this + q) << 32) + r
   /// with r in [-2^31, 2^31), and its rounding to whole quanta returns w_from - w_this + q.
   std::uint32_t quantaShift(const PositionFrame& from, int axis) const {
-    const auto whole = [](double o, double s) { return static_cast<std::int64_t>(o * s); };
-    return static_cast<std::uint32_t>(whole(from.origin[axis], from.scale)) -
-           static_cast<std::uint32_t>(whole(origin[axis], scale));
+    return static_cast<std::uint32_t>(from.wholeQuanta(axis)) - static_cast<std::uint32_t>(wholeQuanta(axis));
   }
+  /// The origin on `axis` in quanta (exact: the origin is a whole number of them).
+  std::int64_t wholeQuanta(int axis) const { return static_cast<std::int64_t>(origin[axis] * scale); }
 
   static constexpr double kResidualScale = 4294967296.0;       ///< 2^32
   static constexpr double kResidualUnit = 1.0 / 4294967296.0;  ///< 2^-32
