@@ -62,6 +62,12 @@ inline T loadLanes(const float* p) {
   if constexpr (std::is_same_v<T, float>) return *p;
   else return T::load_aligned(p);
 }
+/// The same from kLanes consecutive values at any alignment.
+template <class T>
+inline T loadLanesUnaligned(const float* p) {
+  if constexpr (std::is_same_v<T, float>) return *p;
+  else return T::load_unaligned(p);
+}
 template <class T>
 inline void storeLanes(float* p, const T& v) {
   if constexpr (std::is_same_v<T, float>) *p = v;

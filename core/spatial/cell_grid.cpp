@@ -4,7 +4,6 @@
 #include <bit>
 #include <cmath>
 #include <limits>
-#include <type_traits>
 
 #include <fmt/format.h>
 
@@ -16,13 +15,6 @@ namespace {
 // Keeps the dense grid bounded when a stray particle stretches the box: past this many cells
 // per particle the cell size grows (fewer, larger cells; the cutoff test stays exact).
 constexpr double kMaxCellsPerParticle = 8.0;
-
-/// kLanes consecutive floats from q, any alignment (V = float: one).
-template <class V>
-V loadUnaligned(const float* q) {
-  if constexpr (std::is_same_v<V, float>) return *q;
-  else return V::load_unaligned(q);
-}
 }  // namespace
 
 std::string NeighborList::layoutError(std::size_t n) {
@@ -178,7 +170,6 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
   constexpr std::size_t kL = kLanes;
   static_assert(kL <= 32, "lane bits are a uint32");
   constexpr std::uint32_t kAll = kL == 32 ? ~0u : (1u << kL) - 1u;
-  auto load = [](const float* q) { return loadUnaligned<V>(q); };
   std::size_t counts[kBlock];
   // The index ranges of the rows around the last key (cells x-1 .. x+1 of a row are
   // consecutive keys, so their grains are one range, in the same order as cell by cell): the
@@ -221,8 +212,9 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
         if (out.size() < cnt + (je - jb) + kL) out.resize(2 * (cnt + (je - jb) + kL));
         std::uint32_t* o = out.data();
         for (std::uint32_t j = jb; j < je; j += static_cast<std::uint32_t>(kL)) {
-          const V ddx = xv - load(x0 + j), ddy = yv - load(y0 + j), ddz = zv - load(z0 + j);
-          const V cut = rv + load(rad + j);
+          const V ddx = xv - loadLanesUnaligned<V>(x0 + j), ddy = yv - loadLanesUnaligned<V>(y0 + j),
+                  ddz = zv - loadLanesUnaligned<V>(z0 + j);
+          const V cut = rv + loadLanesUnaligned<V>(rad + j);
           const V d2 = ddx * ddx + ddy * ddy + ddz * ddz;
           std::uint32_t live = je - j >= kL ? kAll : (1u << (je - j)) - 1u;
           if (i - j < kL) live &= ~(1u << (i - j));  // i itself (i - j wraps when j > i)
