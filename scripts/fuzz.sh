@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (clang, with ASan and UBSan) in build-fuzz and runs each for
-# SECONDS (default 30) from the seed corpus in tests/fuzz/corpus. Fails on a crash, a sanitizer
-# report, a leak, an input that runs past 5 s or one that needs more than 2 GiB.
+# SECONDS (default 30) from the seed corpus in tests/fuzz/corpus (the scene parser also from
+# assets/scenes). Fails on a crash, a sanitizer report, a leak, an input that runs past 5 s or
+# one that needs more than 2 GiB.
 #   scripts/fuzz.sh [SECONDS]
 # A failing input is left in build-fuzz/crash-*, timeout-* or oom-*; replay it with
 #   build-fuzz/tests/fuzz/fuzz_scene FILE
 set -euo pipefail
-if [[ ${1:-} == -h || ${1:-} == --help ]]; then sed -n 2,7p "$0" | sed 's/^# \{0,1\}//'; exit 0; fi
+if [[ ${1:-} == -h || ${1:-} == --help ]]; then sed -n 2,8p "$0" | sed 's/^# \{0,1\}//'; exit 0; fi
 cd "$(dirname "$0")/.."
 seconds=${1:-30}
 build=${FUZZ_BUILD:-build-fuzz}
@@ -16,12 +17,15 @@ scripts/deps.sh
 cmake -S . -B "$build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDEM_FUZZ=ON \
   -DDEM_BUILD_TESTS=OFF -DDEM_SANITIZER=address,undefined -DCMAKE_CXX_FLAGS=-Wno-pass-failed > /dev/null
 cmake --build "$build" -j "${JOBS:-2}" --target fuzz_scene fuzz_checkpoint
+# libFuzzer writes new inputs only into the first corpus folder: a scratch one per target, so
+# the seed folders after it (the repository's) stay as committed.
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
 for t in scene checkpoint; do
-  # New inputs go to a scratch corpus: the repository's seeds stay as committed.
-  work=$(mktemp -d)
-  trap 'rm -rf "$work"' EXIT
+  seeds=("tests/fuzz/corpus/$t")
+  [[ $t == scene ]] && seeds+=(assets/scenes)  # the shipped scenes seed the parser too
+  mkdir "$work/$t"
   echo "fuzz: fuzz_$t for $seconds s" >&2
   "$build/tests/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=5 -rss_limit_mb=2048 \
-    -artifact_prefix="$build/" -print_final_stats=1 "$work" "tests/fuzz/corpus/$t"
-  rm -rf "$work"
+    -artifact_prefix="$build/" -print_final_stats=1 "$work/$t" "${seeds[@]}"
 done

@@ -5,7 +5,8 @@ endif()
 foreach(target fuzz_scene fuzz_checkpoint)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE dem_core dem_flags)
-  # -fsanitize=fuzzer supplies main(); address and undefined make a memory error a crash.
-  target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
+  # Linking with -fsanitize=fuzzer supplies main(); dem_flags already compiles everything with
+  # the coverage instrumentation (fuzzer-no-link). Address and undefined make a memory error a
+  # crash.
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
 endforeach()

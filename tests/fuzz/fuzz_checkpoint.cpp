@@ -5,14 +5,25 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include "core/error.hpp"
 #include "core/world.hpp"
 
+namespace {
+/// readCheckpoint takes a path: one file per process in the temporary folder, rewritten for
+/// each input and removed when the fuzzer exits.
+struct InputFile {
+  std::string path =
+      (std::filesystem::temp_directory_path() / ("dem_fuzz_checkpoint_" + std::to_string(getpid()) + ".bin")).string();
+  ~InputFile() { std::remove(path.c_str()); }
+};
+}  // namespace
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  // readCheckpoint takes a path: one file per process, rewritten for each input.
-  static const std::string path = "/tmp/dem_fuzz_checkpoint_" + std::to_string(getpid()) + ".bin";
+  static const InputFile file;
+  const std::string& path = file.path;
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) return 0;
   if (size > 0) std::fwrite(data, 1, size, f);
