@@ -60,9 +60,9 @@ void CellGrid::layout(const Particles& p, float cellSize, Dimension dim) {
       lo[2] = std::min(lo[2], bz_[i]); hi[2] = std::max(hi[2], bz_[i]);
     }
   }
-  for (int a = 0; a < 3; ++a) { lo_[a] = lo[a]; hi_[a] = hi[a]; }
+  for (int a = 0; a < 3; ++a) { lo_[a] = static_cast<double>(lo[a]); hi_[a] = static_cast<double>(hi[a]); }
   int axes = dim == Dimension::Three ? 3 : 2;
-  double h = cellSize;
+  double h = static_cast<double>(cellSize);
   for (;;) {
     double cells = 1.0;
     for (int a = 0; a < axes; ++a) cells *= std::floor(static_cast<double>(hi[a] - lo[a]) / h) + 1.0;
