@@ -273,10 +273,7 @@ bool World::applyOutlet() {
   if (exited_.size() < p_.nextId()) exited_.resize(p_.nextId(), 0);
   for (std::size_t i = 0; i < n; ++i) {
     const double y = p_.py(i);
-    if (y < spec_.outlet.y && !exited_[p_.id[i]]) {
-      exited_[p_.id[i]] = 1;
-      exits_.push_back({p_.id[i], p_.tag[i], time_});
-    }
+    if (y < spec_.outlet.y && !exited_[p_.id[i]]) recordExit(i);
     if (y < spec_.outlet.removeBelow) {
       removeFlags_[i] = 1;
       any = true;
@@ -284,6 +281,25 @@ bool World::applyOutlet() {
   }
   if (any) p_.removeFlagged(removeFlags_);
   return any;
+}
+
+void World::recordExit(std::size_t i) {
+  exited_[p_.id[i]] = 1;
+  exits_.push_back({p_.id[i], p_.tag[i], time_, p_.px(i), 1.0 / static_cast<double>(p_.rec[i].invMass)});
+}
+
+void World::watchOutlet() {
+  outletWatch_.clear();
+  if (!spec_.outlet.enabled) return;
+  if (exited_.size() < p_.nextId()) exited_.resize(p_.nextId(), 0);
+  const double reach = spec_.outlet.y + static_cast<double>(skin_);
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    if (!exited_[p_.id[i]] && p_.py(i) < reach) outletWatch_.push_back(static_cast<std::uint32_t>(i));
+}
+
+void World::checkOutletWatch() {
+  for (const std::uint32_t i : outletWatch_)
+    if (p_.py(i) < spec_.outlet.y && !exited_[p_.id[i]]) recordExit(i);
 }
 
 namespace {
@@ -469,6 +485,7 @@ void World::rebuild() {
       }
     }
   }
+  watchOutlet();
   needRebuild_ = false;
 }
 
@@ -546,6 +563,8 @@ StepStatus World::step() {
   // Past twice the skin a grain may have left the fixed-point frame, which only has that much
   // room beyond the build's positions (a step of > 1.5 skins: ~600 m/s for the paper's grains).
   if (!std::isfinite(moved_) || moved_ > 2.0 * static_cast<double>(skin_)) return status | StepStatus::NonFinite;
+  // Exits to the step: the watched grains (a rebuild below checks every grain anyway).
+  checkOutletWatch();
 
   // Rebuild when a pair could have closed the skin: 2 * the displacement bound, or a particle
   // and a wall moving towards each other.

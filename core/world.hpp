@@ -39,12 +39,14 @@ constexpr bool any(StepStatus s, StepStatus f) {
   return (static_cast<std::uint32_t>(s) & static_cast<std::uint32_t>(f)) != 0;
 }
 
-/// A grain that crossed the outlet plane (time checked at each neighbour-list rebuild, so
-/// the resolution is the rebuild interval, typically a few hundred steps).
+/// A grain that crossed the outlet plane: the end of the step in which its centre first went
+/// below it (every step is checked; only grains near the plane are looked at).
 struct ExitRecord {
   std::uint32_t id;
   std::int32_t tag;
   double time;  // s
+  double x;     // m, the centre's x at that step (which gap it came through)
+  double mass;  // kg
 };
 
 /// Summary quantities of the current state.
@@ -164,6 +166,13 @@ class World {
   /// Records outlet exits and removes grains below remove_below; true when any were removed
   /// (their flags stay in removeFlags_).
   bool applyOutlet();
+  /// Records an exit of grain i at the current time.
+  void recordExit(std::size_t i);
+  /// The grains that can reach the outlet plane before the next rebuild: those not yet exited
+  /// within a skin of it (a grain moves at most half a skin between builds).
+  void watchOutlet();
+  /// Records the watched grains that went below the outlet plane in this step.
+  void checkOutletWatch();
   /// Throws unless the restored neighbour list and wall candidates index only live grains and
   /// walls (readCheckpoint); sets the list's total.
   void checkRestoredLayout(const std::string& path);
@@ -204,6 +213,7 @@ class World {
   Release release_;                // the discharge event (scenario)
   std::vector<ExitRecord> exits_;
   std::vector<std::uint8_t> exited_;  // by id: crossed the outlet plane already
+  std::vector<std::uint32_t> outletWatch_;  // indices checked every step (watchOutlet)
   float cellSize_ = 0.0f;
   float skin_ = 0.0f;
   float maxRadius_ = 0.0f;

@@ -25,8 +25,9 @@ namespace {
 // since angular velocity and 1/I are one spin record per grain, '4' since the list and wall
 // candidates are stored instead of the positions at the last build, '5' since radius and 1/m
 // live in the records only, '6' since positions are fixed point (quanta in the records), '7'
-// since the list stores no neighbour counts, '8' since tags are 16-bit.
-constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '8'};
+// since the list stores no neighbour counts, '8' since tags are 16-bit, '9' since exit records
+// carry the exit's x and the grain's mass.
+constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '9'};
 
 class Writer {
  public:
@@ -193,6 +194,7 @@ World World::readCheckpoint(const std::string& path) {
   r.vec(L.blockStart); r.vec(L.near); r.vec(L.far);
   r.vec(w.wallGrain_); r.vec(w.wallStart_); r.vec(w.wallIndex_);
   w.checkRestoredLayout(path);
+  w.watchOutlet();
   r.vec(w.list_.sx); r.vec(w.list_.sy); r.vec(w.list_.sz);
   r.vec(w.wsx_); r.vec(w.wsy_); r.vec(w.wsz_);
   if (w.effects_.has(Effect::Friction) && (w.list_.sx.size() != w.list_.historySlots() || w.wsx_.size() != w.wallIndex_.size()))

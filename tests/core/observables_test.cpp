@@ -10,7 +10,7 @@
 using namespace dem;
 
 TEST_CASE("accuracy probe: the discharge curve counts grains whose exit time is at or before each sample time", "[accuracy]") {
-  const std::vector<ExitRecord> exits = {{0, 0, 0.30}, {1, 0, 0.10}, {2, 1, 0.20}, {3, 1, 0.20}};
+  const std::vector<ExitRecord> exits = {{0, 0, 0.30, 0, 0}, {1, 0, 0.10, 0, 0}, {2, 1, 0.20, 0, 0}, {3, 1, 0.20, 0, 0}};
   CHECK(dischargeCurve(exits, {0.0, 0.1, 0.15, 0.2, 0.5}) == std::vector<std::size_t>{0, 1, 1, 3, 4});
   CHECK(dischargeCurve({}, {0.0, 1.0}) == std::vector<std::size_t>{0, 0});
 }
@@ -24,7 +24,7 @@ TEST_CASE("accuracy probe: residence times per batch are exit time minus the bat
   const std::vector<EmitterSpec> emitters = {e};
   CHECK(fillTime(emitters, 4) == Approx(1.0));
   CHECK(std::isnan(fillTime(emitters, 5)));
-  const std::vector<ExitRecord> exits = {{0, 2, 1.5}, {1, 4, 1.5}, {2, 2, 1.7}, {3, 9, 2.0}};
+  const std::vector<ExitRecord> exits = {{0, 2, 1.5, 0, 0}, {1, 4, 1.5, 0, 0}, {2, 2, 1.7, 0, 0}, {3, 9, 2.0, 0, 0}};
   const Residence r = residenceTimes(exits, emitters);
   REQUIRE(r.batches.size() == 2);
   CHECK(r.batches[0].tag == 2);

@@ -66,21 +66,31 @@ TEST_CASE("checkpoint then restart equals an uninterrupted run bit for bit", "[c
   std::string dir = dem::test::scratchDir("checkpoint");
   for (double mu : {0.0, 0.4}) {
     std::string text = withGrainFriction(sourceFile("assets/scenes/dryer_small.toml"), mu);
-    // Straight through 0.24 s: two batches, the release at 0.2 s and some discharge.
+    // Straight through 0.28 s: two batches, the release at 0.2 s and exits from 0.25 s on.
     World straight(parseScene(text, "dryer_small"));
-    straight.advanceTo(0.24);
-    World first(parseScene(text, "dryer_small"));
-    first.advanceTo(0.13);
-    std::string path = dir + fmt::format("/ckpt_{}.bin", mu);
-    first.writeCheckpoint(path);
-    World resumed = World::readCheckpoint(path);
-    CHECK(resumed.stateHash() == first.stateHash());
-    resumed.advanceTo(0.24);
-    INFO("friction " << mu);
-    CHECK(resumed.steps() == straight.steps());
-    CHECK(resumed.time() == straight.time());
-    CHECK(resumed.particles().size() == straight.particles().size());
-    CHECK(resumed.stateHash() == straight.stateHash());
+    straight.advanceTo(0.28);
+    REQUIRE(straight.exits().size() > 10);
+    // Before the release, and during the discharge (the exits watched at every step: the
+    // watch list is rebuilt on restore).
+    for (double at : {0.13, 0.265}) {
+      World first(parseScene(text, "dryer_small"));
+      first.advanceTo(at);
+      std::string path = dir + fmt::format("/ckpt_{}.bin", mu);
+      first.writeCheckpoint(path);
+      World resumed = World::readCheckpoint(path);
+      CHECK(resumed.stateHash() == first.stateHash());
+      resumed.advanceTo(0.28);
+      INFO("friction " << mu << ", checkpoint at " << at << " s");
+      CHECK(resumed.steps() == straight.steps());
+      CHECK(resumed.time() == straight.time());
+      CHECK(resumed.particles().size() == straight.particles().size());
+      CHECK(resumed.stateHash() == straight.stateHash());
+      REQUIRE(resumed.exits().size() == straight.exits().size());
+      for (std::size_t k = 0; k < straight.exits().size(); ++k) {
+        CHECK(resumed.exits()[k].id == straight.exits()[k].id);
+        CHECK(resumed.exits()[k].time == straight.exits()[k].time);
+      }
+    }
   }
 }
 
