@@ -8,8 +8,11 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "core/analysis/discharge.hpp"
+#include "core/analysis/mixing.hpp"
 #include "core/contact/families.hpp"
 #include "core/error.hpp"
+#include "core/io/measures.hpp"
 #include "core/io/vtk.hpp"
 #include "core/scenes/fidelity.hpp"
 #include "core/scenes/scene_file.hpp"
@@ -53,6 +56,26 @@ void checkTimeOptions(const RunOptions& o) {
     throw Error(fmt::format("--until must be a positive number of seconds, got {}", *o.until));
 }
 
+/// The measures' summary: discharge, residence, FIFO, mixing, and a stall or blockage.
+void printMeasures(const DischargeMeasures& m, const MixingProbe* mixing, const std::string& out, bool mixingLost) {
+  std::printf("measures: %zu of %zu grains left", m.exited, m.placed);
+  if (std::isfinite(m.flowRate)) std::printf(", %.4g grains/s (%.4g kg/s)", m.flowRate, m.massFlowRate);
+  if (m.residence.all.count > 0) std::printf(", residence %.4g s +- %.3g s", m.residence.all.mean, m.residence.all.stddev);
+  if (std::isfinite(m.fifo.gamma))
+    std::printf(", FIFO index %.3f (%.2f %% of cross-batch pairs out of order)", m.fifo.gamma, 100.0 * m.fifo.outOfOrder);
+  if (mixing && !mixing->samples().empty() && std::isfinite(mixing->samples().back().all.index))
+    std::printf(", Lacey %.3f at the end", mixing->samples().back().all.index);
+  std::printf("\n");
+  if (mixingLost) std::printf("note: mixing.csv is not continued past the release on a restart (the halves fixed at the release are not in the checkpoint)\n");
+  if (m.blocked)
+    std::printf("blocked: no grain left after t = %.4g s (window %.3g s) with %zu grains above the outlet; the lowest at x = %.4g m, "
+                "y = %.4g m, by wall '%s'\n", m.stalls.back().start, m.jamWindow, m.above, m.heldX, m.heldY, m.heldWall.c_str());
+  else if (!m.stalls.empty())
+    std::printf("stalls: %zu stretches of %.3g s or more without an exit (the first from t = %.4g s)\n", m.stalls.size(), m.jamWindow,
+                m.stalls.front().start);
+  std::printf("wrote %s/exits.csv, residence.csv,%s measures.json\n", out.c_str(), mixing ? " mixing.csv, mixing_rows.csv," : "");
+}
+
 void run(const RunOptions& o) {
   // Everything is validated before the first byte is written.
   checkTimeOptions(o);
@@ -77,6 +100,12 @@ void run(const RunOptions& o) {
   validateFrameOptions(o.frames, out);
   // Pictures need the render plugin: loaded (or refused, by name) before anything is written.
   if (wantsPictures(o.frames)) renderPlugin();
+  // The mixing labels are fixed at the release and not kept in checkpoints: a restart past
+  // the release continues the discharge measures but not mixing.csv.
+  const OutputSpec& os = w.spec().output;
+  std::unique_ptr<MixingProbe> mixing;
+  const bool mixingLost = os.measures && restarted && w.time() > w.releaseTime();
+  if (os.measures && !mixingLost) mixing = std::make_unique<MixingProbe>(w, os.mixingEvery, os.mixingCell);
   std::error_code ec;
   const bool fresh = !std::filesystem::exists(out, ec);
   prepareOutputDir(out, o.out.empty());
@@ -90,7 +119,7 @@ void run(const RunOptions& o) {
     throw;
   }
 
-  const OutputSpec& os = w.spec().output;
+  if (mixing) w.addProbe(*mixing);
   SeriesWriter series(out + "/series.csv", restarted);
   auto due = [&](double every, double t) { return every > 0.0 ? std::floor(t / every + 1e-9) : -1.0; };
   double lastSeries = restarted ? due(os.seriesEvery, w.time()) : -1.0;
@@ -142,6 +171,15 @@ void run(const RunOptions& o) {
     frames->finish();
   }
   w.writeCheckpoint(out + "/checkpoint.bin");
+  std::optional<DischargeMeasures> measures;
+  if (os.measures) {
+    if (mixing) {
+      mixing->finish(w);
+      w.removeProbe(*mixing);
+    }
+    measures = measureDischarge(w, os.jamWindow);
+    writeMeasures(out, w, *measures, mixing.get());
+  }
   double wall = nowSeconds() - t0;
   std::uint64_t steps = w.steps() - steps0;
   Diagnostics d = w.diagnostics();
@@ -159,6 +197,7 @@ void run(const RunOptions& o) {
   std::printf("wrote %s/series.csv, %d VTK snapshots (%s/snapshot_*.vtp), %s/checkpoint.bin\n", out.c_str(), vtkCount,
               out.c_str(), out.c_str());
   if (frames) frames->printOutputs();
+  if (measures) printMeasures(*measures, mixing.get(), out, mixingLost);
 }
 
 void info(const std::string& path, bool json) {

@@ -116,6 +116,12 @@ struct OutputSpec {
   double seriesEvery = 0.01;   // s, series.csv rows
   double vtkEvery = 0.1;       // s, VTK snapshots (0: none)
   double checkpointEvery = 0;  // s, 0: only at the end
+  /// The dryer study's measures (core/io/measures.hpp): exits.csv, residence.csv, mixing.csv,
+  /// measures.json. Off: nothing is sampled or written.
+  bool measures = false;
+  double mixingEvery = 0.05;   // s, Lacey's index from the release on
+  double mixingCell = 0.0;     // m, mixing cells' side; 0: 4 of the largest grain diameters
+  double jamWindow = 0.25;     // s, a discharge with no exit this long while grains remain has stalled
 };
 
 struct SceneSpec;

@@ -64,6 +64,12 @@ class Fields {
     if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max()) fail(key, fmt::format("{} is out of range", v));
     return static_cast<int>(v);
   }
+  bool boolean(std::string_view key, bool fallback) const {
+    const toml::node* n = t_.get(key);
+    if (!n) return fallback;
+    if (!n->is_boolean()) fail(key, "must be true or false");
+    return *n->value<bool>();
+  }
   std::string string(std::string_view key, const std::string& fallback) const {
     const toml::node* n = t_.get(key);
     if (!n) return fallback;
@@ -405,10 +411,14 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
     }
   }
   Fields out = top.sub("output");
-  out.only({"series_every", "vtk_every", "checkpoint_every"});
+  out.only({"series_every", "vtk_every", "checkpoint_every", "measures", "mixing_every", "mixing_cell", "jam_window"});
   s.output.seriesEvery = out.positive("series_every", s.output.seriesEvery);
   s.output.vtkEvery = out.nonNegative("vtk_every", s.output.vtkEvery);
   s.output.checkpointEvery = out.nonNegative("checkpoint_every", 0.0);
+  s.output.measures = out.boolean("measures", false);
+  s.output.mixingEvery = out.positive("mixing_every", s.output.mixingEvery);
+  s.output.mixingCell = out.nonNegative("mixing_cell", s.output.mixingCell);
+  s.output.jamWindow = out.positive("jam_window", s.output.jamWindow);
 
   // A preset sets several knobs (it needs the grains' radii, so it comes last); the scene's own
   // knob fields, parsed above, still win over it.

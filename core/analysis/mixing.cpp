@@ -1,0 +1,120 @@
+#include "core/analysis/mixing.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+#include "core/world.hpp"
+
+namespace dem {
+
+LaceyResult laceyIndex(const std::vector<std::size_t>& ones, const std::vector<std::size_t>& totals, std::size_t minGrains) {
+  LaceyResult r;
+  double n1 = 0.0, n = 0.0;
+  for (std::size_t c = 0; c < totals.size(); ++c) {
+    if (totals[c] < std::max<std::size_t>(minGrains, 1)) continue;
+    n1 += static_cast<double>(ones[c]);
+    n += static_cast<double>(totals[c]);
+    ++r.cells;
+  }
+  r.grains = static_cast<std::size_t>(n);
+  if (r.cells < 2) return r;
+  const double p = n1 / n;
+  const double s0 = p * (1.0 - p);
+  if (!(s0 > 0.0)) return r;
+  double s2 = 0.0;
+  for (std::size_t c = 0; c < totals.size(); ++c) {
+    if (totals[c] < std::max<std::size_t>(minGrains, 1)) continue;
+    const double f = static_cast<double>(ones[c]) / static_cast<double>(totals[c]);
+    s2 += static_cast<double>(totals[c]) * (f - p) * (f - p);
+  }
+  s2 /= n;
+  const double sr = s0 / (n / static_cast<double>(r.cells));
+  r.index = (s0 - s2) / (s0 - sr);
+  return r;
+}
+
+CellCounts countCells(const MixingGrid& g, const std::vector<double>& x, const std::vector<double>& y,
+                      const std::vector<std::uint8_t>& label) {
+  CellCounts c;
+  c.columns = 2 * g.halfColumns;
+  double top = g.bottom;
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if (label[i] <= 1) top = std::max(top, y[i]);
+  c.rows = static_cast<int>(std::floor((top - g.bottom) / g.cell)) + 1;
+  c.ones.assign(static_cast<std::size_t>(c.rows * c.columns), 0);
+  c.totals.assign(c.ones.size(), 0);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (label[i] > 1 || y[i] < g.bottom) continue;
+    const int col = std::clamp(static_cast<int>(std::floor((x[i] - g.centre) / g.cell)) + g.halfColumns, 0, c.columns - 1);
+    const int row = std::min(static_cast<int>(std::floor((y[i] - g.bottom) / g.cell)), c.rows - 1);
+    const auto k = static_cast<std::size_t>(row * c.columns + col);
+    ++c.totals[k];
+    c.ones[k] += label[i];
+  }
+  return c;
+}
+
+MixingProbe::MixingProbe(const World& w, double every, double cell) : every_(every) {
+  if (!(every > 0.0) || !std::isfinite(every)) throw Error(fmt::format("output.mixing_every must be > 0 s, got {}", every));
+  if (!(cell >= 0.0) || !std::isfinite(cell)) throw Error(fmt::format("output.mixing_cell must be >= 0 m, got {}", cell));
+  const SceneSpec& s = w.spec();
+  const Eigen::AlignedBox3d b = w.bounds();
+  grid_.centre = b.isEmpty() ? 0.0 : b.center().x();
+  grid_.cell = cell > 0.0 ? cell : 8.0 * largestRadius(s);
+  if (!(grid_.cell > 0.0) || !std::isfinite(grid_.cell))
+    throw Error(fmt::format("output.mixing_cell: the scene places no grains, so give the cell size (m)"));
+  const double half = b.isEmpty() ? 0.0 : 0.5 * b.sizes().x();
+  grid_.halfColumns = std::max(1, static_cast<int>(std::floor(half / grid_.cell + 1e-9)));
+  outletY_ = s.outlet.enabled ? s.outlet.y : -std::numeric_limits<double>::infinity();
+  grid_.bottom = s.outlet.enabled ? s.outlet.y : (b.isEmpty() ? 0.0 : b.min().y());
+  start_ = std::isfinite(w.releaseTime()) ? w.releaseTime() : 0.0;
+  next_ = start_;
+}
+
+void MixingProbe::afterStep(const World& w, StepStatus) {
+  if (w.time() + 0.5 * w.timeStep().dt < next_) return;
+  sample(w);
+  next_ = start_ + (std::floor((w.time() + 0.5 * w.timeStep().dt - start_) / every_) + 1.0) * every_;
+}
+
+void MixingProbe::finish(const World& w) {
+  if (w.time() + 0.5 * w.timeStep().dt < start_) return;
+  if (!samples_.empty() && std::abs(samples_.back().time - w.time()) < 0.5 * w.timeStep().dt) return;
+  sample(w);
+}
+
+void MixingProbe::sample(const World& w) {
+  const Particles& p = w.particles();
+  if (label_.empty()) {
+    label_.assign(p.nextId(), 255);
+    for (std::size_t i = 0; i < p.size(); ++i) label_[p.id[i]] = p.px(i) < grid_.centre ? 0 : 1;
+  }
+  std::vector<double> x, y;
+  std::vector<std::uint8_t> label;
+  x.reserve(p.size()); y.reserve(p.size()); label.reserve(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.py(i) < outletY_) continue;
+    x.push_back(p.px(i));
+    y.push_back(p.py(i));
+    label.push_back(p.id[i] < label_.size() ? label_[p.id[i]] : 255);
+  }
+  const CellCounts c = countCells(grid_, x, y, label);
+  // A cell counts once it holds a few grains: a cell of two grains is mixed or not by chance.
+  constexpr std::size_t kMinGrains = 4;
+  MixingSample s;
+  s.time = w.time();
+  s.all = laceyIndex(c.ones, c.totals, kMinGrains);
+  const auto cols = static_cast<std::size_t>(c.columns);
+  for (int r = 0; r < c.rows; ++r) {
+    const auto from = static_cast<std::ptrdiff_t>(static_cast<std::size_t>(r) * cols);
+    const std::vector<std::size_t> ones(c.ones.begin() + from, c.ones.begin() + from + static_cast<std::ptrdiff_t>(cols));
+    const std::vector<std::size_t> totals(c.totals.begin() + from, c.totals.begin() + from + static_cast<std::ptrdiff_t>(cols));
+    s.rows.push_back(laceyIndex(ones, totals, kMinGrains));
+  }
+  samples_.push_back(std::move(s));
+}
+
+}  // namespace dem
