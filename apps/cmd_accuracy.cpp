@@ -20,6 +20,7 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "gnuplot.hpp"
 #include "core/analysis/observables.hpp"
 #include "core/error.hpp"
 #include "core/scenes/fidelity.hpp"
@@ -101,23 +102,6 @@ Vary parseVary(const std::string& item) {
     start = comma + 1;
   }
   return v;
-}
-
-/// Whether `name` is an executable file in a folder of PATH.
-bool onPath(const std::string& name) {
-  const char* path = std::getenv("PATH");
-  if (!path) return false;
-  std::string dirs(path);
-  std::size_t start = 0;
-  while (start <= dirs.size()) {
-    const std::size_t colon = dirs.find(':', start);
-    std::string dir = dirs.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
-    if (dir.empty()) dir = ".";
-    if (access((dir + "/" + name).c_str(), X_OK) == 0) return true;
-    if (colon == std::string::npos) break;
-    start = colon + 1;
-  }
-  return false;
 }
 
 /// Runs w to `until`, timing only the steps, and measures it with the probe that fits `kind`.
@@ -325,13 +309,6 @@ void writeCsv(const std::string& path, ProbeKind kind, const std::vector<const R
   if (std::fclose(f) != 0) throw Error(fmt::format("--csv {}: write failed", path));
 }
 
-/// A path in gnuplot's single quotes (a quote inside is doubled).
-std::string gnuplotQuoted(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
-  return out + "'";
-}
-
 /// The scene's main error against wall time on log axes, one point per run, the Pareto front
 /// (runs that no other run beats on both) marked and joined; drawn by gnuplot from a script and
 /// data written to a temporary folder.
@@ -376,25 +353,8 @@ void writePlot(const std::string& path, const std::string& scene, ProbeKind kind
     ylo = std::min(ylo, p.error), yhi = std::max(yhi, p.error);
   }
 
-  // In the system's temporary folder (TMPDIR where set), under a name of our own.
-  std::error_code tmpEc;
-  const std::filesystem::path tmp = std::filesystem::temp_directory_path(tmpEc);
-  if (tmpEc) throw Error(fmt::format("--plot {}: no temporary folder: {}", path, tmpEc.message()));
-  std::string dirTemplate = (tmp / "dem-accuracy-XXXXXX").string();
-  if (!mkdtemp(dirTemplate.data()))
-    throw Error(fmt::format("--plot {}: cannot make a temporary folder in {}: {}", path, tmp.string(), std::strerror(errno)));
-  const std::string dir = dirTemplate;
-  auto cleanup = [&]() {
-    std::error_code ec;
-    std::filesystem::remove_all(dir, ec);
-  };
-  auto writeFile = [&](const std::string& name, const std::string& text) {
-    std::FILE* f = std::fopen((dir + "/" + name).c_str(), "w");
-    if (!f || std::fputs(text.c_str(), f) < 0 || std::fclose(f) != 0) {
-      cleanup();
-      throw Error(fmt::format("--plot {}: cannot write the temporary file {}/{}", path, dir, name));
-    }
-  };
+  const ScratchDir scratch("dem-accuracy", fmt::format("--plot {}", path));
+  const std::string dir = scratch.path();
   // Runs that give the same error at about the same time (knob values equal to the scene's
   // own) share one label instead of drawing theirs over each other.
   std::vector<std::string> labels(points.size());
@@ -409,8 +369,8 @@ void writePlot(const std::string& path, const std::string& scene, ProbeKind kind
   for (std::size_t i = 0; i < points.size(); ++i)
     data += fmt::format("{:.6g} {:.6g} \"{}\"\n", points[i].wall, points[i].error, labels[i]);
   for (const Point& p : front) frontData += fmt::format("{:.6g} {:.6g}\n", p.wall, p.error);
-  writeFile("points.dat", data);
-  writeFile("front.dat", frontData);
+  scratch.write("points.dat", data);
+  scratch.write("front.dat", frontData);
   const std::string ylabel =
       kind == ProbeKind::Flow ? "discharge error: max_t |N(t) - N_ref(t)| / N_ref(end)" : "restitution error against the asked value";
   const std::string script = fmt::format(
@@ -432,24 +392,7 @@ void writePlot(const std::string& path, const std::string& scene, ProbeKind kind
       xlo / 2.0, xhi * 4.0, ylo / 3.0, yhi * 3.0,
       gnuplotQuoted(ylabel + (floored ? fmt::format(" (0 drawn at {:.2g})", floor) : std::string())),
       gnuplotQuoted(dir + "/points.dat"), gnuplotQuoted(dir + "/points.dat"), gnuplotQuoted(dir + "/front.dat"));
-  writeFile("plot.gp", script);
-  std::string output;
-  std::FILE* p = popen(fmt::format("gnuplot '{}/plot.gp' 2>&1", dir).c_str(), "r");
-  if (!p) {
-    cleanup();
-    throw Error(fmt::format("--plot {}: cannot start gnuplot", path));
-  }
-  char buf[512];
-  while (std::fgets(buf, sizeof buf, p)) output += buf;
-  const int status = pclose(p);
-  cleanup();
-  if (status != 0) {
-    // gnuplot's own message, on one line.
-    std::string line = output.substr(0, output.find_last_not_of(" \n") + 1);
-    for (char& c : line)
-      if (c == '\n') c = ' ';
-    throw Error(fmt::format("--plot {}: gnuplot failed: {}", path, line.empty() ? "no message" : line));
-  }
+  runGnuplot(scratch.write("plot.gp", script), fmt::format("--plot {}", path));
 }
 
 // ---- The command ------------------------------------------------------------------------

@@ -31,5 +31,7 @@ void addRenderCommands(CLI::App& app);
 void addBenchRenderCommands(CLI::App& bench);
 /// `dem accuracy SCENE`: speed and error of knob settings against a reference (cmd_accuracy.cpp).
 void addAccuracyCommands(CLI::App& app);
+/// `dem report DIR`: HTML and Markdown report of a run or sweep folder (cmd_report.cpp).
+void addReportCommands(CLI::App& app);
 
 }  // namespace dem::app

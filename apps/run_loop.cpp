@@ -66,18 +66,6 @@ void checkOutputFile(const std::string& path, const char* option) {
   }
 }
 
-std::string jsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\', out += c;
-    else if (static_cast<unsigned char>(c) < 0x20) out += fmt::format("\\u{:04x}", static_cast<int>(c));
-    else out += c;
-  }
-  return out + "\"";
-}
-
-std::string jsonNumber(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : "null"; }
-
 Progress::Progress(double until) : tty_(isatty(STDERR_FILENO) != 0), until_(until), start_(nowSeconds()) {}
 
 void Progress::update(double time, unsigned long long steps) {

@@ -5,6 +5,7 @@
 #include <string>
 #include <utility>
 
+#include "core/io/json.hpp"
 #include "core/world.hpp"
 
 namespace dem::app {
@@ -12,12 +13,6 @@ namespace dem::app {
 /// Makes sure `dir` exists (creating it, and its parents only when `createParents`) and is
 /// writable; throws dem::Error naming `option` and the folder otherwise. Nothing else is written.
 void prepareOutputDir(const std::string& dir, bool createParents, const char* option = "--out");
-
-/// `s` as a JSON string: quoted, with quotes, backslashes and control characters escaped.
-std::string jsonString(const std::string& s);
-/// A number for JSON (6 significant digits), or null where it is not finite (JSON has no NaN
-/// or infinity; an unset limit is infinite).
-std::string jsonNumber(double v);
 
 /// Whether a file can be made in the folder `dir`: a probe file is created there and removed.
 bool folderWritable(const std::filesystem::path& dir);

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "core/error.hpp"
+#include "core/io/json.hpp"
 
 namespace dem {
 
@@ -25,15 +26,15 @@ void writeText(const std::string& path, const std::string& text) {
   if (ec) throw Error(fmt::format("{}: cannot rename into place: {}", path, ec.message()));
 }
 
-/// A number for CSV and JSON: 9 significant digits, "null" (JSON) or "" (CSV) when not finite.
-std::string num(double v, bool json) { return std::isfinite(v) ? fmt::format("{:.9g}", v) : json ? "null" : ""; }
+/// A number for CSV: 9 significant digits, empty when not finite.
+std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.9g}", v) : ""; }
 
-std::string lacey(const LaceyResult& r) { return fmt::format("{},{},{}", num(r.index, false), r.grains, r.cells); }
+std::string lacey(const LaceyResult& r) { return fmt::format("{},{},{}", num(r.index), r.grains, r.cells); }
 
 }  // namespace
 
 std::string measuresJson(const World& w, const DischargeMeasures& d, const MixingProbe* mixing) {
-  auto n = [](double v) { return num(v, true); };
+  auto n = [](double v) { return jsonNumber(v, 9); };
   std::string batches;
   for (const ResidenceStats& b : d.residence.batches)
     batches += fmt::format("{}{{\"tag\": {}, \"grains\": {}, \"mean_s\": {}, \"spread_s\": {}}}", batches.empty() ? "" : ", ", b.tag,
@@ -46,16 +47,14 @@ std::string measuresJson(const World& w, const DischargeMeasures& d, const Mixin
   if (mixing && !mixing->samples().empty()) laceyFinal = mixing->samples().back().all.index;
   std::string held = "null";
   if (d.blocked) {
-    std::string wall;
-    for (char c : d.heldWall) wall += c == '"' || c == '\\' ? std::string("\\") + c : std::string(1, c);
-    held = fmt::format("{{\"x_m\": {}, \"y_m\": {}, \"wall\": \"{}\"}}", n(d.heldX), n(d.heldY), wall);
+    held = fmt::format("{{\"x_m\": {}, \"y_m\": {}, \"wall\": {}}}", n(d.heldX), n(d.heldY), jsonString(d.heldWall));
   }
   return fmt::format(
-      "{{\"time_s\": {}, \"grains_placed\": {}, \"grains_exited\": {}, \"grains_above_outlet\": {}, \"blocked\": {}, "
+      "{{\"scene\": {}, \"time_s\": {}, \"grains_placed\": {}, \"grains_exited\": {}, \"grains_above_outlet\": {}, \"blocked\": {}, "
       "\"blocked_threshold_grains\": {}, \"held_at\": {}, \"jam_window_s\": {}, \"watch_start_s\": {}, \"stalls\": [{}], "
       "\"flow_rate_grains_per_s\": {}, \"flow_rate_kg_per_s\": {}, \"residence_mean_s\": {}, \"residence_spread_s\": {}, "
       "\"residence_batches\": [{}], \"fifo_index\": {}, \"fifo_out_of_order\": {}, \"fifo_rank_correlation\": {}, \"lacey_final\": {}}}\n",
-      n(w.time()), d.placed, d.exited, d.above, d.blocked ? 1 : 0, d.blockedGrains, held, n(d.jamWindow), n(d.watchStart), stalls,
+      jsonString(w.spec().name), n(w.time()), d.placed, d.exited, d.above, d.blocked ? 1 : 0, d.blockedGrains, held, n(d.jamWindow), n(d.watchStart), stalls,
       n(d.flowRate), n(d.massFlowRate), hasResidence ? n(d.residence.all.mean) : "null",
       hasResidence ? n(d.residence.all.stddev) : "null", batches, n(d.fifo.gamma), n(d.fifo.outOfOrder), n(d.fifo.rankCorrelation), n(laceyFinal));
 }
@@ -63,26 +62,26 @@ std::string measuresJson(const World& w, const DischargeMeasures& d, const Mixin
 void writeMeasures(const std::string& dir, const World& w, const DischargeMeasures& d, const MixingProbe* mixing) {
   std::string exits = "id,tag,fill_time_s,exit_time_s,exit_x_m\n";
   for (const ExitRecord& e : w.exits())
-    exits += fmt::format("{},{},{},{},{}\n", e.id, e.tag, num(fillTime(w.spec().emitters, e.tag), false), num(e.time, false),
-                         num(e.x, false));
+    exits += fmt::format("{},{},{},{},{}\n", e.id, e.tag, num(fillTime(w.spec().emitters, e.tag)), num(e.time),
+                         num(e.x));
   writeText(dir + "/exits.csv", exits);
 
   std::string residence = "tag,bin_start_s,bin_end_s,grains\n";
   const ResidenceHistogram& h = d.histogram;
   for (std::size_t b = 0; b < h.tags.size(); ++b)
     for (std::size_t k = 0; k < h.counts[b].size(); ++k)
-      residence += fmt::format("{},{},{},{}\n", h.tags[b], num(static_cast<double>(k) * h.binWidth, false),
-                               num(static_cast<double>(k + 1) * h.binWidth, false), h.counts[b][k]);
+      residence += fmt::format("{},{},{},{}\n", h.tags[b], num(static_cast<double>(k) * h.binWidth),
+                               num(static_cast<double>(k + 1) * h.binWidth), h.counts[b][k]);
   writeText(dir + "/residence.csv", residence);
 
   if (mixing) {
     std::string all = "time_s,lacey,grains,cells\n", rows = "time_s,y_min_m,y_max_m,lacey,grains,cells\n";
     const MixingGrid& g = mixing->grid();
     for (const MixingSample& s : mixing->samples()) {
-      all += fmt::format("{},{}\n", num(s.time, false), lacey(s.all));
+      all += fmt::format("{},{}\n", num(s.time), lacey(s.all));
       for (std::size_t r = 0; r < s.rows.size(); ++r)
-        rows += fmt::format("{},{},{},{}\n", num(s.time, false), num(g.bottom + static_cast<double>(r) * g.cell, false),
-                            num(g.bottom + static_cast<double>(r + 1) * g.cell, false), lacey(s.rows[r]));
+        rows += fmt::format("{},{},{},{}\n", num(s.time), num(g.bottom + static_cast<double>(r) * g.cell),
+                            num(g.bottom + static_cast<double>(r + 1) * g.cell), lacey(s.rows[r]));
     }
     writeText(dir + "/mixing.csv", all);
     writeText(dir + "/mixing_rows.csv", rows);
