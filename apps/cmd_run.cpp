@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -30,8 +32,23 @@ struct RunOptions {
   std::optional<double> until;
   std::optional<double> dt;
   int threads = -1;
+  std::vector<std::string> sets;  // --set KEY=VALUE, in the order given
   FrameOptions frames;
 };
+
+// A --set that is not KEY=VALUE is a usage error; one naming a field the scene cannot take
+// is found when the scene loads (exit 1, as for the same mistake in the file).
+std::vector<FieldOverride> fieldOverrides(const std::vector<std::string>& sets) {
+  std::vector<FieldOverride> out;
+  for (const std::string& s : sets) {
+    try {
+      out.push_back(parseFieldOverride(s));
+    } catch (const Error& e) {
+      throw UsageError(e.what());
+    }
+  }
+  return out;
+}
 
 void applyOverrides(SceneSpec& s, const RunOptions& o) {
   if (o.dt) s.simulation.dt = *o.dt;
@@ -62,12 +79,13 @@ void run(const RunOptions& o) {
   if (restarted) {
     world.emplace(World::readCheckpoint(o.restart));
     if (o.dt) throw Error("--dt cannot change on --restart (the run would not continue bit for bit)");
+    if (!o.sets.empty()) throw Error(fmt::format("--set {}: fields cannot change on --restart (the checkpoint holds its scene)", o.sets.front()));
     until = o.until ? *o.until : world->spec().simulation.until;
     if (o.threads >= 0) world->setThreads(o.threads);
     world->checkRunTo(until, "--until");
   } else {
     if (o.scene.empty()) throw Error("dem run: a SCENE file (or --restart CHECKPOINT) is required");
-    SceneSpec spec = loadScene(o.scene);
+    SceneSpec spec = loadScene(o.scene, fieldOverrides(o.sets));
     applyOverrides(spec, o);
     until = spec.simulation.until;
     world.emplace(std::move(spec));
@@ -161,8 +179,8 @@ void run(const RunOptions& o) {
   if (frames) frames->printOutputs();
 }
 
-void info(const std::string& path, bool json) {
-  SceneSpec spec = loadScene(path);
+void info(const std::string& path, const std::vector<std::string>& sets, bool json) {
+  SceneSpec spec = loadScene(path, fieldOverrides(sets));
   World w(spec);
   const TimeStepInfo& ts = w.timeStep();
   std::size_t planned = w.plannedParticles();
@@ -202,6 +220,14 @@ void info(const std::string& path, bool json) {
 
 }  // namespace
 
+void addSetOption(CLI::App& cmd, std::vector<std::string>& sets) {
+  cmd.add_option("--set", sets,
+                 "KEY=VALUE: set a scene field (repeatable): grain.friction=0.3, emitter.radius=0.004 (every "
+                 "[[emitter]]), emitter.1.radius=... (the second), wall.NAME.FIELD=..., simulation.gravity=[0,-5,0]")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+}
+
 void addRunCommands(CLI::App& app) {
   auto o = std::make_shared<RunOptions>();
   CLI::App* r = app.add_subcommand("run", "Run a scene: series.csv, VTK snapshots, checkpoint (and frames/video)");
@@ -211,15 +237,18 @@ void addRunCommands(CLI::App& app) {
   r->add_option("--dt", o->dt, "Time step, s (default: the scene's, or derived)");
   r->add_option("--restart", o->restart, "Continue from a checkpoint written by dem run");
   r->add_option("--threads", o->threads, "Threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  addSetOption(*r, o->sets);
   addFrameOptions(*r, o->frames);
   r->callback([o]() { run(*o); });
 
   auto path = std::make_shared<std::string>();
+  auto sets = std::make_shared<std::vector<std::string>>();
   auto json = std::make_shared<bool>(false);
   CLI::App* i = app.add_subcommand("info", "Describe a scene: particles, contact time, dt, effects, memory");
   i->add_option("scene", *path, "Scene file (TOML)")->required();
+  addSetOption(*i, *sets);
   i->add_flag("--json", *json, "Machine-readable output");
-  i->callback([path, json]() { info(*path, *json); });
+  i->callback([path, sets, json]() { info(*path, *sets, *json); });
 }
 
 }  // namespace dem::app

@@ -9,6 +9,8 @@ namespace dem::app {
 /// Usage errors (bad flags) exit 2; every other failure exits 1 with one line on stderr.
 inline constexpr int kExitFailure = 1;
 inline constexpr int kExitUsage = 2;
+/// A command stopped by SIGINT or SIGTERM (128 + SIGINT, as a shell reports Ctrl-C).
+inline constexpr int kExitInterrupted = 130;
 
 /// A usage error found after parsing (a value CLI11 cannot check): parseAndRun prints
 /// "PROGRAM: error: MESSAGE" on one line and exits kExitUsage, as for a bad flag.
@@ -17,12 +19,23 @@ class UsageError : public Error {
   using Error::Error;
 };
 
+/// A command stopped by a signal after cleaning up: parseAndRun prints its one line and exits
+/// kExitInterrupted.
+class Interrupted : public Error {
+ public:
+  using Error::Error;
+};
+
 /// Parses and runs the chosen subcommand: usage errors (CLI11's and UsageError) exit
-/// kExitUsage (0 for --help), any other failure prints "PROGRAM: error: ..." on one line and exits kExitFailure (run_loop.cpp).
+/// kExitUsage (0 for --help), Interrupted exits kExitInterrupted, any other failure prints "PROGRAM: error: ..." on one line and exits kExitFailure (run_loop.cpp).
 int parseAndRun(CLI::App& app, int argc, char** argv, const char* program);
 
 /// `dem run`, `dem info`: scenes (cmd_run.cpp).
 void addRunCommands(CLI::App& app);
+/// The repeatable `--set KEY=VALUE` of `dem run` and `dem info` (cmd_run.cpp).
+void addSetOption(CLI::App& cmd, std::vector<std::string>& sets);
+/// `dem sweep SCENE --set KEY=V1,V2,...`: runs the product of the values (cmd_sweep.cpp).
+void addSweepCommands(CLI::App& app);
 /// `dem bench pack` (cmd_bench.cpp).
 void addBenchCommands(CLI::App& bench);
 /// `dem render CHECKPOINT` (cmd_render.cpp).

@@ -107,6 +107,9 @@ int parseAndRun(CLI::App& app, int argc, char** argv, const char* program) {
   } catch (const UsageError& e) {
     std::fprintf(stderr, "%s: error: %s\n", program, e.what());
     return kExitUsage;
+  } catch (const Interrupted& e) {
+    std::fprintf(stderr, "%s: %s\n", program, e.what());
+    return kExitInterrupted;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: error: %s\n", program, e.what());
     return kExitFailure;

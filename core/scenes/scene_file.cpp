@@ -1,10 +1,14 @@
 #include "core/scenes/scene_file.hpp"
 
+#include <algorithm>
+#include <cctype>
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <initializer_list>
 #include <limits>
 #include <numbers>
+#include <span>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -270,15 +274,262 @@ void parseWall(const Fields& f, const WallDefaults& defaults, std::vector<Wall>&
   }
 }
 
-}  // namespace
-
-SceneSpec parseScene(const std::string& text, const std::string& origin) {
-  toml::table root;
+toml::table parseToml(const std::string& text, const std::string& origin) {
   try {
-    root = toml::parse(text, origin);
+    return toml::parse(text, origin);
   } catch (const toml::parse_error& e) {
     throw Error(fmt::format("{}:{}:{}: malformed TOML: {}", origin, e.source().begin.line, e.source().begin.column, e.description()));
   }
+}
+
+// The arrays of tables a scene holds: a key into one the scene lacks is refused by name, not
+// created as a plain table (which parseScene would refuse less clearly).
+constexpr std::string_view kArraysOfTables[] = {"wall", "emitter", "particle"};
+
+bool isIndex(std::string_view s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+// Applies one override to a parsed scene: walks the key's parts, creating missing tables.
+class FieldSetter {
+ public:
+  FieldSetter(const FieldOverride& o, std::vector<std::string> parts) : text_(overrideText(o)), parts_(std::move(parts)) {}
+
+  [[noreturn]] void fail(const std::string& cause) const { throw Error(fmt::format("--set {}: {}", text_, cause)); }
+
+  // Sets parts_[at..] under t to `value`.
+  void set(toml::table& t, std::size_t at, const toml::node& value) const {
+    const std::string& head = parts_[at];
+    if (at + 1 == parts_.size()) {
+      t.insert_or_assign(head, value);
+      return;
+    }
+    toml::node* n = t.get(head);
+    const bool arrayOfTables = at == 0 && std::find(std::begin(kArraysOfTables), std::end(kArraysOfTables), head) != std::end(kArraysOfTables);
+    if (!n) {
+      if (arrayOfTables) fail(fmt::format("the scene has no [[{}]]", head));
+      t.insert(head, toml::table{});
+      n = t.get(head);
+    }
+    if (toml::table* sub = n->as_table()) return set(*sub, at + 1, value);
+    toml::array* a = n->as_array();
+    const bool tables = a && std::all_of(a->begin(), a->end(), [](const toml::node& e) { return e.is_table(); });
+    if (!tables) fail(fmt::format("{} is a {}, not a table", dotted(at), typeName(*n)));
+    if (a->empty()) fail(fmt::format("the scene has no [[{}]]", head));
+    // One part left: a field of every table. More: the next one picks the table.
+    if (at + 2 == parts_.size()) {
+      if (isIndex(parts_[at + 1])) fail(fmt::format("{} names a whole [[{}]]; add the field to set in it", dotted(at + 1), head));
+      for (toml::node& e : *a) set(*e.as_table(), at + 1, value);
+      return;
+    }
+    const std::string& pick = parts_[at + 1];
+    if (isIndex(pick)) {
+      std::size_t k = 0;
+      auto [end, ec] = std::from_chars(pick.data(), pick.data() + pick.size(), k);
+      if (ec != std::errc() || k >= a->size()) fail(fmt::format("the scene has {} [[{}]]", a->size(), head));
+      return set(*(*a)[k].as_table(), at + 2, value);
+    }
+    bool found = false;
+    std::string names;
+    std::size_t unnamed = 0;
+    for (toml::node& e : *a) {
+      const toml::node* name = e.as_table()->get("name");
+      if (!name || !name->is_string()) {
+        ++unnamed;
+        continue;
+      }
+      const std::string& s = *name->value<std::string>();
+      names += (names.empty() ? "" : ", ") + s;
+      if (s == pick) {
+        set(*e.as_table(), at + 2, value);
+        found = true;  // names should be unique; every table of that name gets the value
+      }
+    }
+    if (found) return;
+    std::string list = names.empty() ? fmt::format("no [[{}]] has a name", head) : fmt::format("{}s: {}", head, names);
+    if (!names.empty() && unnamed) list += fmt::format("; {} unnamed", unnamed);
+    fail(fmt::format("no [[{}]] named '{}' ({})", head, pick, list));
+  }
+
+ private:
+  std::string dotted(std::size_t at) const {
+    std::string s;
+    for (std::size_t k = 0; k <= at; ++k) s += (k ? "." : "") + parts_[k];
+    return s;
+  }
+  static const char* typeName(const toml::node& n) {
+    if (n.is_array()) return "array of values";
+    if (n.is_string()) return "string";
+    if (n.is_number()) return "number";
+    if (n.is_boolean()) return "boolean";
+    return "value";
+  }
+
+  std::string text_;
+  std::vector<std::string> parts_;
+};
+
+std::vector<std::string> keyParts(const std::string& key) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  while (true) {
+    std::size_t dot = key.find('.', start);
+    parts.push_back(key.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+    if (dot == std::string::npos) return parts;
+    start = dot + 1;
+  }
+}
+
+// VALUE as a TOML node: parsed as the right-hand side of `v = VALUE`. A bare word that is not
+// TOML is a string; text that starts like a TOML value (a quote, a bracket, a digit, a sign)
+// and does not parse is refused, so a typo in `[0, -9.81, 0]` is not taken for a string.
+toml::table valueDocument(const FieldOverride& o) {
+  try {
+    toml::table doc = toml::parse("v = " + o.value + "\n");
+    if (doc.size() == 1 && doc.contains("v")) return doc;
+  } catch (const toml::parse_error& e) {
+    const char c = o.value.empty() ? ' ' : o.value.front();
+    if (std::string_view("\"'[{+-.0123456789").find(c) != std::string_view::npos)
+      throw Error(fmt::format("--set {}: not a TOML value: {}", overrideText(o), e.description()));
+  }
+  toml::table doc;
+  doc.insert("v", o.value);
+  return doc;
+}
+
+// TOML text of a parsed scene. toml++'s own formatter writes every float with 17 digits
+// (this build of the library has no floating-point to_chars: 0.3 comes out as
+// 0.29999999999999999); here floats are the shortest text that reads back to the same double,
+// and toml++ writes the rest (strings, integers, booleans). Tables keep toml++'s key order.
+class TomlWriter {
+ public:
+  std::string text(const toml::table& root) {
+    table(root, "");
+    return out_.str();
+  }
+
+ private:
+  static std::string key(const std::string& k) {
+    const bool bare = !k.empty() && std::all_of(k.begin(), k.end(), [](char c) {
+      return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+    });
+    if (bare) return k;
+    std::ostringstream ss;
+    ss << toml::toml_formatter(toml::value<std::string>(k));
+    return ss.str();
+  }
+  static bool arrayOfTables(const toml::node& n) {
+    const toml::array* a = n.as_array();
+    return a && !a->empty() && std::all_of(a->begin(), a->end(), [](const toml::node& e) { return e.is_table(); });
+  }
+  void value(const toml::node& n) {
+    if (const toml::value<double>* d = n.as_floating_point()) {
+      char buf[64];
+      const auto res = std::to_chars(buf, buf + sizeof buf, d->get());
+      const std::string_view v(buf, static_cast<std::size_t>(res.ptr - buf));
+      out_ << v << (v.find_first_of(".eEn") == std::string_view::npos ? ".0" : "");
+    } else if (const toml::array* a = n.as_array()) {
+      out_ << "[";
+      for (std::size_t k = 0; k < a->size(); ++k) {
+        out_ << (k ? ", " : "");
+        value((*a)[k]);
+      }
+      out_ << "]";
+    } else if (const toml::table* t = n.as_table()) {
+      out_ << "{";
+      bool first = true;
+      for (auto&& [k, v] : *t) {
+        out_ << (first ? " " : ", ") << key(std::string(k.str())) << " = ";
+        value(v);
+        first = false;
+      }
+      out_ << (first ? "}" : " }");
+    } else {
+      out_ << toml::toml_formatter(n);
+    }
+  }
+  // Plain fields first, then sub-tables ([path.key]), then arrays of tables ([[path.key]]).
+  void table(const toml::table& t, const std::string& path) {
+    for (auto&& [k, v] : t) {
+      if (v.is_table() || arrayOfTables(v)) continue;
+      out_ << key(std::string(k.str())) << " = ";
+      value(v);
+      out_ << "\n";
+    }
+    for (auto&& [k, v] : t) {
+      if (!v.is_table()) continue;
+      const std::string name = path.empty() ? key(std::string(k.str())) : path + "." + key(std::string(k.str()));
+      out_ << "\n[" << name << "]\n";
+      table(*v.as_table(), name);
+    }
+    for (auto&& [k, v] : t) {
+      if (!arrayOfTables(v)) continue;
+      const std::string name = path.empty() ? key(std::string(k.str())) : path + "." + key(std::string(k.str()));
+      for (const toml::node& e : *v.as_array()) {
+        out_ << "\n[[" << name << "]]\n";
+        table(*e.as_table(), name);
+      }
+    }
+  }
+
+  std::ostringstream out_;
+};
+
+// The field named first in a parser message "ORIGIN: FIELD: cause", e.g. "emitter[0].radius".
+std::string messageField(const std::string& message, const std::string& origin) {
+  if (message.compare(0, origin.size() + 2, origin + ": ") != 0) return {};
+  std::size_t start = origin.size() + 2, end = message.find(": ", start);
+  return end == std::string::npos ? std::string() : message.substr(start, end - start);
+}
+
+}  // namespace
+
+FieldOverride parseFieldOverride(const std::string& arg) {
+  const std::size_t eq = arg.find('=');
+  if (eq == std::string::npos) throw Error(fmt::format("--set {}: expected KEY=VALUE", arg));
+  FieldOverride o{arg.substr(0, eq), arg.substr(eq + 1)};
+  auto isKeyChar = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'; };
+  for (const std::string& part : keyParts(o.key))
+    if (part.empty() || !std::all_of(part.begin(), part.end(), isKeyChar))
+      throw Error(fmt::format("--set {}: KEY must be dotted names of letters, digits, '_' and '-', got '{}'", arg, o.key));
+  if (o.value.empty()) throw Error(fmt::format("--set {}: no value after '=' (an empty string is \"\")", arg));
+  return o;
+}
+
+std::string overrideText(const FieldOverride& o) { return o.key + "=" + o.value; }
+
+std::string overrideScene(const std::string& text, const std::vector<FieldOverride>& overrides, const std::string& origin) {
+  if (overrides.empty()) return text;
+  toml::table root = parseToml(text, origin);
+  for (const FieldOverride& o : overrides) {
+    const toml::table doc = valueDocument(o);
+    FieldSetter(o, keyParts(o.key)).set(root, 0, *doc.get("v"));
+  }
+  return TomlWriter().text(root);
+}
+
+SceneSpec parseScene(const std::string& text, const std::string& origin, const std::vector<FieldOverride>& overrides) {
+  const std::string changed = overrideScene(text, overrides, origin);
+  try {
+    return parseScene(changed, origin);
+  } catch (const Error& e) {
+    // Name the override behind a refused field: same first part (table) and last (field).
+    const std::string field = messageField(e.what(), origin);
+    const std::size_t cut = field.find_first_of(".["), last = field.find_last_of(".]");
+    if (field.empty() || cut == std::string::npos) throw;
+    const std::string table = field.substr(0, cut), name = field.substr(last + 1);
+    std::string from;
+    for (const FieldOverride& o : overrides) {
+      const std::vector<std::string> parts = keyParts(o.key);
+      if (parts.front() == table && parts.back() == name) from += (from.empty() ? " (from --set " : ", --set ") + overrideText(o);
+    }
+    if (from.empty()) throw;
+    throw Error(std::string(e.what()) + from + ")");
+  }
+}
+
+SceneSpec parseScene(const std::string& text, const std::string& origin) {
+  toml::table root = parseToml(text, origin);
   Fields top(root, "", origin);
   top.only({"name", "simulation", "grain", "walls", "wall", "emitter", "particle", "release", "outlet", "output"});
   SceneSpec s;
@@ -422,12 +673,16 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
   return s;
 }
 
-SceneSpec loadScene(const std::string& path) {
+std::string readSceneText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(fmt::format("{}: cannot open scene file", path));
   std::stringstream ss;
   ss << in.rdbuf();
-  return parseScene(ss.str(), path);
+  return ss.str();
+}
+
+SceneSpec loadScene(const std::string& path, const std::vector<FieldOverride>& overrides) {
+  return parseScene(readSceneText(path), path, overrides);
 }
 
 }  // namespace dem
