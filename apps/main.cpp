@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   dem::app::addRunCommands(app);
   dem::app::addRenderCommands(app);
   dem::app::addAccuracyCommands(app);
+  dem::app::addSweepCommands(app);
   CLI::App* bench = app.add_subcommand("bench", "Throughput benchmarks (figures printed, not asserted)");
   bench->require_subcommand(1);
   dem::app::addBenchCommands(*bench);
