@@ -426,28 +426,35 @@ void runAll(const SweepOptions& o, const Sweep& s) {
     std::printf("[%zu/%zu] %s: %s, %.1f s%s\n", finished, s.plan.size(), s.plan.label(c.index).c_str(), st.c_str(), wall, note.c_str());
     std::fflush(stdout);
   };
-  while (true) {
-    while (!stop && running.size() < s.jobs && next < todo.size()) {
-      Child c;
-      const pid_t pid = launch(o, s, todo[next++], c);
-      running.emplace(pid, c);
+  try {
+    while (true) {
+      while (!stop && running.size() < s.jobs && next < todo.size()) {
+        Child c;
+        const pid_t pid = launch(o, s, todo[next++], c);
+        running.emplace(pid, c);
+      }
+      // Every child that has ended, then a stop, then sleep until the next signal.
+      int status = 0;
+      for (pid_t pid; !running.empty() && (pid = waitpid(-1, &status, WNOHANG)) > 0;) {
+        auto it = running.find(pid);
+        if (it == running.end()) continue;
+        const Child c = it->second;
+        running.erase(it);
+        // A child ended by Ctrl-C (the terminal signals the whole group) stops the sweep; a
+        // child that ran to its end is a finished point even if the stop came meanwhile.
+        const bool exitedOk = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+        if (WIFSIGNALED(status) && (WTERMSIG(status) == SIGINT || WTERMSIG(status) == SIGTERM)) stop = true;
+        if (!stop || exitedOk) finish(c, status);
+      }
+      if (stop || (running.empty() && next == todo.size())) break;
+      if (running.size() < s.jobs && next < todo.size()) continue;
+      if (signals.wait()) stop = true;
     }
-    // Every child that has ended, then a stop, then sleep until the next signal.
-    int status = 0;
-    for (pid_t pid; !running.empty() && (pid = waitpid(-1, &status, WNOHANG)) > 0;) {
-      auto it = running.find(pid);
-      if (it == running.end()) continue;
-      const Child c = it->second;
-      running.erase(it);
-      // A child ended by Ctrl-C (the terminal signals the whole group) stops the sweep; a
-      // child that ran to its end is a finished point even if the stop came meanwhile.
-      const bool exitedOk = WIFEXITED(status) && WEXITSTATUS(status) == 0;
-      if (WIFSIGNALED(status) && (WTERMSIG(status) == SIGINT || WTERMSIG(status) == SIGTERM)) stop = true;
-      if (!stop || exitedOk) finish(c, status);
-    }
-    if (stop || (running.empty() && next == todo.size())) break;
-    if (running.size() < s.jobs && next < todo.size()) continue;
-    if (signals.wait()) stop = true;
+  } catch (...) {
+    // A child that could not start, a row that could not be written: no run is left behind.
+    for (const auto& [pid, c] : running) kill(pid, SIGTERM);
+    for (const auto& [pid, c] : running) waitFor(pid);
+    throw;
   }
   if (stop) {
     for (const auto& [pid, c] : running) kill(pid, SIGTERM);
@@ -559,7 +566,7 @@ void collect(const std::string& dir) {
   std::string headerFile;
   for (const fs::directory_entry& e : fs::directory_iterator(rowsDir, ec)) {
     const std::string stem = e.path().stem().string();
-    if (e.path().extension() != ".csv" || stem.empty() || !std::all_of(stem.begin(), stem.end(), [](char ch) { return ch >= '0' && ch <= '9'; })) continue;
+    if (e.path().extension() != ".csv" || stem.empty() || stem.size() > 9 || !std::all_of(stem.begin(), stem.end(), [](char ch) { return ch >= '0' && ch <= '9'; })) continue;
     const std::vector<std::string> l = lines(slurp(e.path().string()));
     if (l.size() != 2) throw Error(fmt::format("--collect {}: {} holds {} lines, not a header and a row", dir, e.path().string(), l.size()));
     const std::vector<std::string> h = csvSplit(l[0]);
@@ -589,8 +596,8 @@ void collect(const std::string& dir) {
   // The manifest says how many points there are: name those with no row yet.
   std::string missing;
   std::size_t points = rows.size(), absent = 0;
-  if (fs::exists(dir + "/manifest.tsv", ec)) {
-    points = lines(slurp(dir + "/manifest.tsv")).size() - 1;
+  if (const std::vector<std::string> manifest = lines(slurp(dir + "/manifest.tsv")); manifest.size() > 1) {
+    points = manifest.size() - 1;
     for (std::size_t k = 0; k < points; ++k)
       if (!rows.count(k) && ++absent <= 10) missing += fmt::format("{}{}", absent > 1 ? ", " : "", k);
     if (absent > 10) missing += ", ...";
