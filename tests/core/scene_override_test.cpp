@@ -1,5 +1,6 @@
 // Scene field overrides (--set KEY=VALUE) and the pieces of a sweep: value lists, the
 // product of the axes, CSV cells and the measures.json reader.
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -8,6 +9,7 @@
 #include "core/error.hpp"
 #include "core/scenes/scene_file.hpp"
 #include "core/scenes/sweep.hpp"
+#include "core/world.hpp"
 
 namespace {
 
@@ -89,6 +91,29 @@ TEST_CASE("scene overrides (--set) change the parsed scene", "[scene][set]") {
   const std::string text = dem::overrideScene("[x]\n", overrides({"x.flag=true", "x.word=plain"}), "s.toml");
   CHECK(text.find("flag = true") != std::string::npos);
   CHECK(text.find("word = 'plain'") != std::string::npos);
+}
+
+TEST_CASE("the serialised text of every asset scene builds the same world", "[scene][set]") {
+  // An override that changes nothing still rewrites the whole text: tables, arrays of tables,
+  // floats, strings and presets must all read back the same.
+  for (const auto& e : std::filesystem::directory_iterator(std::string(DEM_SOURCE_DIR) + "/assets/scenes")) {
+    if (e.path().extension() != ".toml") continue;
+    const std::string path = e.path().string(), text = dem::readSceneText(path);
+    INFO(path);
+    dem::SceneSpec plain = dem::parseScene(text, path);
+    dem::SceneSpec rewritten = dem::parseScene(text, path, {{"name", "\"" + plain.name + "\""}});
+    CHECK(rewritten.source != text);
+    plain.simulation.threads = rewritten.simulation.threads = 1;
+    dem::World a(std::move(plain)), b(std::move(rewritten));
+    for (int k = 0; k < 20; ++k) {
+      a.step();
+      b.step();
+    }
+    CHECK(a.particles().size() == b.particles().size());
+    CHECK(a.walls().size() == b.walls().size());
+    CHECK(a.timeStep().dt == b.timeStep().dt);
+    CHECK(a.stateHash() == b.stateHash());
+  }
 }
 
 TEST_CASE("scene override refusals name the option, the key, the value and the cause", "[scene][set]") {
