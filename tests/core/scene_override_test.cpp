@@ -172,7 +172,7 @@ TEST_CASE("sweep axes: values split at top-level commas, the product in a fixed 
                     "--set grain.friction: the field is swept twice");
 }
 
-TEST_CASE("sweep tables: CSV cells round-trip, measures.json keys are read by name", "[scene][sweep]") {
+TEST_CASE("sweep tables: CSV cells read back, measures.json keys are read by name", "[scene][sweep]") {
   const std::vector<std::string> cells = {"0.3", "[0,-9.81,0]", "say \"hi\"", "", "failed: exit 1"};
   CHECK(dem::csvRow(cells) == R"(0.3,"[0,-9.81,0]","say ""hi""",,failed: exit 1)");
   CHECK(dem::csvSplit(dem::csvRow(cells)) == cells);
