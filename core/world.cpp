@@ -231,7 +231,7 @@ void World::setup() {
   skin_ = static_cast<float>(sim.skin > 0.0 ? sim.skin : 0.4 * rMax);
   requirePositive(static_cast<double>(skin_), "simulation.skin");
   cellSize_ = 2.0f * maxRadius_ + skin_;
-  emitters_ = Emitters(spec_.emitters, g.density, sim.dimension == Dimension::Two);
+  emitters_ = Emitters(spec_.emitters, g.density, sim.dimension == Dimension::Two, sim.seed);
   wallDisp0_.assign(walls_.size() * 3, 0.0);
   setThreads(sim.threads);
   if (sim.fp64) kernel_ = KernelKind::ScalarFp64;

@@ -11,17 +11,24 @@ namespace dem {
 namespace {
 
 // Deterministic uniform in [-0.5, 0.5) from two integers (emitter jitter: no RNG state to save).
+// a names the site (batch and site index), b the draw (the axis) xor the scene's scrambled seed.
 double hashUniform(std::uint64_t a, std::uint64_t b) {
   std::uint64_t h = a * 0x9E3779B97F4A7C15ull ^ (b + 0x632BE59BD9B4E019ull + (a << 6) + (a >> 2));
   h ^= h >> 33; h *= 0xff51afd7ed558ccdull; h ^= h >> 33; h *= 0xc4ceb9fe1a85ec53ull; h ^= h >> 33;
   return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0) - 0.5;
 }
 
+// MurmurHash3's 64-bit finalizer: a bijection (distinct seeds stay distinct draws) that maps 0
+// to 0, so seed 0 draws what the emitters drew before scenes had a seed.
+std::uint64_t scrambleSeed(std::uint64_t s) {
+  s ^= s >> 33; s *= 0xff51afd7ed558ccdull; s ^= s >> 33; s *= 0xc4ceb9fe1a85ec53ull; s ^= s >> 33;
+  return s;
+}
 
 }  // namespace
 
-Emitters::Emitters(std::vector<EmitterSpec> specs, double density, bool planar)
-    : specs_(std::move(specs)), density_(density), planar_(planar), done_(specs_.size(), 0) {}
+Emitters::Emitters(std::vector<EmitterSpec> specs, double density, bool planar, std::uint64_t seed)
+    : specs_(std::move(specs)), density_(density), planar_(planar), seed_(scrambleSeed(seed)), done_(specs_.size(), 0) {}
 
 bool Emitters::emitDue(double t, Particles& p, const std::vector<WallKernel>& walls, double maxRadius) {
   bool any = false;
@@ -55,13 +62,13 @@ void Emitters::forEachSite(const EmitterSpec& e, int batch, const std::vector<Wa
   for (int iy = 0; iy < ny; ++iy)
     for (int iz = 0; iz < nz; ++iz)
       for (int ix = 0; ix < nx; ++ix, ++site) {
-        std::uint64_t seed = static_cast<std::uint64_t>(batch) * 0x100000000ull + site;
+        const std::uint64_t key = static_cast<std::uint64_t>(batch) * 0x100000000ull + site;
         double j = e.jitter * 2.0 * r;
         ParticleInit pi;
         double odd = (iy % 2) * shift;
-        pi.x = e.min.x() + r + odd + ix * pitch + j * hashUniform(seed, 1);
-        pi.y = e.min.y() + r + iy * rise + j * hashUniform(seed, 2);
-        pi.z = planar ? 0.0 : e.min.z() + r + (planar ? 0.0 : odd) + iz * pitch + j * hashUniform(seed, 3);
+        pi.x = e.min.x() + r + odd + ix * pitch + j * hashUniform(key, seed_ ^ 1);
+        pi.y = e.min.y() + r + iy * rise + j * hashUniform(key, seed_ ^ 2);
+        pi.z = planar ? 0.0 : e.min.z() + r + (planar ? 0.0 : odd) + iz * pitch + j * hashUniform(key, seed_ ^ 3);
         bool clear = true;
         for (const WallKernel& w : walls)
           if (w.active && surfaceDistance(w, pi.x, pi.y, pi.z, depth).dist < r) { clear = false; break; }

@@ -3,6 +3,7 @@
 /// due on their lattice sites, clear of the active walls and of the grains already there. The
 /// simulation only sees grains appear (World::step calls emitDue before the drift).
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "core/geometry/wall_kernel.hpp"
@@ -15,8 +16,9 @@ namespace dem {
 class Emitters {
  public:
   Emitters() = default;
-  /// density: kg/m^3 of the grains; planar: 2D disks (sites at z = 0, hexagonal fcc layers).
-  Emitters(std::vector<EmitterSpec> specs, double density, bool planar);
+  /// density: kg/m^3 of the grains; planar: 2D disks (sites at z = 0, hexagonal fcc layers);
+  /// seed: the scene's simulation.seed, which every random draw hashes with batch and site.
+  Emitters(std::vector<EmitterSpec> specs, double density, bool planar, std::uint64_t seed = 0);
   /// Places every batch due by time t (start + batch * interval <= t) into p; true when any
   /// came in. maxRadius: the largest radius of any grain (the occupancy hash's cell), m.
   bool emitDue(double t, Particles& p, const std::vector<WallKernel>& walls, double maxRadius);
@@ -53,6 +55,7 @@ class Emitters {
   std::vector<EmitterSpec> specs_;
   double density_ = 1000.0;  // kg/m^3
   bool planar_ = false;
+  std::uint64_t seed_ = 0;   // the scene's seed, scrambled (0 stays 0)
   std::vector<int> done_;    // per emitter
 };
 

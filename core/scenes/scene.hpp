@@ -1,6 +1,7 @@
 #pragma once
 /// A scene: everything a run needs, in SI units. Parsed from TOML (scene_file.hpp) or built
 /// in code (packing.hpp); World validates and derives the rest.
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <vector>
@@ -43,6 +44,10 @@ struct SimulationSpec {
   /// Kernel arithmetic: fp32 (the SIMD kernel) or fp64 (the scalar kernel in double, to measure
   /// fp32's error; several times slower).
   bool fp64 = false;
+  /// What the emitters' random draws (site jitter, grain sizes) hash with their batch and site:
+  /// another seed gives another valid fill of the same scene; 0 gives the fill of the scenes
+  /// written before the seed existed.
+  std::uint64_t seed = 0;
 };
 
 /// Grain material and the particle-particle contact family (paper Table 1: k_np, k_sp, mu_p).

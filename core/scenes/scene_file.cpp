@@ -64,6 +64,15 @@ class Fields {
     if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max()) fail(key, fmt::format("{} is out of range", v));
     return static_cast<int>(v);
   }
+  // A non-negative integer of up to 63 bits (TOML's integers are signed 64-bit).
+  std::uint64_t natural(std::string_view key, std::uint64_t fallback) const {
+    const toml::node* n = t_.get(key);
+    if (!n) return fallback;
+    if (!n->is_integer()) fail(key, "must be a non-negative integer");
+    const std::int64_t v = *n->value<std::int64_t>();
+    if (v < 0) fail(key, fmt::format("must be >= 0, got {}", v));
+    return static_cast<std::uint64_t>(v);
+  }
   std::string string(std::string_view key, const std::string& fallback) const {
     const toml::node* n = t_.get(key);
     if (!n) return fallback;
@@ -287,7 +296,7 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
 
   Fields sim = top.sub("simulation");
   sim.only({"dimension", "dt", "dt_safety", "until", "gravity", "skin", "threads", "softening", "clip", "impact_speed",
-            "fidelity", "precision"});
+            "fidelity", "precision", "seed"});
   int dim = sim.integer("dimension", 3);
   if (dim != 2 && dim != 3) sim.fail("dimension", fmt::format("must be 2 or 3, got {}", dim));
   s.simulation.dimension = dim == 2 ? Dimension::Two : Dimension::Three;
@@ -303,6 +312,7 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
   s.simulation.impactSpeed = sim.positive("impact_speed", s.simulation.impactSpeed);
   if (sim.has("precision")) s.simulation.fp64 = parsePrecision(sim.string("precision", ""), sim.name("precision"));
   if (s.simulation.threads < 0) sim.fail("threads", fmt::format("must be >= 0, got {}", s.simulation.threads));
+  s.simulation.seed = sim.natural("seed", 0);
 
   Fields g = top.sub("grain");
   g.only({"density", "kn", "ks", "damping", "restitution", "tangential_damping", "friction", "model", "young_modulus",

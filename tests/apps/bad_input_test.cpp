@@ -67,6 +67,7 @@ TEST_CASE("bad input: values name their field", "[input]") {
   refused(dir, "tag.toml", replaced(kGood, "radius = 0.005", "radius = 0.005\nfirst_tag = 32767\nbatches = 2"), "emitter[0].first_tag");
   refused(dir, "ptag.toml", std::string(kGood) + "[[particle]]\nposition = [0.1, 0.1, 0.1]\nradius = 0.005\ntag = 40000\n",
           "particle[0].tag");
+  refused(dir, "seed.toml", replaced(kGood, "until = 0.001", "until = 0.001\nseed = -3"), "simulation.seed: must be >= 0, got -3");
 }
 
 TEST_CASE("bad input: a time step at or above the stable limit names both numbers", "[input]") {
