@@ -168,17 +168,24 @@ void info(const std::string& path, bool json) {
   std::size_t planned = w.plannedParticles();
   double perParticle = w.particles().size() ? static_cast<double>(w.stateBytes()) / static_cast<double>(w.particles().size()) : 0.0;
   auto names = effectNames(w.effects());
+  // The lightest and heaviest grains, as the set-up derived their masses (disks in 2D).
+  const GrainBody body = grainBody(spec.simulation);
+  const double rMin = smallestRadius(spec), rMax = largestRadius(spec);
+  const double mMin = body.mass(spec.grain.density, rMin), mMax = body.mass(spec.grain.density, rMax);
   if (json) {
     std::string list;
     for (std::size_t k = 0; k < names.size(); ++k) list += fmt::format("{}\"{}\"", k ? ", " : "", names[k]);
     std::printf("{\"scene\": %s, \"particles\": %zu, \"effects\": [%s], \"dt\": %.6g, \"dt_stable\": %s, \"dt_damped\": %s, \"dt_packed\": %s, "
                 "\"contact_time\": %s, \"walls\": %zu, \"dimension\": %d, \"arch\": \"%s\", \"threads\": %d, "
                 "\"bytes_per_particle\": %.1f, \"memory_bytes\": %.0f, \"rotation_columns\": %s, \"law\": \"%s\", "
-                "\"fidelity\": \"%s\", \"softening\": %g}\n",
+                "\"fidelity\": \"%s\", \"softening\": %g, \"grain_body\": \"%s\", \"thickness\": %s, "
+                "\"grain_mass_min\": %s, \"grain_mass_max\": %s}\n",
                 jsonString(spec.name).c_str(), planned, list.c_str(), ts.dt, jsonNumber(ts.dtStable).c_str(), jsonNumber(ts.dtDamped).c_str(), jsonNumber(ts.dtPacked).c_str(), jsonNumber(ts.contactTime).c_str(), w.walls().size(),
                 static_cast<int>(spec.simulation.dimension), archName(), w.threads(), perParticle, perParticle * planned,
                 w.particles().hasRotation() ? "true" : "false", lawName(w.pairLaw()), fidelityName(spec.simulation.fidelity),
-                spec.simulation.softening);
+                spec.simulation.softening, body.kind == GrainBody::Kind::Disk ? "disk" : "sphere",
+                body.kind == GrainBody::Kind::Disk ? jsonNumber(body.thickness).c_str() : "null", jsonNumber(mMin).c_str(),
+                jsonNumber(mMax).c_str());
     return;
   }
   std::string list;
@@ -187,6 +194,12 @@ void info(const std::string& path, bool json) {
   std::printf("particles    %zu planned (%zu in the first batches)\n", planned, w.particles().size());
   std::printf("walls        %zu\n", w.walls().size());
   std::printf("effects      %s\n", list.empty() ? "(none)" : list.c_str());
+  const std::string shape = body.kind == GrainBody::Kind::Disk ? fmt::format("disks {:g} m thick", body.thickness) : "spheres";
+  if (rMin == rMax)
+    std::printf("grains       %s, r %.4g m: mass %.4g kg, inertia %.4g kg m^2\n", shape.c_str(), rMin, mMin,
+                body.inertia(mMin, rMin));
+  else
+    std::printf("grains       %s, r %.4g .. %.4g m: mass %.4g .. %.4g kg\n", shape.c_str(), rMin, rMax, mMin, mMax);
   const SimulationSpec& sim = spec.simulation;
   std::printf("contact law  %s between grains; fidelity %s, softening %g, clip %s\n", lawName(w.pairLaw()),
               fidelityName(sim.fidelity), sim.softening, clipName(sim.clip));

@@ -79,6 +79,7 @@ void World::setup() {
   if (!std::isfinite(sim.dt) || sim.dt < 0.0) throw Error(fmt::format("simulation.dt must be > 0, got {}", sim.dt));
   requirePositive(sim.dtSafety, "simulation.dt_safety");
   requirePositive(sim.until, "simulation.until");
+  requirePositive(sim.thickness, "simulation.thickness");
   for (int a = 0; a < 3; ++a)
     if (!std::isfinite(sim.gravity[a])) throw Error("simulation.gravity must be finite");
   if (spec_.emitters.empty() && spec_.particles.empty())
@@ -134,12 +135,14 @@ void World::setup() {
   maxRadius_ = static_cast<float>(rMax);
   // The kernels hold 1/m (and 1/I with friction) in fp32: a mass whose inverse is not a normal
   // fp32 number makes a grain inert or infinite (density 1e300 wrote NaN kinetic energy).
+  const GrainBody body = grainBody(sim);
   for (double r : {rMin, rMax}) {
-    const double m = sphereMass(g.density, r), inertia = 0.4 * m * r * r;
+    const double m = body.mass(g.density, r), inertia = body.inertia(m, r);
     auto fits = [](double v) { const float f = static_cast<float>(1.0 / v); return std::isnormal(f); };
     if (!fits(m) || (g.friction > 0.0 && !fits(inertia)))
       throw Error(fmt::format("grain.density = {} kg/m^3 gives a grain of radius {} m a mass of {:.3g} kg (moment of inertia "
-                              "{:.3g} kg m^2), whose inverse is outside the kernels' fp32 range", g.density, r, m, inertia));
+                              "{:.3g} kg m^2), whose inverse is outside the kernels' fp32 range{}", g.density, r, m, inertia,
+                              sim.dimension == Dimension::Two ? fmt::format(" (disks {} m thick)", sim.thickness) : ""));
   }
   if (!(sim.softening >= 1.0) || !std::isfinite(sim.softening))
     throw Error(fmt::format("simulation.softening must be >= 1, got {}", sim.softening));
@@ -227,7 +230,7 @@ void World::setup() {
   if (sim.dimension == Dimension::Two) effects_ = effects_.with(Effect::Planar2D);
   if (anyMoving) effects_ = effects_.with(Effect::MovingWalls);
 
-  p_ = Particles(effects_.has(Effect::Friction) ? RotationColumns::Present : RotationColumns::Absent);
+  p_ = Particles(effects_.has(Effect::Friction) ? RotationColumns::Present : RotationColumns::Absent, body);
   skin_ = static_cast<float>(sim.skin > 0.0 ? sim.skin : 0.4 * rMax);
   requirePositive(static_cast<double>(skin_), "simulation.skin");
   cellSize_ = 2.0f * maxRadius_ + skin_;

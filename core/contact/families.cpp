@@ -40,7 +40,9 @@ FamilyInput wallFamilyInput(const GrainSpec& g, const WallMaterial& m, const Wal
 
 FamilyReference familyReference(const SceneSpec& s) {
   const double rMin = smallestRadius(s);
-  return {sphereMass(s.grain.density, rMin), rMin, false, rMin != largestRadius(s), s.simulation.impactSpeed};
+  const GrainBody body = grainBody(s.simulation);
+  return {body.mass(s.grain.density, rMin), rMin, false, rMin != largestRadius(s), s.simulation.impactSpeed,
+          body.inertiaFactor()};
 }
 
 double hertzYoungForLinear(double kn, const FamilyReference& ref, double poisson) {
@@ -83,13 +85,15 @@ Family deriveFamily(const FamilyInput& in, const FamilyReference& ref, double so
                               "lightest grain, kn = {} N/m): the linear law needs damping < {:.4g} 1/s (or give a restitution)",
                               field, in.muN, zeta, in.kn, 2.0 * std::sqrt(in.kn / m)));
     // The tangential spring-dashpot acts only with friction; with rotation the relative sliding
-    // motion has effective mass 2/7 m_eff (solid spheres), so zeta_t = mu_s m / (2 sqrt(k_s 2/7 m)).
+    // motion has effective mass f/(1 + f) m_eff, f = I/(m r^2) (1/m_t = 1/m_eff + r^2/I per
+    // grain): 2/7 m_eff for solid spheres, 1/3 m_eff for disks, so zeta_t = mu_s m / (2 sqrt(k_s m_t)).
     if (in.friction > 0.0 && in.muS > 0.0 && ks > 0.0) {
-      const double zetaT = 0.5 * in.muS * m / std::sqrt(ks * 2.0 / 7.0 * m);
+      const double slide = ref.inertiaFactor / (1.0 + ref.inertiaFactor);
+      const double zetaT = 0.5 * in.muS * m / std::sqrt(ks * slide * m);
       if (!(zetaT < 1.0))
         throw Error(fmt::format("{}tangential_damping = {} 1/s overdamps the tangential contact (damping ratio {:.3g} >= 1 "
                                 "for the lightest grain, ks = {} N/m): the linear law needs tangential_damping < {:.4g} 1/s",
-                                field, in.muS, zetaT, in.ks, 2.0 * std::sqrt(in.ks * 2.0 / 7.0 / m)));
+                                field, in.muS, zetaT, in.ks, 2.0 * std::sqrt(in.ks * slide / m)));
     }
     // The kernels hold fp32 coefficients: a stiffness past fp32's range would be infinite there.
     for (auto [v, name] : {std::pair{kn, "kn"}, std::pair{ks, "ks"}, std::pair{muN, "damping"}, std::pair{in.muS, "tangential_damping"}})

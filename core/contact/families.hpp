@@ -33,6 +33,7 @@ struct FamilyReference {
   bool wall = false;      // against a wall (m* = m, R* = r) or an equal grain (m* = m/2, R* = r/2)
   bool polydisperse = false;
   double impactSpeed = 1.0;  // m/s (Hertz: contact time and stable step are quoted there)
+  double inertiaFactor = 0.4;  // I / (m r^2) of the grains: 2/5 solid spheres, 1/2 disks
 };
 
 /// The grain-pair family's inputs (the grains' own material on both sides).
@@ -40,8 +41,9 @@ FamilyInput grainFamilyInput(const GrainSpec& g);
 /// A wall's family inputs: the grain's material against the wall's (the scene's wall defaults
 /// merged into m by the parser; the tangential dashpot is the defaults').
 FamilyInput wallFamilyInput(const GrainSpec& g, const WallMaterial& m, const WallDefaults& d);
-/// The grain-pair reference of a scene: its smallest grain (radii already validated), and
-/// whether grains differ in size; against walls, the same with wall = true.
+/// The grain-pair reference of a scene: its smallest grain (radii already validated; a disk's
+/// mass in 2D, a sphere's in 3D), and whether grains differ in size; against walls, the same
+/// with wall = true.
 FamilyReference familyReference(const SceneSpec& s);
 
 /// A family ready for the kernels.

@@ -216,6 +216,21 @@ void World::checkRestoredLayout(const std::string& path) {
     if (p_.id[i] >= p_.nextId()) throw corrupt(fmt::format("particle id {} of {}", p_.id[i], p_.nextId()));
   for (std::size_t i = n; i < p_.paddedSize(); ++i)
     if (p_.rec[i].radius != 0.0f || p_.rec[i].invMass != 0.0f) throw corrupt("padding records");
+  // 1/m and 1/I are derived from the radius, the density and the body (Particles::add), so a
+  // restored grain must carry its body's: a 2D checkpoint written while disks had a sphere's
+  // mass would otherwise mix those grains with disk coefficients and disk-mass batches.
+  const GrainBody& body = p_.body();
+  const double rho = static_cast<double>(static_cast<float>(spec_.grain.density));
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = static_cast<double>(p_.rec[i].radius), m = body.mass(rho, r);
+    const bool massOk = p_.rec[i].invMass == static_cast<float>(1.0 / m);
+    if (massOk && (!p_.hasRotation() || p_.spin[i].invInertia == static_cast<float>(1.0 / body.inertia(m, r)))) continue;
+    throw Error(fmt::format("{}: grain id {} of radius {} m has 1/m = {} 1/kg{}, not its body's ({} 1/kg of a {}): the checkpoint "
+                            "was written by a build whose 2D grains carried a sphere's mass, or is damaged; rerun from its scene file",
+                            path, p_.id[i], r, static_cast<double>(p_.rec[i].invMass),
+                            p_.hasRotation() ? fmt::format(", 1/I = {} 1/(kg m^2)", static_cast<double>(p_.spin[i].invInertia)) : "",
+                            1.0 / m, body.kind == GrainBody::Kind::Disk ? fmt::format("disk {} m thick", body.thickness) : "sphere"));
+  }
   const std::string why = L.layoutError(n);
   if (!why.empty()) throw corrupt(why);
   if (wallStart_.size() != wallGrain_.size() + 1 || wallStart_[0] != 0 || wallStart_.back() != wallIndex_.size())

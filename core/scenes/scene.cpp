@@ -5,6 +5,13 @@
 
 namespace dem {
 
+GrainBody grainBody(const SimulationSpec& s) {
+  GrainBody b;
+  b.kind = s.dimension == Dimension::Two ? GrainBody::Kind::Disk : GrainBody::Kind::Sphere;
+  b.thickness = s.thickness;
+  return b;
+}
+
 double largestRadius(const SceneSpec& s) {
   double r = 0.0;
   for (const EmitterSpec& e : s.emitters) r = std::max(r, e.radius);

@@ -26,6 +26,10 @@ enum class Fidelity : std::uint8_t { AsWritten, Reference, Paper, Fast, Interact
 /// Time stepping and global parameters.
 struct SimulationSpec {
   Dimension dimension = Dimension::Three;
+  /// m, the disks' thickness in 2D (their mass is rho pi r^2 thickness). 1 m is PFC2D's
+  /// unit-thickness convention, which the paper's 2D study (and most 2D DEM) used: per metre of
+  /// depth, so its Table 1 stiffnesses meet the masses they were chosen for. 3D ignores it.
+  double thickness = 1.0;
   double dt = 0.0;          // s; 0 derives dt = dtSafety * contact time
   double dtSafety = 0.1;    // fraction of the shortest contact time when dt is derived
   double dtCeiling = 0.0;   // s; a derived dt no larger than this (0: none; the reference preset)
@@ -122,6 +126,9 @@ struct OutputSpec {
   double vtkEvery = 0.1;       // s, VTK snapshots (0: none)
   double checkpointEvery = 0;  // s, 0: only at the end
 };
+
+/// The body the scene's grains are: disks of simulation.thickness in 2D, else solid spheres.
+GrainBody grainBody(const SimulationSpec& s);
 
 struct SceneSpec;
 /// The largest and smallest grain radius a scene places (emitters and [[particle]]s), m; 0 and

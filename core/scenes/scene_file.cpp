@@ -296,10 +296,15 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
 
   Fields sim = top.sub("simulation");
   sim.only({"dimension", "dt", "dt_safety", "until", "gravity", "skin", "threads", "softening", "clip", "impact_speed",
-            "fidelity", "precision", "seed"});
+            "fidelity", "precision", "seed", "thickness"});
   int dim = sim.integer("dimension", 3);
   if (dim != 2 && dim != 3) sim.fail("dimension", fmt::format("must be 2 or 3, got {}", dim));
   s.simulation.dimension = dim == 2 ? Dimension::Two : Dimension::Three;
+  // A thickness in 3D would be ignored in silence: refused, like a misspelt field.
+  s.simulation.thickness = sim.positive("thickness", s.simulation.thickness);
+  if (sim.has("thickness") && dim != 2)
+    sim.fail("thickness", fmt::format("= {} m applies to 2D disks only (dimension = 2); 3D grains are spheres",
+                                      s.simulation.thickness));
   if (sim.has("dt")) s.simulation.dt = sim.positive("dt", 0.0);
   s.simulation.dtSafety = sim.positive("dt_safety", s.simulation.dtSafety);
   s.simulation.until = sim.positive("until", s.simulation.until);

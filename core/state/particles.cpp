@@ -6,7 +6,7 @@
 
 namespace dem {
 
-Particles::Particles(RotationColumns rotation) : rotation_(rotation) {}
+Particles::Particles(RotationColumns rotation, GrainBody body) : rotation_(rotation), body_(body) {}
 
 void Particles::resize(std::size_t n) {
   count_ = n;
@@ -29,12 +29,12 @@ ParticleIndex Particles::add(const ParticleInit& p) {
   vx[k] = p.vx; vy[k] = p.vy; vz[k] = p.vz;
   rec[k].radius = p.radius;
   double r = p.radius;
-  double mass = sphereMass(static_cast<double>(p.density), r);
+  double mass = body_.mass(static_cast<double>(p.density), r);
   rec[k].invMass = static_cast<float>(1.0 / mass);
   DEM_ASSERT(p.tag >= kTagMin && p.tag <= kTagMax);
   tag[k] = static_cast<std::int16_t>(p.tag);
   id[k] = nextId_++;
-  if (hasRotation()) spin[k].invInertia = static_cast<float>(1.0 / (0.4 * mass * r * r));
+  if (hasRotation()) spin[k].invInertia = static_cast<float>(1.0 / body_.inertia(mass, r));
   return static_cast<ParticleIndex>(k);
 }
 

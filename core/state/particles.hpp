@@ -14,6 +14,27 @@ namespace dem {
 /// Mass of a solid sphere of density rho (kg/m^3) and radius r (m), kg.
 inline double sphereMass(double density, double r) { return density * 4.0 / 3.0 * std::numbers::pi * r * r * r; }
 
+/// What a grain is as a body, which sets its mass and moment of inertia from its radius: a
+/// solid sphere (3D scenes) or a disk of a thickness (2D scenes, `dimension = 2`; PFC2D's
+/// convention, the paper's 2D study, is a unit thickness: SceneSpec's default of 1 m).
+struct GrainBody {
+  enum class Kind : std::uint8_t { Sphere, Disk };
+  Kind kind = Kind::Sphere;
+  double thickness = 1.0;  ///< m, a disk's extent along z (spheres ignore it)
+
+  /// kg: rho 4/3 pi r^3 (sphere) or rho pi r^2 t (disk).
+  double mass(double density, double r) const {
+    return kind == Kind::Sphere ? sphereMass(density, r) : density * std::numbers::pi * r * r * thickness;
+  }
+  /// I / (m r^2) about a centre axis: 2/5 for a solid sphere, 1/2 for a disk about its own axis
+  /// (the only axis a 2D grain turns about).
+  double inertiaFactor() const { return kind == Kind::Sphere ? 0.4 : 0.5; }
+  /// Moment of inertia of a grain of mass m (kg) and radius r (m), kg m^2.
+  double inertia(double m, double r) const { return inertiaFactor() * m * r * r; }
+  /// The power of the radius that the mass grows with: 3 (sphere), 2 (disk of fixed thickness).
+  int massExponent() const { return kind == Kind::Sphere ? 3 : 2; }
+};
+
 /// Stable identity of a particle: never changes, survives sorting and removal.
 enum class ParticleId : std::uint32_t {};
 /// Storage position of a particle: changes whenever the spatial sort permutes the columns.
@@ -70,7 +91,8 @@ struct ParticleInit {
 /// from v: NeighborList::packed).
 class Particles {
  public:
-  explicit Particles(RotationColumns rotation = RotationColumns::Absent);
+  /// body: what add() derives each grain's mass and inertia from (spheres unless a 2D scene).
+  explicit Particles(RotationColumns rotation = RotationColumns::Absent, GrainBody body = {});
 
   /// Number of live particles.
   std::size_t size() const { return count_; }
@@ -78,6 +100,8 @@ class Particles {
   std::size_t paddedSize() const { return padded(count_); }
   /// Whether angular velocity, torque and inverse inertia columns exist.
   bool hasRotation() const { return rotation_ == RotationColumns::Present; }
+  /// What the grains are (sphere or disk) for their masses and inertias.
+  const GrainBody& body() const { return body_; }
 
   /// Appends a particle with a fresh stable id; returns its index.
   ParticleIndex add(const ParticleInit& init);
@@ -138,6 +162,7 @@ class Particles {
   void frameFor(double x, double y, double z);
 
   RotationColumns rotation_;
+  GrainBody body_;
   PositionFrame frame_;
   bool framed_ = false;  // a frame was set (the default one holds nothing useful)
   std::size_t count_ = 0;

@@ -148,7 +148,13 @@ TEST_CASE("dem info --json has the documented keys", "[input]") {
   auto r = runDem("info " + std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer.toml --json");
   INFO(r.output);
   CHECK(r.exitCode == 0);
-  for (const char* key : {"\"particles\": 4500", "\"effects\": [", "\"dt\": 5e-06", "\"dt_stable\"", "\"contact_time\""})
+  for (const char* key : {"\"particles\": 4500", "\"effects\": [", "\"dt\": 5e-06", "\"dt_stable\"", "\"contact_time\"",
+                          "\"grain_body\": \"sphere\"", "\"thickness\": null", "\"grain_mass_min\": 0.000523599"})
+    CHECK(r.output.find(key) != std::string::npos);
+  // 2D: disks 1 m thick, rho pi r^2 t = 0.0785 kg.
+  r = runDem("info " + std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer_2d.toml --json");
+  INFO(r.output);
+  for (const char* key : {"\"grain_body\": \"disk\"", "\"thickness\": 1,", "\"grain_mass_min\": 0.0785398"})
     CHECK(r.output.find(key) != std::string::npos);
 }
 

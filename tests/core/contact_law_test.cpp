@@ -17,12 +17,13 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 double mass(double r) { return 1000.0 * 4.0 / 3.0 * kPi * r * r * r; }
 
-// Two grains approaching head-on along x, no gravity.
-std::string collisionScene(double r1, double r2, double v, double restitution, double dt) {
+// Two grains approaching head-on along x, no gravity (sim: more [simulation] fields).
+std::string collisionScene(double r1, double r2, double v, double restitution, double dt, const std::string& sim = "") {
   return fmt::format(R"(
 [simulation]
 gravity = [0, 0, 0]
 dt = {dt}
+{sim}
 [grain]
 kn = 5.5e5
 restitution = {e}
@@ -35,15 +36,15 @@ position = [{gap}, 0, 0]
 velocity = [{mv}, 0, 0]
 radius = {r2}
 )", fmt::arg("dt", dt), fmt::arg("e", restitution), fmt::arg("v", v), fmt::arg("mv", -v), fmt::arg("r1", r1),
-                     fmt::arg("r2", r2), fmt::arg("gap", r1 + r2 + 2e-4));
+                     fmt::arg("r2", r2), fmt::arg("gap", r1 + r2 + 2e-4), fmt::arg("sim", sim));
 }
 
 struct Collision {
   double contactTime, restitution, momentumBefore, momentumAfter;
 };
 
-Collision collide(double r1, double r2, double v, double e, double dt) {
-  World w(parseScene(collisionScene(r1, r2, v, e, dt), "collision"));
+Collision collide(double r1, double r2, double v, double e, double dt, const std::string& sim = "") {
+  World w(parseScene(collisionScene(r1, r2, v, e, dt, sim), "collision"));
   const Particles& p = w.particles();
   auto byId = [&](std::uint32_t id) { return p.id[0] == id ? 0u : 1u; };
   auto overlap = [&]() { return static_cast<double>(p.rec[0].radius + p.rec[1].radius) - std::abs(p.px(1) - p.px(0)); };
@@ -53,7 +54,7 @@ Collision collide(double r1, double r2, double v, double e, double dt) {
   c.momentumBefore = momentum();
   double v0 = relV();
   double tIn = -1, tOut = -1, prev = overlap(), prevT = w.time();
-  while (tOut < 0 && w.time() < 0.05) {
+  while (tOut < 0 && w.time() < 0.5) {
     w.step();
     double o = overlap();
     // Interpolate the zero crossings of the overlap: O(dt^2) contact times.
@@ -98,6 +99,25 @@ TEST_CASE("binary collision of unequal grains conserves momentum to round-off", 
   CHECK(std::abs(c.momentumAfter - c.momentumBefore) < 1e-7 * scale);
   CHECK(c.restitution == Approx(restitutionOf(5.5e5, muN, mEff)).epsilon(0.01));
   CHECK(c.contactTime == Approx(tc).epsilon(0.01));
+}
+
+TEST_CASE("2D binary collision: contact time and restitution of disks within 1 % at dt = t_c/50", "[physics][disks]") {
+  // Disks of mass rho pi r^2 t: t_c = pi / sqrt(k / m_eff - mu_n^2 / 4) with m_eff = m / 2 (equal
+  // disks) or m1 m2 / (m1 + m2), at 1 m (PFC2D's thickness, the default) and 5 mm.
+  for (double t : {1.0, 0.005})
+    for (double r2 : {0.005, 0.008}) {
+      const double r1 = 0.005;
+      const double m1 = 1000.0 * kPi * r1 * r1 * t, m2 = 1000.0 * kPi * r2 * r2 * t;
+      const double mEff = m1 * m2 / (m1 + m2);
+      const double muN = muNFromRestitution(0.5, 5.5e5, mEff);
+      const double tc = contactTime(5.5e5, muN, mEff);
+      Collision c = collide(r1, r2, 0.5, 0.5, tc / 50.0, fmt::format("dimension = 2\nthickness = {}", t));
+      INFO(fmt::format("t = {} m, r2 = {} m: t_c = {:.5e} s (analytic {:.5e}), e = {:.5f}", t, r2, c.contactTime, tc,
+                       c.restitution));
+      CHECK(c.contactTime == Approx(tc).epsilon(0.01));
+      CHECK(c.restitution == Approx(0.5).epsilon(0.01));
+      CHECK(std::abs(c.momentumAfter - c.momentumBefore) < 1e-7 * 0.5 * (m1 + m2));
+    }
 }
 
 TEST_CASE("free fall follows the exact parabola", "[physics]") {
@@ -213,4 +233,51 @@ TEST_CASE("a resting bed: the floor carries the total weight within 0.5 %", "[ph
   CHECK(meanD < 1e-9);          // < 0.1 % of a deep bed's overlap
   CHECK(meanK < 1e-9);          // the kernels: as good, to within the quantum
   CHECK(meanF > 10.0 * meanK);  // what fp32 absolute coordinates would cost
+}
+
+TEST_CASE("rolling down an incline: a disk accelerates at 2/3 g sin(theta), a sphere at 5/7", "[physics][friction][disks]") {
+  // A floor y = 0 under gravity tilted by theta = 20 degrees (the incline's frame). Rolling
+  // without slip needs mu >= tan(theta) f/(1 + f), f = I/(m r^2): 0.121 (disk), 0.104 (sphere);
+  // mu = 0.5. From rest, a = g sin(theta) / (1 + f); after 0.2 s v = a t, omega r = v, and the
+  // kinetic energy (rotation included) is the potential energy lost, m g sin(theta) x.
+  const double theta = 20.0 * kPi / 180.0, g = 9.81, r = 0.005, kw = 3e6, T = 0.2;
+  for (int dim : {2, 3}) {
+    const double m = dim == 2 ? 1000.0 * kPi * r * r : mass(r), f = dim == 2 ? 0.5 : 0.4;
+    const double rest = r - m * g * std::cos(theta) / kw;  // resting on the floor
+    World w(parseScene(fmt::format(R"(
+[simulation]
+dimension = {}
+gravity = [{}, {}, 0]
+[grain]
+friction = 0.5
+[walls]
+kn = 3e6
+ks = 3e6
+restitution = 0.3
+friction = 0.5
+[[wall]]
+name = "incline"
+type = "plane"
+point = [0, 0, 0]
+normal = [0, 1, 0]
+[[particle]]
+position = [0, {}, 0]
+radius = {}
+)", dim, g * std::sin(theta), -g * std::cos(theta), rest, r), "incline"));
+    REQUIRE(w.particles().hasRotation());
+    w.advanceTo(T);
+    const Particles& p = w.particles();
+    const double a = g * std::sin(theta) / (1.0 + f);
+    const double v = p.vx[0], x = p.px(0), spin = -static_cast<double>(p.spin[0].wz) * r;
+    INFO(fmt::format("{}D: v = {:.6f} m/s (a t = {:.6f}), omega r = {:.6f} m/s, x = {:.6f} m (a t^2 / 2 = {:.6f})", dim, v,
+                     a * w.time(), spin, x, 0.5 * a * w.time() * w.time()));
+    // 0.1 % (measured: 4e-5 for the disk, 1e-5 for the sphere): the tangential spring starts
+    // unstretched and rings for a few contact times before the grain rolls.
+    CHECK(v == Approx(a * w.time()).epsilon(0.001));
+    CHECK(x == Approx(0.5 * a * w.time() * w.time()).epsilon(0.001));
+    CHECK(spin == Approx(v).epsilon(0.001));
+    CHECK(w.diagnostics().kineticEnergy == Approx(m * g * std::sin(theta) * x).epsilon(0.001));
+    // Rolling, the sphere is faster than the disk: 5/7 against 2/3 of g sin(theta).
+    CHECK(a == Approx(g * std::sin(theta) * (dim == 2 ? 2.0 / 3.0 : 5.0 / 7.0)).epsilon(1e-12));
+  }
 }

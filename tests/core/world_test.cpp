@@ -84,6 +84,52 @@ TEST_CASE("checkpoint then restart equals an uninterrupted run bit for bit", "[c
   }
 }
 
+TEST_CASE("2D checkpoint: restarts bit for bit, and only onto disks of the masses it holds", "[checkpoint][disks]") {
+  std::string dir = dem::test::scratchDir("checkpoint-2d");
+  const std::string text = R"(
+[simulation]
+dimension = 2
+thickness = 1.0
+[grain]
+restitution = 0.5
+friction = 0.3
+[[wall]]
+name = "floor"
+type = "plane"
+point = [0, 0, 0]
+normal = [0, 1, 0]
+[[emitter]]
+min = [0, 0.01, 0]
+max = [0.1, 0.05, 0]
+radius = 0.004
+batches = 2
+interval = 0.02
+)";
+  World straight(parseScene(text, "disks"));
+  straight.advanceTo(0.04);
+  World first(parseScene(text, "disks"));
+  first.advanceTo(0.01);
+  const std::string good = dir + "/good.bin", other = dir + "/other.bin";
+  first.writeCheckpoint(good);
+  World resumed = World::readCheckpoint(good);
+  resumed.advanceTo(0.04);
+  CHECK(resumed.particles().size() == straight.particles().size());
+  CHECK(resumed.stateHash() == straight.stateHash());
+  // The same state under a scene whose disks are twice as thick (twice the mass): the grains'
+  // 1/m are not that body's, which is what a checkpoint of disks with a sphere's mass looks like.
+  std::string bytes;
+  {
+    std::ifstream in(good, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const auto at = bytes.find("thickness = 1.0");
+  REQUIRE(at != std::string::npos);
+  bytes.replace(at, 15, "thickness = 2.0");
+  { std::ofstream(other, std::ios::binary) << bytes; }
+  CHECK_THROWS_WITH(World::readCheckpoint(other), Catch::Contains(other) && Catch::Contains("sphere's mass") &&
+                                                      Catch::Contains("disk 2 m thick"));
+}
+
 TEST_CASE("checkpoint reader refuses files that are not checkpoints", "[checkpoint]") {
   std::string dir = dem::test::scratchDir("checkpoint-bad");
   std::string path = dir + "/not.bin";
