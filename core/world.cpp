@@ -103,7 +103,7 @@ void World::setup() {
   for (std::size_t e = 0; e < spec_.emitters.size(); ++e) {
     const EmitterSpec& em = spec_.emitters[e];
     std::string f = fmt::format("emitter[{}]", e);
-    requirePositive(em.radius, f + ".radius");
+    if (auto bad = sizeProblem(em)) throw Error(fmt::format("{}.{}: {}", f, bad->field, bad->what));
     if (em.batches < 1) throw Error(fmt::format("{}.batches must be >= 1, got {}", f, em.batches));
     if (em.firstTag < kTagMin || em.batches - 1 > kTagMax - em.firstTag)
       throw Error(fmt::format("{}.first_tag: the batches' tags {} .. {} must lie in [{}, {}]", f, em.firstTag,

@@ -10,13 +10,16 @@ namespace dem {
 
 namespace {
 
-// Deterministic uniform in [-0.5, 0.5) from two integers (emitter jitter: no RNG state to save).
-// a names the site (batch and site index), b the draw (the axis) xor the scene's scrambled seed.
-double hashUniform(std::uint64_t a, std::uint64_t b) {
+// Deterministic uniform in [0, 1) from two integers (emitter draws: no RNG state to save, the
+// same fill for any thread count and after a restart). a names the site (batch and site index),
+// b the draw (1, 2, 3: the jitter's axes; 4: the radius) xor the scene's scrambled seed.
+double hashUnit(std::uint64_t a, std::uint64_t b) {
   std::uint64_t h = a * 0x9E3779B97F4A7C15ull ^ (b + 0x632BE59BD9B4E019ull + (a << 6) + (a >> 2));
   h ^= h >> 33; h *= 0xff51afd7ed558ccdull; h ^= h >> 33; h *= 0xc4ceb9fe1a85ec53ull; h ^= h >> 33;
-  return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0) - 0.5;
+  return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0);
 }
+// The same in [-0.5, 0.5) (the jitter).
+double hashUniform(std::uint64_t a, std::uint64_t b) { return hashUnit(a, b) - 0.5; }
 
 // MurmurHash3's 64-bit finalizer: a bijection (distinct seeds stay distinct draws) that maps 0
 // to 0, so seed 0 draws what the emitters drew before scenes had a seed.
@@ -27,15 +30,56 @@ std::uint64_t scrambleSeed(std::uint64_t s) {
 
 }  // namespace
 
+Emitters::SizeDraw::SizeDraw(const EmitterSpec& e, bool planar) : sizes(e.sizes) {
+  // Mass grows as r^D: a sphere's as r^3, a disk's (of fixed thickness) as r^2.
+  const GrainBody body{planar ? GrainBody::Kind::Disk : GrainBody::Kind::Sphere};
+  const double dim = body.massExponent();
+  lo = smallestRadius(e);
+  hi = largestRadius(e);
+  if (sizes == EmitterSpec::Sizes::UniformVolume) {
+    // Mass uniform in r: number density ~ r^-D, i.e. uniform in x = r^(1 - D), so
+    // r = (x_lo + u (x_hi - x_lo))^(1 / (1 - D)).
+    power = 1.0 / (1.0 - dim);
+    xLo = std::pow(lo, 1.0 - dim);
+    xHi = std::pow(hi, 1.0 - dim);
+  }
+  if (sizes == EmitterSpec::Sizes::Discrete) {
+    // Number fractions, cumulated: by volume, a size's number goes as its fraction / r^D.
+    radii = e.radii;
+    double total = 0.0;
+    for (std::size_t k = 0; k < radii.size(); ++k) {
+      const double w = e.by == EmitterSpec::FractionsBy::Volume ? e.fractions[k] / std::pow(radii[k], dim) : e.fractions[k];
+      total += w;
+      cumulative.push_back(total);
+    }
+    for (double& c : cumulative) c /= total;
+  }
+}
+
+double Emitters::SizeDraw::radius(double u) const {
+  switch (sizes) {
+    case EmitterSpec::Sizes::One: return lo;
+    case EmitterSpec::Sizes::Uniform: return lo + u * (hi - lo);
+    case EmitterSpec::Sizes::UniformVolume: return std::clamp(std::pow(xLo + u * (xHi - xLo), power), lo, hi);
+    case EmitterSpec::Sizes::Discrete: break;
+  }
+  // The first size whose cumulated fraction exceeds u (the last if rounding left u above all).
+  std::size_t k = 0;
+  while (k + 1 < radii.size() && !(u < cumulative[k])) ++k;
+  return radii[k];
+}
+
 Emitters::Emitters(std::vector<EmitterSpec> specs, double density, bool planar, std::uint64_t seed)
-    : specs_(std::move(specs)), density_(density), planar_(planar), seed_(scrambleSeed(seed)), done_(specs_.size(), 0) {}
+    : specs_(std::move(specs)), density_(density), planar_(planar), seed_(scrambleSeed(seed)), done_(specs_.size(), 0) {
+  for (const EmitterSpec& e : specs_) draws_.emplace_back(e, planar_);
+}
 
 bool Emitters::emitDue(double t, Particles& p, const std::vector<WallKernel>& walls, double maxRadius) {
   bool any = false;
   for (std::size_t e = 0; e < specs_.size(); ++e) {
     const EmitterSpec& em = specs_[e];
     while (done_[e] < em.batches && em.start + done_[e] * em.interval <= t) {
-      emitBatch(em, done_[e], p, walls, maxRadius);
+      emitBatch(e, done_[e], p, walls, maxRadius);
       ++done_[e];
       any = true;
     }
@@ -50,10 +94,14 @@ int Emitters::batchCount() const {
 }
 
 template <class F>
-void Emitters::forEachSite(const EmitterSpec& e, int batch, const std::vector<WallKernel>& walls, F&& visit) const {
+void Emitters::forEachSite(std::size_t k, int batch, const std::vector<WallKernel>& walls, F&& visit) const {
+  const EmitterSpec& e = specs_[k];
+  const SizeDraw& draw = draws_[k];
   const bool planar = planar_;
   DepthMode depth = planar ? DepthMode::Ignore : DepthMode::Use;
-  const double r = e.radius;
+  // The lattice and the jitter are the largest grain's, so no two sites' grains overlap
+  // whatever radii they draw.
+  const double r = largestRadius(e);
   const Lattice L = latticeOf(e, planar);
   const double pitch = L.pitch, rise = L.rise, shift = L.shift;
   const int nx = static_cast<int>(L.nx), ny = static_cast<int>(L.ny), nz = static_cast<int>(L.nz);
@@ -69,22 +117,24 @@ void Emitters::forEachSite(const EmitterSpec& e, int batch, const std::vector<Wa
         pi.x = e.min.x() + r + odd + ix * pitch + j * hashUniform(key, seed_ ^ 1);
         pi.y = e.min.y() + r + iy * rise + j * hashUniform(key, seed_ ^ 2);
         pi.z = planar ? 0.0 : e.min.z() + r + (planar ? 0.0 : odd) + iz * pitch + j * hashUniform(key, seed_ ^ 3);
+        // The site's own radius (one-radius emitters draw nothing: their fill is as it was).
+        const double ri = draw.sizes == EmitterSpec::Sizes::One ? r : draw.radius(hashUnit(key, seed_ ^ 4));
         bool clear = true;
         for (const WallKernel& w : walls)
-          if (w.active && surfaceDistance(w, pi.x, pi.y, pi.z, depth).dist < r) { clear = false; break; }
+          if (w.active && surfaceDistance(w, pi.x, pi.y, pi.z, depth).dist < ri) { clear = false; break; }
         if (!clear) continue;
         pi.vx = e.velocity.x();
         pi.vy = e.velocity.y();
         pi.vz = planar ? 0.0 : e.velocity.z();
-        pi.radius = static_cast<float>(r);
+        pi.radius = static_cast<float>(ri);
         pi.density = static_cast<float>(density_);
         pi.tag = e.firstTag + batch;
-        if (!visit(pi)) return;
+        if (!visit(pi, ri)) return;
       }
 }
 
 Emitters::Lattice Emitters::latticeOf(const EmitterSpec& e, bool planar) {
-  const double r = e.radius, near = e.spacing * 2.0 * r;
+  const double r = largestRadius(e), near = e.spacing * 2.0 * r;
   // In-layer pitch, layer spacing and the shift of odd layers (see EmitterSpec::Lattice).
   const bool fcc = e.lattice == EmitterSpec::Lattice::Fcc;
   Lattice L;
@@ -109,34 +159,35 @@ double Emitters::grainBound(const EmitterSpec& e, bool planar) {
   return (e.perBatch > 0 ? std::min(sites, static_cast<double>(e.perBatch)) : sites) * e.batches;
 }
 
-std::size_t Emitters::sitesPerBatch(const EmitterSpec& e, int batch, const std::vector<WallKernel>& walls) const {
+std::size_t Emitters::sitesPerBatch(std::size_t k, int batch, const std::vector<WallKernel>& walls) const {
+  const EmitterSpec& e = specs_[k];
   const std::size_t cap = e.perBatch > 0 ? static_cast<std::size_t>(e.perBatch) : std::numeric_limits<std::size_t>::max();
   std::size_t sites = 0;
-  forEachSite(e, batch, walls, [&](const ParticleInit&) { return ++sites < cap; });
+  forEachSite(k, batch, walls, [&](const ParticleInit&, double) { return ++sites < cap; });
   return sites;
 }
 
 std::size_t Emitters::planned(const std::vector<WallKernel>& walls) const {
   std::size_t total = 0;
-  for (const EmitterSpec& e : specs_) {
-    const std::size_t sites = sitesPerBatch(e, 0, walls);
-    total += sites * static_cast<std::size_t>(e.batches);
+  for (std::size_t k = 0; k < specs_.size(); ++k) {
+    const std::size_t sites = sitesPerBatch(k, 0, walls);
+    total += sites * static_cast<std::size_t>(specs_[k].batches);
   }
   return total;
 }
 
-void Emitters::emitBatch(const EmitterSpec& e, int batch, Particles& p, const std::vector<WallKernel>& walls,
-                         double maxRadius) {
-  // Existing grains, hashed by cell, so new ones never overlap them.
-  double r = e.radius;
-  double h = 2.0 * std::max(maxRadius, r);
+void Emitters::emitBatch(std::size_t k, int batch, Particles& p, const std::vector<WallKernel>& walls, double maxRadius) {
+  const EmitterSpec& e = specs_[k];
+  // Existing grains, hashed by cell, so new ones never overlap them: a cell of the largest
+  // diameter holds every pair that can touch in the 27 cells around a new grain.
+  double h = 2.0 * std::max(maxRadius, largestRadius(e));
   auto cellKey = [&](double x, double y, double z) {
     auto c = [&](double v) { return static_cast<std::int64_t>(std::floor(v / h)) & 0x1FFFFF; };
     return (c(x) << 42) | (c(y) << 21) | c(z);
   };
   std::unordered_map<std::int64_t, std::vector<std::uint32_t>> occupied;
   for (std::size_t i = 0; i < p.size(); ++i) occupied[cellKey(p.px(i), p.py(i), p.pz(i))].push_back(static_cast<std::uint32_t>(i));
-  auto freeOfGrains = [&](const ParticleInit& q) {
+  auto freeOfGrains = [&](const ParticleInit& q, double r) {
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
@@ -154,12 +205,12 @@ void Emitters::emitBatch(const EmitterSpec& e, int batch, Particles& p, const st
   // the set-up's peak), and the columns reserved once for the most this batch can place, so
   // they do not grow by doubling (old and new copies at once).
   // Growing by half at least: many small batches (the dryer's) do not copy every column each.
-  const std::size_t need = p.size() + sitesPerBatch(e, batch, walls);
+  const std::size_t need = p.size() + sitesPerBatch(k, batch, walls);
   if (need > p.capacity()) p.reserve(std::max(need, p.capacity() + p.capacity() / 2));
   int placed = 0;
-  forEachSite(e, batch, walls, [&](const ParticleInit& q) {
+  forEachSite(k, batch, walls, [&](const ParticleInit& q, double r) {
     if (e.perBatch > 0 && placed >= e.perBatch) return false;
-    if (freeOfGrains(q)) {
+    if (freeOfGrains(q, r)) {
       p.add(q);
       ++placed;
     }

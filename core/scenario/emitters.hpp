@@ -44,15 +44,26 @@ class Emitters {
     double nx = 0.0, ny = 0.0, nz = 0.0;
   };
   static Lattice latticeOf(const EmitterSpec& e, bool planar);
-  /// Calls visit(site) for the lattice sites of a batch clear of walls, in order, until it
-  /// returns false.
+  /// How one emitter turns a uniform u in [0, 1) into a radius (EmitterSpec::Sizes), set up
+  /// once: the range, UniformVolume's power law, Discrete's cumulated number fractions.
+  struct SizeDraw {
+    SizeDraw(const EmitterSpec& e, bool planar);
+    double radius(double u) const;  ///< m, in [lo, hi]
+    EmitterSpec::Sizes sizes;
+    double lo = 0.0, hi = 0.0;                // m, smallest and largest radius
+    double xLo = 0.0, xHi = 0.0, power = 0.0;  // UniformVolume: r = (xLo + u (xHi - xLo))^power
+    std::vector<double> radii, cumulative;     // Discrete: sizes and cumulated number fractions
+  };
+  /// Calls visit(site, radius) for the lattice sites of emitter k's batch clear of walls, in
+  /// order, until it returns false; radius is the site's draw in double (site.radius: fp32).
   template <class F>
-  void forEachSite(const EmitterSpec& e, int batch, const std::vector<WallKernel>& walls, F&& visit) const;
+  void forEachSite(std::size_t k, int batch, const std::vector<WallKernel>& walls, F&& visit) const;
   /// The sites of a batch clear of walls, at most per_batch of them.
-  std::size_t sitesPerBatch(const EmitterSpec& e, int batch, const std::vector<WallKernel>& walls) const;
-  void emitBatch(const EmitterSpec& e, int batch, Particles& p, const std::vector<WallKernel>& walls, double maxRadius);
+  std::size_t sitesPerBatch(std::size_t k, int batch, const std::vector<WallKernel>& walls) const;
+  void emitBatch(std::size_t k, int batch, Particles& p, const std::vector<WallKernel>& walls, double maxRadius);
 
   std::vector<EmitterSpec> specs_;
+  std::vector<SizeDraw> draws_;  // per emitter
   double density_ = 1000.0;  // kg/m^3
   bool planar_ = false;
   std::uint64_t seed_ = 0;   // the scene's seed, scrambled (0 stays 0)

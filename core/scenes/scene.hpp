@@ -3,6 +3,7 @@
 /// in code (packing.hpp); World validates and derives the rest.
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,7 +36,7 @@ struct SimulationSpec {
   double dtCeiling = 0.0;   // s; a derived dt no larger than this (0: none; the reference preset)
   double until = 1.0;       // s, end time of `dem run`
   Eigen::Vector3d gravity{0.0, -9.81, 0.0};  // m/s^2
-  double skin = 0.0;        // m, Verlet skin; 0 means 0.2 * grain diameter
+  double skin = 0.0;        // m, Verlet skin; 0 means 0.2 * the largest grain diameter
   int threads = 0;          // 0: all hardware threads
   /// Every stiffness (k_n, k_s, Young's modulus) divided by this at the same restitution; an
   /// explicit dt grows with the contact time (same steps per contact). 1: as written.
@@ -84,7 +85,19 @@ struct WallDefaults {
 /// Fills a box with grains in batches, each batch its own tag (colour layer).
 struct EmitterSpec {
   Eigen::Vector3d min{0, 0, 0}, max{0, 0, 0};  // m, region
-  double radius = 0.005;   // m
+  /// How a site's radius is drawn. One: `radius`. Uniform: uniform in [radiusMin, radiusMax]
+  /// by number. UniformVolume: by volume (mass), each radius interval of equal width carrying
+  /// equal mass: number density ~ r^-3 (spheres) or r^-2 (disks). Discrete: `radii` with
+  /// `fractions`, by number or by volume (`by`).
+  enum class Sizes : std::uint8_t { One, Uniform, UniformVolume, Discrete };
+  /// What Discrete's fractions count: grains, or their volume (mass).
+  enum class FractionsBy : std::uint8_t { Number, Volume };
+  Sizes sizes = Sizes::One;
+  double radius = 0.005;   // m (One)
+  double radiusMin = 0.0, radiusMax = 0.0;  // m (Uniform, UniformVolume)
+  std::vector<double> radii;      // m (Discrete)
+  std::vector<double> fractions;  // one per radius, > 0, summing to 1 (Discrete)
+  FractionsBy by = FractionsBy::Number;
   int batches = 1;
   double start = 0.0;      // s, time of the first batch
   double interval = 0.1;   // s, between batches
@@ -95,8 +108,8 @@ struct EmitterSpec {
   /// wedge its gapped square layers apart and the bed collapsed for 0.1 s.)
   enum class Lattice { Cubic, Fcc };
   Lattice lattice = Lattice::Cubic;
-  double spacing = 1.05;   // nearest-site distance in diameters (> 1: no initial overlap)
-  double jitter = 0.02;    // random offset in diameters (keeps the pack from being a crystal)
+  double spacing = 1.05;   // nearest-site distance in largest diameters (> 1: no initial overlap)
+  double jitter = 0.02;    // random offset in largest diameters (keeps the pack from being a crystal)
   Eigen::Vector3d velocity{0, 0, 0};  // m/s, initial
   int firstTag = 0;        // tag of the first batch
 };
@@ -129,6 +142,19 @@ struct OutputSpec {
 
 /// The body the scene's grains are: disks of simulation.thickness in 2D, else solid spheres.
 GrainBody grainBody(const SimulationSpec& s);
+
+/// The largest and smallest radius an emitter can draw, m (its lattice is spaced for the largest).
+double largestRadius(const EmitterSpec& e);
+double smallestRadius(const EmitterSpec& e);
+
+/// A bad field of a spec: its name (relative to the spec's table) and what is wrong with it.
+struct FieldProblem {
+  std::string field;
+  std::string what;
+};
+/// What is wrong with an emitter's sizes, if anything: radii > 0 and finite, radius_max >=
+/// radius_min, one fraction > 0 per radius, fractions summing to 1 within 1e-6.
+std::optional<FieldProblem> sizeProblem(const EmitterSpec& e);
 
 struct SceneSpec;
 /// The largest and smallest grain radius a scene places (emitters and [[particle]]s), m; 0 and

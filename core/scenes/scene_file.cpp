@@ -92,6 +92,20 @@ class Fields {
     }
     return out;
   }
+  // A non-empty array of finite numbers of any length.
+  std::vector<double> list(std::string_view key) const {
+    const toml::node* n = t_.get(key);
+    if (!n) fail(key, "is required");
+    const toml::array* a = n->as_array();
+    if (!a || a->empty()) fail(key, "must be a non-empty array of numbers");
+    std::vector<double> out;
+    for (const toml::node& e : *a) {
+      auto v = e.value<double>();
+      if (!v || !std::isfinite(*v)) fail(key, "must be an array of finite numbers");
+      out.push_back(*v);
+    }
+    return out;
+  }
   Eigen::Vector3d vec3(std::string_view key, const Eigen::Vector3d& fallback) const {
     if (!has(key)) return fallback;
     auto v = numbers(key, 3);
@@ -279,6 +293,43 @@ void parseWall(const Fields& f, const WallDefaults& defaults, std::vector<Wall>&
   }
 }
 
+// An emitter's grain sizes: one `radius`, a range `radius_min`/`radius_max` drawn by
+// `distribution`, or discrete `radii` with `fractions` counted `by` number or volume.
+void parseSizes(const Fields& e, EmitterSpec& em) {
+  const bool one = e.has("radius"), range = e.has("radius_min") || e.has("radius_max"),
+             discrete = e.has("radii") || e.has("fractions");
+  const char* kWays = "give one of radius, radius_min with radius_max, or radii with fractions";
+  if (one && range) e.fail(e.has("radius_min") ? "radius_min" : "radius_max", fmt::format("and radius both given: {}", kWays));
+  if (one && discrete) e.fail(e.has("radii") ? "radii" : "fractions", fmt::format("and radius both given: {}", kWays));
+  if (range && discrete) e.fail(e.has("radii") ? "radii" : "fractions", fmt::format("and radius_min/radius_max both given: {}", kWays));
+  if (!range && e.has("distribution")) e.fail("distribution", "applies to radius_min/radius_max only");
+  if (!discrete && e.has("by")) e.fail("by", "applies to radii/fractions only");
+  if (range) {
+    if (!e.has("radius_min")) e.fail("radius_min", "is required with radius_max");
+    if (!e.has("radius_max")) e.fail("radius_max", "is required with radius_min");
+    em.radiusMin = e.number("radius_min", 0.0);
+    em.radiusMax = e.number("radius_max", 0.0);
+    const std::string d = e.string("distribution", "uniform");
+    if (d == "uniform") em.sizes = EmitterSpec::Sizes::Uniform;
+    else if (d == "uniform_volume") em.sizes = EmitterSpec::Sizes::UniformVolume;
+    else e.fail("distribution", fmt::format("must be uniform or uniform_volume, got '{}'", d));
+  } else if (discrete) {
+    if (!e.has("radii")) e.fail("radii", "is required with fractions");
+    if (!e.has("fractions")) e.fail("fractions", "is required with radii (one per radius, summing to 1)");
+    em.sizes = EmitterSpec::Sizes::Discrete;
+    em.radii = e.list("radii");
+    em.fractions = e.list("fractions");
+    const std::string by = e.string("by", "number");
+    if (by == "number") em.by = EmitterSpec::FractionsBy::Number;
+    else if (by == "volume") em.by = EmitterSpec::FractionsBy::Volume;
+    else e.fail("by", fmt::format("must be number or volume, got '{}'", by));
+  } else {
+    if (!one) e.fail("radius", fmt::format("is required ({})", kWays));
+    em.radius = e.number("radius", 0.0);
+  }
+  if (auto bad = sizeProblem(em)) e.fail(bad->field, bad->what);
+}
+
 }  // namespace
 
 SceneSpec parseScene(const std::string& text, const std::string& origin) {
@@ -360,11 +411,12 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
 
   int nextTag = 0;
   for (const Fields& e : tablesOf(top, "emitter")) {
-    e.only({"min", "max", "radius", "batches", "start", "interval", "per_batch", "lattice", "spacing", "jitter", "velocity", "first_tag"});
+    e.only({"min", "max", "radius", "radius_min", "radius_max", "distribution", "radii", "fractions", "by", "batches", "start",
+            "interval", "per_batch", "lattice", "spacing", "jitter", "velocity", "first_tag"});
     EmitterSpec em;
     em.min = e.vec3("min");
     em.max = e.vec3("max");
-    em.radius = e.positive("radius", 0.0);
+    parseSizes(e, em);
     em.batches = e.integer("batches", 1);
     if (em.batches < 1) e.fail("batches", fmt::format("must be >= 1, got {}", em.batches));
     em.start = e.nonNegative("start", 0.0);

@@ -67,6 +67,10 @@ TEST_CASE("bad input: values name their field", "[input]") {
   refused(dir, "tag.toml", replaced(kGood, "radius = 0.005", "radius = 0.005\nfirst_tag = 32767\nbatches = 2"), "emitter[0].first_tag");
   refused(dir, "ptag.toml", std::string(kGood) + "[[particle]]\nposition = [0.1, 0.1, 0.1]\nradius = 0.005\ntag = 40000\n",
           "particle[0].tag");
+  refused(dir, "fractions.toml", replaced(kGood, "radius = 0.005", "radii = [0.004, 0.005]\nfractions = [0.5, 0.6]"),
+          "emitter[0].fractions: sum to 1.1, not 1");
+  refused(dir, "sizes.toml", replaced(kGood, "radius = 0.005", "radius_min = 0.005\nradius_max = 0.004"),
+          "emitter[0].radius_max: must be >= radius_min = 0.005, got 0.004");
   refused(dir, "seed.toml", replaced(kGood, "until = 0.001", "until = 0.001\nseed = -3"), "simulation.seed: must be >= 0, got -3");
 }
 

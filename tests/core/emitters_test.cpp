@@ -1,11 +1,16 @@
-// Emitters: the scene's seed drives the fill's random draws.
+// Emitters: the scene's seed drives the fill's random draws; size distributions.
+#include <algorithm>
+#include <cmath>
+#include <numbers>
 #include <string>
+#include <vector>
 
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
 
 #include "core/scenes/scene_file.hpp"
 #include "core/world.hpp"
+#include "support/helpers.hpp"
 
 using namespace dem;
 using Catch::Matchers::Contains;
@@ -52,4 +57,233 @@ TEST_CASE("simulation.seed must be a non-negative integer", "[emitters][input]")
   CHECK_THROWS_WITH(parse("seed = 1.5"), Contains("simulation.seed") && Contains("non-negative integer"));
   CHECK_THROWS_WITH(parse("seed = \"a\""), Contains("simulation.seed"));
   CHECK(parse("seed = 42").simulation.seed == 42u);
+}
+
+namespace {
+
+// A big fill (no walls, no gravity) of an emitter with the given size fields: dimension 2 or 3,
+// about 8000 grains either way.
+World sizedFill(int dim, const std::string& sizes, const std::string& sim = "") {
+  const double side = dim == 2 ? 0.76 : 0.17;  // m: ~90 x 90 or ~20^3 sites at 8.4 mm pitch
+  return World(parseScene(fmt::format(R"(
+[simulation]
+dimension = {}
+gravity = [0, 0, 0]
+{}
+[[emitter]]
+min = [0, 0, 0]
+max = [{}, {}, {}]
+spacing = 1.05
+jitter = 0.02
+{}
+)", dim, sim, side, side, dim == 2 ? 0.0 : side, sizes), "sized"));
+}
+
+std::vector<double> radiiOf(const World& w) {
+  const Particles& p = w.particles();
+  std::vector<double> r(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) r[p.id[i]] = static_cast<double>(p.rec[i].radius);  // by id
+  return r;
+}
+
+/// One histogram bin: the share of the total weight its grains carry and that share's standard
+/// error (delta method: sqrt(sum (y_i - s w_i)^2) / sum w, y_i = w_i in the bin, else 0; for
+/// w = 1 the binomial sqrt(n s (1 - s)) / n).
+struct Share {
+  double share = 0.0, sigma = 0.0;
+};
+
+/// Shares of weight r^power in the bins [edges[k], edges[k + 1]).
+std::vector<Share> shares(const std::vector<double>& r, const std::vector<double>& edges, double power) {
+  const std::size_t bins = edges.size() - 1;
+  std::vector<double> y(bins, 0.0);
+  double total = 0.0;
+  auto binOf = [&](double v) {
+    std::size_t k = 0;
+    while (k + 1 < bins && v >= edges[k + 1]) ++k;
+    return k;
+  };
+  for (double v : r) { y[binOf(v)] += std::pow(v, power); total += std::pow(v, power); }
+  std::vector<Share> out(bins);
+  for (std::size_t k = 0; k < bins; ++k) out[k].share = y[k] / total;
+  std::vector<double> var(bins, 0.0);
+  for (double v : r) {
+    const double w = std::pow(v, power);
+    const std::size_t b = binOf(v);
+    for (std::size_t k = 0; k < bins; ++k) {
+      const double d = (k == b ? w : 0.0) - out[k].share * w;
+      var[k] += d * d;
+    }
+  }
+  for (std::size_t k = 0; k < bins; ++k) out[k].sigma = std::sqrt(var[k]) / total;
+  return out;
+}
+
+std::vector<double> evenEdges(double lo, double hi, int bins) {
+  std::vector<double> e;
+  for (int k = 0; k <= bins; ++k) e.push_back(lo + (hi - lo) * k / bins);
+  e.back() = std::nextafter(hi, 1.0);  // the largest radius (fp32-rounded up) in the last bin
+  return e;
+}
+
+// Every share within 5 standard errors of its expected value (the fill is deterministic; 5
+// sigma is where a correct draw fails by chance once in ~10^5 seeds per bin).
+void checkShares(const std::vector<Share>& got, const std::vector<double>& expected) {
+  REQUIRE(got.size() == expected.size());
+  for (std::size_t k = 0; k < got.size(); ++k) {
+    INFO(fmt::format("bin {}: share {:.4f} +- {:.4f}, expected {:.4f}", k, got[k].share, got[k].sigma, expected[k]));
+    CHECK(std::abs(got[k].share - expected[k]) < 5.0 * got[k].sigma);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("radius_min/radius_max, uniform: radii in range, uniform by number", "[emitters][sizes]") {
+  const double lo = 0.002, hi = 0.004;
+  World w = sizedFill(3, "radius_min = 0.002\nradius_max = 0.004\ndistribution = \"uniform\"");
+  const std::vector<double> r = radiiOf(w);
+  REQUIRE(r.size() > 7000);
+  CHECK(*std::min_element(r.begin(), r.end()) >= static_cast<double>(static_cast<float>(lo)));
+  CHECK(*std::max_element(r.begin(), r.end()) <= static_cast<double>(static_cast<float>(hi)));
+  checkShares(shares(r, evenEdges(lo, hi, 10), 0.0), std::vector<double>(10, 0.1));
+  // The lattice is the largest grain's: as many sites as a one-radius fill of radius_max.
+  CHECK(w.particles().size() == sizedFill(3, "radius = 0.004").particles().size());
+  // The distribution's own fields set what depends on the smallest and largest grains.
+  CHECK(smallestRadius(w.spec()) == lo);
+  CHECK(largestRadius(w.spec()) == hi);
+  CHECK(w.timeStep().contactTime == sizedFill(3, "radius = 0.002").timeStep().contactTime);
+}
+
+TEST_CASE("radius_min/radius_max, uniform_volume: each radius interval carries equal mass", "[emitters][sizes]") {
+  const double lo = 0.002, hi = 0.004;
+  for (int dim : {3, 2}) {
+    // Mass ~ r^D (D = 3 spheres, 2 disks): number density ~ r^-D, cumulative number
+    // F(r) = (lo^(1-D) - r^(1-D)) / (lo^(1-D) - hi^(1-D)).
+    const double d = dim;
+    World w = sizedFill(dim, "radius_min = 0.002\nradius_max = 0.004\ndistribution = \"uniform_volume\"");
+    const std::vector<double> r = radiiOf(w);
+    INFO(dim << "D, " << r.size() << " grains");
+    REQUIRE(r.size() > 7000);
+    CHECK(*std::min_element(r.begin(), r.end()) >= static_cast<double>(static_cast<float>(lo)));
+    CHECK(*std::max_element(r.begin(), r.end()) <= static_cast<double>(static_cast<float>(hi)));
+    const std::vector<double> edges = evenEdges(lo, hi, 10);
+    checkShares(shares(r, edges, d), std::vector<double>(10, 0.1));
+    auto F = [&](double x) { return (std::pow(lo, 1 - d) - std::pow(x, 1 - d)) / (std::pow(lo, 1 - d) - std::pow(hi, 1 - d)); };
+    std::vector<double> number;
+    for (int k = 0; k < 10; ++k) number.push_back(F(lo + (hi - lo) * (k + 1) / 10) - F(lo + (hi - lo) * k / 10));
+    checkShares(shares(r, edges, 0.0), number);
+    CHECK(number.front() > 2.0 * number.back());  // far from uniform by number
+  }
+}
+
+TEST_CASE("radii with fractions: discrete sizes by number, or by volume", "[emitters][sizes]") {
+  const std::vector<double> sizes = {0.002, 0.003, 0.004}, fractions = {0.5, 0.3, 0.2};
+  const std::vector<double> edges = {0.0015, 0.0025, 0.0035, 0.0045};
+  const std::string fields = "radii = [0.002, 0.003, 0.004]\nfractions = [0.5, 0.3, 0.2]\n";
+  {
+    const std::vector<double> r = radiiOf(sizedFill(3, fields));
+    REQUIRE(r.size() > 7000);
+    CHECK(std::count_if(r.begin(), r.end(), [](double v) {
+            return v != double(0.002f) && v != double(0.003f) && v != double(0.004f);
+          }) == 0);
+    checkShares(shares(r, edges, 0.0), fractions);
+  }
+  for (int dim : {3, 2}) {
+    INFO(dim << "D, by volume");
+    const std::vector<double> r = radiiOf(sizedFill(dim, fields + "by = \"volume\""));
+    REQUIRE(r.size() > 7000);
+    checkShares(shares(r, edges, dim), fractions);
+    // By number: fraction / r^D, normalised.
+    std::vector<double> number;
+    double total = 0.0;
+    for (std::size_t k = 0; k < 3; ++k) total += fractions[k] / std::pow(sizes[k], dim);
+    for (std::size_t k = 0; k < 3; ++k) number.push_back(fractions[k] / std::pow(sizes[k], dim) / total);
+    checkShares(shares(r, edges, 0.0), number);
+  }
+}
+
+TEST_CASE("size draws: the seed changes them, one size keeps the one-radius fill's bits", "[emitters][sizes]") {
+  const std::string range = "radius_min = 0.002\nradius_max = 0.004";
+  const std::vector<double> a = radiiOf(sizedFill(3, range)), b = radiiOf(sizedFill(3, range, "seed = 7"));
+  REQUIRE(a.size() == b.size());  // the sites are the largest grain's: every seed fills them all
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) differ += a[i] != b[i];
+  CHECK(differ > a.size() * 9 / 10);
+  CHECK(radiiOf(sizedFill(3, range, "seed = 7")) == b);  // and the same seed draws the same
+  // A distribution of one size is that radius: the same fill, bit for bit, as `radius`.
+  const std::uint64_t one = sizedFill(3, "radius = 0.003").stateHash();
+  CHECK(sizedFill(3, "radii = [0.003]\nfractions = [1]").stateHash() == one);
+  CHECK(sizedFill(3, "radius_min = 0.003\nradius_max = 0.003").stateHash() == one);
+  CHECK(sizedFill(3, "radius_min = 0.003\nradius_max = 0.003\ndistribution = \"uniform_volume\"").stateHash() == one);
+}
+
+TEST_CASE("size draws: a checkpoint between batches restarts bit for bit", "[emitters][sizes][checkpoint]") {
+  const std::string text = R"(
+[simulation]
+[grain]
+restitution = 0.5
+[[wall]]
+name = "floor"
+type = "plane"
+point = [0, 0, 0]
+normal = [0, 1, 0]
+[[emitter]]
+min = [0, 0.01, 0]
+max = [0.05, 0.05, 0.05]
+radius_min = 0.002
+radius_max = 0.004
+distribution = "uniform_volume"
+batches = 3
+interval = 0.01
+)";
+  const std::string dir = dem::test::scratchDir("sizes-checkpoint");
+  World straight(parseScene(text, "sizes"));
+  straight.advanceTo(0.03);
+  World first(parseScene(text, "sizes"));
+  first.advanceTo(0.005);
+  first.writeCheckpoint(dir + "/a.bin");
+  World resumed = World::readCheckpoint(dir + "/a.bin");
+  resumed.advanceTo(0.03);
+  CHECK(straight.pairLaw() == LawKind::LinearPair);  // grains of different masses: per-pair dashpot
+  CHECK(resumed.particles().size() == straight.particles().size());
+  CHECK(resumed.stateHash() == straight.stateHash());
+}
+
+TEST_CASE("size fields: bad values are refused naming the field", "[emitters][sizes][input]") {
+  auto parse = [](const std::string& sizes) { return parseScene(fillScene("", sizes), "sizes"); };
+  CHECK_THROWS_WITH(parse("radius_min = 0\nradius_max = 0.004"), Contains("emitter[0].radius_min: must be > 0, got 0"));
+  CHECK_THROWS_WITH(parse("radius_min = 0.004\nradius_max = 0.002"),
+                    Contains("emitter[0].radius_max: must be >= radius_min = 0.004, got 0.002"));
+  CHECK_THROWS_WITH(parse("radius_min = 0.002"), Contains("emitter[0].radius_max: is required with radius_min"));
+  CHECK_THROWS_WITH(parse("radius_max = 0.002"), Contains("emitter[0].radius_min: is required with radius_max"));
+  CHECK_THROWS_WITH(parse("radius = 0.003\nradius_min = 0.002\nradius_max = 0.004"),
+                    Contains("emitter[0].radius_min: and radius both given"));
+  CHECK_THROWS_WITH(parse("radius = 0.003\nradii = [0.002]\nfractions = [1]"), Contains("emitter[0].radii: and radius both given"));
+  CHECK_THROWS_WITH(parse("radius_min = 0.002\nradius_max = 0.004\nradii = [0.002]\nfractions = [1]"),
+                    Contains("emitter[0].radii"));
+  CHECK_THROWS_WITH(parse("radius_min = 0.002\nradius_max = 0.004\ndistribution = \"normal\""),
+                    Contains("emitter[0].distribution: must be uniform or uniform_volume, got 'normal'"));
+  CHECK_THROWS_WITH(parse("radius = 0.003\ndistribution = \"uniform\""), Contains("emitter[0].distribution: applies to"));
+  CHECK_THROWS_WITH(parse("radii = [0.002, 0.003]\nfractions = [0.5, 0.4]"),
+                    Contains("emitter[0].fractions: sum to 0.9, not 1"));
+  CHECK_THROWS_WITH(parse("radii = [0.002, 0.003]\nfractions = [1]"),
+                    Contains("emitter[0].fractions: has 1 entries for 2 radii"));
+  CHECK_THROWS_WITH(parse("radii = [0.002, -0.003]\nfractions = [0.5, 0.5]"),
+                    Contains("emitter[0].radii: radii[1] must be > 0, got -0.003"));
+  CHECK_THROWS_WITH(parse("radii = [0.002, 0.003]\nfractions = [1, 0]"), Contains("emitter[0].fractions: fractions[1] must be > 0"));
+  CHECK_THROWS_WITH(parse("radii = []\nfractions = []"), Contains("emitter[0].radii: must be a non-empty array"));
+  CHECK_THROWS_WITH(parse("radii = [0.002]"), Contains("emitter[0].fractions: is required with radii"));
+  CHECK_THROWS_WITH(parse("fractions = [1]"), Contains("emitter[0].radii: is required with fractions"));
+  CHECK_THROWS_WITH(parse("radii = [0.002]\nfractions = [1]\nby = \"mass\""),
+                    Contains("emitter[0].by: must be number or volume, got 'mass'"));
+  CHECK_THROWS_WITH(parse("radius = 0.003\nby = \"volume\""), Contains("emitter[0].by: applies to radii/fractions only"));
+  CHECK_THROWS_WITH(parse(""), Contains("emitter[0].radius: is required"));
+  // Within 1e-6 of 1 passes.
+  CHECK_NOTHROW(parse("radii = [0.002, 0.003]\nfractions = [0.3333333, 0.6666667]"));
+  // A spec built in code is checked by World the same way.
+  SceneSpec s = parse("radius = 0.003");
+  s.emitters[0].sizes = EmitterSpec::Sizes::Discrete;
+  s.emitters[0].radii = {0.002, 0.003};
+  s.emitters[0].fractions = {0.5, 0.6};
+  CHECK_THROWS_WITH(World(s), Contains("emitter[0].fractions: sum to 1.1"));
 }

@@ -20,7 +20,7 @@ double plannedBound(const dem::SceneSpec& spec) {
   const bool planar = spec.simulation.dimension == dem::Dimension::Two;
   double n = static_cast<double>(spec.particles.size());
   for (const dem::EmitterSpec& em : spec.emitters) {
-    if (!(em.radius > 0.0) || !(em.spacing >= 1.0) || em.batches < 1) continue;  // setup refuses these
+    if (dem::sizeProblem(em) || !(em.spacing >= 1.0) || em.batches < 1) continue;  // setup refuses these
     const double sites = dem::Emitters::latticeSites(em, planar);
     n += (em.perBatch > 0 ? std::min(sites, static_cast<double>(em.perBatch)) : sites) * em.batches;
   }
