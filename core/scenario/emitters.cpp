@@ -63,7 +63,8 @@ double Emitters::SizeDraw::radius(double u) const {
     case EmitterSpec::Sizes::UniformVolume: return std::clamp(std::pow(xLo + u * (xHi - xLo), power), lo, hi);
     case EmitterSpec::Sizes::Discrete: break;
   }
-  // The first size whose cumulated fraction exceeds u (the last if rounding left u above all).
+  // The first size whose cumulated fraction exceeds u (the last if u is above all of them by
+  // their last bit).
   std::size_t k = 0;
   while (k + 1 < radii.size() && !(u < cumulative[k])) ++k;
   return radii[k];
@@ -179,7 +180,7 @@ std::size_t Emitters::planned(const std::vector<WallKernel>& walls) const {
 void Emitters::emitBatch(std::size_t k, int batch, Particles& p, const std::vector<WallKernel>& walls, double maxRadius) {
   const EmitterSpec& e = specs_[k];
   // Existing grains, hashed by cell, so new ones never overlap them: a cell of the largest
-  // diameter holds every pair that can touch in the 27 cells around a new grain.
+  // diameter holds every pair that can touch in the 3 x 3 x 3 cells centred on a new grain.
   double h = 2.0 * std::max(maxRadius, largestRadius(e));
   auto cellKey = [&](double x, double y, double z) {
     auto c = [&](double v) { return static_cast<std::int64_t>(std::floor(v / h)) & 0x1FFFFF; };

@@ -1,6 +1,7 @@
 // Emitters: the scene's seed drives the fill's random draws; size distributions.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -10,7 +11,6 @@
 
 #include "core/scenes/scene_file.hpp"
 #include "core/world.hpp"
-#include "support/helpers.hpp"
 
 using namespace dem;
 using Catch::Matchers::Contains;
@@ -122,7 +122,7 @@ std::vector<Share> shares(const std::vector<double>& r, const std::vector<double
 std::vector<double> evenEdges(double lo, double hi, int bins) {
   std::vector<double> e;
   for (int k = 0; k <= bins; ++k) e.push_back(lo + (hi - lo) * k / bins);
-  e.back() = std::nextafter(hi, 1.0);  // the largest radius (fp32-rounded up) in the last bin
+  e.back() = std::nextafter(hi, 1.0);  // the largest radius (its fp32 value may exceed hi) in the last bin
   return e;
 }
 
@@ -236,7 +236,8 @@ distribution = "uniform_volume"
 batches = 3
 interval = 0.01
 )";
-  const std::string dir = dem::test::scratchDir("sizes-checkpoint");
+  const std::string dir = std::string(DEM_BINARY_DIR) + "/test-scratch/sizes-checkpoint";
+  std::filesystem::create_directories(dir);
   World straight(parseScene(text, "sizes"));
   straight.advanceTo(0.03);
   World first(parseScene(text, "sizes"));
