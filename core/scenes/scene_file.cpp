@@ -299,9 +299,10 @@ void parseSizes(const Fields& e, EmitterSpec& em) {
   const bool one = e.has("radius"), range = e.has("radius_min") || e.has("radius_max"),
              discrete = e.has("radii") || e.has("fractions");
   const char* kWays = "give one of radius, radius_min with radius_max, or radii with fractions";
-  if (one && range) e.fail(e.has("radius_min") ? "radius_min" : "radius_max", fmt::format("and radius both given: {}", kWays));
-  if (one && discrete) e.fail(e.has("radii") ? "radii" : "fractions", fmt::format("and radius both given: {}", kWays));
-  if (range && discrete) e.fail(e.has("radii") ? "radii" : "fractions", fmt::format("and radius_min/radius_max both given: {}", kWays));
+  if (one && range) e.fail(e.has("radius_min") ? "radius_min" : "radius_max", fmt::format("conflicts with radius: {}", kWays));
+  if (one && discrete) e.fail(e.has("radii") ? "radii" : "fractions", fmt::format("conflicts with radius: {}", kWays));
+  if (range && discrete)
+    e.fail(e.has("radii") ? "radii" : "fractions", fmt::format("conflicts with radius_min/radius_max: {}", kWays));
   if (!range && e.has("distribution")) e.fail("distribution", "applies to radius_min/radius_max only");
   if (!discrete && e.has("by")) e.fail("by", "applies to radii/fractions only");
   if (range) {

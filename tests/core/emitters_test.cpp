@@ -258,10 +258,10 @@ TEST_CASE("size fields: bad values are refused naming the field", "[emitters][si
   CHECK_THROWS_WITH(parse("radius_min = 0.002"), Contains("emitter[0].radius_max: is required with radius_min"));
   CHECK_THROWS_WITH(parse("radius_max = 0.002"), Contains("emitter[0].radius_min: is required with radius_max"));
   CHECK_THROWS_WITH(parse("radius = 0.003\nradius_min = 0.002\nradius_max = 0.004"),
-                    Contains("emitter[0].radius_min: and radius both given"));
-  CHECK_THROWS_WITH(parse("radius = 0.003\nradii = [0.002]\nfractions = [1]"), Contains("emitter[0].radii: and radius both given"));
+                    Contains("emitter[0].radius_min: conflicts with radius: give one of"));
+  CHECK_THROWS_WITH(parse("radius = 0.003\nradii = [0.002]\nfractions = [1]"), Contains("emitter[0].radii: conflicts with radius"));
   CHECK_THROWS_WITH(parse("radius_min = 0.002\nradius_max = 0.004\nradii = [0.002]\nfractions = [1]"),
-                    Contains("emitter[0].radii"));
+                    Contains("emitter[0].radii: conflicts with radius_min/radius_max"));
   CHECK_THROWS_WITH(parse("radius_min = 0.002\nradius_max = 0.004\ndistribution = \"normal\""),
                     Contains("emitter[0].distribution: must be uniform or uniform_volume, got 'normal'"));
   CHECK_THROWS_WITH(parse("radius = 0.003\ndistribution = \"uniform\""), Contains("emitter[0].distribution: applies to"));
