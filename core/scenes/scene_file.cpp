@@ -74,6 +74,15 @@ class Fields {
     if (!n->is_boolean()) fail(key, "must be true or false");
     return *n->value<bool>();
   }
+  // A non-negative integer of up to 63 bits (TOML's integers are signed 64-bit).
+  std::uint64_t natural(std::string_view key, std::uint64_t fallback) const {
+    const toml::node* n = t_.get(key);
+    if (!n) return fallback;
+    if (!n->is_integer()) fail(key, "must be a non-negative integer");
+    const std::int64_t v = *n->value<std::int64_t>();
+    if (v < 0) fail(key, fmt::format("must be >= 0, got {}", v));
+    return static_cast<std::uint64_t>(v);
+  }
   std::string string(std::string_view key, const std::string& fallback) const {
     const toml::node* n = t_.get(key);
     if (!n) return fallback;
@@ -89,6 +98,20 @@ class Fields {
     for (const toml::node& e : *a) {
       auto v = e.value<double>();
       if (!v || !std::isfinite(*v)) fail(key, fmt::format("must be an array of {} finite numbers", count));
+      out.push_back(*v);
+    }
+    return out;
+  }
+  // A non-empty array of finite numbers of any length.
+  std::vector<double> list(std::string_view key) const {
+    const toml::node* n = t_.get(key);
+    if (!n) fail(key, "is required");
+    const toml::array* a = n->as_array();
+    if (!a || a->empty()) fail(key, "must be a non-empty array of numbers");
+    std::vector<double> out;
+    for (const toml::node& e : *a) {
+      auto v = e.value<double>();
+      if (!v || !std::isfinite(*v)) fail(key, "must be an array of finite numbers");
       out.push_back(*v);
     }
     return out;
@@ -278,6 +301,44 @@ void parseWall(const Fields& f, const WallDefaults& defaults, std::vector<Wall>&
   } else {
     f.fail("type", fmt::format("must be plane, box, prism, cylinder or lozenge_array, got '{}'", type));
   }
+}
+
+// An emitter's grain sizes: one `radius`, a range `radius_min`/`radius_max` drawn by
+// `distribution`, or discrete `radii` with `fractions` counted `by` number or volume.
+void parseSizes(const Fields& e, EmitterSpec& em) {
+  const bool one = e.has("radius"), range = e.has("radius_min") || e.has("radius_max"),
+             discrete = e.has("radii") || e.has("fractions");
+  const char* kWays = "give one of radius, radius_min with radius_max, or radii with fractions";
+  if (one && range) e.fail(e.has("radius_min") ? "radius_min" : "radius_max", fmt::format("conflicts with radius: {}", kWays));
+  if (one && discrete) e.fail(e.has("radii") ? "radii" : "fractions", fmt::format("conflicts with radius: {}", kWays));
+  if (range && discrete)
+    e.fail(e.has("radii") ? "radii" : "fractions", fmt::format("conflicts with radius_min/radius_max: {}", kWays));
+  if (!range && e.has("distribution")) e.fail("distribution", "applies to radius_min/radius_max only");
+  if (!discrete && e.has("by")) e.fail("by", "applies to radii/fractions only");
+  if (range) {
+    if (!e.has("radius_min")) e.fail("radius_min", "is required with radius_max");
+    if (!e.has("radius_max")) e.fail("radius_max", "is required with radius_min");
+    em.radiusMin = e.number("radius_min", 0.0);
+    em.radiusMax = e.number("radius_max", 0.0);
+    const std::string d = e.string("distribution", "uniform");
+    if (d == "uniform") em.sizes = EmitterSpec::Sizes::Uniform;
+    else if (d == "uniform_volume") em.sizes = EmitterSpec::Sizes::UniformVolume;
+    else e.fail("distribution", fmt::format("must be uniform or uniform_volume, got '{}'", d));
+  } else if (discrete) {
+    if (!e.has("radii")) e.fail("radii", "is required with fractions");
+    if (!e.has("fractions")) e.fail("fractions", "is required with radii (one per radius, summing to 1)");
+    em.sizes = EmitterSpec::Sizes::Discrete;
+    em.radii = e.list("radii");
+    em.fractions = e.list("fractions");
+    const std::string by = e.string("by", "number");
+    if (by == "number") em.by = EmitterSpec::FractionsBy::Number;
+    else if (by == "volume") em.by = EmitterSpec::FractionsBy::Volume;
+    else e.fail("by", fmt::format("must be number or volume, got '{}'", by));
+  } else {
+    if (!one) e.fail("radius", fmt::format("is required ({})", kWays));
+    em.radius = e.number("radius", 0.0);
+  }
+  if (auto bad = sizeProblem(em)) e.fail(bad->field, bad->what);
 }
 
 toml::table parseToml(const std::string& text, const std::string& origin) {
@@ -544,10 +605,15 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
 
   Fields sim = top.sub("simulation");
   sim.only({"dimension", "dt", "dt_safety", "until", "gravity", "skin", "threads", "softening", "clip", "impact_speed",
-            "fidelity", "precision"});
+            "fidelity", "precision", "seed", "thickness"});
   int dim = sim.integer("dimension", 3);
   if (dim != 2 && dim != 3) sim.fail("dimension", fmt::format("must be 2 or 3, got {}", dim));
   s.simulation.dimension = dim == 2 ? Dimension::Two : Dimension::Three;
+  // A thickness in 3D would be ignored in silence: refused, like a misspelt field.
+  s.simulation.thickness = sim.positive("thickness", s.simulation.thickness);
+  if (sim.has("thickness") && dim != 2)
+    sim.fail("thickness", fmt::format("= {} m applies to 2D disks only (dimension = 2); 3D grains are spheres",
+                                      s.simulation.thickness));
   if (sim.has("dt")) s.simulation.dt = sim.positive("dt", 0.0);
   s.simulation.dtSafety = sim.positive("dt_safety", s.simulation.dtSafety);
   s.simulation.until = sim.positive("until", s.simulation.until);
@@ -560,6 +626,7 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
   s.simulation.impactSpeed = sim.positive("impact_speed", s.simulation.impactSpeed);
   if (sim.has("precision")) s.simulation.fp64 = parsePrecision(sim.string("precision", ""), sim.name("precision"));
   if (s.simulation.threads < 0) sim.fail("threads", fmt::format("must be >= 0, got {}", s.simulation.threads));
+  s.simulation.seed = sim.natural("seed", 0);
 
   Fields g = top.sub("grain");
   g.only({"density", "kn", "ks", "damping", "restitution", "tangential_damping", "friction", "model", "young_modulus",
@@ -602,11 +669,12 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
 
   int nextTag = 0;
   for (const Fields& e : tablesOf(top, "emitter")) {
-    e.only({"min", "max", "radius", "batches", "start", "interval", "per_batch", "lattice", "spacing", "jitter", "velocity", "first_tag"});
+    e.only({"min", "max", "radius", "radius_min", "radius_max", "distribution", "radii", "fractions", "by", "batches", "start",
+            "interval", "per_batch", "lattice", "spacing", "jitter", "velocity", "first_tag"});
     EmitterSpec em;
     em.min = e.vec3("min");
     em.max = e.vec3("max");
-    em.radius = e.positive("radius", 0.0);
+    parseSizes(e, em);
     em.batches = e.integer("batches", 1);
     if (em.batches < 1) e.fail("batches", fmt::format("must be >= 1, got {}", em.batches));
     em.start = e.nonNegative("start", 0.0);

@@ -67,6 +67,11 @@ TEST_CASE("bad input: values name their field", "[input]") {
   refused(dir, "tag.toml", replaced(kGood, "radius = 0.005", "radius = 0.005\nfirst_tag = 32767\nbatches = 2"), "emitter[0].first_tag");
   refused(dir, "ptag.toml", std::string(kGood) + "[[particle]]\nposition = [0.1, 0.1, 0.1]\nradius = 0.005\ntag = 40000\n",
           "particle[0].tag");
+  refused(dir, "fractions.toml", replaced(kGood, "radius = 0.005", "radii = [0.004, 0.005]\nfractions = [0.5, 0.6]"),
+          "emitter[0].fractions: sum to 1.1, not 1");
+  refused(dir, "sizes.toml", replaced(kGood, "radius = 0.005", "radius_min = 0.005\nradius_max = 0.004"),
+          "emitter[0].radius_max: must be >= radius_min = 0.005, got 0.004");
+  refused(dir, "seed.toml", replaced(kGood, "until = 0.001", "until = 0.001\nseed = -3"), "simulation.seed: must be >= 0, got -3");
 }
 
 TEST_CASE("bad input: a time step at or above the stable limit names both numbers", "[input]") {
@@ -147,7 +152,13 @@ TEST_CASE("dem info --json has the documented keys", "[input]") {
   auto r = runDem("info " + std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer.toml --json");
   INFO(r.output);
   CHECK(r.exitCode == 0);
-  for (const char* key : {"\"particles\": 4500", "\"effects\": [", "\"dt\": 5e-06", "\"dt_stable\"", "\"contact_time\""})
+  for (const char* key : {"\"particles\": 4500", "\"effects\": [", "\"dt\": 5e-06", "\"dt_stable\"", "\"contact_time\"",
+                          "\"grain_body\": \"sphere\"", "\"thickness\": null", "\"grain_mass_min\": 0.000523599"})
+    CHECK(r.output.find(key) != std::string::npos);
+  // 2D: disks 1 m thick, rho pi r^2 t = 0.0785 kg.
+  r = runDem("info " + std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer_2d.toml --json");
+  INFO(r.output);
+  for (const char* key : {"\"grain_body\": \"disk\"", "\"thickness\": 1,", "\"grain_mass_min\": 0.0785398"})
     CHECK(r.output.find(key) != std::string::npos);
 }
 
