@@ -138,7 +138,7 @@ TEST_CASE("dem sweep: 2 x 2 points on 2 jobs, resumed without rerunning finished
   REQUIRE(rows.size() == 5);
   CHECK(rows[0] ==
         "grain.friction,simulation.gravity,status,blocked,flow_rate_grains_per_s,residence_mean_s,residence_spread_s,fifo_index,"
-        "lacey_final,wall_s");
+        "lacey_final,grains_placed,grains_exited,wall_s");
   std::vector<std::string> points(rows.begin() + 1, rows.end());
   std::sort(points.begin(), points.end());
   const std::vector<std::string> expected = {"0.1,\"[0,-5,0]\",ok", "0.1,\"[0,-9.81,0]\",ok", "0.3,\"[0,-5,0]\",ok",

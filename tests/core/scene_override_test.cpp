@@ -167,7 +167,8 @@ TEST_CASE("sweep axes: values split at top-level commas, the product in a fixed 
   CHECK(plan.label(5) == "grain.friction=0.3 emitter.radius=0.006 seed=0");
   CHECK(plan.overrides(5).at(2).key == "simulation.seed");
   CHECK(plan.columns() == V{"grain.friction", "emitter.radius", "seed", "status", "blocked", "flow_rate_grains_per_s",
-                            "residence_mean_s", "residence_spread_s", "fifo_index", "lacey_final", "wall_s"});
+                            "residence_mean_s", "residence_spread_s", "fifo_index", "lacey_final", "grains_placed",
+                            "grains_exited", "wall_s"});
   CHECK_THROWS_WITH(dem::SweepPlan({dem::parseSweepAxis("grain.friction=0.1"), dem::parseSweepAxis("grain.friction=0.2")}),
                     "--set grain.friction: the field is swept twice");
 }
