@@ -15,6 +15,7 @@
 #include "core/analysis/mixing.hpp"
 #include "core/io/measures.hpp"
 #include "core/scenes/scene_file.hpp"
+#include "support/helpers.hpp"
 
 using namespace dem;
 
@@ -230,5 +231,28 @@ mixing_every = 0.05
   for (const MixingSample& s : mixing.samples()) {
     CHECK(s.all.grains > 100);
     CHECK(s.all.index == Approx(0.0).margin(1e-9));
+  }
+}
+
+TEST_CASE("measures: the 2D study section blocks at d = 20 mm with friction on grains and pipes, not without", "[measures][scene]") {
+  // gap_2d.toml (the blockage study's 2D section, L = 40 mm) at d/L = 1/2: friction 0.3 on grains
+  // and pipes holds an arch on a pipe (docs/STUDY.md: 3 of 3 seeds, about 30 % out); with the
+  // pipes frictionless it flows on (96 % out by the end over 3 seeds; this seed 92 %).
+  const std::string text = dem::test::sourceFile("assets/scenes/study/gap_2d.toml");
+  for (const double wallFriction : {0.3, 0.0}) {
+    INFO("walls.friction = " << wallFriction);
+    World w(parseScene(text, "gap_2d", {{"emitter.radius", "0.01"}, {"grain.friction", "0.3"},
+                                        {"walls.friction", fmt::format("{}", wallFriction)}}));
+    w.advanceTo(w.spec().simulation.until);
+    const DischargeMeasures m = measureDischarge(w, w.spec().output.jamWindow);
+    if (wallFriction > 0.0) {
+      CHECK(m.blocked);
+      CHECK(m.exited < m.placed / 2);
+      CHECK(m.heldWall.rfind("pipe", 0) == 0);
+      CHECK(m.heldY > 0.09);  // on the pipe bank (its lowest corner at y = 0.095), not the floor
+    } else {
+      CHECK_FALSE(m.blocked);
+      CHECK(m.exited > m.placed * 17 / 20);
+    }
   }
 }
