@@ -10,6 +10,7 @@ mkdir -p "$dir"
 echo
 "$dem" run assets/scenes/dryer.toml --out "$dir" \
   --video "$dir/dryer.mp4" --frames "$dir/frames" --every 30 --figures "$dir/figures"
+"$dem" report "$dir"
 echo
 echo "results in $dir/:"
 echo "  dryer.mp4                   the run (H.264, coloured fill batches)"
@@ -17,5 +18,7 @@ echo "  figures/fig3_layers_*.png   Fig. 3 style: fill batches as colour bands (
 echo "  figures/fig4_halves_*.png   Fig. 4 style: left/right halves at release (lateral mixing)"
 echo "  frames/                     every 30th video frame as PNG"
 echo "  series.csv                  time, particles, kinetic energy, discharged, max overlap, contacts"
+echo "  report.html                 the measures and their plots on one page (report.md: the same)"
+echo "  exits.csv, measures.json    each grain's exit; flow rate, residence, FIFO index, Lacey mixing"
 echo "  snapshot_*.vtp              VTK snapshots (ParaView, OVITO)"
 echo "  checkpoint.bin              continue with: $dem run --restart $dir/checkpoint.bin --until 4"
