@@ -21,9 +21,9 @@ bool onPath(const std::string& name) {
   std::size_t start = 0;
   while (start <= dirs.size()) {
     const std::size_t colon = dirs.find(':', start);
-    std::string dir = dirs.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
-    if (dir.empty()) dir = ".";
-    if (access((dir + "/" + name).c_str(), X_OK) == 0) return true;
+    // An empty entry is the current folder.
+    const std::string dir = colon == start ? std::string(".") : dirs.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
+    if (access((dir.empty() ? "./" + name : dir + "/" + name).c_str(), X_OK) == 0) return true;
     if (colon == std::string::npos) break;
     start = colon + 1;
   }

@@ -405,7 +405,7 @@ class FieldSetter {
         ++unnamed;
         continue;
       }
-      const std::string& s = *name->value<std::string>();
+      const std::string s = *name->value<std::string>();  // a copy: value() returns a temporary optional
       names += (names.empty() ? "" : ", ") + s;
       if (s == pick) {
         set(*e.as_table(), at + 2, value);
