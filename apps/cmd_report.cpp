@@ -322,6 +322,30 @@ void sweepReport(const fs::path& dir, const fs::path& plots, Page& page, const S
   }
   page.table(rows);
 
+  // Where a field's values go on a plot axis: the values themselves where every one is a
+  // number, else their places 0, 1, ... with the values as tic labels ("remove", "move").
+  struct AxisPlaces {
+    std::map<std::string, std::string> at;
+    std::string tics;  // "set xtics (...)" body, empty for numbers
+  };
+  auto placesOf = [&](std::size_t axis) {
+    AxisPlaces a;
+    std::set<std::string> values;
+    for (const auto& [key, g] : groups) values.insert(key[axis]);
+    const bool numbers = std::all_of(values.begin(), values.end(), [](const std::string& v) { return std::isfinite(Table::number(v)); });
+    int k = 0;
+    for (const std::string& v : values) {
+      a.at[v] = numbers ? v : std::to_string(k);
+      if (!numbers) a.tics += fmt::format("{}{} {}", k ? ", " : "", gnuplotQuoted(v), k);
+      ++k;
+    }
+    return a;
+  };
+  const AxisPlaces across = placesOf(0);
+  const AxisPlaces up = axes.size() > 1 ? placesOf(1) : AxisPlaces{};
+  const std::string tics = (across.tics.empty() ? "" : "set xtics (" + across.tics + ")\n") +
+                           (up.tics.empty() ? "" : "set ytics (" + up.tics + ")\n");
+
   // Maps: the first axis across, the second up (or the blocked fraction up with one axis), one
   // panel per value of the remaining axes.
   std::map<std::vector<std::string>, std::string> blockData;
@@ -329,9 +353,9 @@ void sweepReport(const fs::path& dir, const fs::path& plots, Page& page, const S
   for (const auto& [key, g] : groups) {
     if (!g.ok) continue;
     std::vector<std::string> rest(key.begin() + std::min<std::ptrdiff_t>(2, static_cast<std::ptrdiff_t>(key.size())), key.end());
-    const std::string y = key.size() > 1 ? key[1] : fmt::format("{}", g.blocked / g.ok);
-    blockData[rest] += fmt::format("{} {} {}\n", key[0], y, g.blocked / g.ok);
-    if (g.flowRuns) flowData[rest][key.size() > 1 ? key[1] : "all"] += fmt::format("{} {}\n", key[0], g.flow / g.flowRuns);
+    const std::string x = across.at.at(key[0]), y = key.size() > 1 ? up.at.at(key[1]) : fmt::format("{}", g.blocked / g.ok);
+    blockData[rest] += fmt::format("{} {} {}\n", x, y, g.blocked / g.ok);
+    if (g.flowRuns) flowData[rest][key.size() > 1 ? key[1] : "all"] += fmt::format("{} {}\n", x, g.flow / g.flowRuns);
   }
   int panel = 0;
   for (const auto& [rest, data] : blockData) {
@@ -341,14 +365,14 @@ void sweepReport(const fs::path& dir, const fs::path& plots, Page& page, const S
     const std::string file = scratch.write(fmt::format("block_{}.dat", panel), data);
     if (axes.size() > 1)
       draw(scratch, png,
-           fmt::format("set xlabel {}\nset ylabel {}\nset cblabel 'blocked fraction'\nset cbrange [0:1]\nset palette defined (0 '#2c7bb6', 0.5 '#ffffbf', 1 '#d7191c')\n"
+           fmt::format("{}set xlabel {}\nset ylabel {}\nset cblabel 'blocked fraction'\nset cbrange [0:1]\nset palette defined (0 '#2c7bb6', 0.5 '#ffffbf', 1 '#d7191c')\n"
                        "set offsets graph 0.08, graph 0.08, graph 0.08, graph 0.08\nset title {}\n"
                        "plot {} using 1:2:3 with points pt 5 ps 4 palette notitle, '' using 1:2:(sprintf('%.2f',$3)) with labels offset 0,1.6 notitle",
-                       gnuplotQuoted(axes[0]), gnuplotQuoted(axes[1]), gnuplotQuoted("blockage: " + title), gnuplotQuoted(file)));
+                       tics, gnuplotQuoted(axes[0]), gnuplotQuoted(axes[1]), gnuplotQuoted("blockage: " + title), gnuplotQuoted(file)));
     else
       draw(scratch, png,
-           fmt::format("set xlabel {}\nset ylabel 'blocked fraction'\nset yrange [-0.05:1.05]\nset title {}\nplot {} using 1:3 with linespoints lw 2 pt 7 notitle",
-                       gnuplotQuoted(axes[0]), gnuplotQuoted("blockage: " + title), gnuplotQuoted(file)));
+           fmt::format("{}set xlabel {}\nset ylabel 'blocked fraction'\nset yrange [-0.05:1.05]\nset title {}\nplot {} using 1:3 with linespoints lw 2 pt 7 notitle",
+                       tics, gnuplotQuoted(axes[0]), gnuplotQuoted("blockage: " + title), gnuplotQuoted(file)));
     page.image(png, "Blocked fraction of the seeds (" + title + ")");
     if (flowData.count(rest)) {
       // One data block per value of the second axis (gnuplot's index), one line each.
@@ -363,8 +387,9 @@ void sweepReport(const fs::path& dir, const fs::path& plots, Page& page, const S
         ++block;
       }
       const fs::path fpng = plots / fmt::format("flow_{}.png", panel);
-      draw(scratch, fpng, fmt::format("set xlabel {}\nset ylabel 'flow rate, grains/s'\nset title {}\nplot {}", gnuplotQuoted(axes[0]),
-                                      gnuplotQuoted("flow rate: " + title), plot));
+      draw(scratch, fpng, fmt::format("{}set xlabel {}\nset ylabel 'flow rate, grains/s'\nset offsets graph 0.05, graph 0.05, 0, 0\n"
+                                      "set title {}\nplot {}", across.tics.empty() ? "" : "set xtics (" + across.tics + ")\n",
+                                      gnuplotQuoted(axes[0]), gnuplotQuoted("flow rate: " + title), plot));
       page.image(fpng, "Flow rate against " + axes[0] + " (" + title + ")");
     }
     ++panel;

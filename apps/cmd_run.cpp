@@ -75,7 +75,7 @@ void checkTimeOptions(const RunOptions& o) {
 
 /// The measures' summary: discharge, residence, FIFO, mixing, and a stall or blockage.
 void printMeasures(const DischargeMeasures& m, const MixingProbe* mixing, const std::string& out, bool mixingLost) {
-  std::printf("measures: %zu of %zu grains left", m.exited, m.placed);
+  std::printf("measures: %zu of %zu grains discharged", m.exited, m.placed);
   if (std::isfinite(m.flowRate)) std::printf(", %.4g grains/s (%.4g kg/s)", m.flowRate, m.massFlowRate);
   if (m.residence.all.count > 0) std::printf(", residence %.4g s +- %.3g s", m.residence.all.mean, m.residence.all.stddev);
   if (std::isfinite(m.fifo.gamma))
