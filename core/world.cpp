@@ -35,15 +35,12 @@ World::World(SceneSpec spec) : World(std::move(spec), RestoreTag{}) {
   // A grain whose centre is inside a wall is pushed out at the wall's stiffness from one step
   // to the next: the run blew up with advice to reduce dt. Say where it is instead. (An overlap
   // with the centre outside is a deep insertion, which the contact resolves.)
-  const DepthMode depth = effects_.has(Effect::Planar2D) ? DepthMode::Ignore : DepthMode::Use;
   for (std::size_t k = 0; k < spec_.particles.size(); ++k) {
     const ParticleInit& q = spec_.particles[k];
-    for (std::size_t w = 0; w < wallKernels_.size(); ++w) {
-      const double d = surfaceDistance(wallKernels_[w], q.x, q.y, q.z, depth).dist;
-      if (d < 0.0)
-        throw Error(fmt::format("particle[{}] at ({}, {}, {}) m has its centre inside wall '{}' ({:.3g} m deep): "
-                                "place it outside the solid", k, q.x, q.y, q.z, walls_[w].name, -d));
-    }
+    const WallWithin in = firstWallWithin(wallKernels_, q.x, q.y, q.z, depthMode(), 0.0);
+    if (in.wall < walls_.size())
+      throw Error(fmt::format("particle[{}] at ({}, {}, {}) m has its centre inside wall '{}' ({:.3g} m deep): "
+                              "place it outside the solid", k, q.x, q.y, q.z, walls_[in.wall].name, -in.dist));
   }
   for (ParticleInit q : spec_.particles) {
     q.density = static_cast<float>(spec_.grain.density);
@@ -337,7 +334,7 @@ struct KeptHistory {
 
 void World::rebuild() {
   bool friction = effects_.has(Effect::Friction);
-  DepthMode depth = effects_.has(Effect::Planar2D) ? DepthMode::Ignore : DepthMode::Use;
+  const DepthMode depth = depthMode();
   // History is keyed by storage index, not by id: each entry is kept under its grain's index
   // before the outlet and the sort, with the partner's index there (a wall: its wall index);
   // the carry-over maps both through the outlet's survivors and the sort's permutation to
@@ -612,16 +609,14 @@ std::string World::nonFiniteReport() const {
     grain = fmt::format("grain id {} at ({:.6g}, {:.6g}, {:.6g}) m, velocity ({:.4g}, {:.4g}, {:.4g}) m/s", p_.id[i], p_.px(i),
                         p_.py(i), p_.pz(i), p_.vx[i], p_.vy[i], p_.vz[i]);
     // A grain inside a wall is its own cause, whatever the step.
-    const DepthMode depth = effects_.has(Effect::Planar2D) ? DepthMode::Ignore : DepthMode::Use;
-    for (std::size_t k = 0; k < p_.size(); ++k)
-      for (std::size_t w = 0; w < wallKernels_.size(); ++w) {
-        if (!wallKernels_[w].active) continue;
-        const double d = surfaceDistance(wallKernels_[w], p_.px(k), p_.py(k), p_.pz(k), depth).dist;
-        if (d < 0.0 && std::isfinite(p_.px(k)))
-          return fmt::format("state became non-finite (or a grain jumped over two skins in a step) at t = {:.6g} s (step {}): "
-                             "{}; grain id {} has its centre inside wall '{}' ({:.3g} m deep): it went through the wall's surface",
-                             time_, steps_, grain, p_.id[k], walls_[w].name, -d);
-      }
+    for (std::size_t k = 0; k < p_.size(); ++k) {
+      if (!std::isfinite(p_.px(k))) continue;
+      const WallWithin in = firstWallWithin(wallKernels_, p_.px(k), p_.py(k), p_.pz(k), depthMode(), 0.0);
+      if (in.wall < walls_.size())
+        return fmt::format("state became non-finite (or a grain jumped over two skins in a step) at t = {:.6g} s (step {}): "
+                           "{}; grain id {} has its centre inside wall '{}' ({:.3g} m deep): it went through the wall's surface",
+                           time_, steps_, grain, p_.id[k], walls_[in.wall].name, -in.dist);
+    }
   }
   return fmt::format("state became non-finite (or a grain jumped over two skins in a step) at t = {:.6g} s (step {}): {}; {}",
                      time_, steps_, grain, cause);

@@ -107,6 +107,8 @@ class World {
   /// likely cause (a grain inside a wall, or the step too large), in one line.
   std::string nonFiniteReport() const;
   EffectSet effects() const { return effects_; }
+  /// How wall distances treat depth: ignored for 2D disks (Planar2D), used in 3D.
+  DepthMode depthMode() const { return effects_.has(Effect::Planar2D) ? DepthMode::Ignore : DepthMode::Use; }
   /// The particle-particle law the kernels run (LinearPair where grains differ in mass).
   LawKind pairLaw() const { return pp_.law; }
   /// The coefficients the kernels run (softening and clipping included): grain pairs, and

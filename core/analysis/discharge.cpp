@@ -182,7 +182,7 @@ DischargeMeasures measureDischarge(const World& w, double jamWindow) {
       if (p.py(i) >= spec.outlet.y && p.py(i) < y) { y = p.py(i); lowest = i; }
     m.heldX = p.px(lowest);
     m.heldY = y;
-    const DepthMode depth = w.effects().has(Effect::Planar2D) ? DepthMode::Ignore : DepthMode::Use;
+    const DepthMode depth = w.depthMode();
     // An obstacle (a pipe, a plate) within two diameters names the gap; a plane (a side or
     // the front wall, which a 3D slice's grains all touch) only where no obstacle is near.
     double nearestObstacle = std::numeric_limits<double>::infinity(), nearestPlane = nearestObstacle;

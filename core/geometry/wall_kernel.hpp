@@ -71,6 +71,22 @@ inline SurfaceDistance surfaceDistance(const WallKernel& w, double cx, double cy
   return solidDistance(w, cx, cy, cz, depth, cutoff);
 }
 
+/// The first active wall (in order) whose surface is closer than `within` to point c (a negative
+/// distance: c inside the solid), and that distance; wall is walls.size() when there is none.
+struct WallWithin {
+  std::size_t wall;
+  double dist;
+};
+inline WallWithin firstWallWithin(const std::vector<WallKernel>& walls, double cx, double cy, double cz, DepthMode depth,
+                                  double within) {
+  for (std::size_t k = 0; k < walls.size(); ++k) {
+    if (!walls[k].active) continue;
+    const double d = surfaceDistance(walls[k], cx, cy, cz, depth).dist;
+    if (d < within) return {k, d};
+  }
+  return {walls.size(), 0.0};
+}
+
 /// The axes (x, y, z in order) on which wall w's box bounds it in `depth` mode, the axes boxGap
 /// measures: 3; 2 where 2D ignores a prism's depth or a cylinder's caps (the box spans every z);
 /// 0 where the xy box does not bound it either (a cylinder whose axis is not z), so it spans

@@ -120,10 +120,7 @@ void Emitters::forEachSite(std::size_t k, int batch, const std::vector<WallKerne
         pi.z = planar ? 0.0 : e.min.z() + r + (planar ? 0.0 : odd) + iz * pitch + j * hashUniform(key, seed_ ^ 3);
         // The site's own radius (one-radius emitters draw nothing: their fill is as it was).
         const double ri = draw.sizes == EmitterSpec::Sizes::One ? r : draw.radius(hashUnit(key, seed_ ^ 4));
-        bool clear = true;
-        for (const WallKernel& w : walls)
-          if (w.active && surfaceDistance(w, pi.x, pi.y, pi.z, depth).dist < ri) { clear = false; break; }
-        if (!clear) continue;
+        if (firstWallWithin(walls, pi.x, pi.y, pi.z, depth, ri).wall < walls.size()) continue;
         pi.vx = e.velocity.x();
         pi.vy = e.velocity.y();
         pi.vz = planar ? 0.0 : e.velocity.z();
