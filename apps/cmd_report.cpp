@@ -9,7 +9,6 @@
 #include <map>
 #include <memory>
 #include <set>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -17,6 +16,8 @@
 
 #include "commands.hpp"
 #include "core/error.hpp"
+#include "core/io/files.hpp"
+#include "core/scenes/sweep.hpp"
 #include "gnuplot.hpp"
 #include "run_loop.hpp"
 
@@ -26,14 +27,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string readText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-/// A CSV file of a header and rows of cells (no quoting: the files dem writes have none).
+/// A CSV file of a header and rows of cells (RFC 4180 quoting, as dem sweep writes a value with commas).
 struct Table {
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;
@@ -51,38 +45,14 @@ struct Table {
   }
 };
 
-std::vector<std::string> splitCsv(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  for (char c : line) {
-    if (c == ',') out.push_back(cell), cell.clear();
-    else if (c != '\r') cell += c;
-  }
-  out.push_back(cell);
-  return out;
-}
-
 Table readCsv(const fs::path& p) {
   Table t;
   std::ifstream in(p);
   std::string line;
-  if (std::getline(in, line)) t.header = splitCsv(line);
+  if (std::getline(in, line)) t.header = csvSplit(line);
   while (std::getline(in, line))
-    if (!line.empty()) t.rows.push_back(splitCsv(line));
+    if (!line.empty()) t.rows.push_back(csvSplit(line));
   return t;
-}
-
-/// The value after `"key":` in flat JSON text, as written (a number, null, or a quoted string
-/// with its quotes); empty when the key is absent.
-std::string jsonValue(const std::string& json, const std::string& key) {
-  const std::string needle = "\"" + key + "\":";
-  const std::size_t at = json.find(needle);
-  if (at == std::string::npos) return {};
-  std::size_t b = json.find_first_not_of(' ', at + needle.size());
-  if (b == std::string::npos) return {};
-  if (json[b] == '"') return json.substr(b, json.find('"', b + 1) - b + 1);
-  const std::size_t e = json.find_first_of(",}]", b);
-  return json.substr(b, e - b);
 }
 
 std::string base64(const std::string& bytes) {
@@ -147,7 +117,7 @@ class Page {
   void image(const fs::path& file, const std::string& caption) {
     const std::string rel = fs::relative(file, dir_).string();
     md_ += "![" + caption + "](" + rel + ")\n\n";
-    html_ += "<figure><img src=\"data:image/png;base64," + base64(readText(file)) + "\" alt=\"" + htmlEscaped(caption) +
+    html_ += "<figure><img src=\"data:image/png;base64," + base64(readWholeFile(file.string())) + "\" alt=\"" + htmlEscaped(caption) +
              "\"><figcaption>" + htmlEscaped(caption) + "</figcaption></figure>\n";
   }
   void video(const fs::path& file) {
@@ -182,15 +152,20 @@ std::string fmtCell(const std::string& v) {
 }
 
 void runReport(const fs::path& dir, const fs::path& plots, Page& page, const ScratchDir& scratch) {
-  const std::string json = fs::exists(dir / "measures.json") ? readText(dir / "measures.json") : std::string();
-  if (!json.empty()) {
+  if (fs::exists(dir / "measures.json")) {
+    const std::string path = (dir / "measures.json").string();
+    const std::map<std::string, std::string> json = flatJsonNumbers(readWholeFile(path), path);
+    auto value = [&](const char* key) {
+      const auto it = json.find(key);
+      return it == json.end() ? std::string() : it->second;
+    };
     page.heading("Measures");
-    auto v = [&](const char* key) { return fmtCell(jsonValue(json, key)); };
+    auto v = [&](const char* key) { return fmtCell(value(key)); };
     page.table({{"measure", "value"},
                 {"grains placed", v("grains_placed")},
                 {"grains discharged", v("grains_exited")},
                 {"grains above the outlet at the end", v("grains_above_outlet")},
-                {"blocked (stalled at the end)", jsonValue(json, "blocked") == "1" ? "yes" : "no"},
+                {"blocked (stalled at the end)", value("blocked") == "1" ? "yes" : "no"},
                 {"flow rate, grains/s", v("flow_rate_grains_per_s")},
                 {"flow rate, kg/s", v("flow_rate_kg_per_s")},
                 {"residence time, mean s", v("residence_mean_s")},
@@ -408,23 +383,11 @@ void report(const std::string& dirName) {
   fs::create_directories(plots, ec);
   if (ec) throw Error(fmt::format("dem report {}: cannot make {}: {}", dirName, plots.string(), ec.message()));
   const ScratchDir scratch("dem-report", "dem report " + dirName);
-  std::string title = "dem report: " + fs::absolute(dir).lexically_normal().filename().string();
-  if (run && fs::exists(dir / "measures.json")) {
-    const std::string name = jsonValue(readText(dir / "measures.json"), "scene");
-    if (name.size() >= 2) title += " (" + name.substr(1, name.size() - 2) + ")";
-  }
-  Page page(dir, title);
+  Page page(dir, "dem report: " + fs::absolute(dir).lexically_normal().filename().string());
   if (sweep) sweepReport(dir, plots, page, scratch);
   else runReport(dir, plots, page, scratch);
-  // Whole files under temporary names, renamed into place: no half-written report.
-  auto put = [&](const std::string& name, const std::string& text) {
-    const fs::path tmp = dir / (name + ".tmp");
-    std::ofstream(tmp, std::ios::binary) << text;
-    fs::rename(tmp, dir / name, ec);
-    if (ec) throw Error(fmt::format("dem report {}: cannot write {}: {}", dirName, name, ec.message()));
-  };
-  put("report.md", page.markdown());
-  put("report.html", page.html());
+  writeFileAtomically((dir / "report.md").string(), page.markdown());
+  writeFileAtomically((dir / "report.html").string(), page.html());
   std::printf("wrote %s/report.html (self-contained), %s/report.md and its plots in %s/\n", dirName.c_str(), dirName.c_str(),
               plots.string().c_str());
 }

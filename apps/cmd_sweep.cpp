@@ -115,13 +115,6 @@ std::string rowKey(const std::vector<std::string>& cells, std::size_t axes) {
   return joined(std::vector<std::string>(cells.begin(), cells.begin() + static_cast<std::ptrdiff_t>(axes)), "\x1f");
 }
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 std::vector<std::string> lines(const std::string& text) {
   std::vector<std::string> out;
   std::istringstream in(text);
@@ -231,7 +224,7 @@ Table readTable(const std::string& path, const Sweep& s) {
   Table t;
   std::error_code ec;
   if (!fs::exists(path, ec)) return t;
-  const std::string text = slurp(path);
+  const std::string text = readWholeFile(path);
   const std::vector<std::string> all = lines(text);
   t.exists = true;
   if (all.empty()) return t;
@@ -256,7 +249,7 @@ Table readTable(const std::string& path, const Sweep& s) {
 // /proc/self/cmdline: the command line exactly as given (arguments split at NUL bytes).
 std::vector<std::string> commandLine() {
   std::vector<std::string> out;
-  const std::string raw = slurp("/proc/self/cmdline");
+  const std::string raw = readWholeFile("/proc/self/cmdline");
   std::size_t start = 0;
   for (std::size_t k = 0; k < raw.size(); ++k) {
     if (raw[k] != '\0') continue;
@@ -348,7 +341,7 @@ std::vector<std::string> rowOf(const Sweep& s, const Child& c, int status, doubl
   std::error_code ec;
   if (fs::exists(path, ec)) {
     try {
-      measures = flatJsonNumbers(slurp(path), path);
+      measures = flatJsonNumbers(readWholeFile(path), path);
     } catch (const Error& e) {
       note = fmt::format(" (measures left empty: {})", e.what());
     }
@@ -481,7 +474,7 @@ void runPoint(const SweepOptions& o, const Sweep& s) {
   const std::string rowPath = fmt::format("{}/rows/{}.csv", o.out, index);
   std::error_code ec;
   if (fs::exists(rowPath, ec)) {
-    const std::vector<std::string> l = lines(slurp(rowPath));
+    const std::vector<std::string> l = lines(readWholeFile(rowPath));
     if (l.size() == 2 && csvSplit(l[0]) == s.columns && csvSplit(l[1]).size() == s.columns.size() &&
         csvSplit(l[1])[s.plan.axes().size()] == "ok") {
       std::printf("[point %zu of %zu] %s: already done (%s)\n", index, s.plan.size(), s.plan.label(index).c_str(), rowPath.c_str());
@@ -567,7 +560,7 @@ void collect(const std::string& dir) {
   for (const fs::directory_entry& e : fs::directory_iterator(rowsDir, ec)) {
     const std::string stem = e.path().stem().string();
     if (e.path().extension() != ".csv" || stem.empty() || stem.size() > 9 || !std::all_of(stem.begin(), stem.end(), [](char ch) { return ch >= '0' && ch <= '9'; })) continue;
-    const std::vector<std::string> l = lines(slurp(e.path().string()));
+    const std::vector<std::string> l = lines(readWholeFile(e.path().string()));
     if (l.size() != 2) throw Error(fmt::format("--collect {}: {} holds {} lines, not a header and a row", dir, e.path().string(), l.size()));
     const std::vector<std::string> h = csvSplit(l[0]);
     if (header.empty()) header = h, headerFile = e.path().string();
@@ -579,7 +572,7 @@ void collect(const std::string& dir) {
   if (rows.empty()) throw Error(fmt::format("--collect {}: {} holds no rows (I.csv)", dir, rowsDir.string()));
   const std::string csvPath = dir + "/sweep.csv";
   if (fs::exists(csvPath, ec)) {
-    const std::vector<std::string> l = lines(slurp(csvPath));
+    const std::vector<std::string> l = lines(readWholeFile(csvPath));
     if (!l.empty() && csvSplit(l[0]) != header)
       throw Error(fmt::format("--collect {}: {} has other columns ({}) than the rows ({})", dir, csvPath, joined(csvSplit(l[0]), ","),
                               joined(header, ",")));
@@ -596,7 +589,7 @@ void collect(const std::string& dir) {
   // The manifest says how many points there are: name those with no row yet.
   std::string missing;
   std::size_t points = rows.size(), absent = 0;
-  if (const std::vector<std::string> manifest = lines(slurp(dir + "/manifest.tsv")); manifest.size() > 1) {
+  if (const std::vector<std::string> manifest = lines(readWholeFile(dir + "/manifest.tsv")); manifest.size() > 1) {
     points = manifest.size() - 1;
     for (std::size_t k = 0; k < points; ++k)
       if (!rows.count(k) && ++absent <= 10) missing += fmt::format("{}{}", absent > 1 ? ", " : "", k);

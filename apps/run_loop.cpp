@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include <fmt/format.h>
 
@@ -14,6 +16,13 @@
 #include "core/error.hpp"
 
 namespace dem::app {
+
+std::string readWholeFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
 
 bool folderWritable(const std::filesystem::path& dir) {
   // A real file, not access(W_OK), which says yes to root whatever the folder's mode bits.

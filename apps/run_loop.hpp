@@ -14,6 +14,9 @@ namespace dem::app {
 /// writable; throws dem::Error naming `option` and the folder otherwise. Nothing else is written.
 void prepareOutputDir(const std::string& dir, bool createParents, const char* option = "--out");
 
+/// The bytes of the file at `path`, empty when it cannot be read.
+std::string readWholeFile(const std::string& path);
+
 /// Whether a file can be made in the folder `dir`: a probe file is created there and removed.
 bool folderWritable(const std::filesystem::path& dir);
 

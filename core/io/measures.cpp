@@ -1,30 +1,16 @@
 #include "core/io/measures.hpp"
 
-#include <cerrno>
 #include <cmath>
-#include <cstdio>
-#include <cstring>
-#include <filesystem>
 
 #include <fmt/format.h>
 
 #include "core/error.hpp"
+#include "core/io/files.hpp"
 #include "core/io/json.hpp"
 
 namespace dem {
 
 namespace {
-
-void writeText(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "w");
-  if (!f) throw Error(fmt::format("{}: cannot write: {}", tmp, std::strerror(errno)));
-  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  if (std::fclose(f) != 0 || !ok) throw Error(fmt::format("{}: writing failed: {}", tmp, std::strerror(errno)));
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw Error(fmt::format("{}: cannot rename into place: {}", path, ec.message()));
-}
 
 /// A number for CSV: 9 significant digits, empty when not finite.
 std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.9g}", v) : ""; }
@@ -64,7 +50,7 @@ void writeMeasures(const std::string& dir, const World& w, const DischargeMeasur
   for (const ExitRecord& e : w.exits())
     exits += fmt::format("{},{},{},{},{}\n", e.id, e.tag, num(fillTime(w.spec().emitters, e.tag)), num(e.time),
                          num(e.x));
-  writeText(dir + "/exits.csv", exits);
+  writeFileAtomically(dir + "/exits.csv", exits);
 
   std::string residence = "tag,bin_start_s,bin_end_s,grains\n";
   const ResidenceHistogram& h = d.histogram;
@@ -72,7 +58,7 @@ void writeMeasures(const std::string& dir, const World& w, const DischargeMeasur
     for (std::size_t k = 0; k < h.counts[b].size(); ++k)
       residence += fmt::format("{},{},{},{}\n", h.tags[b], num(static_cast<double>(k) * h.binWidth),
                                num(static_cast<double>(k + 1) * h.binWidth), h.counts[b][k]);
-  writeText(dir + "/residence.csv", residence);
+  writeFileAtomically(dir + "/residence.csv", residence);
 
   if (mixing) {
     std::string all = "time_s,lacey,grains,cells\n", rows = "time_s,y_min_m,y_max_m,lacey,grains,cells\n";
@@ -83,10 +69,10 @@ void writeMeasures(const std::string& dir, const World& w, const DischargeMeasur
         rows += fmt::format("{},{},{},{}\n", num(s.time), num(g.bottom + static_cast<double>(r) * g.cell),
                             num(g.bottom + static_cast<double>(r + 1) * g.cell), lacey(s.rows[r]));
     }
-    writeText(dir + "/mixing.csv", all);
-    writeText(dir + "/mixing_rows.csv", rows);
+    writeFileAtomically(dir + "/mixing.csv", all);
+    writeFileAtomically(dir + "/mixing_rows.csv", rows);
   }
-  writeText(dir + "/measures.json", measuresJson(w, d, mixing));
+  writeFileAtomically(dir + "/measures.json", measuresJson(w, d, mixing));
 }
 
 }  // namespace dem
