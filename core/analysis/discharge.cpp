@@ -122,13 +122,15 @@ DischargeMeasures measureDischarge(const World& w, double jamWindow) {
   for (std::size_t i = 0; i < p.size(); ++i)
     if (!spec.outlet.enabled || p.py(i) >= spec.outlet.y) ++m.above;
 
+  // Per exit with a known fill (an emitter's batch): its fill time, exit time and tag.
   std::vector<double> times, fills, fillExits;
+  std::vector<int> fillTags;
   double mass = 0.0;
   for (const ExitRecord& e : exits) {
     times.push_back(e.time);
     mass += e.mass;
     const double f = fillTime(spec.emitters, e.tag);
-    if (!std::isnan(f)) { fills.push_back(f); fillExits.push_back(e.time); }
+    if (!std::isnan(f)) { fills.push_back(f); fillExits.push_back(e.time); fillTags.push_back(e.tag); }
   }
   m.flowRate = steadyFlowRate(times);
   if (!exits.empty()) m.massFlowRate = m.flowRate * mass / static_cast<double>(exits.size());
@@ -144,12 +146,10 @@ DischargeMeasures measureDischarge(const World& w, double jamWindow) {
     const auto bins = static_cast<std::size_t>(std::floor(longest / m.histogram.binWidth)) + 1;
     for (const ResidenceStats& b : m.residence.batches) m.histogram.tags.push_back(b.tag);
     m.histogram.counts.assign(m.histogram.tags.size(), std::vector<std::size_t>(bins, 0));
-    for (const ExitRecord& e : exits) {
-      const double f = fillTime(spec.emitters, e.tag);
-      if (std::isnan(f)) continue;
-      const auto b = static_cast<std::size_t>(std::lower_bound(m.histogram.tags.begin(), m.histogram.tags.end(), e.tag) -
+    for (std::size_t e = 0; e < fills.size(); ++e) {
+      const auto b = static_cast<std::size_t>(std::lower_bound(m.histogram.tags.begin(), m.histogram.tags.end(), fillTags[e]) -
                                               m.histogram.tags.begin());
-      const auto k = std::min(bins - 1, static_cast<std::size_t>(std::floor((e.time - f) / m.histogram.binWidth)));
+      const auto k = std::min(bins - 1, static_cast<std::size_t>(std::floor((fillExits[e] - fills[e]) / m.histogram.binWidth)));
       ++m.histogram.counts[b][k];
     }
   }

@@ -92,16 +92,14 @@ void MixingProbe::sample(const World& w) {
     label_.assign(p.nextId(), 255);
     for (std::size_t i = 0; i < p.size(); ++i) label_[p.id[i]] = p.px(i) < grid_.centre ? 0 : 1;
   }
-  std::vector<double> x, y;
-  std::vector<std::uint8_t> label;
-  x.reserve(p.size()); y.reserve(p.size()); label.reserve(p.size());
+  x_.clear(); y_.clear(); sampleLabel_.clear();
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (p.py(i) < outletY_) continue;
-    x.push_back(p.px(i));
-    y.push_back(p.py(i));
-    label.push_back(p.id[i] < label_.size() ? label_[p.id[i]] : 255);
+    x_.push_back(p.px(i));
+    y_.push_back(p.py(i));
+    sampleLabel_.push_back(p.id[i] < label_.size() ? label_[p.id[i]] : 255);
   }
-  const CellCounts c = countCells(grid_, x, y, label);
+  const CellCounts c = countCells(grid_, x_, y_, sampleLabel_);
   // A cell counts once it holds a few grains: a cell of two grains is mixed or not by chance.
   constexpr std::size_t kMinGrains = 4;
   MixingSample s;

@@ -73,6 +73,9 @@ class MixingProbe : public Probe {
   double every_, start_, next_;
   double outletY_;
   std::vector<std::uint8_t> label_;  // by id: 0 left, 1 right, 255 none
+  // The grains a sample counts, kept between samples (no allocation once grown).
+  std::vector<double> x_, y_;
+  std::vector<std::uint8_t> sampleLabel_;
   std::vector<MixingSample> samples_;
 };
 
