@@ -155,7 +155,8 @@ DischargeMeasures measureDischarge(const World& w, double jamWindow) {
   }
 
   // Stalls: gaps of at least the window between exits after the watch starts (the release,
-  // else the last batch's fill), the last one running to the end of the run.
+  // else the last batch's fill), the last one running to the end of the run. Only a scene
+  // with an outlet discharges: without one (a Galton board, a heap) nothing can stall.
   double start = w.releaseTime();
   if (!std::isfinite(start)) {
     start = 0.0;
@@ -165,12 +166,12 @@ DischargeMeasures measureDischarge(const World& w, double jamWindow) {
   std::sort(times.begin(), times.end());
   double last = start;
   for (double t : times) {
-    if (t <= start) continue;
+    if (t <= start || !spec.outlet.enabled) continue;
     if (t - last >= jamWindow) m.stalls.push_back({last, t});
     last = t;
   }
   m.blockedGrains = std::max<std::size_t>(10, m.placed / 20);
-  if (w.time() - last >= jamWindow && w.time() > start && m.above > 0) {
+  if (spec.outlet.enabled && w.time() - last >= jamWindow && w.time() > start && m.above > 0) {
     m.stalls.push_back({last, kNaN});
     m.blocked = m.above >= m.blockedGrains;
   }

@@ -1,9 +1,11 @@
 #include "core/io/measures.hpp"
 
 #include <cmath>
+#include <optional>
 
 #include <fmt/format.h>
 
+#include "core/analysis/profile.hpp"
 #include "core/error.hpp"
 #include "core/io/files.hpp"
 #include "core/io/json.hpp"
@@ -16,6 +18,27 @@ namespace {
 std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.9g}", v) : ""; }
 
 std::string lacey(const LaceyResult& r) { return fmt::format("{},{},{}", num(r.index), r.grains, r.cells); }
+
+/// The scene's histogram of the final x positions, if it asks for one.
+std::optional<PositionHistogram> sceneHistogram(const World& w) {
+  const OutputSpec& o = w.spec().output;
+  if (o.histogramBins < 1) return std::nullopt;
+  return histogramX(w.particles(), o.histogramX0, o.histogramX1, o.histogramBins);
+}
+
+/// The histogram as a JSON object: edges, counts, the grains outside, and the binomial of
+/// bins - 1 rows (what an ideal Galton board with one bin per path end gives).
+std::string histogramJson(const std::optional<PositionHistogram>& h) {
+  if (!h) return "null";
+  std::string counts, binomial;
+  const std::vector<double> b = binomialHalf(static_cast<int>(h->counts.size()) - 1);
+  for (std::size_t k = 0; k < h->counts.size(); ++k) {
+    counts += fmt::format("{}{}", k ? ", " : "", h->counts[k]);
+    binomial += fmt::format("{}{}", k ? ", " : "", jsonNumber(b[k], 9));
+  }
+  return fmt::format("{{\"x0_m\": {}, \"x1_m\": {}, \"counts\": [{}], \"below\": {}, \"above\": {}, \"binomial\": [{}]}}",
+                     jsonNumber(h->x0, 9), jsonNumber(h->x1, 9), counts, h->below, h->above, binomial);
+}
 
 }  // namespace
 
@@ -39,10 +62,12 @@ std::string measuresJson(const World& w, const DischargeMeasures& d, const Mixin
       "{{\"scene\": {}, \"time_s\": {}, \"grains_placed\": {}, \"grains_exited\": {}, \"grains_above_outlet\": {}, \"blocked\": {}, "
       "\"blocked_threshold_grains\": {}, \"held_at\": {}, \"jam_window_s\": {}, \"watch_start_s\": {}, \"stalls\": [{}], "
       "\"flow_rate_grains_per_s\": {}, \"flow_rate_kg_per_s\": {}, \"residence_mean_s\": {}, \"residence_spread_s\": {}, "
-      "\"residence_batches\": [{}], \"fifo_index\": {}, \"fifo_out_of_order\": {}, \"fifo_rank_correlation\": {}, \"lacey_final\": {}}}\n",
+      "\"residence_batches\": [{}], \"fifo_index\": {}, \"fifo_out_of_order\": {}, \"fifo_rank_correlation\": {}, \"lacey_final\": {}, "
+      "\"front_x_m\": {}, \"histogram\": {}}}\n",
       jsonString(w.spec().name), n(w.time()), d.placed, d.exited, d.above, d.blocked ? 1 : 0, d.blockedGrains, held, n(d.jamWindow), n(d.watchStart), stalls,
       n(d.flowRate), n(d.massFlowRate), hasResidence ? n(d.residence.all.mean) : "null",
-      hasResidence ? n(d.residence.all.stddev) : "null", batches, n(d.fifo.gamma), n(d.fifo.outOfOrder), n(d.fifo.rankCorrelation), n(laceyFinal));
+      hasResidence ? n(d.residence.all.stddev) : "null", batches, n(d.fifo.gamma), n(d.fifo.outOfOrder), n(d.fifo.rankCorrelation), n(laceyFinal),
+      n(frontX(w.particles())), histogramJson(sceneHistogram(w)));
 }
 
 void writeMeasures(const std::string& dir, const World& w, const DischargeMeasures& d, const MixingProbe* mixing) {
@@ -71,6 +96,17 @@ void writeMeasures(const std::string& dir, const World& w, const DischargeMeasur
     }
     writeFileAtomically(dir + "/mixing.csv", all);
     writeFileAtomically(dir + "/mixing_rows.csv", rows);
+  }
+  if (const auto bins = sceneHistogram(w)) {
+    const PositionHistogram& hx = *bins;
+    std::string csv = "bin_low_m,bin_high_m,grains,fraction,binomial\n";
+    const std::vector<double> b = binomialHalf(static_cast<int>(hx.counts.size()) - 1);
+    std::size_t in = 0;
+    for (std::size_t c : hx.counts) in += c;
+    for (std::size_t k = 0; k < hx.counts.size(); ++k)
+      csv += fmt::format("{},{},{},{},{}\n", num(hx.binLow(k)), num(hx.binHigh(k)), hx.counts[k],
+                         num(in ? static_cast<double>(hx.counts[k]) / static_cast<double>(in) : kNaN), num(b[k]));
+    writeFileAtomically(dir + "/histogram.csv", csv);
   }
   writeFileAtomically(dir + "/measures.json", measuresJson(w, d, mixing));
 }

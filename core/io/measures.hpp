@@ -4,7 +4,9 @@
 ///   residence.csv   tag,bin_start_s,bin_end_s,grains: residence-time histogram per batch
 ///   mixing.csv      time_s,lacey,grains,cells: Lacey's index over the whole bed
 ///   mixing_rows.csv time_s,y_min_m,y_max_m,lacey,grains,cells: the same per row of cells
-///   measures.json   the summary (flow rate, residence, FIFO, stalls, blocked, final Lacey)
+///   histogram.csv   bin_low_m,bin_high_m,grains,fraction,binomial: [output] histogram's bins
+///   measures.json   the summary (flow rate, residence, FIFO, stalls, blocked, final Lacey,
+///                   the bed's front, the histogram)
 /// Each file is written whole under a temporary name and renamed into place.
 #include <string>
 

@@ -144,6 +144,11 @@ struct OutputSpec {
   double mixingEvery = 0.05;   // s, Lacey's index from the release on
   double mixingCell = 0.0;     // m, mixing cells' side; 0: 4 of the largest grain diameters
   double jamWindow = 0.25;     // s, a discharge with no exit this long while grains remain has stalled
+  /// The Galton board's bins (core/analysis/profile.hpp): with the measures, the grains are
+  /// counted at the end by x in histogramBins equal bins over [histogramX0, histogramX1)
+  /// (histogram.csv, measures.json). 0 bins: no histogram.
+  double histogramX0 = 0.0, histogramX1 = 0.0;  // m
+  int histogramBins = 0;
 };
 
 /// The body the scene's grains are: disks of simulation.thickness in 2D, else solid spheres.

@@ -298,8 +298,55 @@ void parseWall(const Fields& f, const WallDefaults& defaults, std::vector<Wall>&
         walls.push_back(pipe);
       }
     }
+  } else if (type == "peg_array") {
+    // A Galton board's pegs: cylinders along z in rows `row_spacing` apart (default pitch *
+    // sqrt(3) / 2: every peg equidistant from the two below it), each row centred on top's x,
+    // its pegs `pitch` apart and shifted half a pitch from the row above. Without `columns` a
+    // triangle: row r (0 at the top) holds r + 1 pegs. With it a board of full rows: `columns`
+    // pegs in even rows, columns + 1 in odd ones, whose outer pegs half sink into side walls at
+    // top.x +- columns * pitch / 2, so that no path runs down beside the pegs.
+    allow({"top", "pitch", "row_spacing", "rows", "columns", "radius", "z"});
+    auto top = f.numbers("top", 2);
+    const double pitch = f.positive("pitch", 0.0), radius = f.positive("radius", 0.0);
+    const double spacing = f.has("row_spacing") ? f.positive("row_spacing", 0.0) : pitch * std::numbers::sqrt3 / 2.0;
+    const int rows = f.integer("rows", 1);
+    if (rows < 1 || rows > 1000) f.fail("rows", fmt::format("must be 1 .. 1000, got {}", rows));
+    const int columns = f.has("columns") ? f.integer("columns", 1) : 0;
+    if (f.has("columns") && (columns < 1 || columns > 1000)) f.fail("columns", fmt::format("must be 1 .. 1000, got {}", columns));
+    if (!(2.0 * radius < pitch)) f.fail("radius", fmt::format("= {} m: neighbouring pegs {} m apart would touch", radius, pitch));
+    // Cylinders need finite ends: a board 1 m deep unless `z` says otherwise (2D ignores it).
+    auto [z0, z1] = f.has("z") ? zRange(f) : std::pair<double, double>{-0.5, 0.5};
+    for (int r = 0; r < rows; ++r) {
+      const int n = columns == 0 ? r + 1 : columns + r % 2;
+      for (int c = 0; c < n; ++c) {
+        Wall peg = w;
+        peg.name = fmt::format("{}[{},{}]", w.name, r, c);
+        const double x = top[0] + (c - 0.5 * (n - 1)) * pitch, y = top[1] - r * spacing;
+        peg.shape = Cylinder{{x, y, z0}, {x, y, z1}, radius};
+        walls.push_back(peg);
+      }
+    }
+  } else if (type == "divider_array") {
+    // Bins: `bins` equal bins across x = [x0, x1] separated by bins - 1 upright plates of
+    // `thickness`, from y0 to y1 (the sides of the outer bins are the scene's own walls).
+    allow({"x", "y", "bins", "thickness", "z"});
+    auto xs = f.numbers("x", 2), ys = f.numbers("y", 2);
+    if (!(xs[1] > xs[0])) f.fail("x", fmt::format("must be [x0, x1] with x1 > x0, got [{}, {}]", xs[0], xs[1]));
+    if (!(ys[1] > ys[0])) f.fail("y", fmt::format("must be [y0, y1] with y1 > y0, got [{}, {}]", ys[0], ys[1]));
+    const int bins = f.integer("bins", 2);
+    if (bins < 2 || bins > 1000) f.fail("bins", fmt::format("must be 2 .. 1000, got {}", bins));
+    const double t = f.positive("thickness", 0.0), width = (xs[1] - xs[0]) / bins;
+    if (!(t < width)) f.fail("thickness", fmt::format("= {} m is not less than the bins' width {} m", t, width));
+    auto [z0, z1] = zRange(f);
+    for (int k = 1; k < bins; ++k) {
+      Wall plate = w;
+      plate.name = fmt::format("{}[{}]", w.name, k - 1);
+      const double x = xs[0] + k * width;
+      plate.shape = Prism{{{x - 0.5 * t, ys[0]}, {x + 0.5 * t, ys[0]}, {x + 0.5 * t, ys[1]}, {x - 0.5 * t, ys[1]}}, z0, z1};
+      walls.push_back(plate);
+    }
   } else {
-    f.fail("type", fmt::format("must be plane, box, prism, cylinder or lozenge_array, got '{}'", type));
+    f.fail("type", fmt::format("must be plane, box, prism, cylinder, lozenge_array, peg_array or divider_array, got '{}'", type));
   }
 }
 
@@ -730,7 +777,8 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
     }
   }
   Fields out = top.sub("output");
-  out.only({"series_every", "vtk_every", "checkpoint_every", "measures", "mixing_every", "mixing_cell", "jam_window"});
+  out.only({"series_every", "vtk_every", "checkpoint_every", "measures", "mixing_every", "mixing_cell", "jam_window",
+            "histogram", "histogram_bins"});
   s.output.seriesEvery = out.positive("series_every", s.output.seriesEvery);
   s.output.vtkEvery = out.nonNegative("vtk_every", s.output.vtkEvery);
   s.output.checkpointEvery = out.nonNegative("checkpoint_every", 0.0);
@@ -738,6 +786,17 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
   s.output.mixingEvery = out.positive("mixing_every", s.output.mixingEvery);
   s.output.mixingCell = out.nonNegative("mixing_cell", s.output.mixingCell);
   s.output.jamWindow = out.positive("jam_window", s.output.jamWindow);
+  if (out.has("histogram") || out.has("histogram_bins")) {
+    if (!out.has("histogram")) out.fail("histogram_bins", "needs histogram = [x0, x1] (m)");
+    auto h = out.numbers("histogram", 2);
+    if (!(h[1] > h[0])) out.fail("histogram", fmt::format("must be [x0, x1] with x1 > x0, got [{}, {}]", h[0], h[1]));
+    s.output.histogramX0 = h[0];
+    s.output.histogramX1 = h[1];
+    s.output.histogramBins = out.integer("histogram_bins", 10);
+    if (s.output.histogramBins < 1 || s.output.histogramBins > 100000)
+      out.fail("histogram_bins", fmt::format("must be 1 .. 100000, got {}", s.output.histogramBins));
+    if (!s.output.measures) out.fail("histogram", "is one of the measures: set measures = true");
+  }
 
   // A preset sets several knobs (it needs the grains' radii, so it comes last); the scene's own
   // knob fields, parsed above, still win over it.
