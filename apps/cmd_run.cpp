@@ -1,10 +1,16 @@
 /// `dem run` and `dem info`: load a scene, drive the loop, write outputs, report.
+#include <signal.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <fmt/format.h>
@@ -20,6 +26,7 @@
 #include "core/scenes/scene_file.hpp"
 #include "core/world.hpp"
 #include "frame_hooks.hpp"
+#include "pacer.hpp"
 #include "render_plugin.hpp"
 #include "run_loop.hpp"
 
@@ -36,8 +43,13 @@ struct RunOptions {
   std::optional<double> dt;
   int threads = -1;
   std::vector<std::string> sets;  // --set KEY=VALUE, in the order given
+  bool realtime = false;          // --realtime: paced to the wall clock
   FrameOptions frames;
 };
+
+/// --realtime checks the clock every this many simulated seconds (or every frame interval
+/// when shorter): sleeps of ~10 ms, smooth to the eye, and a clock read per check, not per step.
+constexpr double kPaceCheck = 0.01;  // s
 
 // A --set that is not KEY=VALUE is a usage error; one naming a field the scene cannot take
 // is found when the scene loads (exit 1, as for the same mistake in the file).
@@ -115,9 +127,25 @@ void run(const RunOptions& o) {
   }
   World& w = *world;
   std::string out = o.out.empty() ? fmt::format("out/{}", w.spec().name) : o.out;
-  validateFrameOptions(o.frames, out);
+  FrameOptions frameOptions = o.frames;
+  resolveFrameSize(frameOptions, w);
+  validateFrameOptions(frameOptions, out);
+  // --realtime: a video that plays at the run's own pace, unless an interval was given.
+  if (o.realtime && frameOptions.frameInterval == 0.0) frameOptions.frameInterval = 1.0 / frameOptions.fps;
   // Pictures need the render plugin: loaded (or refused, by name) before anything is written.
-  if (wantsPictures(o.frames)) renderPlugin();
+  if (wantsPictures(frameOptions)) renderPlugin();
+  if (frameOptions.video == "-") {
+    // Standard output carries the video alone: the encoder gets a copy of its descriptor and
+    // descriptor 1 becomes stderr, so every line (ours, the plugin's, a library's) goes there.
+    std::fflush(stdout);
+    const int fd = dup(STDOUT_FILENO);
+    if (fd < 0 || dup2(STDERR_FILENO, STDOUT_FILENO) < 0)
+      throw Error(fmt::format("--video -: cannot move the run's text off standard output: {}", std::strerror(errno)));
+    frameOptions.videoFd = fd;
+    // A viewer that closes the pipe makes the next write fail (an error naming the video)
+    // instead of killing the run with SIGPIPE.
+    signal(SIGPIPE, SIG_IGN);
+  }
   // The mixing labels are fixed at the release and not kept in checkpoints: a restart past
   // the release continues the discharge measures but not mixing.csv.
   const OutputSpec& os = w.spec().output;
@@ -127,9 +155,12 @@ void run(const RunOptions& o) {
   std::error_code ec;
   const bool fresh = !std::filesystem::exists(out, ec);
   prepareOutputDir(out, o.out.empty());
+  // From here SIGINT and SIGTERM end the run as a normal end does (the video finished, the
+  // checkpoint written) and exit 128 + the signal; installed before the video file exists.
+  StopSignals stopSignals;
   std::unique_ptr<FrameHooks> frames;
   try {
-    frames = makeFrameHooks(o.frames, w, until);
+    frames = makeFrameHooks(frameOptions, w, until);
   } catch (...) {
     // A picture output failed to open after the output folder was made (an encoder, a
     // --figures path that is a file): leave no empty or half-written folder behind.
@@ -158,8 +189,24 @@ void run(const RunOptions& o) {
     }
   };
 
-  Progress progress(until);
+  Progress progress(until, o.realtime ? ProgressFactor::Show : ProgressFactor::Hide);
   double t0 = nowSeconds();
+  const double time0 = w.time();
+  // Paced from the loop's start and its simulated time (a restart's), the first frame included.
+  std::optional<RealTimePacer> pacer;
+  double waited = 0.0;  // s slept by the pacer
+  if (o.realtime) {
+    const double check = wantsPictures(frameOptions) && frameOptions.frameInterval > 0.0
+                             ? std::min(kPaceCheck, frameOptions.frameInterval)
+                             : kPaceCheck;
+    pacer.emplace(time0, check, nowSeconds);
+  }
+  auto waitFor = [&](double seconds) {
+    if (!(seconds > 0.0)) return;
+    const double s = nowSeconds();
+    std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+    waited += nowSeconds() - s;
+  };
   std::uint64_t steps0 = w.steps();
   const std::uint64_t rebuilds0 = w.rebuilds();
   std::size_t overlapWarnings = 0;
@@ -179,16 +226,23 @@ void run(const RunOptions& o) {
     if (due(os.seriesEvery, w.time()) > lastSeries) checkFinite();
     emit();
     if (frames) frames->frame(w);
+    if (pacer) waitFor(pacer->sleepFor(w.time()));
   });
   if (!timed.failure.empty()) throw Error(timed.failure);
+  // A paced run that reached its end does not end ahead of the clock (up to one check).
+  if (pacer && !timed.stopSignal) waitFor(pacer->ahead(w.time()));
   // Before the last frame and the checkpoint: a non-finite state is never written as a result.
   checkFinite();
   const double simWall = timed.wall, particleSteps = timed.particleSteps;
+  // The checkpoint before the video's end: a viewer gone from a --video - pipe fails the
+  // video's last writes, and the run can still be continued.
+  w.writeCheckpoint(out + "/checkpoint.bin");
   if (frames) {
     frames->last(w);
     frames->finish();
   }
-  w.writeCheckpoint(out + "/checkpoint.bin");
+  // The real-time figures: from the loop's start to its end, pictures and encoding included.
+  const double loopWall = nowSeconds() - t0, simulated = w.time() - time0;
   std::optional<DischargeMeasures> measures;
   if (os.measures) {
     if (mixing) {
@@ -208,7 +262,9 @@ void run(const RunOptions& o) {
               particleSteps / std::max(simWall, 1e-9), w.threads(), archName(), threadsNote(w, "final").c_str());
   std::printf("wall time %.1f s: simulation %.0f %%", wall, 100.0 * simWall / std::max(wall, 1e-9));
   if (frames) frames->printShares(wall);
-  std::printf(", output %.0f %%\n", 100.0 * (wall - simWall - (frames ? frames->seconds() : 0.0)) / std::max(wall, 1e-9));
+  if (o.realtime) std::printf(", waiting for the clock %.0f %%", 100.0 * waited / std::max(wall, 1e-9));
+  std::printf(", output %.0f %%\n", 100.0 * (wall - simWall - waited - (frames ? frames->seconds() : 0.0)) / std::max(wall, 1e-9));
+  std::printf("%s\n", realTimeReport(simulated, loopWall, o.realtime ? Pacing::RealTime : Pacing::Free).c_str());
   std::printf("final: kinetic energy %.4g J, max overlap %.3g m, %zu contacts\n", d.kineticEnergy, d.maxOverlap, d.contacts);
   if (overlapWarnings)
     std::printf("warning: %zu steps had an overlap above 10 %% of a radius (stiffness too low or dt too large?)\n", overlapWarnings);
@@ -216,6 +272,13 @@ void run(const RunOptions& o) {
               out.c_str(), out.c_str());
   if (frames) frames->printOutputs();
   if (measures) printMeasures(*measures, mixing.get(), out, mixingLost);
+  if (timed.stopSignal) {
+    // Everything above went to its files as at a normal end; the one line comes last.
+    std::fflush(stdout);
+    throw Interrupted(fmt::format("interrupted at t = {:.4f} s ({}); continue with dem run --restart {}/checkpoint.bin",
+                                  w.time(), timed.stopSignal == SIGINT ? "SIGINT" : "SIGTERM", out),
+                      128 + timed.stopSignal);
+  }
 }
 
 void info(const std::string& path, const std::vector<std::string>& sets, bool json) {
@@ -289,6 +352,10 @@ void addRunCommands(CLI::App& app) {
   r->add_option("--dt", o->dt, "Time step, s (default: the scene's, or derived)");
   r->add_option("--restart", o->restart, "Continue from a checkpoint written by dem run");
   r->add_option("--threads", o->threads, "Threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  r->add_flag("--realtime", o->realtime,
+              "Pace the run to the wall clock (sleep when ahead, never skip simulated time; report how far behind it "
+              "ended). Frames every 1/fps s unless --frame-interval. Ctrl-C or SIGTERM ends any run cleanly: video "
+              "finished, checkpoint written (exit 130 / 143)");
   addSetOption(*r, o->sets);
   addFrameOptions(*r, o->frames);
   r->callback([o]() { run(*o); });

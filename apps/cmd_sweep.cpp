@@ -433,10 +433,12 @@ void runAll(const SweepOptions& o, const Sweep& s) {
         if (it == running.end()) continue;
         const Child c = it->second;
         running.erase(it);
-        // A child ended by Ctrl-C (the terminal signals the whole group) stops the sweep; a
-        // child that ran to its end is a finished point even if the stop came meanwhile.
+        // A child ended by Ctrl-C (the terminal signals the whole group) stops the sweep,
+        // killed by it or stopped cleanly (dem run exits 128 + the signal); a child that ran
+        // to its end is a finished point even if the stop came meanwhile.
         const bool exitedOk = WIFEXITED(status) && WEXITSTATUS(status) == 0;
         if (WIFSIGNALED(status) && (WTERMSIG(status) == SIGINT || WTERMSIG(status) == SIGTERM)) stop = true;
+        if (WIFEXITED(status) && (WEXITSTATUS(status) == 128 + SIGINT || WEXITSTATUS(status) == 128 + SIGTERM)) stop = true;
         if (!stop || exitedOk) finish(c, status);
       }
       if (stop || (running.empty() && next == todo.size())) break;

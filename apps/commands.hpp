@@ -9,7 +9,8 @@ namespace dem::app {
 /// Usage errors (bad flags) exit 2; every other failure exits 1 with one line on stderr.
 inline constexpr int kExitFailure = 1;
 inline constexpr int kExitUsage = 2;
-/// A command stopped by SIGINT or SIGTERM (128 + SIGINT, as a shell reports Ctrl-C).
+/// A command stopped by SIGINT (128 + SIGINT, as a shell reports Ctrl-C); `dem run` stopped by
+/// SIGTERM exits 128 + SIGTERM = 143.
 inline constexpr int kExitInterrupted = 130;
 
 /// A usage error found after parsing (a value CLI11 cannot check): parseAndRun prints
@@ -20,14 +21,18 @@ class UsageError : public Error {
 };
 
 /// A command stopped by a signal after cleaning up: parseAndRun prints its one line and exits
-/// kExitInterrupted.
+/// with `exitCode` (kExitInterrupted unless given: 128 + the signal).
 class Interrupted : public Error {
  public:
-  using Error::Error;
+  explicit Interrupted(const std::string& message, int exitCode = kExitInterrupted) : Error(message), exitCode_(exitCode) {}
+  int exitCode() const { return exitCode_; }
+
+ private:
+  int exitCode_;
 };
 
 /// Parses and runs the chosen subcommand: usage errors (CLI11's and UsageError) exit
-/// kExitUsage (0 for --help), Interrupted exits kExitInterrupted, any other failure prints "PROGRAM: error: ..." on one line and exits kExitFailure (run_loop.cpp).
+/// kExitUsage (0 for --help), Interrupted exits its exitCode(), any other failure prints "PROGRAM: error: ..." on one line and exits kExitFailure (run_loop.cpp).
 int parseAndRun(CLI::App& app, int argc, char** argv, const char* program);
 
 /// `dem run`, `dem info`: scenes (cmd_run.cpp).

@@ -28,6 +28,7 @@ class RecorderHooks final : public FrameHooks {
     ro.view = viewOf(o);
     view_ = ro.view;
     ro.videoPath = o.video;
+    ro.videoFd = o.videoFd;
     ro.framesDir = o.framesDir;
     ro.fps = o.fps;
     ro.crf = o.crf;
@@ -97,7 +98,8 @@ class RecorderHooks final : public FrameHooks {
   void printOutputs() const override {
     if (recorder_) {
       const render::RecorderStats& st = recorder_->stats();
-      if (!o_.video.empty()) std::printf("wrote %s (%ld frames, %s)\n", o_.video.c_str(), st.frames, st.codec.c_str());
+      if (o_.video == "-") std::printf("wrote MPEG-TS to standard output (%ld frames, %s)\n", st.frames, st.codec.c_str());
+      else if (!o_.video.empty()) std::printf("wrote %s (%ld frames, %s)\n", o_.video.c_str(), st.frames, st.codec.c_str());
       if (!o_.framesDir.empty()) std::printf("wrote %ld PNG frames in %s\n", st.pngFrames, o_.framesDir.c_str());
     }
     for (const std::string& f : figures_) std::printf("wrote %s\n", f.c_str());

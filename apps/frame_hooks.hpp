@@ -12,11 +12,12 @@ namespace dem::app {
 
 /// Picture and video options of `dem run`.
 struct FrameOptions {
-  std::string video;       ///< MP4 path; empty: no video
+  std::string video;       ///< .mp4, .mkv or .ts path, or "-" (MPEG-TS on stdout); empty: no video
+  int videoFd = 1;         ///< where "-" writes: dem run moves its own text off stdout first
   std::string framesDir;   ///< PNG frames folder; empty: none
   int every = 1;           ///< PNG: every Nth video frame
   int fps = 30;
-  std::string size = "1280x720";
+  std::string size = "auto";  ///< WxH, or auto: the scene's aspect within 1280x720 (resolveFrameSize)
   std::string color = "layers";
   double frameInterval = 0.0;  ///< s of simulated time per frame; 0: the whole run in ~10 s of video
   bool colorBlind = false;
@@ -53,7 +54,11 @@ void validateFrameOptions(const FrameOptions& o, const std::string& outDir);
 inline bool wantsPictures(const FrameOptions& o) {
   return !o.video.empty() || !o.framesDir.empty() || !o.figuresDir.empty();
 }
-/// The view the options describe; throws naming the first bad option.
+/// Replaces a --size of "auto" by the frame the scene's bounds ask for: the front view gets
+/// render::autoFrameSize of the bounds' x and y extents (a tall scene fills 720 px of height,
+/// a wide one 1280 px of width), the orbit view 1280x720. Any other value is left as it is.
+void resolveFrameSize(FrameOptions& o, const World& world);
+/// The view the options describe (after resolveFrameSize); throws naming the first bad option.
 render::ViewOptions viewOf(const FrameOptions& o);
 /// A sink for the options (validated by validateFrameOptions), or null when no picture was
 /// asked for; loads the render plugin only when one was (render_link.cpp).

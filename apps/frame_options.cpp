@@ -1,5 +1,7 @@
 /// `dem run`'s picture options: registration, validation and the view they describe. Built
 /// into both `dem` (which checks them before writing anything) and the render plugin.
+#include <unistd.h>
+
 #include <algorithm>
 #include <filesystem>
 #include <iterator>
@@ -25,17 +27,33 @@ render::ViewOptions viewOf(const FrameOptions& o) {
   return v;
 }
 
+void resolveFrameSize(FrameOptions& o, const World& world) {
+  if (o.size != "auto") return;
+  int width = render::kAutoMaxWidth, height = render::kAutoMaxHeight;
+  if (o.view != "orbit") {
+    const Eigen::Vector3d extent = world.bounds().sizes();
+    render::autoFrameSize(extent.x(), extent.y(), width, height);
+  }
+  o.size = fmt::format("{}x{}", width, height);
+}
+
 void addFrameOptions(CLI::App& run, FrameOptions& o) {
-  run.add_option("--video", o.video, "Write an H.264 MP4 of the run (streamed, no temporary images)");
+  run.add_option("--video", o.video,
+                 "Write an H.264 video of the run, streamed as it runs: PATH.mp4, .mkv or .ts (the container follows the "
+                 "extension), or - for MPEG-TS on standard output (dem run ... --video - | ffplay -); the run's own lines "
+                 "then go to stderr");
   run.add_option("--frames", o.framesDir, "Write PNG frames into this folder");
   run.add_option("--every", o.every, "PNG frames: keep every Nth video frame");
   run.add_option("--fps", o.fps, "Video frames per second");
-  run.add_option("--size", o.size, "Frame size WxH (even numbers)");
+  run.add_option("--size", o.size,
+                 "Frame size WxH (even numbers), or auto (default): the scene's aspect within 1280x720, so a tall scene "
+                 "fills the height (front view; orbit: 1280x720)");
   run.add_option("--color", o.color, "Colour scheme: layers|halves|speed|age");
   run.add_flag("--colorblind", o.colorBlind, "Colour-blind safe palette (Okabe-Ito, viridis)");
   run.add_option("--palette", o.palette, "standard|colorblind (as dem render; --colorblind is the same)");
   run.add_option("--view", o.view, "Camera: front (orthographic, the paper's view) or orbit");
-  run.add_option("--frame-interval", o.frameInterval, "Simulated seconds between frames (0: ~10 s of video)");
+  run.add_option("--frame-interval", o.frameInterval,
+                 "Simulated seconds between frames (0: ~10 s of video; with --realtime, 1/fps: the video plays in real time)");
   run.add_option("--preset", o.preset, "x264 preset (ultrafast .. veryslow; default veryfast)");
   run.add_option("--crf", o.crf, "x264 quality, 0..51 (lower: better and bigger; default 23)");
   run.add_option("--figures", o.figuresDir, "Write Fig. 3 (layers) and Fig. 4 (halves) style PNGs into this folder");
@@ -68,7 +86,10 @@ void validateFrameOptions(const FrameOptions& o, const std::string& outDir) {
   };
   // The video is one file: where its folder is there already, check it as dem accuracy checks
   // --csv (the folder writable by a real probe, the path not a folder), before any step runs.
-  if (!o.video.empty() && (outDir.empty() || normal(o.video).parent_path() != normal(outDir)))
+  if (!o.video.empty()) render::videoMuxer(o.video, "--video");
+  if (o.video == "-" && isatty(STDOUT_FILENO))
+    throw Error("--video -: standard output is a terminal; pipe it (--video - | ffplay -) or redirect it to a file");
+  if (!o.video.empty() && o.video != "-" && (outDir.empty() || normal(o.video).parent_path() != normal(outDir)))
     checkOutputFile(o.video, "--video");
   parentExists("--frames", o.framesDir);
   parentExists("--figures", o.figuresDir);

@@ -1,10 +1,12 @@
 #include "run_loop.hpp"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +18,29 @@
 #include "core/error.hpp"
 
 namespace dem::app {
+
+namespace {
+volatile std::sig_atomic_t stopRequested = 0;
+void recordStop(int sig) { stopRequested = sig; }
+}  // namespace
+
+StopSignals::StopSignals() {
+  stopRequested = 0;
+  struct sigaction sa {};
+  sa.sa_handler = recordStop;
+  sigemptyset(&sa.sa_mask);
+  // SA_RESTART: a write of the video or a checkpoint is not cut short by the signal.
+  sa.sa_flags = SA_RESTART | SA_RESETHAND;
+  sigaction(SIGINT, &sa, &oldInt_);
+  sigaction(SIGTERM, &sa, &oldTerm_);
+}
+
+StopSignals::~StopSignals() {
+  sigaction(SIGINT, &oldInt_, nullptr);
+  sigaction(SIGTERM, &oldTerm_, nullptr);
+}
+
+int stopSignal() { return stopRequested; }
 
 std::string readWholeFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -75,7 +100,8 @@ void checkOutputFile(const std::string& path, const char* option) {
   }
 }
 
-Progress::Progress(double until) : tty_(isatty(STDERR_FILENO) != 0), until_(until), start_(nowSeconds()) {}
+Progress::Progress(double until, ProgressFactor factor)
+    : tty_(isatty(STDERR_FILENO) != 0), factor_(factor), until_(until), start_(nowSeconds()) {}
 
 void Progress::update(double time, unsigned long long steps) {
   if (!tty_) return;
@@ -87,7 +113,11 @@ void Progress::update(double time, unsigned long long steps) {
   double rate = wall > 0.0 ? static_cast<double>(steps - startSteps_) / wall : 0.0;
   double done = (time - startTime_) / std::max(1e-12, until_ - startTime_);
   double eta = done > 0.0 ? wall * (1.0 - done) / done : 0.0;
-  std::fprintf(stderr, "\r  t = %.4f / %.4f s  %8.0f steps/s  ETA %5.0f s   ", time, until_, rate, eta);
+  if (factor_ == ProgressFactor::Show)
+    std::fprintf(stderr, "\r  t = %.4f / %.4f s  %8.0f steps/s  real-time factor %5.2f  ETA %5.0f s   ", time, until_, rate,
+                 wall > 0.0 ? (time - startTime_) / wall : 0.0, eta);
+  else
+    std::fprintf(stderr, "\r  t = %.4f / %.4f s  %8.0f steps/s  ETA %5.0f s   ", time, until_, rate, eta);
   std::fflush(stderr);
 }
 
@@ -106,7 +136,7 @@ int parseAndRun(CLI::App& app, int argc, char** argv, const char* program) {
     return kExitUsage;
   } catch (const Interrupted& e) {
     std::fprintf(stderr, "%s: %s\n", program, e.what());
-    return kExitInterrupted;
+    return e.exitCode();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: error: %s\n", program, e.what());
     return kExitFailure;

@@ -1,6 +1,10 @@
 #include "render/options.hpp"
 
+#include <algorithm>
+#include <cctype>
+#include <cmath>
 #include <cstdlib>
+#include <filesystem>
 
 #include "core/error.hpp"
 
@@ -32,6 +36,32 @@ void parseSize(const std::string& value, int& width, int& height, const std::str
   if (w % 2 || h % 2) throw Error(option + ": '" + value + "' must have even width and height (yuv420p video)");
   width = static_cast<int>(w);
   height = static_cast<int>(h);
+}
+
+void autoFrameSize(double extentX, double extentY, int& width, int& height) {
+  // Rounded to even sides (yuv420p); a degenerate extent counts as the other side's.
+  const double ex = extentX > 0.0 && std::isfinite(extentX) ? extentX : 0.0;
+  const double ey = extentY > 0.0 && std::isfinite(extentY) ? extentY : 0.0;
+  const double aspect = ex > 0.0 && ey > 0.0 ? ex / ey : 1.0;
+  auto even = [](double px, int most) { return std::clamp(2 * static_cast<int>(std::lround(px / 2.0)), kAutoMinSide, most); };
+  if (aspect <= static_cast<double>(kAutoMaxWidth) / kAutoMaxHeight) {
+    height = kAutoMaxHeight;
+    width = even(kAutoMaxHeight * aspect, kAutoMaxWidth);
+  } else {
+    width = kAutoMaxWidth;
+    height = even(kAutoMaxWidth / aspect, kAutoMaxHeight);
+  }
+}
+
+const char* videoMuxer(const std::string& path, const std::string& option) {
+  if (path == "-") return "mpegts";
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (ext == ".mp4") return "mp4";
+  if (ext == ".mkv") return "matroska";
+  if (ext == ".ts") return "mpegts";
+  throw Error(option + " " + path + ": " + (ext.empty() ? std::string("no extension") : "unknown extension '" + ext + "'") +
+              " (use .mp4, .mkv, .ts, or - for MPEG-TS on standard output)");
 }
 
 const char* toString(ColourScheme scheme) {

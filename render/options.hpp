@@ -62,7 +62,8 @@ struct ViewOptions {
 /// Video and PNG frame output of a run.
 struct RecorderOptions {
   ViewOptions view;
-  std::string videoPath;   // MP4 to write; empty = none
+  std::string videoPath;   // .mp4, .mkv or .ts file, or "-" (MPEG-TS to videoFd); empty = none
+  int videoFd = 1;         // the descriptor a "-" video goes to (standard output unless moved)
   int fps = 30;            // frames per second of the video
   int crf = 23;            // x264 constant rate factor (lower = better, bigger); mpeg4 maps it to qscale
   std::string preset = "veryfast";  // x264 preset
@@ -75,6 +76,21 @@ struct RecorderOptions {
 ColourScheme parseColourScheme(const std::string& value, const std::string& option = "--color");
 /// Parses "WxH" (both positive and even); throws dem::Error naming `option` and the value.
 void parseSize(const std::string& value, int& width, int& height, const std::string& option = "--size");
+/// The largest frame `autoFrameSize` gives.
+inline constexpr int kAutoMaxWidth = 1280, kAutoMaxHeight = 720;
+/// The narrowest side it gives (px): the overlay's time and legend still fit.
+inline constexpr int kAutoMinSide = 64;
+/// `--size auto` for the front view: the largest frame within kAutoMaxWidth x kAutoMaxHeight
+/// with the aspect of a scene `extentX` by `extentY` (m) wide and tall, even sides of at least
+/// kAutoMinSide. The front camera adds the same fraction of margin to both sides, so the margin
+/// does not change the aspect: a tall scene fills the height, a wide one the width.
+void autoFrameSize(double extentX, double extentY, int& width, int& height);
+
+/// The libavformat muxer a video path asks for: "mpegts" for "-" (standard output) and
+/// ".ts", "mp4" for ".mp4", "matroska" for ".mkv" (extensions in any case). Throws dem::Error
+/// naming `option` and the path for any other extension or none.
+const char* videoMuxer(const std::string& path, const std::string& option = "--video");
+
 /// Name of a scheme ("layers", ...).
 const char* toString(ColourScheme scheme);
 

@@ -47,6 +47,7 @@ Recorder::Recorder(const RecorderOptions& o) {
     v.fps = o.fps;
     v.crf = o.crf;
     v.preset = o.preset;
+    v.streamFd = o.videoFd;
     impl_->video.emplace(o.videoPath, v);
     impl_->stats.codec = impl_->video->codecName();
   }

@@ -1,5 +1,5 @@
 #pragma once
-/// What `dem run` drives from its loop: frames to an MP4 and/or numbered PNGs, and the
+/// What `dem run` drives from its loop: frames to a video and/or numbered PNGs, and the
 /// one-shot PNG of a single state.
 #include <memory>
 #include <string>

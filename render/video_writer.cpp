@@ -16,6 +16,7 @@ extern "C" {
 }
 
 #include "core/error.hpp"
+#include "render/options.hpp"
 
 namespace dem::render {
 
@@ -63,7 +64,7 @@ struct FormatContextDeleter {
 }  // namespace
 
 struct VideoWriter::Impl {
-  std::string path, partPath;
+  std::string path, partPath;  // partPath empty for a stream ("-")
   VideoOptions options;
   std::string codecName;
   std::unique_ptr<AVFormatContext, FormatContextDeleter> format;
@@ -105,7 +106,9 @@ VideoWriter::VideoWriter(const std::string& path, const VideoOptions& options)
   lastLogLine[0] = '\0';
   Impl& m = *impl_;
   m.path = path;
-  m.partPath = path + ".part";
+  const bool stream = path == "-";
+  m.partPath = stream ? std::string() : path + ".part";
+  const std::string url = stream ? "pipe:" + std::to_string(options.streamFd) : m.partPath;
   m.options = options;
   if (options.width <= 0 || options.height <= 0 || options.width % 2 || options.height % 2)
     throw Error("video " + path + ": size " + std::to_string(options.width) + "x" +
@@ -113,9 +116,10 @@ VideoWriter::VideoWriter(const std::string& path, const VideoOptions& options)
   if (options.fps <= 0 || options.fps > 1000)
     throw Error("video " + path + ": fps " + std::to_string(options.fps) + " not in 1..1000");
 
-  // Muxer: MP4 named explicitly, since the file is written under PATH.part.
+  // Muxer named explicitly from the final path, since a file is written under PATH.part.
+  const std::string muxer = videoMuxer(path);
   AVFormatContext* fmt = nullptr;
-  m.check(avformat_alloc_output_context2(&fmt, nullptr, "mp4", m.partPath.c_str()),
+  m.check(avformat_alloc_output_context2(&fmt, nullptr, muxer.c_str(), url.c_str()),
           "avformat_alloc_output_context2");
   m.format.reset(fmt);
 
@@ -141,6 +145,7 @@ VideoWriter::VideoWriter(const std::string& path, const VideoOptions& options)
   if (m.codecName == "libx264") {
     av_dict_set(&opts, "preset", options.preset.c_str(), 0);
     av_dict_set(&opts, "crf", std::to_string(options.crf).c_str(), 0);
+    if (stream) av_dict_set(&opts, "tune", "zerolatency", 0);
   } else {
     c->flags |= AV_CODEC_FLAG_QSCALE;
     c->global_quality = FF_QP2LAMBDA * std::clamp(options.crf / 4, 2, 31);
@@ -167,12 +172,14 @@ VideoWriter::VideoWriter(const std::string& path, const VideoOptions& options)
                              AV_PIX_FMT_YUV420P, SWS_BILINEAR, nullptr, nullptr, nullptr));
   if (!m.sws) throw Error("video " + path + ": sws_getContext: RGBA to yuv420p not supported");
 
-  m.check(avio_open(&m.format->pb, m.partPath.c_str(), AVIO_FLAG_WRITE),
-          ("avio_open " + m.partPath).c_str());
-  // faststart moves the index to the front at finish (one copy of the file) so players and
-  // browsers can start before the whole file has arrived.
+  m.check(avio_open(&m.format->pb, url.c_str(), AVIO_FLAG_WRITE), ("avio_open " + url).c_str());
+  // MP4: faststart moves the index to the front at finish (one copy of the file) so players
+  // and browsers can start before the whole file has arrived. Not fragmented: a run stopped by
+  // SIGINT or SIGTERM finishes the file (apps/cmd_run.cpp); .ts survives even a SIGKILL.
+  // A stream is flushed after every packet, so a player sees each frame when it is encoded.
   AVDictionary* muxOpts = nullptr;
-  av_dict_set(&muxOpts, "movflags", "+faststart", 0);
+  if (muxer == "mp4") av_dict_set(&muxOpts, "movflags", "+faststart", 0);
+  if (stream) m.format->flush_packets = 1;
   ret = avformat_write_header(m.format.get(), &muxOpts);
   av_dict_free(&muxOpts);
   m.check(ret, "avformat_write_header");
@@ -182,7 +189,7 @@ VideoWriter::VideoWriter(const std::string& path, const VideoOptions& options)
 VideoWriter::~VideoWriter() {
   if (impl_ && !impl_->finished) {
     impl_->format.reset();  // closes the file
-    std::remove(impl_->partPath.c_str());
+    if (!impl_->partPath.empty()) std::remove(impl_->partPath.c_str());
   }
 }
 
@@ -209,6 +216,7 @@ void VideoWriter::finish() {
   m.check(av_write_trailer(m.format.get()), "av_write_trailer");
   m.check(avio_closep(&m.format->pb), "avio_closep");
   m.finished = true;
+  if (m.partPath.empty()) return;
   if (std::rename(m.partPath.c_str(), m.path.c_str()) != 0)
     throw Error("video " + m.path + ": cannot rename " + m.partPath + ": " + std::strerror(errno));
 }

@@ -1,5 +1,6 @@
 #pragma once
-/// MP4 video streamed frame by frame through libavcodec/libavformat/libswscale.
+/// Video (MP4, Matroska or MPEG-TS, to a file or a pipe) streamed frame by frame through
+/// libavcodec/libavformat/libswscale.
 #include <memory>
 #include <string>
 
@@ -14,22 +15,26 @@ struct VideoOptions {
   int fps = 30;
   int crf = 23;                     // x264 CRF; mpeg4 fallback uses qscale = crf / 4 clamped to 2..31
   std::string preset = "veryfast";  // x264 preset (ultrafast ~7 ms/720p frame, veryfast ~12 ms)
+  int streamFd = 1;  // the descriptor the path "-" writes to (standard output unless moved)
 };
 
-/// H.264 (libx264) yuv420p in MP4, or MPEG-4 Part 2 when libavcodec lacks libx264 (codecName()
-/// says which). Written to PATH.part and renamed to PATH by finish(), so an interrupted run
-/// leaves no truncated file under the final name. Every FFmpeg call is checked; errors are
-/// dem::Error with the file name and av_strerror's text.
+/// H.264 (libx264) yuv420p, or MPEG-4 Part 2 when libavcodec lacks libx264 (codecName() says
+/// which), in the container the path names (render::videoMuxer: .mp4, .mkv, .ts). A file is
+/// written to PATH.part and renamed to PATH by finish(), so a run that dies leaves no truncated
+/// file under the final name. The path "-" is a live stream: MPEG-TS to options.streamFd, x264
+/// tuned for zero latency (no B-frames or lookahead: each frame leaves as it is drawn), with
+/// its parameter sets repeated at every keyframe so a player can join at any of them. Every
+/// FFmpeg call is checked; errors are dem::Error with the file name and av_strerror's text.
 class VideoWriter {
  public:
   VideoWriter(const std::string& path, const VideoOptions& options);
-  ~VideoWriter();  // without finish(): closes and removes the partial file
+  ~VideoWriter();  // without finish(): closes and removes the partial file (a stream just stops)
   VideoWriter(const VideoWriter&) = delete;
   VideoWriter& operator=(const VideoWriter&) = delete;
 
   /// Converts RGBA to yuv420p and encodes one frame of 1/fps s (size must match the options).
   void addFrame(const Image& image);
-  /// Flushes the encoder (null frame), writes the trailer and renames into place.
+  /// Flushes the encoder (null frame), writes the trailer and renames into place (a file).
   void finish();
   /// "libx264" or "mpeg4 (libx264 not available)".
   const std::string& codecName() const;
