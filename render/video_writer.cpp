@@ -176,10 +176,11 @@ VideoWriter::VideoWriter(const std::string& path, const VideoOptions& options)
   // MP4: faststart moves the index to the front at finish (one copy of the file) so players
   // and browsers can start before the whole file has arrived. Not fragmented: a run stopped by
   // SIGINT or SIGTERM finishes the file (apps/cmd_run.cpp); .ts survives even a SIGKILL.
-  // A stream is flushed after every packet, so a player sees each frame when it is encoded.
+  // MPEG-TS (a stream or a .ts file) is flushed after every packet: a player sees each frame
+  // when it is encoded, and a killed run's PATH.ts.part holds every frame encoded so far.
   AVDictionary* muxOpts = nullptr;
   if (muxer == "mp4") av_dict_set(&muxOpts, "movflags", "+faststart", 0);
-  if (stream) m.format->flush_packets = 1;
+  if (muxer == "mpegts") m.format->flush_packets = 1;
   ret = avformat_write_header(m.format.get(), &muxOpts);
   av_dict_free(&muxOpts);
   m.check(ret, "avformat_write_header");

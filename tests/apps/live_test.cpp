@@ -165,7 +165,7 @@ TEST_CASE("the real-time report says the factor, and by how much a paced run was
   CHECK(dem::app::realTimeFactor(1.0, 0.0) == 0.0);
 }
 
-TEST_CASE("--size auto fills the height of a tall scene and the width of a wide one", "[render][options]") {
+TEST_CASE("size auto fills the height of a tall scene and the width of a wide one", "[render][options]") {
   int w = 0, h = 0;
   dem::render::autoFrameSize(0.3, 1.2, w, h);  // 1:4, the dryer's shape
   CHECK((w == 180 && h == 720));
@@ -183,7 +183,7 @@ TEST_CASE("--size auto fills the height of a tall scene and the width of a wide 
   CHECK((w == 720 && h == 720));
 }
 
-TEST_CASE("--video picks the container from the path and refuses other extensions", "[render][options]") {
+TEST_CASE("the --video path picks the container from the path and refuses other extensions", "[render][options]") {
   using dem::render::videoMuxer;
   CHECK(std::string(videoMuxer("-")) == "mpegts");
   CHECK(std::string(videoMuxer("a/b.mp4")) == "mp4");
@@ -237,7 +237,7 @@ TEST_CASE("dem run --video - streams MPEG-TS on stdout and nothing else; its lin
   // A terminal is refused as the target (no test has one; the check is in validateFrameOptions).
 }
 
-TEST_CASE("--size auto follows the scene: a tall box gets a frame its height fills", "[cli][render]") {
+TEST_CASE("dem run --size auto follows the scene: a tall box gets a frame its height fills", "[cli][render]") {
   const std::string dir = dem::test::scratchDir("live-auto-size");
   // A column 3 cm wide and 12 cm tall: 1:4, so 180 x 720 px.
   std::string tall = kBox;

@@ -119,6 +119,36 @@ TEST_CASE("a short video reopens with the right codec, size, frame count and dur
   CHECK_FALSE(fs::exists(dir / "abandoned.mp4"));
 }
 
+TEST_CASE("Matroska and MPEG-TS follow the extension and decode; a .ts part is playable", "[render][video]") {
+  fs::path dir = freshDir("video-containers");
+  VideoOptions o;
+  o.width = 96;
+  o.height = 64;
+  for (const char* name : {"clip.mkv", "clip.ts", "clip.MP4"}) {
+    const std::string path = (dir / name).string();
+    {
+      VideoWriter video(path, o);
+      for (int k = 0; k < 12; ++k) video.addFrame(pattern(96, 64));
+      video.finish();
+    }
+    INFO(name);
+    const VideoInfo info = probeVideo(path);
+    CHECK(info.frames == 12);
+    CHECK(info.width == 96);
+  }
+  // MPEG-TS needs no trailer: the partial file of a writer that was never finished decodes up
+  // to its last packet (what a SIGKILL leaves; the destructor would remove it, so it is copied).
+  {
+    const std::string path = (dir / "killed.ts").string();
+    VideoWriter video(path, o);
+    for (int k = 0; k < 60; ++k) video.addFrame(pattern(96, 64));
+    fs::copy_file(path + ".part", dir / "copy.ts");
+  }
+  CHECK(probeVideo((dir / "copy.ts").string()).frames > 0);
+  CHECK_FALSE(anyTemporary(dir));
+  CHECK_THROWS_WITH(VideoWriter((dir / "clip.avi").string(), o), Catch::Contains("--video") && Catch::Contains(".avi"));
+}
+
 TEST_CASE("the recorder writes a video of every frame and a PNG every N-th", "[render][recorder]") {
   fs::path dir = freshDir("recorder");
   TinyScene scene;
