@@ -1,7 +1,7 @@
 # dem: the command line. The renderer is a plugin (libdem_render.so, written beside dem) that
 # dem loads only when a command draws, so runs without pictures and the benchmarks do not map
 # OSMesa, libLLVM, libpng or FFmpeg (apps/render_plugin.hpp).
-add_executable(dem main.cpp cmd_run.cpp cmd_bench.cpp cmd_render.cpp cmd_accuracy.cpp cmd_report.cpp cmd_sweep.cpp gnuplot.cpp
+add_executable(dem main.cpp cmd_run.cpp cmd_bench.cpp cmd_render.cpp cmd_accuracy.cpp cmd_report.cpp cmd_sweep.cpp cmd_bench_demos.cpp child_process.cpp gnuplot.cpp
   run_loop.cpp frame_options.cpp render_link.cpp)
 target_include_directories(dem PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dem PRIVATE dem_core dem_render_options dem_flags CLI11::CLI11 fmt::fmt ${CMAKE_DL_LIBS})

@@ -22,6 +22,8 @@
 #include "core/analysis/mixing.hpp"
 #include "core/contact/families.hpp"
 #include "core/error.hpp"
+#include "core/io/files.hpp"
+#include "core/io/json.hpp"
 #include "core/io/measures.hpp"
 #include "core/io/vtk.hpp"
 #include "core/scenes/fidelity.hpp"
@@ -274,6 +276,19 @@ void run(const RunOptions& o) {
               out.c_str(), out.c_str());
   if (frames) frames->printOutputs();
   if (measures) printMeasures(*measures, mixing.get(), out, mixingLost);
+  // What this run cost, for dem bench demos and scripts: run.json beside series.csv.
+  auto n = [](double v) { return jsonNumber(v, 6); };
+  writeFileAtomically(
+      out + "/run.json",
+      fmt::format("{{\"scene\": {}, \"dimension\": {}, \"grains\": {}, \"time_s\": {}, \"simulated_s\": {}, \"steps\": {}, "
+                  "\"dt_s\": {}, \"threads\": {}, \"wall_s\": {}, \"sim_s\": {}, \"draw_s\": {}, \"encode_s\": {}, "
+                  "\"wait_s\": {}, \"steps_per_s\": {}, \"particle_steps_per_s\": {}, \"realtime_factor\": {}, "
+                  "\"paced\": {}, \"interrupted\": {}}}\n",
+                  jsonString(w.spec().name), static_cast<int>(w.spec().simulation.dimension), w.particles().size(), n(w.time()),
+                  n(simulated), steps, n(w.timeStep().dt), w.threads(), n(loopWall), n(simWall),
+                  n(frames ? frames->drawSeconds() : 0.0), n(frames ? frames->encodeSeconds() : 0.0), n(waited),
+                  n(steps / std::max(simWall, 1e-9)), n(particleSteps / std::max(simWall, 1e-9)),
+                  n(simulated / std::max(loopWall, 1e-9)), o.realtime ? "true" : "false", timed.stopSignal ? "true" : "false"));
   if (timed.stopSignal) {
     // Everything above went to its files as at a normal end; the one line comes last.
     std::fflush(stdout);

@@ -5,7 +5,6 @@
 /// run `--point I` each; `--collect DIR` gathers their rows.
 #include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -27,6 +26,7 @@
 
 #include <fmt/format.h>
 
+#include "child_process.hpp"
 #include "commands.hpp"
 #include "core/error.hpp"
 #include "core/scenes/fidelity.hpp"
@@ -34,7 +34,6 @@
 #include "core/scenes/sweep.hpp"
 #include "run_loop.hpp"
 
-extern char** environ;
 
 namespace dem::app {
 
@@ -302,30 +301,7 @@ pid_t launch(const SweepOptions& o, const Sweep& s, std::size_t index, Child& ch
   const std::vector<std::string> args = childArgs(o, s, index, child.runDir);
   const std::string log = child.runDir + "/log.txt";
   std::ofstream(log) << joined(args, " ") << "\n";
-  std::vector<char*> argv;
-  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_APPEND, 0);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  // The child starts with no signal blocked and the default action for SIGINT and SIGTERM.
-  posix_spawnattr_t attr;
-  posix_spawnattr_init(&attr);
-  sigset_t none, stop;
-  sigemptyset(&none);
-  sigemptyset(&stop);
-  sigaddset(&stop, SIGINT);
-  sigaddset(&stop, SIGTERM);
-  posix_spawnattr_setsigmask(&attr, &none);
-  posix_spawnattr_setsigdefault(&attr, &stop);
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, "/proc/self/exe", &actions, &attr, argv.data(), environ);
-  posix_spawnattr_destroy(&attr);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) throw Error(fmt::format("point {}: cannot start dem run: {}", index, std::strerror(rc)));
+  const pid_t pid = spawnSelf(args, log, fmt::format("point {}", index));
   child.start = nowSeconds();
   return pid;
 }

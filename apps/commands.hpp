@@ -35,6 +35,8 @@ class Interrupted : public Error {
 /// kExitUsage (0 for --help), Interrupted exits its exitCode(), any other failure prints "PROGRAM: error: ..." on one line and exits kExitFailure (run_loop.cpp).
 int parseAndRun(CLI::App& app, int argc, char** argv, const char* program);
 
+/// `dem bench demos`: every teaching demo with video, its real-time factor (cmd_bench_demos.cpp).
+void addBenchDemosCommand(CLI::App& bench);
 /// `dem run`, `dem info`: scenes (cmd_run.cpp).
 void addRunCommands(CLI::App& app);
 /// The repeatable `--set KEY=VALUE` of `dem run` and `dem info` (cmd_run.cpp).

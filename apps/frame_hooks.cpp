@@ -5,6 +5,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <future>
+#include <mutex>
+#include <optional>
+#include <thread>
 #include <iterator>
 #include <cstdio>
 #include <filesystem>
@@ -20,6 +27,118 @@
 namespace dem::app {
 
 namespace {
+
+/// Draws and encodes the video's frames on a thread of its own, beside the simulation: the
+/// step loop hands it a copy of the world (WorldFrame) and steps on. At most kQueued copies
+/// wait; past that the loop waits for the worker, so every frame is kept. The Recorder (its GL
+/// context, the encoder) lives and dies on the worker thread. A failure there (a full disk, a
+/// viewer gone from a pipe) comes back as the exception of the next add() or of finish().
+class FrameWorker {
+ public:
+  static constexpr std::size_t kQueued = 2;
+
+  explicit FrameWorker(const render::RecorderOptions& ro) {
+    std::promise<void> ready;
+    std::future<void> started = ready.get_future();
+    thread_ = std::thread([this, ro, &ready]() {
+      try {
+        recorder_ = std::make_unique<render::Recorder>(ro);
+      } catch (...) {
+        ready.set_exception(std::current_exception());
+        return;
+      }
+      ready.set_value();
+      loop();
+    });
+    try {
+      started.get();
+    } catch (...) {
+      thread_.join();
+      throw;  // the options' or the encoder's error, before the run starts
+    }
+  }
+
+  /// Without finish(): drops the frames still queued; the Recorder removes its partial video.
+  ~FrameWorker() {
+    if (!thread_.joinable()) return;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      queue_.clear();
+      closing_ = true;
+    }
+    work_.notify_one();
+    thread_.join();
+  }
+
+  void add(WorldFrame&& frame) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    space_.wait(lock, [&] { return queue_.size() < kQueued || error_; });
+    if (error_) std::rethrow_exception(error_);
+    queue_.push_back(std::move(frame));
+    lock.unlock();
+    work_.notify_one();
+  }
+
+  /// Draws what is queued, closes the video and joins the worker. Idempotent.
+  void finish() {
+    if (thread_.joinable()) {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        finishing_ = closing_ = true;
+      }
+      work_.notify_one();
+      thread_.join();
+    }
+    if (error_) std::rethrow_exception(error_);
+  }
+
+  /// The recorder's totals; complete once finish() returned.
+  const render::RecorderStats& stats() const { return stats_; }
+
+ private:
+  void loop() {
+    for (;;) {
+      std::optional<WorldFrame> f;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        work_.wait(lock, [&] { return !queue_.empty() || closing_; });
+        if (queue_.empty()) break;  // closing, and everything drawn
+        f.emplace(std::move(queue_.front()));
+        queue_.pop_front();
+      }
+      space_.notify_one();
+      try {
+        recorder_->addFrame(f->input());
+      } catch (...) {
+        fail();
+        break;
+      }
+    }
+    try {
+      if (finishing_ && !error_) recorder_->finish();
+    } catch (...) {
+      fail();
+    }
+    stats_ = recorder_->stats();
+    recorder_.reset();  // not finished: the partial video is removed
+  }
+
+  void fail() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    error_ = std::current_exception();
+    queue_.clear();
+    space_.notify_all();
+  }
+
+  std::thread thread_;
+  std::mutex mutex_;
+  std::condition_variable work_, space_;
+  std::deque<WorldFrame> queue_;
+  bool closing_ = false, finishing_ = false;
+  std::exception_ptr error_;
+  std::unique_ptr<render::Recorder> recorder_;  // the worker's only
+  render::RecorderStats stats_;
+};
 
 class RecorderHooks final : public FrameHooks {
  public:
@@ -37,7 +156,7 @@ class RecorderHooks final : public FrameHooks {
     // Default: the whole run in about ten seconds of video.
     interval_ = o.frameInterval > 0.0 ? o.frameInterval : std::max(w.timeStep().dt, (until - w.time()) / (10.0 * o.fps));
     next_ = w.time();
-    if (!o.video.empty() || !o.framesDir.empty()) recorder_ = std::make_unique<render::Recorder>(ro);
+    if (!o.video.empty() || !o.framesDir.empty()) recorder_ = std::make_unique<FrameWorker>(ro);
     if (!o.figuresDir.empty()) {
       prepareOutputDir(o.figuresDir, false, "--figures");
       double release = w.releaseTime();
@@ -60,7 +179,7 @@ class RecorderHooks final : public FrameHooks {
     double t = w.time(), half = 0.5 * w.timeStep().dt;
     if (recorder_ && t + half >= next_) {
       double s = nowSeconds();
-      recorder_->addFrame(WorldFrame(w).input());
+      recorder_->add(WorldFrame(w));
       seconds_ += nowSeconds() - s;
       while (next_ <= t + half) next_ += interval_;
     }
@@ -88,11 +207,21 @@ class RecorderHooks final : public FrameHooks {
 
   double seconds() const override { return seconds_; }
 
+  double drawSeconds() const override {
+    if (!recorder_) return 0.0;
+    const render::RecorderStats& st = recorder_->stats();
+    return (st.total.drawMs + st.total.readbackMs) / 1e3;
+  }
+
+  double encodeSeconds() const override {
+    if (!recorder_) return 0.0;
+    const render::RecorderStats& st = recorder_->stats();
+    return (st.total.encodeMs + st.total.pngMs) / 1e3;
+  }
+
   void printShares(double wall) const override {
     if (!recorder_) return;
-    const render::RecorderStats& st = recorder_->stats();
-    double draw = (st.total.drawMs + st.total.readbackMs) / 1e3, enc = st.total.encodeMs / 1e3 + st.total.pngMs / 1e3;
-    std::printf(", drawing %.0f %%, encoding %.0f %%", 100.0 * draw / wall, 100.0 * enc / wall);
+    std::printf(", drawing %.0f %%, encoding %.0f %%", 100.0 * drawSeconds() / wall, 100.0 * encodeSeconds() / wall);
   }
 
   void printOutputs() const override {
@@ -125,7 +254,8 @@ class RecorderHooks final : public FrameHooks {
 
   FrameOptions o_;
   render::ViewOptions view_;
-  std::unique_ptr<render::Recorder> recorder_, halves_;
+  std::unique_ptr<FrameWorker> recorder_;
+  std::unique_ptr<render::Recorder> halves_;
   double interval_ = 0.0, next_ = 0.0, seconds_ = 0.0;
   std::vector<double> figureTimes_;
   std::size_t nextFigure_ = 0;

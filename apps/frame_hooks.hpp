@@ -38,6 +38,10 @@ class FrameHooks {
   virtual void finish() = 0;
   /// Wall seconds spent drawing and encoding so far.
   virtual double seconds() const = 0;
+  /// Of those, the video's and PNG frames' drawing (with the read-back) and encoding (video
+  /// and PNG), s; the figures are in seconds() only.
+  virtual double drawSeconds() const = 0;
+  virtual double encodeSeconds() const = 0;
   /// Appends ", drawing X %, encoding Y %" to the summary line.
   virtual void printShares(double wall) const = 0;
   /// Prints the paths it wrote.

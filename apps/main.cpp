@@ -17,5 +17,6 @@ int main(int argc, char** argv) {
   bench->require_subcommand(1);
   dem::app::addBenchCommands(*bench);
   dem::app::addBenchRenderCommands(*bench);
+  dem::app::addBenchDemosCommand(*bench);
   return dem::app::parseAndRun(app, argc, argv, "dem");
 }

@@ -1,7 +1,9 @@
 #pragma once
-/// The read-only view of a World that the renderer draws: pointers into its SoA columns, and
-/// the positions (decoded from fixed point) and radii (from the packed records) copied into
-/// buffers this object owns.
+/// A copy of what the renderer draws of a World: positions (decoded from fixed point), radii
+/// (from the packed records), tags, ids, velocities and the walls, owned by this object, so a
+/// frame can be drawn on another thread while the world steps on.
+#include <algorithm>
+#include <cstdint>
 #include <vector>
 
 #include "core/world.hpp"
@@ -9,7 +11,7 @@
 
 namespace dem::app {
 
-/// A frame of the world as it is now; valid while this object lives and the world does not step.
+/// The world as it was when this was made; movable, independent of the world afterwards.
 class WorldFrame {
  public:
   explicit WorldFrame(const World& w) {
@@ -20,30 +22,52 @@ class WorldFrame {
       x_[i] = p.px(i); y_[i] = p.py(i); z_[i] = p.pz(i);
       radius_[i] = p.rec[i].radius;
     }
-    f_.spheres.x = x_.data();
-    f_.spheres.y = y_.data();
-    f_.spheres.z = z_.data();
-    f_.spheres.radius = radius_.data();
-    f_.spheres.tag = p.tag.data();
-    f_.spheres.id = p.id.data();
-    f_.spheres.vx = p.vx.data();
-    f_.spheres.vy = p.vy.data();
-    f_.spheres.vz = p.vz.data();
-    f_.spheres.count = n;
-    f_.walls = w.walls();
-    f_.bounds = w.bounds();
-    f_.time = w.time();
-    f_.releaseTime = w.releaseTime();
-    f_.batches = std::max(1, w.batchCount());
+    tag_.assign(p.tag.begin(), p.tag.begin() + static_cast<std::ptrdiff_t>(n));
+    id_.assign(p.id.begin(), p.id.begin() + static_cast<std::ptrdiff_t>(n));
+    vx_.assign(p.vx.begin(), p.vx.begin() + static_cast<std::ptrdiff_t>(n));
+    vy_.assign(p.vy.begin(), p.vy.begin() + static_cast<std::ptrdiff_t>(n));
+    vz_.assign(p.vz.begin(), p.vz.begin() + static_cast<std::ptrdiff_t>(n));
+    walls_.assign(w.walls().begin(), w.walls().end());
+    bounds_ = w.bounds();
+    time_ = w.time();
+    releaseTime_ = w.releaseTime();
+    batches_ = std::max(1, w.batchCount());
   }
-  WorldFrame(const WorldFrame&) = delete;
-  WorldFrame& operator=(const WorldFrame&) = delete;
-  const render::FrameInput& input() const { return f_; }
+  WorldFrame(WorldFrame&&) = default;
+  WorldFrame& operator=(WorldFrame&&) = default;
+
+  /// The renderer's view of this copy (valid while it lives and is not moved).
+  render::FrameInput input() const {
+    render::FrameInput f;
+    f.spheres.x = x_.data();
+    f.spheres.y = y_.data();
+    f.spheres.z = z_.data();
+    f.spheres.radius = radius_.data();
+    f.spheres.tag = tag_.data();
+    f.spheres.id = id_.data();
+    f.spheres.vx = vx_.data();
+    f.spheres.vy = vy_.data();
+    f.spheres.vz = vz_.data();
+    f.spheres.count = x_.size();
+    f.walls = walls_;
+    f.bounds = bounds_;
+    f.time = time_;
+    f.releaseTime = releaseTime_;
+    f.batches = batches_;
+    return f;
+  }
+  /// s, the simulated time of the copy.
+  double time() const { return time_; }
 
  private:
-  std::vector<double> x_, y_, z_;
+  std::vector<double> x_, y_, z_, vx_, vy_, vz_;
   std::vector<float> radius_;
-  render::FrameInput f_;
+  std::vector<std::int16_t> tag_;
+  std::vector<std::uint32_t> id_;
+  std::vector<Wall> walls_;
+  Eigen::AlignedBox3d bounds_;
+  double time_ = 0.0, releaseTime_ = 0.0;
+  int batches_ = 1;
 };
 
 }  // namespace dem::app

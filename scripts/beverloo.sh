@@ -37,6 +37,7 @@ done
 # Fits on the rates of the runs that did not jam: n free, then n = 3/2 (Beverloo in 2D).
 fit=$(gnuplot 2>&1 <<GP
 set datafile separator ","
+set fit quiet nolog
 d = $d
 C = 1e5; k = 1.5; n = 1.5
 f(x) = C * (x - k * d)**n
