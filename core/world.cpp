@@ -193,7 +193,12 @@ void World::setup() {
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     anyDamping = anyDamping || wallCoeff_[w].muN > 0.0f || wallCoeff_[w].alpha > 0.0f;
     anyFriction = anyFriction || walls_[w].material.friction > 0.0;
-    anyMoving = anyMoving || walls_[w].velocity.norm() > 0.0;
+    anyMoving = anyMoving || walls_[w].velocity.norm() > 0.0 || walls_[w].angularVelocity.norm() > 0.0;
+    // Disks turn about z only: a turn about another axis would take a wall out of their plane.
+    const Eigen::Vector3d& om = walls_[w].angularVelocity;
+    if (sim.dimension == Dimension::Two && (om.x() != 0.0 || om.y() != 0.0))
+      throw Error(fmt::format("wall '{}': angular_velocity = [{}, {}, {}] rad/s: in 2D (dimension = 2) a wall may turn about z "
+                              "only", walls_[w].name, om.x(), om.y(), om.z()));
   }
   if (spec_.release.action == ReleaseSpec::Action::Move) anyMoving = true;
   release_ = Release(spec_.release, walls_);
@@ -233,6 +238,7 @@ void World::setup() {
   cellSize_ = 2.0f * maxRadius_ + skin_;
   emitters_ = Emitters(spec_.emitters, g.density, sim.dimension == Dimension::Two, sim.seed);
   wallDisp0_.assign(walls_.size() * 3, 0.0);
+  wallAngle0_.assign(walls_.size(), 0.0);
   setThreads(sim.threads);
   if (sim.fp64) kernel_ = KernelKind::ScalarFp64;
   refreshWallKernels();
@@ -375,8 +381,10 @@ void World::rebuild() {
       if (!removeFlags_[i]) survivors.push_back(static_cast<std::uint32_t>(i));
   }
   grid_.sortParticles(p_, cellSize_, spec_.simulation.dimension, order);
-  for (std::size_t w = 0; w < walls_.size(); ++w)
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
     for (int a = 0; a < 3; ++a) wallDisp0_[3 * w + a] = walls_[w].displacement[a];
+    wallAngle0_[w] = walls_[w].angle;
+  }
   grid_.buildNeighbors(p_, cellSize_, skin_, spec_.simulation.dimension, list_);
   // The positions in the tightest frame over them (the finer the quantum, the finer the
   // records' neighbour differences).
@@ -546,17 +554,28 @@ StepStatus World::step() {
   // largest step (no reference positions kept: 12 bytes a grain less).
   moved_ += k.kickDrift(c);
 
-  // Moving walls.
+  // Moving walls: translation, and the turn as |omega| t from the step count (no sum of
+  // increments). How far a wall's surface can have gone since the build: its translation plus,
+  // where the shape turns, the arc (angle since the build) x (its farthest point from the axis).
   double maxWallDisp = 0.0;
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     Wall& wall = walls_[w];
+    WallKernel& kernel = wallKernels_[w];
     if (wall.velocity.squaredNorm() > 0.0) {
       wall.displacement += dt * wall.velocity;
-      for (int a = 0; a < 3; ++a) wallKernels_[w].disp[a] = wall.displacement[a];
+      for (int a = 0; a < 3; ++a) kernel.disp[a] = wall.displacement[a];
     }
     Eigen::Vector3d moved(wall.displacement[0] - wallDisp0_[3 * w], wall.displacement[1] - wallDisp0_[3 * w + 1],
                           wall.displacement[2] - wallDisp0_[3 * w + 2]);
-    maxWallDisp = std::max(maxWallDisp, moved.norm());
+    double reach = moved.norm();
+    if (kernel.rotating) {
+      wall.angle = wall.angularVelocity.norm() * (static_cast<double>(steps_ + 1) * dt);
+      if (kernel.turns) {
+        setWallAngle(kernel, wall.angle);
+        reach += (wall.angle - wallAngle0_[w]) * kernel.sweep;
+      }
+    }
+    maxWallDisp = std::max(maxWallDisp, reach);
   }
   time_ += dt;
   ++steps_;
@@ -647,6 +666,14 @@ Eigen::AlignedBox3d World::bounds() const {
       }
     } else if (const auto* cy = std::get_if<Cylinder>(&w.shape)) {
       box.extend(cy->a); box.extend(cy->b);
+      // A drum holds its grains: the camera frames its shell (the end circles' boxes: radius
+      // sqrt(1 - n_a^2) on axis a).
+      if (cy->inside && (cy->b - cy->a).norm() > 0.0) {
+        const Eigen::Vector3d n = (cy->b - cy->a).normalized();
+        Eigen::Vector3d half;
+        for (int a = 0; a < 3; ++a) half[a] = cy->radius * std::sqrt(std::max(0.0, 1.0 - n[a] * n[a]));
+        for (const Eigen::Vector3d& e : {cy->a, cy->b}) { box.extend(e - half); box.extend(e + half); }
+      }
     } else if (const auto* pl = std::get_if<Plane>(&w.shape)) {
       box.extend(pl->point);
     }

@@ -204,6 +204,7 @@ class World {
   std::vector<std::uint16_t> wallIndex_;
   Column<float> wsx_, wsy_, wsz_;
   std::vector<double> wallDisp0_;  // wall displacement at the last rebuild, 3 per wall
+  std::vector<double> wallAngle0_;  // rad, wall angle at the last rebuild
   std::vector<std::uint8_t> removeFlags_;
   std::vector<ForceTotals> partials_;
 

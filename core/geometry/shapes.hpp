@@ -1,7 +1,9 @@
 #pragma once
 /// Wall and obstacle shapes: plain data, set up once from a scene (Eigen is fine here,
 /// never in kernels). Coordinates: y is up (gravity -y), x across the width, z the depth.
+#include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <variant>
 #include <vector>
@@ -29,11 +31,14 @@ struct Prism {
   double z1 = std::numeric_limits<double>::infinity();   // m
 };
 
-/// A solid cylinder from a to b.
+/// A solid cylinder from a to b, or with `inside` a hollow one: the solid is everything
+/// outside the radius between the two end planes through a and b (a drum's shell, open at
+/// both ends: grains live inside, the drum's ends are separate walls).
 struct Cylinder {
   Eigen::Vector3d a{0, 0, 0};  // m, centre of one end cap
   Eigen::Vector3d b{0, 0, 1};  // m, centre of the other
   double radius = 0.01;        // m
+  bool inside = false;         // hollow: grains inside, the shell around them
 };
 
 /// Any wall or obstacle shape.
@@ -51,14 +56,49 @@ struct WallMaterial {
   double friction = 0.0;  // Coulomb coefficient, dimensionless
 };
 
-/// A wall or obstacle in the world: its shape at rest, where it has moved, and how fast.
+/// A wall or obstacle in the world: its shape at rest, where it has moved and turned, and how
+/// fast. A point x of the shape at rest is at pivot + displacement + R (x - pivot) now, R the
+/// turn by `angle` about angularVelocity's direction.
 struct Wall {
   std::string name;
   Shape shape;
   WallMaterial material;
   Eigen::Vector3d velocity{0, 0, 0};      // m/s
   Eigen::Vector3d displacement{0, 0, 0};  // m, translation of the shape since t = 0
+  Eigen::Vector3d angularVelocity{0, 0, 0};  // rad/s, about the pivot (which moves with the displacement)
+  std::optional<Eigen::Vector3d> pivot;      // m, at rest; unset: wallPivot's default for the shape
+  double angle = 0.0;                     // rad, turned since t = 0: |angularVelocity| t (from the step count)
   bool active = true;                     // false once removed (the opened bottom)
 };
+
+/// The point wall w turns about, at rest: its pivot if given, else a cylinder's axis midpoint,
+/// a prism polygon's centroid at mid-depth (z = 0 when the depth is unbounded), a plane's point.
+inline Eigen::Vector3d wallPivot(const Wall& w) {
+  if (w.pivot) return *w.pivot;
+  if (const auto* cy = std::get_if<Cylinder>(&w.shape)) return 0.5 * (cy->a + cy->b);
+  if (const auto* pl = std::get_if<Plane>(&w.shape)) return pl->point;
+  const Prism& pr = std::get<Prism>(w.shape);
+  double area = 0.0, cx = 0.0, cy = 0.0;
+  const std::size_t m = pr.polygon.size();
+  for (std::size_t k = 0; k < m; ++k) {
+    const Eigen::Vector2d& a = pr.polygon[k];
+    const Eigen::Vector2d& b = pr.polygon[(k + 1) % m];
+    const double cross = a.x() * b.y() - b.x() * a.y();
+    area += cross;
+    cx += (a.x() + b.x()) * cross;
+    cy += (a.y() + b.y()) * cross;
+  }
+  const double z = std::isfinite(pr.z0) && std::isfinite(pr.z1) ? 0.5 * (pr.z0 + pr.z1) : 0.0;
+  if (area == 0.0) return {m ? pr.polygon[0].x() : 0.0, m ? pr.polygon[0].y() : 0.0, z};  // degenerate: refused later
+  return {cx / (3.0 * area), cy / (3.0 * area), z};
+}
+
+/// Wall w's turn now (rest frame to world): `angle` about angularVelocity's direction; the
+/// identity for a wall that does not turn.
+inline Eigen::Matrix3d wallRotation(const Wall& w) {
+  const double rate = w.angularVelocity.norm();
+  if (!(rate > 0.0)) return Eigen::Matrix3d::Identity();
+  return Eigen::AngleAxisd(w.angle, w.angularVelocity / rate).toRotationMatrix();
+}
 
 }  // namespace dem

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include <fmt/format.h>
 
@@ -90,6 +91,16 @@ SurfaceDistance cylinderDistance(const WallKernel& w, double cx, double cy, doub
   double ux = 0, uy = 0, uz = 0;  // unit radial direction
   if (rho > 0.0) { ux = ax / rho; uy = ay / rho; uz = az / rho; }
   else { ux = w.u[0]; uy = w.u[1]; uz = w.u[2]; }
+  if (w.inside) {
+    // Between the end planes (every h in 2D) the shell is rad - rho away, towards the axis;
+    // beyond an end the nearest solid point is on the shell's end face (rho >= rad: straight
+    // along the axis) or its rim.
+    if (!capsMatter || (h >= 0.0 && h <= len)) return {rad - rho, -ux, -uy, -uz};
+    double hq = std::clamp(h, 0.0, len);
+    double rq = std::max(rho, rad);
+    return fromVector(cx - (w.p[0] + hq * w.n[0] + rq * ux), cy - (w.p[1] + hq * w.n[1] + rq * uy),
+                      cz - (w.p[2] + hq * w.n[2] + rq * uz));
+  }
   bool insideAxial = !capsMatter || (h > 0.0 && h < len);
   if (rho < rad && insideAxial) {
     double best = rad - rho;
@@ -106,6 +117,72 @@ SurfaceDistance cylinderDistance(const WallKernel& w, double cx, double cy, doub
   double qy = w.p[1] + hq * w.n[1] + rq * uy;
   double qz = w.p[2] + hq * w.n[2] + rq * uz;
   return fromVector(cx - qx, cy - qy, cz - qz);
+}
+
+// The turn of a wall with an angular velocity: whether its shape is invariant under it, the
+// sweep (for the rebuild trigger) and a box around every orientation.
+void setTurn(WallKernel& w, const Wall& wall) {
+  const Eigen::Vector3d omega = wall.angularVelocity;
+  const double rate = omega.norm();
+  if (!(rate > 0.0)) return;
+  const Eigen::Vector3d axis = omega / rate, pivot = wallPivot(wall);
+  w.rotating = true;
+  set3(w.omega, omega); set3(w.axis, axis); set3(w.pivot, pivot);
+  setWallAngle(w, wall.angle);
+  const Eigen::Vector3d n(w.n[0], w.n[1], w.n[2]);
+  const bool alongNormal = axis.cross(n).norm() <= 1e-12;
+  const std::string what = fmt::format("wall '{}': angular_velocity = [{}, {}, {}] rad/s", wall.name, omega.x(), omega.y(), omega.z());
+  if (w.kind == WallKernel::Kind::Plane && w.unbounded) {
+    // Spinning about its normal leaves an unbounded plane where it is (a turntable); about any
+    // other axis its far parts would sweep without bound.
+    if (!alongNormal) throw Error(fmt::format("{} turns an unbounded plane about an axis other than its normal [{}, {}, {}]: "
+                                              "give it half_size", what, n.x(), n.y(), n.z()));
+    return;
+  }
+  if (w.kind == WallKernel::Kind::Cylinder) {
+    const Eigen::Vector3d a(w.p[0], w.p[1], w.p[2]), off = pivot - a;
+    const bool onAxis = (off - off.dot(n) * n).norm() <= 1e-12 * (1.0 + a.norm() + w.hu + w.hv);
+    if (alongNormal && onAxis) return;  // spins about its own axis: the same shape at every angle
+    if (w.inside)
+      throw Error(fmt::format("{}: an inside cylinder may only spin about its own axis (angular_velocity along b - a, "
+                              "pivot on the axis)", what));
+  }
+  // The rest box's corners bound the shape; the farthest from the axis sets the sweep, the
+  // farthest from the pivot the box of every orientation. A prism of unbounded depth may turn
+  // about z (its z extent does not change).
+  const bool zAxis = axis.x() == 0.0 && axis.y() == 0.0;
+  double sweep = 0.0, reach = 0.0;
+  Eigen::Vector3d lo(w.lo[0], w.lo[1], w.lo[2]), hi(w.hi[0], w.hi[1], w.hi[2]);
+  if (w.kind == WallKernel::Kind::Plane) {
+    // A rectangle: its four corners (planes keep an infinite box; they are never culled).
+    lo = hi = Eigen::Vector3d(w.p[0], w.p[1], w.p[2]);
+    for (double su : {-1.0, 1.0})
+      for (double sv : {-1.0, 1.0})
+        for (int a = 0; a < 3; ++a) {
+          const double c = w.p[a] + su * w.hu * w.u[a] + sv * w.hv * w.v[a];
+          lo[a] = std::min(lo[a], c); hi[a] = std::max(hi[a], c);
+        }
+  }
+  const bool depthless = !std::isfinite(lo.z()) || !std::isfinite(hi.z());
+  if (!std::isfinite(lo.x()) || !std::isfinite(hi.x()) || !std::isfinite(lo.y()) || !std::isfinite(hi.y()) ||
+      (depthless && !zAxis))
+    throw Error(fmt::format("{} turns a shape no finite box bounds (only an unbounded plane about its normal and a prism "
+                            "of unbounded depth about z may turn so)", what));
+  for (int k = 0; k < 8; ++k) {
+    Eigen::Vector3d c((k & 1) ? hi.x() : lo.x(), (k & 2) ? hi.y() : lo.y(), (k & 4) ? hi.z() : lo.z());
+    if (depthless) c.z() = pivot.z();
+    const Eigen::Vector3d d = c - pivot;
+    sweep = std::max(sweep, (d - d.dot(axis) * axis).norm());
+    reach = std::max(reach, d.norm());
+  }
+  w.turns = true;
+  w.sweep = sweep * (1.0 + 1e-12);
+  if (w.kind == WallKernel::Kind::Plane) return;
+  for (int a = 0; a < 3; ++a) {
+    if (depthless && a == 2) continue;
+    w.lo[a] = pivot[a] - reach * (1.0 + 1e-12);
+    w.hi[a] = pivot[a] + reach * (1.0 + 1e-12);
+  }
 }
 
 }  // namespace
@@ -164,14 +241,40 @@ WallKernel makeWallKernel(const Wall& wall, const ContactCoefficients& coeff) {
     Eigen::Vector3d n = axis.normalized();
     set3(w.p, cy.a); set3(w.n, n); set3(w.u, n.unitOrthogonal());
     w.hu = axis.norm(); w.hv = cy.radius;
+    w.inside = cy.inside;
     for (int a = 0; a < 3; ++a) {
       w.lo[a] = std::min(cy.a[a], cy.b[a]) - cy.radius;
       w.hi[a] = std::max(cy.a[a], cy.b[a]) + cy.radius;
+      // Hollow: the solid holds every point outside the radius between the end planes, so the
+      // box is that slab, bounded only on the axis the cylinder's axis lies along. (The outer
+      // box a, b +- radius would let the rebuild cull a grain that went through the shell:
+      // inside the solid, beyond the box.) Grains in the drum all test the shell anyway.
+      if (cy.inside && !(n[(a + 1) % 3] == 0.0 && n[(a + 2) % 3] == 0.0)) { w.lo[a] = -kInf; w.hi[a] = kInf; }
+      else if (cy.inside) { w.lo[a] = std::min(cy.a[a], cy.b[a]); w.hi[a] = std::max(cy.a[a], cy.b[a]); }
     }
     w.depthFree = true;
     w.boxBounds2D = n.x() == 0.0 && n.y() == 0.0;  // infinite along its axis in 2D
   }
+  setTurn(w, wall);
   return w;
+}
+
+void setWallAngle(WallKernel& w, double angle) {
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(angle, Eigen::Vector3d(w.axis[0], w.axis[1], w.axis[2])).toRotationMatrix();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) w.rot[3 * i + j] = r(i, j);
+}
+
+SurfaceDistance turnedDistance(const WallKernel& w, double cx, double cy, double cz, DepthMode depth, double cutoff) {
+  // x_rest = pivot + rot^T (c - pivot); a turn keeps distances, so the cutoff holds as it is.
+  const double* r = w.rot;
+  const double dx = cx - w.pivot[0], dy = cy - w.pivot[1], dz = cz - w.pivot[2];
+  const double rx = w.pivot[0] + (r[0] * dx + r[3] * dy + r[6] * dz);
+  const double ry = w.pivot[1] + (r[1] * dx + r[4] * dy + r[7] * dz);
+  const double rz = w.pivot[2] + (r[2] * dx + r[5] * dy + r[8] * dz);
+  const SurfaceDistance s = solidDistance(w, rx, ry, rz, depth, cutoff);
+  return {s.dist, r[0] * s.nx + r[1] * s.ny + r[2] * s.nz, r[3] * s.nx + r[4] * s.ny + r[5] * s.nz,
+          r[6] * s.nx + r[7] * s.ny + r[8] * s.nz};
 }
 
 SurfaceDistance solidDistance(const WallKernel& w, double cx, double cy, double cz, DepthMode depth, double cutoff) {

@@ -34,21 +34,47 @@ struct WallKernel {
   // Prism: polygon vertices (x, y pairs) and outward edge normals with offsets; z range.
   std::vector<double> vx, vy, enx, eny, eoff;
   double z0 = 0, z1 = 0;
-  // Axis-aligned box around the solid at rest (infinite where it is unbounded): what boxGap
-  // measures against. In DepthMode::Ignore (2D) prisms and cylinders lose their depth: a
-  // prism's xy box still bounds it, a cylinder's only when its axis is z.
+  // Axis-aligned box around the solid at rest (infinite where it is unbounded; for a turning
+  // wall around every orientation): what boxGap measures against. In DepthMode::Ignore (2D)
+  // prisms and cylinders lose their depth: a prism's xy box still bounds it, a cylinder's only
+  // when its axis is z. An inside cylinder's solid reaches out without end: only its end
+  // planes bound it, on the axis that its own axis lies along.
   double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
   bool depthFree = false;   // the shape ignores z in DepthMode::Ignore (prisms, cylinders)
   bool boxBounds2D = true;  // then its xy box still bounds it
   bool unbounded = false;   // a plane without rim (infinite half sizes)
   double disp[3] = {0, 0, 0};   // m, current translation
   double vel[3] = {0, 0, 0};    // m/s
+  // Cylinder with `inside`: the solid is outside the radius between the end planes (a drum).
+  bool inside = false;
+  // Turning walls (angular velocity omega != 0): the surface velocity at a contact point x is
+  // vel + omega x (x - pivot - disp). `turns` when the shape is not invariant under the turn
+  // (everything but a cylinder spinning about its own axis with the pivot on it, or an
+  // unbounded plane about its normal): then a distance takes the point into the rest frame
+  // (rot^T about the pivot) and turns the normal back, and lo/hi enclose every orientation.
+  bool rotating = false;
+  bool turns = false;
+  double omega[3] = {0, 0, 0};  // rad/s
+  double axis[3] = {0, 0, 1};   // unit, omega's direction
+  double pivot[3] = {0, 0, 0};  // m, at rest
+  double rot[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};  // rest frame to world at the current angle, row-major
+  double sweep = 0.0;  // m, the farthest a point of the rest box lies from the turning axis (turns only)
   ContactCoefficients coeff;
 };
 
-/// Builds the kernel form of a wall; throws dem::Error naming the wall on a bad shape
-/// (non-convex or clockwise polygon, zero normal, non-positive radius).
+/// Builds the kernel form of a wall at its displacement and angle; throws dem::Error naming
+/// the wall on a bad shape (non-convex or clockwise polygon, zero normal, non-positive radius)
+/// or a turn no finite box bounds (an unbounded plane about another axis than its normal, an
+/// inside cylinder about another axis than its own).
 WallKernel makeWallKernel(const Wall& wall, const ContactCoefficients& coeff);
+
+/// Sets a turning wall's rotation to `angle` (rad) about its axis: the same matrix
+/// makeWallKernel builds from Wall::angle (wallRotation).
+void setWallAngle(WallKernel& w, double angle);
+
+/// Distance from point c (already shifted by -disp) to a turning wall: c taken into the rest
+/// frame about the pivot, the normal turned back.
+SurfaceDistance turnedDistance(const WallKernel& w, double cx, double cy, double cz, DepthMode depth, double cutoff);
 
 /// Distance from point c (in the wall's rest frame) to a bounded plane, a prism or a cylinder:
 /// the out-of-line part of surfaceDistance.
@@ -64,10 +90,12 @@ inline SurfaceDistance surfaceDistance(const WallKernel& w, double cx, double cy
                                        double cutoff = std::numeric_limits<double>::infinity()) {
   // Move the point into the wall's rest frame instead of moving the wall.
   cx -= w.disp[0]; cy -= w.disp[1]; cz -= w.disp[2];
+  // (An unbounded plane never turns: one may only spin about its normal, which leaves it as it is.)
   if (w.kind == WallKernel::Kind::Plane && w.unbounded) {
     double s = (cx - w.p[0]) * w.n[0] + (cy - w.p[1]) * w.n[1] + (cz - w.p[2]) * w.n[2];
     return {s, w.n[0], w.n[1], w.n[2]};
   }
+  if (w.turns) return turnedDistance(w, cx, cy, cz, depth, cutoff);
   return solidDistance(w, cx, cy, cz, depth, cutoff);
 }
 

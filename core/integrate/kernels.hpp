@@ -391,11 +391,22 @@ inline void addWalls(StepContext& c, std::size_t g, float dt, ForceTotals& acc) 
       sx = R(c.wsx[s]); sy = R(c.wsy[s]); sz = R(c.wsz[s]);
     }
     R bx = fx, by = fy, bz = fz;
+    // The wall's surface velocity under the grain: its translation, plus omega x (x - pivot now)
+    // at the surface point x = c - dist n for a turning wall (in double, as the geometry).
+    double vwx = w.vel[0], vwy = w.vel[1], vwz = w.vel[2];
+    if (w.rotating) {
+      const double ax = xi - sd.dist * sd.nx - (w.pivot[0] + w.disp[0]);
+      const double ay = yi - sd.dist * sd.ny - (w.pivot[1] + w.disp[1]);
+      const double az = zi - sd.dist * sd.nz - (w.pivot[2] + w.disp[2]);
+      vwx += w.omega[1] * az - w.omega[2] * ay;
+      vwy += w.omega[2] * ax - w.omega[0] * az;
+      vwz += w.omega[0] * ay - w.omega[1] * ax;
+    }
     // Each wall has a law of its own (a wall is a flat body: R* = r_i, m* = m_i).
     withLaw(w.coeff.law, [&](auto law) {
       contactForce<decltype(law), E, R>(w.coeff, R(dt), mEff, overlap, ri, nx, ny, nz,
-                                        vxi - static_cast<R>(w.vel[0]), vyi - static_cast<R>(w.vel[1]),
-                                        vzi - static_cast<R>(w.vel[2]), qx, qy, qz, sx, sy, sz, fx, fy, fz, tx, ty, tz);
+                                        vxi - static_cast<R>(vwx), vyi - static_cast<R>(vwy),
+                                        vzi - static_cast<R>(vwz), qx, qy, qz, sx, sy, sz, fx, fy, fz, tx, ty, tz);
     });
     if constexpr (E.has(Effect::Friction)) { c.wsx[s] = static_cast<float>(sx); c.wsy[s] = static_cast<float>(sy); c.wsz[s] = static_cast<float>(sz); }
     acc.wallForce[0] += static_cast<double>(fx - bx);

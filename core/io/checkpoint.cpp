@@ -26,8 +26,9 @@ namespace {
 // candidates are stored instead of the positions at the last build, '5' since radius and 1/m
 // live in the records only, '6' since positions are fixed point (quanta in the records), '7'
 // since the list stores no neighbour counts, '8' since tags are 16-bit, '9' since exit records
-// carry the exit's x and the grain's mass.
-constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '9'};
+// carry the exit's x and the grain's mass, 'A' since walls turn (each wall's angle and the
+// angles at the last build).
+constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', 'A'};
 
 class Writer {
  public:
@@ -106,11 +107,13 @@ void World::writeCheckpoint(const std::string& path) const {
     w.vec(exits_);
     w.vec(exited_);
     w.vec(wallDisp0_);
+    w.vec(wallAngle0_);
     std::uint64_t nw = walls_.size();
     w.pod(nw);
     for (const Wall& wall : walls_) {
       w.pod(wall.active);
       for (int a = 0; a < 3; ++a) { w.pod(wall.velocity[a]); w.pod(wall.displacement[a]); }
+      w.pod(wall.angle);
     }
     std::uint64_t n = p_.size();
     w.pod(n);
@@ -162,12 +165,16 @@ World World::readCheckpoint(const std::string& path) {
   r.vec(w.exited_);
   r.vec(w.wallDisp0_);
   if (w.wallDisp0_.size() != 3 * w.walls_.size()) throw Error(fmt::format("{}: checkpoint is corrupt (wall displacements)", path));
+  r.vec(w.wallAngle0_);
+  if (w.wallAngle0_.size() != w.walls_.size()) throw Error(fmt::format("{}: checkpoint is corrupt (wall angles)", path));
   std::uint64_t nw = 0;
   r.pod(nw);
   if (nw != w.walls_.size()) throw Error(fmt::format("{}: checkpoint has {} walls, its scene {}", path, nw, w.walls_.size()));
   for (Wall& wall : w.walls_) {
     r.flag(wall.active);
     for (int a = 0; a < 3; ++a) { r.pod(wall.velocity[a]); r.pod(wall.displacement[a]); }
+    r.pod(wall.angle);
+    if (!std::isfinite(wall.angle)) throw Error(fmt::format("{}: checkpoint is corrupt (wall '{}' angle {})", path, wall.name, wall.angle));
   }
   std::uint64_t n = 0;
   r.pod(n);

@@ -214,8 +214,15 @@ void parseWall(const Fields& f, const WallDefaults& defaults, std::vector<Wall>&
   w.name = f.string("name", fmt::format("wall{}", walls.size()));
   w.material = wallMaterial(f, defaults);
   w.velocity = f.vec3("velocity", Eigen::Vector3d::Zero());
+  // A turn about the pivot (the pivot moves with the wall); its default depends on the shape
+  // (wallPivot), resolved where the wall is built.
+  w.angularVelocity = f.vec3("angular_velocity", Eigen::Vector3d::Zero());
+  if (f.has("pivot")) w.pivot = f.vec3("pivot");
+  if (f.has("inside") && type != "cylinder")
+    f.fail("inside", fmt::format("applies to cylinders only (a hollow drum's shell), not to a {}", type.empty() ? "wall without type" : type));
   const std::initializer_list<std::string_view> kCommon = {"type", "name", "kn", "ks", "damping", "restitution", "friction",
-                                                           "velocity", "model", "young_modulus", "poisson_ratio"};
+                                                           "velocity", "angular_velocity", "pivot", "model", "young_modulus",
+                                                           "poisson_ratio"};
   auto allow = [&](std::initializer_list<std::string_view> extra) {
     std::vector<std::string_view> all(kCommon);
     all.insert(all.end(), extra.begin(), extra.end());
@@ -260,11 +267,12 @@ void parseWall(const Fields& f, const WallDefaults& defaults, std::vector<Wall>&
     w.shape = pr;
     walls.push_back(w);
   } else if (type == "cylinder") {
-    allow({"a", "b", "radius"});
+    allow({"a", "b", "radius", "inside"});
     Cylinder c;
     c.a = f.vec3("a");
     c.b = f.vec3("b");
     c.radius = f.positive("radius", 0.0);
+    c.inside = f.boolean("inside", false);
     w.shape = c;
     walls.push_back(w);
   } else if (type == "lozenge_array") {

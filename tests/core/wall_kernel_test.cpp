@@ -1,6 +1,7 @@
 // Sphere against prisms, planes and cylinders: face, edge and vertex contacts.
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <random>
 #include <string>
 #include <vector>
@@ -23,10 +24,10 @@ WallKernel lozenge(double a) {
   return makeWallKernel(w, {});
 }
 
-void checkNormal(const SurfaceDistance& d, double nx, double ny, double nz) {
-  CHECK(d.nx == Approx(nx).margin(1e-12));
-  CHECK(d.ny == Approx(ny).margin(1e-12));
-  CHECK(d.nz == Approx(nz).margin(1e-12));
+void checkNormal(const SurfaceDistance& d, double nx, double ny, double nz, double margin = 1e-12) {
+  CHECK(d.nx == Approx(nx).margin(margin));
+  CHECK(d.ny == Approx(ny).margin(margin));
+  CHECK(d.nz == Approx(nz).margin(margin));
 }
 
 }  // namespace
@@ -174,12 +175,40 @@ TEST_CASE("wall culls are exact: the box gap bounds the distance, the cutoff kee
   post.name = "post";
   post.shape = Cylinder{{0.0, 0.0, 0.0}, {0.0, 0.0, 0.04}, 0.01};
   walls.push_back(makeWallKernel(post, {}));
+  // Hollow drums (their solid reaches out without end) and turning walls (their box holds every
+  // orientation), about z and about a tilted axis (3D only: in 2D walls turn about z).
+  Wall drum;
+  drum.name = "drum";
+  drum.shape = Cylinder{{0.0, 0.0, -0.03}, {0.0, 0.0, 0.03}, 0.04, true};
+  walls.push_back(makeWallKernel(drum, {}));
+  Wall slantedDrum;
+  slantedDrum.name = "slanted drum";
+  slantedDrum.shape = Cylinder{{-0.01, 0.0, -0.03}, {0.01, 0.01, 0.03}, 0.03, true};
+  walls.push_back(makeWallKernel(slantedDrum, {}));
+  Wall paddle;
+  paddle.name = "paddle";
+  paddle.shape = Prism{{{-0.01, -0.002}, {0.03, -0.002}, {0.03, 0.003}, {-0.01, 0.003}}, -0.01, 0.01};
+  paddle.angularVelocity = {0.0, 0.0, 3.0};
+  paddle.pivot = Eigen::Vector3d(0.0, 0.001, 0.0);
+  paddle.angle = 0.7;
+  walls.push_back(makeWallKernel(paddle, {}));
+  Wall tumbler = paddle;
+  tumbler.name = "tumbler";
+  tumbler.angularVelocity = {0.3, -0.5, 2.0};
+  tumbler.angle = 2.1;
+  walls.push_back(makeWallKernel(tumbler, {}));
+  Wall flap = rim;
+  flap.name = "flap";
+  flap.angularVelocity = {1.0, 0.0, 0.2};
+  flap.angle = 0.9;
+  walls.push_back(makeWallKernel(flap, {}));
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-0.06, 0.06);
   int culled[2] = {0, 0}, early = 0;
   for (WallKernel& w : walls) {
     w.disp[0] = 0.003; w.disp[1] = -0.002; w.disp[2] = 0.001;
     for (DepthMode depth : {DepthMode::Use, DepthMode::Ignore}) {
+      if (depth == DepthMode::Ignore && w.depthFree && w.rotating && (w.axis[0] != 0.0 || w.axis[1] != 0.0)) continue;
       for (int k = 0; k < 4000; ++k) {
         double x = u(rng), y = u(rng), z = u(rng);
         SurfaceDistance exact = surfaceDistance(w, x, y, z, depth);
@@ -237,7 +266,7 @@ TEST_CASE("wall bins: a grain's bin keeps every wall candidate of the full searc
   // wall and over the walls of the grain's bin must give the same candidates in the same order,
   // for points inside the binned box and outside it, with walls displaced since (or at) the
   // rebuild, in 3D and 2D depth modes.
-  std::vector<Wall> shapes(10);
+  std::vector<Wall> shapes(13);
   shapes[0].shape = Prism{{{0, -0.025}, {0.025, 0}, {0, 0.025}, {-0.025, 0}}, 0.0, 0.04};
   shapes[1].shape = Prism{{{-0.01, -0.02}, {0.02, -0.01}, {0.01, 0.02}}};  // through all z
   shapes[2].shape = Plane{{0.01, 0.02, 0.0}, Eigen::Vector3d(0.3, 1.0, 0.2), Eigen::Vector3d(1, 0, 0), 0.02, 0.01};
@@ -249,6 +278,14 @@ TEST_CASE("wall bins: a grain's bin keeps every wall candidate of the full searc
   shapes[8].shape = Prism{{{0.04, 0.04}, {0.05, 0.04}, {0.05, 0.05}}, -0.01, 0.01};
   shapes[9].shape = Prism{{{-0.04, -0.05}, {-0.03, -0.05}, {-0.03, -0.04}}, 0.0, 0.01};
   shapes[9].active = false;
+  // A drum, and turning walls (about z: the one turn 2D allows; a plate about a tilted axis).
+  shapes[10].shape = Cylinder{{0.0, 0.0, -0.03}, {0.0, 0.0, 0.03}, 0.045, true};
+  shapes[11].shape = Prism{{{-0.01, -0.002}, {0.04, -0.002}, {0.04, 0.003}, {-0.01, 0.003}}, -0.02, 0.02};
+  shapes[11].angularVelocity = {0.0, 0.0, -4.0};
+  shapes[11].angle = 1.3;
+  shapes[12].shape = Plane{{0.02, -0.02, 0.0}, Eigen::Vector3d(0.0, 1.0, 0.0), Eigen::Vector3d(1, 0, 0), 0.02, 0.01};
+  shapes[12].angularVelocity = {2.0, 0.0, 1.0};
+  shapes[12].angle = 0.4;
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-0.08, 0.08), s(-0.004, 0.004), f(0.4, 1.0);
   const double reach = 0.007;
@@ -301,4 +338,194 @@ TEST_CASE("wall bins: a grain's bin keeps every wall candidate of the full searc
   // Not vacuous: candidates were found, and the bins spared most of the tests.
   CHECK(kept > 10000);
   CHECK(tested < full / 2);
+}
+
+namespace {
+
+WallKernel kernelOf(const Wall& w) { return makeWallKernel(w, {}); }
+
+// A triangle prism's polygon turned by theta about (px, py) in the xy plane.
+std::vector<Eigen::Vector2d> turned(const std::vector<Eigen::Vector2d>& poly, double theta, double px, double py) {
+  std::vector<Eigen::Vector2d> out;
+  const double c = std::cos(theta), s = std::sin(theta);
+  for (const Eigen::Vector2d& v : poly) {
+    const double dx = v.x() - px, dy = v.y() - py;
+    out.emplace_back(px + c * dx - s * dy, py + s * dx + c * dy);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("turning prism: its distance at an angle is the hand-turned prism's, normal turned", "[geometry][turn]") {
+  // About z: a prism turned about z is a prism of the turned polygon. Checked over random points
+  // near it (faces, edges, vertices, inside), with a translation on top of the turn.
+  const std::vector<Eigen::Vector2d> poly = {{-0.01, -0.004}, {0.03, -0.002}, {0.01, 0.012}};
+  const double theta = 0.83, px = 0.004, py = -0.001;
+  Wall paddle;
+  paddle.name = "paddle";
+  paddle.shape = Prism{poly, -0.01, 0.015};
+  paddle.angularVelocity = {0.0, 0.0, 5.0};
+  paddle.pivot = Eigen::Vector3d(px, py, 0.002);
+  paddle.angle = theta;
+  paddle.displacement = {0.003, -0.002, 0.001};
+  Wall hand;
+  hand.name = "hand";
+  hand.shape = Prism{turned(poly, theta, px, py), -0.01, 0.015};
+  hand.displacement = paddle.displacement;
+  const WallKernel w = kernelOf(paddle), h = kernelOf(hand);
+  REQUIRE(w.turns);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-0.04, 0.05);
+  double worst = 0.0;
+  for (int k = 0; k < 5000; ++k) {
+    const double x = u(rng), y = u(rng), z = u(rng);
+    for (DepthMode depth : {DepthMode::Use, DepthMode::Ignore}) {
+      const SurfaceDistance a = surfaceDistance(w, x, y, z, depth), b = surfaceDistance(h, x, y, z, depth);
+      worst = std::max(worst, std::abs(a.dist - b.dist));
+      REQUIRE(a.dist == Approx(b.dist).margin(1e-12));
+      // The normal of a point 1e-5 m off the surface carries the turn's rounding (~1e-18 m) / 1e-5 m.
+      checkNormal(a, b.nx, b.ny, b.nz, 1e-9);
+    }
+  }
+  CHECK(worst < 1e-12);
+  // About x by a quarter turn: a box's image is the box with (y, z) - pivot sent to (-z, y).
+  Wall block;
+  block.name = "block";
+  block.shape = Prism{{{0.0, 0.0}, {0.02, 0.0}, {0.02, 0.01}, {0.0, 0.01}}, 0.0, 0.03};
+  block.angularVelocity = {-2.0, 0.0, 0.0};  // about -x: the angle turns the other way
+  block.pivot = Eigen::Vector3d(0.0, 0.005, 0.01);
+  block.angle = -std::numbers::pi / 2;  // a quarter turn about +x
+  const WallKernel b = kernelOf(block);
+  // y in [0, 0.01], z in [0, 0.03] -> y' = 0.005 - (z - 0.01) in [-0.015, 0.015], z' = 0.01 + (y - 0.005) in [0.005, 0.015].
+  Wall image;
+  image.name = "image";
+  image.shape = Prism{{{0.0, -0.015}, {0.02, -0.015}, {0.02, 0.015}, {0.0, 0.015}}, 0.005, 0.015};
+  const WallKernel im = kernelOf(image);
+  for (int k = 0; k < 5000; ++k) {
+    const double x = u(rng), y = u(rng), z = u(rng);
+    const SurfaceDistance a = surfaceDistance(b, x, y, z, DepthMode::Use), c = surfaceDistance(im, x, y, z, DepthMode::Use);
+    REQUIRE(a.dist == Approx(c.dist).margin(1e-12));
+    checkNormal(a, c.nx, c.ny, c.nz, 1e-9);
+  }
+  // The face above the image's top (z' = 0.015) has normal +z: the rest face y = 0.01's +y, turned.
+  const SurfaceDistance top = surfaceDistance(b, 0.01, 0.0, 0.02, DepthMode::Use);
+  CHECK(top.dist == Approx(0.005).margin(1e-12));
+  checkNormal(top, 0, 0, 1);
+}
+
+TEST_CASE("invariant turns: a cylinder about its axis, a plane about its normal, keep their distances", "[geometry][turn]") {
+  Wall still;
+  still.name = "rod";
+  still.shape = Cylinder{{0.01, -0.02, 0.0}, {0.03, 0.01, 0.05}, 0.012};
+  Wall spun = still;
+  spun.angularVelocity = 7.0 * (Eigen::Vector3d(0.03, 0.01, 0.05) - Eigen::Vector3d(0.01, -0.02, 0.0)).normalized();
+  spun.angle = 2.345;
+  const WallKernel a = kernelOf(still), b = kernelOf(spun);
+  CHECK(b.rotating);
+  CHECK_FALSE(b.turns);
+  CHECK(b.lo[0] == a.lo[0]);
+  CHECK(b.hi[2] == a.hi[2]);
+  Wall drum;
+  drum.name = "drum";
+  drum.shape = Cylinder{{0.0, 0.0, -0.02}, {0.0, 0.0, 0.02}, 0.1, true};
+  Wall spunDrum = drum;
+  spunDrum.angularVelocity = {0.0, 0.0, -1.5};
+  spunDrum.angle = 0.3;
+  const WallKernel c = kernelOf(drum), d = kernelOf(spunDrum);
+  CHECK_FALSE(d.turns);
+  Wall table;
+  table.name = "table";
+  table.shape = Plane{{0.0, 0.0, 0.0}, Eigen::Vector3d(0.0, 1.0, 0.0)};
+  Wall spunTable = table;
+  spunTable.angularVelocity = {0.0, 3.0, 0.0};
+  spunTable.angle = 1.1;
+  const WallKernel e = kernelOf(table), f = kernelOf(spunTable);
+  CHECK_FALSE(f.turns);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-0.12, 0.12);
+  for (int k = 0; k < 2000; ++k) {
+    const double x = u(rng), y = u(rng), z = u(rng);
+    for (DepthMode depth : {DepthMode::Use, DepthMode::Ignore}) {
+      for (auto [p, q] : {std::pair{&a, &b}, std::pair{&c, &d}, std::pair{&e, &f}}) {
+        const SurfaceDistance s0 = surfaceDistance(*p, x, y, z, depth), s1 = surfaceDistance(*q, x, y, z, depth);
+        // Identical, not close: the same code path as a still wall.
+        REQUIRE(s0.dist == s1.dist);
+        REQUIRE(s0.nx == s1.nx);
+        REQUIRE(s0.ny == s1.ny);
+        REQUIRE(s0.nz == s1.nz);
+      }
+    }
+  }
+  // Off the axis the pivot makes the cylinder orbit: it turns.
+  spun.pivot = Eigen::Vector3d(0.0, 0.0, 0.0);
+  CHECK(kernelOf(spun).turns);
+}
+
+TEST_CASE("turns no finite box bounds are refused with the wall named", "[geometry][turn]") {
+  Wall table;
+  table.name = "table";
+  table.shape = Plane{{0.0, 0.0, 0.0}, Eigen::Vector3d(0.0, 1.0, 0.0)};
+  table.angularVelocity = {1.0, 0.0, 0.0};
+  CHECK_THROWS_WITH(kernelOf(table), Catch::Contains("'table'") && Catch::Contains("angular_velocity") &&
+                                         Catch::Contains("other than its normal"));
+  Wall drum;
+  drum.name = "drum";
+  drum.shape = Cylinder{{0.0, 0.0, -0.02}, {0.0, 0.0, 0.02}, 0.1, true};
+  drum.angularVelocity = {0.0, 1.0, 0.0};
+  CHECK_THROWS_WITH(kernelOf(drum), Catch::Contains("'drum'") && Catch::Contains("own axis"));
+  Wall column;
+  column.name = "column";
+  column.shape = Prism{{{0.0, 0.0}, {0.02, 0.0}, {0.0, 0.02}}};  // unbounded depth
+  column.angularVelocity = {0.0, 0.0, 2.0};
+  CHECK(kernelOf(column).turns);  // about z: fine
+  column.angularVelocity = {0.0, 1.0, 2.0};
+  CHECK_THROWS_WITH(kernelOf(column), Catch::Contains("'column'") && Catch::Contains("no finite box"));
+}
+
+TEST_CASE("default pivots: cylinder axis midpoint, prism centroid at mid-depth, plane point", "[geometry][turn]") {
+  Wall w;
+  w.shape = Cylinder{{0.0, 0.0, -0.02}, {0.02, 0.04, 0.02}, 0.1};
+  CHECK((wallPivot(w) - Eigen::Vector3d(0.01, 0.02, 0.0)).norm() < 1e-15);
+  w.shape = Prism{{{0.0, 0.0}, {0.03, 0.0}, {0.0, 0.03}}, 0.01, 0.05};
+  CHECK((wallPivot(w) - Eigen::Vector3d(0.01, 0.01, 0.03)).norm() < 1e-15);
+  w.shape = Prism{{{0.0, 0.0}, {0.03, 0.0}, {0.03, 0.01}, {0.0, 0.01}}};
+  CHECK((wallPivot(w) - Eigen::Vector3d(0.015, 0.005, 0.0)).norm() < 1e-15);
+  w.shape = Plane{{0.1, 0.2, 0.3}, Eigen::Vector3d(0.0, 1.0, 0.0)};
+  CHECK((wallPivot(w) - Eigen::Vector3d(0.1, 0.2, 0.3)).norm() == 0.0);
+  w.pivot = Eigen::Vector3d(1.0, 2.0, 3.0);
+  CHECK((wallPivot(w) - Eigen::Vector3d(1.0, 2.0, 3.0)).norm() == 0.0);
+}
+
+TEST_CASE("hollow cylinder: distance inside, normal towards the axis, ends and the 2D circle", "[geometry][drum]") {
+  Wall drum;
+  drum.name = "drum";
+  const double R = 0.1;
+  drum.shape = Cylinder{{0.0, 0.0, -0.02}, {0.0, 0.0, 0.02}, R, true};
+  const WallKernel w = kernelOf(drum);
+  // Inside at radius 0.06 along (0.6, -0.8): the shell is 0.04 away, the normal points at the axis.
+  SurfaceDistance in = surfaceDistance(w, 0.036, -0.048, 0.01, DepthMode::Use);
+  CHECK(in.dist == Approx(0.04).epsilon(1e-12));
+  checkNormal(in, -0.6, 0.8, 0.0);
+  // Through the shell (radius 0.103): 3 mm deep, pushed back in.
+  SurfaceDistance out = surfaceDistance(w, 0.0, -0.103, 0.0, DepthMode::Use);
+  CHECK(out.dist == Approx(-0.003).epsilon(1e-12));
+  checkNormal(out, 0.0, 1.0, 0.0);
+  // Beyond an end (no caps): inside the radius only the rim is near; outside it the shell's end face.
+  SurfaceDistance rim = surfaceDistance(w, 0.0, -0.097, 0.024, DepthMode::Use);
+  CHECK(rim.dist == Approx(0.005).epsilon(1e-12));
+  checkNormal(rim, 0.0, 0.6, 0.8);
+  SurfaceDistance face = surfaceDistance(w, 0.0, -0.15, -0.023, DepthMode::Use);
+  CHECK(face.dist == Approx(0.003).epsilon(1e-12));
+  checkNormal(face, 0.0, 0.0, -1.0);
+  CHECK(surfaceDistance(w, 0.0, 0.0, 0.5, DepthMode::Use).dist == Approx(std::hypot(R, 0.48)).epsilon(1e-12));
+  // 2D: a circle at every z.
+  SurfaceDistance flat = surfaceDistance(w, 0.036, -0.048, 3.0, DepthMode::Ignore);
+  CHECK(flat.dist == Approx(0.04).epsilon(1e-12));
+  checkNormal(flat, -0.6, 0.8, 0.0);
+  // Its box is the slab between the end planes: no gap anywhere inside it (a grain that went
+  // through the shell is still measured), the axial gap beyond it.
+  CHECK(boxGap(w, 5.0, -7.0, 0.0, DepthMode::Use) == 0.0);
+  CHECK(boxGap(w, 0.0, 0.0, 0.05, DepthMode::Use) == Approx(0.03));
+  CHECK(boxGap(w, 5.0, -7.0, 0.5, DepthMode::Ignore) == 0.0);
 }
