@@ -13,7 +13,7 @@ enum class Effect : std::uint32_t {
   NormalDamping = 1u << 1,  ///< the viscous term of Eq. 3 (mu_n > 0 or restitution < 1)
   Friction = 1u << 2,       ///< Eq. 4: tangential history, Coulomb cap and rotation (friction > 0)
   Planar2D = 1u << 3,       ///< disks: motion confined to the xy plane (dimension = 2)
-  MovingWalls = 1u << 4,    ///< some wall has a velocity (the metering bottom)
+  MovingWalls = 1u << 4,    ///< some wall has a velocity (the metering bottom) or turns
 };
 
 /// A set of effects, usable as a template argument.
