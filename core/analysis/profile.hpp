@@ -27,8 +27,9 @@ PositionHistogram histogramX(const Particles& p, double x0, double x1, int bins)
 std::vector<double> binomialHalf(int n);
 
 /// The front of a bed spreading towards +x: the x (m) of the grain that only a fraction
-/// `beyond` of the grains lie past (centre plus radius), so that a few grains bounced away do
-/// not set the runout. NaN without grains.
-double frontX(const Particles& p, double beyond = 0.005);
+/// `beyond` of the grains lie past (centre plus radius), so that the few grains that bounce or
+/// roll away (spheres without rolling resistance: about 1 % of a collapsed column) do not set
+/// the runout. NaN without grains.
+double frontX(const Particles& p, double beyond = 0.02);
 
 }  // namespace dem
