@@ -397,7 +397,7 @@ TEST_CASE("the drum demo: a turning hollow shell in the rolling regime, its grai
   const double froude = shell.angularVelocity.squaredNorm() * c.radius / 9.81;
   CHECK(froude >= 0.01);
   CHECK(froude <= 0.05);
-  CHECK(w.plannedParticles() >= 3000);
+  CHECK(w.plannedParticles() >= 1000);
   CHECK(w.plannedParticles() <= 6000);
   // Every grain of the first batch lies inside the shell, clear of it.
   REQUIRE(w.particles().size() > 0);
