@@ -29,6 +29,7 @@ struct BenchOptions {
   int repeat = 3;
   double settle = 0.05;
   double friction = 0.0;
+  double rollingFriction = 0.0;
   std::string kernel = "simd";
   bool json = false;
   std::string expectHash;
@@ -104,7 +105,8 @@ World settledPack(const BenchOptions& o, std::size_t n, double& settleWall) {
   std::string file;
   if (!o.cache.empty()) {
     std::filesystem::create_directories(o.cache);
-    file = fmt::format("{}/pack_n{}_mu{}_t{}.ckpt", o.cache, n, o.friction, o.settle);
+    file = o.rollingFriction > 0.0 ? fmt::format("{}/pack_n{}_mu{}_mr{}_t{}.ckpt", o.cache, n, o.friction, o.rollingFriction, o.settle)
+                                   : fmt::format("{}/pack_n{}_mu{}_t{}.ckpt", o.cache, n, o.friction, o.settle);
     if (std::filesystem::exists(file)) {
       try {
         settleWall = 0;
@@ -118,6 +120,7 @@ World settledPack(const BenchOptions& o, std::size_t n, double& settleWall) {
   PackingOptions po;
   po.particles = n;
   po.friction = o.friction;
+  po.rollingFriction = o.rollingFriction;
   World w(packingScene(po));
   w.setThreads(o.threads);
   // Settle: the grains drop from a loose lattice and come to rest under gravity.
@@ -164,17 +167,17 @@ void benchPack(const BenchOptions& o) {
   PackResult r = runPack(o, o.n);
   if (o.json) {
     std::printf("{\"bench\": \"pack\", \"particles\": %zu, \"steps\": %d, \"repeat\": %d, \"threads\": %d, \"threads_used\": %d, \"kernel\": \"%s\", "
-                "\"arch\": \"%s\", \"friction\": %g, \"dt\": %g, \"particle_steps_per_s\": %.6g, \"ns_per_contact\": %.4g, "
+                "\"arch\": \"%s\", \"friction\": %g, \"rolling_friction\": %g, \"dt\": %g, \"particle_steps_per_s\": %.6g, \"ns_per_contact\": %.4g, "
                 "\"contacts_per_particle\": %.3f, \"bytes_per_particle\": %.1f, \"bytes_by_part\": %s, \"peak_rss_per_particle\": %.1f, \"startup_rss_mb\": %.1f, "
                 "\"rebuilds\": %llu, \"settle_s\": %g, \"settle_wall_s\": %.2f, \"state_hash\": \"%s\"}\n",
-                r.particles, o.steps, o.repeat, r.threads, r.threadsUsed, o.kernel.c_str(), archName(), o.friction, r.dt, r.pps,
+                r.particles, o.steps, o.repeat, r.threads, r.threadsUsed, o.kernel.c_str(), archName(), o.friction, o.rollingFriction, r.dt, r.pps,
                 r.nsPerContact, r.contactsPerParticle, r.bytesPerParticle, partsJson(r.parts, static_cast<double>(r.particles)).c_str(),
                 r.rssPerParticle, startupRssBytes() / 1048576.0, static_cast<unsigned long long>(r.rebuilds), o.settle, r.settleWall, r.hash.c_str());
   } else {
     std::printf("build: kernel %s, arch %s, %d threads (%d used at this size)\n", o.kernel.c_str(), archName(), r.threads,
                 r.threadsUsed);
-    std::printf("pack: %zu grains, friction %g, %d steps x %d repeats (min), dt %g s\n", r.particles, o.friction, o.steps,
-                o.repeat, r.dt);
+    std::printf("pack: %zu grains, friction %g, rolling friction %g, %d steps x %d repeats (min), dt %g s\n", r.particles,
+                o.friction, o.rollingFriction, o.steps, o.repeat, r.dt);
     std::printf("  %.4g particle-steps/s, %.3g ns per contact, %.2f contacts per particle, %.0f bytes per particle "
                 "(peak RSS %.0f, of which %.0f MB at start-up)\n",
                 r.pps, r.nsPerContact, r.contactsPerParticle, r.bytesPerParticle, r.rssPerParticle,
@@ -218,6 +221,8 @@ void addCommon(CLI::App* p, const std::shared_ptr<BenchOptions>& o) {
   p->add_option("--repeat", o->repeat, "Repeats (the minimum is reported)")->check(CLI::PositiveNumber);
   p->add_option("--settle", o->settle, "Simulated settling time before timing, s")->check(CLI::NonNegativeNumber);
   p->add_option("--friction", o->friction, "Coulomb friction (> 0 runs the history kernel)")->check(CLI::NonNegativeNumber);
+  p->add_option("--rolling-friction", o->rollingFriction, "Rolling friction mu_r, grains and walls (> 0 runs the rolling-resistance kernel; needs --friction > 0)")
+      ->check(CLI::NonNegativeNumber);
   p->add_option("--cache", o->cache, "Folder for settled checkpoints, reused when present");
   p->add_option("--kernel", o->kernel, "Force kernel: simd (default), scalar (the reference) or fp64 (the scalar kernel in double)")
       ->check(CLI::IsMember({"simd", "scalar", "fp64"}));

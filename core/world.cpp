@@ -88,6 +88,12 @@ void World::setup() {
       throw Error(fmt::format("particle[{}].tag must be in [{}, {}], got {}", k, kTagMin, kTagMax, q.tag));
     if (sim.dimension == Dimension::Two && (q.z != 0.0 || q.vz != 0.0))
       throw Error(fmt::format("particle[{}]: a 2D scene needs z = 0 and vz = 0", k));
+    if (sim.dimension == Dimension::Two && (q.wx != 0.0 || q.wy != 0.0))
+      throw Error(fmt::format("particle[{}].angular_velocity = ({}, {}, {}) rad/s: a 2D disk turns about z only", k, q.wx,
+                              q.wy, q.wz));
+    for (double x : {q.wx, q.wy, q.wz})
+      if (!std::isfinite(x))
+        throw Error(fmt::format("particle[{}].angular_velocity = ({}, {}, {}) rad/s must be finite", k, q.wx, q.wy, q.wz));
     // Far coordinates would hang the set-up (the fixed-point frame and the cell grid span every
     // grain) long before they resolve a contact.
     for (double x : {q.x, q.y, q.z})
@@ -196,6 +202,24 @@ void World::setup() {
     anyMoving = anyMoving || walls_[w].velocity.norm() > 0.0;
   }
   if (spec_.release.action == ReleaseSpec::Action::Move) anyMoving = true;
+  // Rolling resistance brakes the spins, which exist only with friction: refused without it
+  // (the first field that asks for it is named), not made to imply spin columns.
+  std::string rollingBy = g.rollingFriction > 0.0 ? "grain.rolling_friction" : "";
+  double rollingValue = g.rollingFriction;
+  for (std::size_t w = 0; w < walls_.size() && rollingBy.empty(); ++w)
+    if (walls_[w].material.rollingFriction > 0.0) {
+      rollingBy = fmt::format("wall '{}' rolling_friction", walls_[w].name);
+      rollingValue = walls_[w].material.rollingFriction;
+    }
+  if (!rollingBy.empty() && !anyFriction)
+    throw Error(fmt::format("{} = {} needs friction: grain.friction and every wall's friction are 0, so grains do not "
+                            "turn and there is no rolling to resist", rollingBy, rollingValue));
+  for (std::size_t k = 0; k < spec_.particles.size() && !anyFriction; ++k) {
+    const ParticleInit& q = spec_.particles[k];
+    if (q.wx != 0.0 || q.wy != 0.0 || q.wz != 0.0)
+      throw Error(fmt::format("particle[{}].angular_velocity = ({}, {}, {}) rad/s needs friction: without it grains "
+                              "have no spin", k, q.wx, q.wy, q.wz));
+  }
   release_ = Release(spec_.release, walls_);
   if (walls_.size() > 65535) throw Error(fmt::format("scene has {} walls; at most 65535", walls_.size()));
 
@@ -224,6 +248,7 @@ void World::setup() {
   if (sim.gravity.norm() > 0.0) effects_ = effects_.with(Effect::Gravity);
   if (anyDamping) effects_ = effects_.with(Effect::NormalDamping);
   if (anyFriction) effects_ = effects_.with(Effect::Friction);
+  if (!rollingBy.empty()) effects_ = effects_.with(Effect::RollingResistance);
   if (sim.dimension == Dimension::Two) effects_ = effects_.with(Effect::Planar2D);
   if (anyMoving) effects_ = effects_.with(Effect::MovingWalls);
 

@@ -30,6 +30,7 @@ struct ContactCoefficients {
   float muN = 0.0f;      // 1/s, normal viscous coefficient of Eq. 3
   float muS = 0.0f;      // 1/s, tangential viscous coefficient of Eq. 4
   float friction = 0.0f; // Coulomb mu (every law)
+  float rolling = 0.0f;  // rolling friction mu_r (every law; Effect::RollingResistance), dimensionless
   // LinearPair: the dashpot is pairDamping * sqrt(m_eff) = 2 zeta sqrt(k m_eff), N s/m.
   float pairDamping = 0.0f;  // 2 zeta sqrt(kn), sqrt(N/m)
   // HertzMindlin: F_n = hertzK a delta - alpha sqrt(m_eff hertzK a) v_n with the contact

@@ -14,6 +14,9 @@ enum class Effect : std::uint32_t {
   Friction = 1u << 2,       ///< Eq. 4: tangential history, Coulomb cap and rotation (friction > 0)
   Planar2D = 1u << 3,       ///< disks: motion confined to the xy plane (dimension = 2)
   MovingWalls = 1u << 4,    ///< some wall has a velocity (the metering bottom)
+  /// A rolling-resistance torque (rolling_friction > 0; only with Friction, whose spins it
+  /// brakes): docs/MODEL.md, Rolling resistance.
+  RollingResistance = 1u << 5,
 };
 
 /// A set of effects, usable as a template argument.
@@ -25,9 +28,22 @@ struct EffectSet {
 };
 
 /// Bits that select a kernel specialisation (MovingWalls only changes wall data, not code).
-inline constexpr std::uint32_t kKernelEffectMask = 0xF;
-/// Number of kernel specialisations (every combination of the kernel bits is built).
-inline constexpr std::size_t kKernelVariants = 16;
+inline constexpr std::uint32_t kKernelEffectMask = 0xF | static_cast<std::uint32_t>(Effect::RollingResistance);
+/// Number of kernel table entries: the four low bits, times RollingResistance (entry bit 4).
+inline constexpr std::size_t kKernelVariants = 32;
+
+/// The table entry of a set's kernel bits: bits 0-3 as they are, RollingResistance as bit 4.
+constexpr std::size_t kernelIndex(EffectSet set) {
+  return (set.bits & 0xFu) | (set.has(Effect::RollingResistance) ? 16u : 0u);
+}
+/// The kernel bits of table entry `index` (kernelIndex's inverse). An entry with the rolling
+/// bit but no Friction cannot occur (the scene refuses it); it names the variant without the
+/// rolling bit, so no kernel is built for it.
+constexpr std::uint32_t kernelBits(std::size_t index) {
+  const std::uint32_t low = static_cast<std::uint32_t>(index) & 0xFu;
+  const bool rolling = (index & 16u) != 0 && (low & static_cast<std::uint32_t>(Effect::Friction)) != 0;
+  return low | (rolling ? static_cast<std::uint32_t>(Effect::RollingResistance) : 0u);
+}
 
 /// Names of the effects in a set, in bit order ("gravity", "normal_damping", ...).
 std::vector<std::string> effectNames(EffectSet set);

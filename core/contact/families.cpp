@@ -22,7 +22,7 @@ FamilyInput grainFamilyInput(const GrainSpec& g) {
   FamilyInput in;
   in.hertzMindlin = g.model == ContactModel::HertzMindlin;
   in.kn = g.kn; in.ks = g.ks; in.muN = g.muN; in.muS = g.muS;
-  in.restitution = g.restitution; in.friction = g.friction;
+  in.restitution = g.restitution; in.friction = g.friction; in.rolling = g.rollingFriction;
   in.young = g.youngModulus; in.poisson = g.poissonRatio;
   in.otherYoung = g.youngModulus; in.otherPoisson = g.poissonRatio;
   return in;
@@ -32,7 +32,7 @@ FamilyInput wallFamilyInput(const GrainSpec& g, const WallMaterial& m, const Wal
   FamilyInput in;
   in.hertzMindlin = m.hertzMindlin;
   in.kn = m.kn; in.ks = m.ks; in.muN = m.damping; in.muS = d.muS;
-  in.restitution = m.restitution; in.friction = m.friction;
+  in.restitution = m.restitution; in.friction = m.friction; in.rolling = m.rollingFriction;
   in.young = g.youngModulus; in.poisson = g.poissonRatio;
   in.otherYoung = m.youngModulus; in.otherPoisson = m.poissonRatio;
   return in;
@@ -58,9 +58,11 @@ Family deriveFamily(const FamilyInput& in, const FamilyReference& ref, double so
   const double e = in.restitution;
   if (e >= 0.0 && !(e > 0.0 && e <= 1.0)) throw Error(fmt::format("{}restitution must be in (0, 1], got {}", field, e));
   requireNonNegative(in.friction, field + "friction");
+  requireNonNegative(in.rolling, field + "rolling_friction");
   const double m = reducedMass(ref);
   Family f;
   f.k.friction = static_cast<float>(in.friction);
+  f.k.rolling = static_cast<float>(in.rolling);
   if (!in.hertzMindlin) {
     requirePositive(in.kn, field + "kn");
     requireNonNegative(in.ks, field + "ks");

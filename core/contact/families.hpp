@@ -18,6 +18,7 @@ struct FamilyInput {
   // Both laws.
   double restitution = -1.0;   // (0, 1]; < 0: not given
   double friction = 0.0;
+  double rolling = 0.0;        // rolling friction mu_r (dimensionless)
   // Hertz-Mindlin inputs: the grain's material and the partner's (a grain, or a wall; a wall
   // of modulus 0 is rigid).
   double young = 0.0, poisson = 0.3;

@@ -49,6 +49,7 @@ struct WallMaterial {
   double damping = 0.0;   // mu_n, 1/s (Eq. 3 coefficient); ignored when restitution is set
   double restitution = -1.0;  // (0, 1] sets mu_n from the grain mass; < 0: use damping
   double friction = 0.0;  // Coulomb coefficient, dimensionless
+  double rollingFriction = 0.0;  // rolling friction mu_r, dimensionless
 };
 
 /// A wall or obstacle in the world: its shape at rest, where it has moved, and how fast.

@@ -8,7 +8,7 @@ namespace dem {
 const KernelEntry& kernelFor(EffectSet set, KernelKind kind, LawKind law) {
   const LawTable& t = withLaw(law, [](auto l) -> const LawTable& { return lawTable<decltype(l)>(); });
   const auto& table = kind == KernelKind::Simd ? t.simd : kind == KernelKind::ScalarFp64 ? t.fp64 : t.scalar;
-  return table[set.bits & kKernelEffectMask];
+  return table[kernelIndex(set)];
 }
 
 }  // namespace dem

@@ -30,16 +30,19 @@ namespace dem::detail {
 template <class Law, std::uint32_t Bits, KernelKind K>
 constexpr KernelEntry entry() {
   constexpr EffectSet e{Bits};
-  if constexpr (K == KernelKind::Simd) return {&kickDrift<e>, &computeForcesSimd<Law, e>};
-  else if constexpr (K == KernelKind::ScalarFp64) return {&kickDrift<e>, &computeForces<Law, e, double>};
-  else return {&kickDrift<e>, &computeForces<Law, e, float>};
+  // The drift does not read the rolling bit: its variants share the drift without it.
+  constexpr EffectSet d{Bits & ~static_cast<std::uint32_t>(Effect::RollingResistance)};
+  if constexpr (K == KernelKind::Simd) return {&kickDrift<d>, &computeForcesSimd<Law, e>};
+  else if constexpr (K == KernelKind::ScalarFp64) return {&kickDrift<d>, &computeForces<Law, e, double>};
+  else return {&kickDrift<d>, &computeForces<Law, e, float>};
 }
 template <class Law, KernelKind K, std::size_t... I>
 constexpr std::array<KernelEntry, sizeof...(I)> makeTable(std::index_sequence<I...>) {
-  return {entry<Law, static_cast<std::uint32_t>(I), K>()...};
+  return {entry<Law, kernelBits(I), K>()...};
 }
 }  // namespace dem::detail
-/// Defines lawTable<Law>: every combination of the kernel bits, both kernel kinds.
+/// Defines lawTable<Law>: every combination of the kernel bits that can occur (rolling
+/// resistance only with friction: 24 variants), every kernel kind.
 #define DEM_LAW_TABLE(Law)                                                                         \
   template <>                                                                                      \
   const LawTable& lawTable<Law>() {                                                                \

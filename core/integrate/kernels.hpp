@@ -346,6 +346,43 @@ inline T contactForce(const ContactCoefficients& k, T dt, T mEff, T overlap, T r
   return fn;
 }
 
+/// The fraction of the relative rolling velocity one contact's rolling torque may remove in a
+/// step (docs/MODEL.md, Rolling resistance). 1 would stop a lone contact's relative spin in one
+/// step; with N contacts on a grain the capped torques act as a viscous coupling whose explicit
+/// step is stable while about N kRollingStop / 2 < 1 (Gershgorin on the pair Laplacian, equal
+/// grains), so 1/4 keeps an fcc grain's 12 neighbours (eigenvalue 8 of the weighted Laplacian)
+/// stable and cannot reverse a lone contact's relative rotation.
+inline constexpr float kRollingStop = 0.25f;
+
+/// Rolling resistance of one contact on particle i (Effect::RollingResistance): a constant
+/// torque mu_r R_eff |F_n| against the relative angular velocity w_r = w_i - w_j (Ai, Chen,
+/// Rotter & Ooi 2011, model type A), capped so that it removes at most kRollingStop of w_r in
+/// one step with the pair's rotational inertia: |M| = min(mu_r R_eff |F_n|, kRollingStop |w_r|
+/// / (dt (1/I_i + 1/I_j))). w_r whole, its twist about n included (LIGGGHTS' torsionTorque on):
+/// nothing else brakes a grain spinning about its contact normal (friction's contact velocity
+/// is zero there), and such spins kept a settled heap's kinetic energy constant.
+/// invInertia = 1/I_i + 1/I_j; R_eff = r_i rj / rs (a wall passes rj = rs = 1: R_eff = r_i); fn
+/// what contactForce returned, |F_n| as the Coulomb cap takes it. Adds to t the torque divided
+/// by -r_i (finishRange's factor), where `on`; one division, and no 1/|w_r| at rest:
+///   t += h w_r,  h = min(mu_r |F_n| rj D, kRollingStop |w_r| rs) / max(rs D |w_r|, FLT_MIN),
+///   D = dt r_i (1/I_i + 1/I_j).
+template <EffectSet E, class T, class M = bool>
+inline void rollingTorque(const ContactCoefficients& k, T fn, T dt, T ri, T rj, T rs, T invInertia, T wx, T wy, T wz,
+                          T& tx, T& ty, T& tz, M on = true) {
+  using std::abs;
+  using std::sqrt;
+  const T zero = T(0.0f);
+  auto add = [&](T& acc, T v) { acc += selectLanes(on, v, zero); };
+  const T fnMag = k.clipCap ? abs(maxWide(fn, zero)) : abs(fn);
+  // In 2D w is along z.
+  T wm = E.has(Effect::Planar2D) ? abs(wz) : sqrt(wx * wx + wy * wy + wz * wz);
+  T d = dt * ri * invInertia;
+  T h = minWide(T(k.rolling) * fnMag * rj * d, T(kRollingStop) * wm * rs) /
+        maxWide(rs * d * wm, T(std::numeric_limits<float>::min()));
+  if constexpr (!E.has(Effect::Planar2D)) { add(tx, h * wx); add(ty, h * wy); }
+  add(tz, h * wz);
+}
+
 /// Stores particle i's force (and torque) sums; in 2D the out-of-plane components are zero.
 template <EffectSet E>
 inline void storeSums(Particles& p, std::size_t i, float fx, float fy, float fz, float tx, float ty, float tz) {
@@ -392,11 +429,16 @@ inline void addWalls(StepContext& c, std::size_t g, float dt, ForceTotals& acc) 
     }
     R bx = fx, by = fy, bz = fz;
     // Each wall has a law of its own (a wall is a flat body: R* = r_i, m* = m_i).
-    withLaw(w.coeff.law, [&](auto law) {
-      contactForce<decltype(law), E, R>(w.coeff, R(dt), mEff, overlap, ri, nx, ny, nz,
-                                        vxi - static_cast<R>(w.vel[0]), vyi - static_cast<R>(w.vel[1]),
-                                        vzi - static_cast<R>(w.vel[2]), qx, qy, qz, sx, sy, sz, fx, fy, fz, tx, ty, tz);
+    [[maybe_unused]] const R fn = withLaw(w.coeff.law, [&](auto law) {
+      return contactForce<decltype(law), E, R>(w.coeff, R(dt), mEff, overlap, ri, nx, ny, nz,
+                                               vxi - static_cast<R>(w.vel[0]), vyi - static_cast<R>(w.vel[1]),
+                                               vzi - static_cast<R>(w.vel[2]), qx, qy, qz, sx, sy, sz, fx, fy, fz, tx,
+                                               ty, tz);
     });
+    // Walls do not turn: the relative spin is w_i; R_eff = r_i (rj = rs = 1), I_eff = I_i.
+    if constexpr (E.has(Effect::RollingResistance))
+      rollingTorque<E, R>(w.coeff, fn, R(dt), ri, R(1.0f), R(1.0f), R(p.spin[i].invInertia), wxi, wyi, wzi,
+                          tx, ty, tz);
     if constexpr (E.has(Effect::Friction)) { c.wsx[s] = static_cast<float>(sx); c.wsy[s] = static_cast<float>(sy); c.wsz[s] = static_cast<float>(sz); }
     acc.wallForce[0] += static_cast<double>(fx - bx);
     acc.wallForce[1] += static_cast<double>(fy - by);
@@ -506,8 +548,15 @@ ForceTotals computeForcesOver(StepContext& c, const Off* off) {
           qx = rwxi + rj * R(w.wx); qy = rwyi + rj * R(w.wy); qz = rwzi + rj * R(w.wz);
           sx = R(L.sx[hs]); sy = R(L.sy[hs]); sz = R(L.sz[hs]);
         }
-        contactForce<Law, E, R>(c.pp, R(dt), mEff, overlap, rStar, nx, ny, nz, R(me.ux) - R(o.ux), R(me.uy) - R(o.uy),
-                                R(me.uz) - R(o.uz), qx, qy, qz, sx, sy, sz, fx, fy, fz, tx, ty, tz);
+        [[maybe_unused]] const R fn = contactForce<Law, E, R>(c.pp, R(dt), mEff, overlap, rStar, nx, ny, nz, R(me.ux) - R(o.ux),
+                                             R(me.uy) - R(o.uy), R(me.uz) - R(o.uz), qx, qy, qz, sx, sy, sz, fx, fy, fz,
+                                             tx, ty, tz);
+        if constexpr (E.has(Effect::RollingResistance)) {
+          const SpinRecord& wi = spin[i];
+          const SpinRecord& wj = spin[j];
+          rollingTorque<E, R>(c.pp, fn, R(dt), ri, rj, rs, R(wi.invInertia) + R(wj.invInertia),
+                              R(wi.wx) - R(wj.wx), R(wi.wy) - R(wj.wy), R(wi.wz) - R(wj.wz), tx, ty, tz);
+        }
         if constexpr (E.has(Effect::Friction)) {
           L.sx[hs] = static_cast<float>(sx); L.sy[hs] = static_cast<float>(sy); L.sz[hs] = static_cast<float>(sz);
         }
@@ -540,6 +589,7 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
   using I = typename IntOf<W>::type;
   constexpr std::size_t kL = kLanes;
   constexpr bool kFriction = E.has(Effect::Friction);
+  constexpr bool kRolling = E.has(Effect::RollingResistance);
   Particles& p = *c.p;
   NeighborList& L = *c.list;
   const std::size_t n = p.size();
@@ -579,8 +629,13 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
         const SelfRow self;
         I qxi, qyi, qzi;
         W ri, imi, vxi, vyi, vzi, rwxi = zero, rwyi = zero, rwzi = zero;
+        // The own w and 1/I, kept for the rolling torque (its relative spin w_i - w_j).
+        W wxi = zero, wyi = zero, wzi = zero, iii = zero;
         loadRecords<W, I>(recBase, self, qxi, qyi, qzi, ri, imi, vxi, vyi, vzi);
-        if constexpr (kFriction) {
+        if constexpr (kRolling) {
+          loadSpin<W>(spinBase, self, wxi, wyi, wzi, iii);
+          rwxi = ri * wxi; rwyi = ri * wyi; rwzi = ri * wzi;
+        } else if constexpr (kFriction) {
           loadSpin<W>(spinBase, self, rwxi, rwyi, rwzi);
           rwxi = ri * rwxi; rwyi = ri * rwyi; rwzi = ri * rwzi;
         }
@@ -611,14 +666,18 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
           W rStar = zero;
           if constexpr (Law::kReducedRadius) rStar = ri * rj / rs;
           W qx = zero, qy = zero, qz = zero, sx = zero, sy = zero, sz = zero;
+          W wxj = zero, wyj = zero, wzj = zero, iij = zero;
           if constexpr (kFriction) {
-            W wxj, wyj, wzj;
-            loadSpin<W>(spinBase, row, wxj, wyj, wzj);
+            if constexpr (kRolling) loadSpin<W>(spinBase, row, wxj, wyj, wzj, iij);
+            else loadSpin<W>(spinBase, row, wxj, wyj, wzj);
             qx = rwxi + rj * wxj; qy = rwyi + rj * wyj; qz = rwzi + rj * wzj;
             sx = loadLanes<W>(hsx + e); sy = loadLanes<W>(hsy + e); sz = loadLanes<W>(hsz + e);
           }
-          contactForce<Law, E, W>(pp, dt, mEff, overlap, rStar, nx, ny, nz, vxi - uxj, vyi - uyj, vzi - uzj, qx, qy,
-                                  qz, sx, sy, sz, fx, fy, fz, tx, ty, tz, on);
+          [[maybe_unused]] const W fn = contactForce<Law, E, W>(pp, dt, mEff, overlap, rStar, nx, ny, nz, vxi - uxj, vyi - uyj,
+                                               vzi - uzj, qx, qy, qz, sx, sy, sz, fx, fy, fz, tx, ty, tz, on);
+          if constexpr (kRolling)
+            rollingTorque<E, W>(pp, fn, dt, ri, rj, rs, iii + iij, wxi - wxj, wyi - wyj, wzi - wzj, tx, ty,
+                                tz, on);
           if constexpr (kFriction) {
             storeLanes(hsx + e, selectLanes(on, sx, zero));
             storeLanes(hsy + e, selectLanes(on, sy, zero));

@@ -93,7 +93,7 @@ struct KernelEntry {
   double (*kickDrift)(StepContext&);
   ForceTotals (*forces)(StepContext&);
 };
-/// The table of variants, indexed by law, kernel kind and EffectSet.bits & kKernelEffectMask.
+/// The table of variants, indexed by law, kernel kind and kernelIndex(EffectSet).
 const KernelEntry& kernelFor(EffectSet set, KernelKind kind = KernelKind::Simd, LawKind law = LawKind::Linear);
 
 }  // namespace dem

@@ -42,12 +42,12 @@ kn = 5.5e5
 ks = 5.5e5
 restitution = {e}
 friction = {mu}
-[walls]
+{rolling}[walls]
 kn = 3e6
 ks = 3e6
 restitution = {e}
 friction = {mu}
-[[wall]]
+{rolling}[[wall]]
 name = "floor"
 type = "plane"
 point = [0, 0, 0]
@@ -73,6 +73,9 @@ spacing = 1.0
 jitter = 0.0
 )",
                      fmt::arg("n", o.particles), fmt::arg("mu", o.friction), fmt::arg("dim", three ? 3 : 2),
+                     // Written only when set: the text of the packings without it stays as it was.
+                     fmt::arg("rolling", o.rollingFriction > 0.0 ? fmt::format("rolling_friction = {}\n", o.rollingFriction)
+                                                                 : std::string()),
                      fmt::arg("dt", o.dt), fmt::arg("e", o.restitution), fmt::arg("w", width), fmt::arg("h", height),
                      fmt::arg("depth", depth), fmt::arg("r", 0.5 * d),
                      fmt::arg("zwalls", three ? fmt::format(R"([[wall]]

@@ -67,6 +67,7 @@ struct GrainSpec {
   double restitution = -1.0; // (0, 1]; < 0: use muN
   double muS = 0.0;          // 1/s, Eq. 4 viscous tangential coefficient
   double friction = 0.0;     // Coulomb mu
+  double rollingFriction = 0.0;  // rolling friction mu_r (dimensionless; docs/MODEL.md)
 };
 
 /// Default particle-wall contact family (Table 1: k_nw, k_sw, mu_w); walls may override.
@@ -80,6 +81,7 @@ struct WallDefaults {
   double restitution = -1.0;
   double muS = 0.0;
   double friction = 0.0;
+  double rollingFriction = 0.0;
 };
 
 /// Fills a box with grains in batches, each batch its own tag (colour layer).

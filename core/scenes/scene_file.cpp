@@ -169,6 +169,7 @@ WallMaterial wallMaterial(const Fields& f, const WallDefaults& d) {
   if (f.has("restitution") && !(m.restitution > 0.0 && m.restitution <= 1.0))
     f.fail("restitution", fmt::format("must be in (0, 1], got {}", m.restitution));
   m.friction = f.nonNegative("friction", d.friction);
+  m.rollingFriction = f.nonNegative("rolling_friction", d.rollingFriction);
   return m;
 }
 
@@ -215,7 +216,8 @@ void parseWall(const Fields& f, const WallDefaults& defaults, std::vector<Wall>&
   w.material = wallMaterial(f, defaults);
   w.velocity = f.vec3("velocity", Eigen::Vector3d::Zero());
   const std::initializer_list<std::string_view> kCommon = {"type", "name", "kn", "ks", "damping", "restitution", "friction",
-                                                           "velocity", "model", "young_modulus", "poisson_ratio"};
+                                                           "velocity", "model", "young_modulus", "poisson_ratio",
+                                                           "rolling_friction"};
   auto allow = [&](std::initializer_list<std::string_view> extra) {
     std::vector<std::string_view> all(kCommon);
     all.insert(all.end(), extra.begin(), extra.end());
@@ -630,7 +632,7 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
 
   Fields g = top.sub("grain");
   g.only({"density", "kn", "ks", "damping", "restitution", "tangential_damping", "friction", "model", "young_modulus",
-          "poisson_ratio"});
+          "poisson_ratio", "rolling_friction"});
   if (g.has("model")) s.grain.model = parseContactModel(g.string("model", ""), g.name("model"));
   s.grain.youngModulus = g.nonNegative("young_modulus", 0.0);
   s.grain.poissonRatio = g.number("poisson_ratio", s.grain.poissonRatio);
@@ -647,10 +649,11 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
   }
   s.grain.muS = g.nonNegative("tangential_damping", 0.0);
   s.grain.friction = g.nonNegative("friction", 0.0);
+  s.grain.rollingFriction = g.nonNegative("rolling_friction", 0.0);
 
   Fields wd = top.sub("walls");
   wd.only({"kn", "ks", "damping", "restitution", "friction", "tangential_damping", "model", "young_modulus",
-           "poisson_ratio"});
+           "poisson_ratio", "rolling_friction"});
   s.wallDefaults.model = wd.has("model") ? parseContactModel(wd.string("model", ""), wd.name("model")) : s.grain.model;
   s.wallDefaults.youngModulus = wd.nonNegative("young_modulus", 0.0);
   s.wallDefaults.poissonRatio = wd.number("poisson_ratio", s.wallDefaults.poissonRatio);
@@ -663,6 +666,7 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
       wd.fail("restitution", fmt::format("must be in (0, 1], got {}", s.wallDefaults.restitution));
   }
   s.wallDefaults.friction = wd.nonNegative("friction", 0.0);
+  s.wallDefaults.rollingFriction = wd.nonNegative("rolling_friction", 0.0);
   s.wallDefaults.muS = wd.nonNegative("tangential_damping", 0.0);
 
   for (const Fields& w : tablesOf(top, "wall")) parseWall(w, s.wallDefaults, s.walls);
@@ -695,12 +699,14 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
   }
 
   for (const Fields& q : tablesOf(top, "particle")) {
-    q.only({"position", "velocity", "radius", "tag"});
+    q.only({"position", "velocity", "angular_velocity", "radius", "tag"});
     ParticleInit pi;
     Eigen::Vector3d x = q.vec3("position");
     Eigen::Vector3d v = q.vec3("velocity", Eigen::Vector3d::Zero());
+    Eigen::Vector3d w = q.vec3("angular_velocity", Eigen::Vector3d::Zero());
     pi.x = x.x(); pi.y = x.y(); pi.z = x.z();
     pi.vx = v.x(); pi.vy = v.y(); pi.vz = v.z();
+    pi.wx = w.x(); pi.wy = w.y(); pi.wz = w.z();
     pi.radius = static_cast<float>(q.positive("radius", 0.0));
     pi.tag = q.integer("tag", 0);
     s.particles.push_back(pi);

@@ -96,6 +96,11 @@ inline double fixedDifference64(std::int32_t a, std::int32_t b, float quantum) {
 }
 template <class T>
 inline T maxWide(const T& a, const T& b) { return xsimd::max(a, b); }
+/// Lane-wise min (b where equal, as minps: the scalar and SIMD forms agree).
+inline float minWide(float a, float b) { return a < b ? a : b; }
+inline double minWide(double a, double b) { return a < b ? a : b; }
+template <class T>
+inline T minWide(const T& a, const T& b) { return xsimd::min(a, b); }
 /// Largest lane (the order does not matter for max: thread- and lane-independent).
 inline float maxLanes(float v) { return v; }
 template <class T>
@@ -240,9 +245,9 @@ inline void loadRecords(const PairRecord* rec, const Row& row, I& qx, I& qy, I& 
   ux = loadLanes<T>(bf[2]); uy = loadLanes<T>(bf[3]); uz = loadLanes<T>(bf[4]);
 }
 
-/// For kLanes partners j = row[l]: w_j (the particles' spin records; 1/I is not loaded).
+/// For kLanes partners j = row[l]: w_j and 1/I_j (the particles' spin records).
 template <class T, class Row>
-inline void loadSpin(const SpinRecord* spin, const Row& row, T& wx, T& wy, T& wz) {
+inline void loadSpin(const SpinRecord* spin, const Row& row, T& wx, T& wy, T& wz, T& invInertia) {
 #if defined(DEM_RECORDS_AVX512)
   if constexpr (!std::is_same_v<T, float> && T::size == 16) {
     // R_k = records k, k+4, k+8, k+12 in its four 128-bit lanes; a 4x4 transpose per lane
@@ -259,6 +264,7 @@ inline void loadSpin(const SpinRecord* spin, const Row& row, T& wx, T& wy, T& wz
     wx = T(_mm512_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0)));
     wy = T(_mm512_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2)));
     wz = T(_mm512_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0)));
+    invInertia = T(_mm512_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2)));
     return;
   }
 #endif
@@ -274,16 +280,24 @@ inline void loadSpin(const SpinRecord* spin, const Row& row, T& wx, T& wy, T& wz
     wx = T(_mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0)));
     wy = T(_mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2)));
     wz = T(_mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0)));
+    invInertia = T(_mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2)));
     return;
   }
 #endif
   constexpr std::size_t L = LanesOf<T>::value;
-  alignas(64) float b[3][L];
+  alignas(64) float b[4][L];
   for (std::size_t l = 0; l < L; ++l) {
     const SpinRecord& q = spin[row[l]];
-    b[0][l] = q.wx; b[1][l] = q.wy; b[2][l] = q.wz;
+    b[0][l] = q.wx; b[1][l] = q.wy; b[2][l] = q.wz; b[3][l] = q.invInertia;
   }
-  wx = loadLanes<T>(b[0]); wy = loadLanes<T>(b[1]); wz = loadLanes<T>(b[2]);
+  wx = loadLanes<T>(b[0]); wy = loadLanes<T>(b[1]); wz = loadLanes<T>(b[2]); invInertia = loadLanes<T>(b[3]);
+}
+
+/// For kLanes partners j = row[l]: w_j alone (the unused 1/I is dead code to the compiler).
+template <class T, class Row>
+inline void loadSpin(const SpinRecord* spin, const Row& row, T& wx, T& wy, T& wz) {
+  T unused;
+  loadSpin<T>(spin, row, wx, wy, wz, unused);
 }
 
 /// Writes the drift's results into the records of `count` consecutive particles: positions

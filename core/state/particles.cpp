@@ -34,7 +34,10 @@ ParticleIndex Particles::add(const ParticleInit& p) {
   DEM_ASSERT(p.tag >= kTagMin && p.tag <= kTagMax);
   tag[k] = static_cast<std::int16_t>(p.tag);
   id[k] = nextId_++;
-  if (hasRotation()) spin[k].invInertia = static_cast<float>(1.0 / body_.inertia(mass, r));
+  if (hasRotation()) {
+    spin[k].invInertia = static_cast<float>(1.0 / body_.inertia(mass, r));
+    spin[k].wx = static_cast<float>(p.wx); spin[k].wy = static_cast<float>(p.wy); spin[k].wz = static_cast<float>(p.wz);
+  }
   return static_cast<ParticleIndex>(k);
 }
 

@@ -72,6 +72,7 @@ inline constexpr int kTagMin = -32768, kTagMax = 32767;
 struct ParticleInit {
   double x = 0, y = 0, z = 0;     // m
   double vx = 0, vy = 0, vz = 0;  // m/s
+  double wx = 0, wy = 0, wz = 0;  // rad/s, angular velocity (kept only with rotation columns)
   float radius = 0.005f;          // m
   float density = 1000.0f;        // kg/m^3
   std::int32_t tag = 0;           // fill batch (colour layer), in [kTagMin, kTagMax]

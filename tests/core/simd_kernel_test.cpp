@@ -89,6 +89,9 @@ bool sameBits(const C& a, const C& b, std::size_t n) {
 ContactCoefficients paperCoefficients() {
   ContactCoefficients k;
   k.kn = 5.5e5f; k.ks = 5.5e5f; k.muN = 600.0f; k.muS = 300.0f; k.friction = 0.5f;
+  // Read only with Effect::RollingResistance. The fixture's spins (10 rad/s) put most contacts'
+  // rolling torque at its one-step cap and those barely touching at mu_r R_eff |F_n|.
+  k.rolling = 0.1f;
   return k;
 }
 
@@ -145,8 +148,10 @@ TEST_CASE("simd kernel equals the scalar reference bit for bit, every law and ef
   for (Dimension d : {Dimension::Three, Dimension::Two}) {
     for (std::size_t n : {std::size_t(1), std::size_t(37), std::size_t(1000), std::size_t(5003)}) {
       Fixture f(n, d, 7u + static_cast<unsigned>(n));
-      for (std::uint32_t bits = 0; bits < kKernelVariants; ++bits)
+      for (std::size_t index = 0; index < kKernelVariants; ++index)
       for (const ContactCoefficients& k : everyLaw()) {
+        // Every table entry; one whose rolling bit needs friction names the entry without it.
+        const std::uint32_t bits = kernelBits(index);
         EffectSet e{bits};
         if (e.has(Effect::Planar2D) != (d == Dimension::Two)) continue;
         INFO("n " << n << " effects " << bits << " law " << lawName(k.law) << " clip " << k.clipNormal);
@@ -157,6 +162,11 @@ TEST_CASE("simd kernel equals the scalar reference bit for bit, every law and ef
         CHECK(ts.pairSlots == tv.pairSlots);
         CHECK(ts.maxOverlap == tv.maxOverlap);
         if (n >= 37) CHECK(ts.pairSlots > n);  // the fixture really has contacts
+        if (n >= 37 && e.has(Effect::RollingResistance)) {
+          // The rolling torque is there: the torques differ from friction's alone.
+          Fixture plain = run(f, EffectSet{bits & ~static_cast<std::uint32_t>(Effect::RollingResistance)}, KernelKind::Simd, k);
+          CHECK_FALSE(sameBits(plain.p.tz, b.p.tz, n));
+        }
         // Padding lanes stay inert.
         for (std::size_t i = n; i < a.p.paddedSize(); ++i) CHECK(b.p.fx[i] == 0.0f);
       }
@@ -170,7 +180,8 @@ TEST_CASE("int16 and int32 neighbour offsets give the same forces, both kernels"
     Fixture narrow(2003, d, 11u), wide(2003, d, 11u, 0);
     REQUIRE(narrow.list.narrow());
     REQUIRE_FALSE(wide.list.narrow());
-    for (std::uint32_t bits = 0; bits < kKernelVariants; ++bits) {
+    for (std::size_t index = 0; index < kKernelVariants; ++index) {
+      const std::uint32_t bits = kernelBits(index);
       EffectSet e{bits};
       if (e.has(Effect::Planar2D) != (d == Dimension::Two)) continue;
       INFO("effects " << bits);
@@ -191,13 +202,16 @@ TEST_CASE("simd specialisations equal the all-effects kernel with zeroed coeffic
     Fixture f(1000, d, 3u);
     const std::uint32_t dim = d == Dimension::Two ? static_cast<std::uint32_t>(Effect::Planar2D) : 0u;
     const EffectSet all{dim | static_cast<std::uint32_t>(Effect::Gravity) | static_cast<std::uint32_t>(Effect::NormalDamping) |
-                        static_cast<std::uint32_t>(Effect::Friction)};
-    for (std::uint32_t extra : {0u, static_cast<std::uint32_t>(Effect::NormalDamping), static_cast<std::uint32_t>(Effect::Friction)}) {
+                        static_cast<std::uint32_t>(Effect::Friction) | static_cast<std::uint32_t>(Effect::RollingResistance)};
+    const std::uint32_t friction = static_cast<std::uint32_t>(Effect::Friction);
+    for (std::uint32_t extra : {0u, static_cast<std::uint32_t>(Effect::NormalDamping), friction,
+                                friction | static_cast<std::uint32_t>(Effect::RollingResistance)}) {
       EffectSet e{dim | extra};
       ContactCoefficients k = paperCoefficients();
       // Zero what e lacks: a specialisation is the general kernel with its terms switched off.
       if (!e.has(Effect::NormalDamping)) k.muN = 0.0f;
       if (!e.has(Effect::Friction)) { k.ks = 0.0f; k.muS = 0.0f; k.friction = 0.0f; }
+      if (!e.has(Effect::RollingResistance)) k.rolling = 0.0f;
       INFO("effects " << e.bits);
       for (KernelKind kind : {KernelKind::Scalar, KernelKind::Simd}) {
         Fixture spec = run(f, e, kind, k), gen = run(f, all, kind, k);
@@ -219,10 +233,11 @@ TEST_CASE("simd kernel: 1 and 2 threads give the same forces and the same state 
   CHECK(t1.pairSlots == t2.pairSlots);
 
   // Whole worlds: the packing with friction, SIMD vs scalar and 1 vs 2 threads.
-  for (double mu : {0.0, 0.5}) {
+  for (auto [mu, mr] : {std::pair{0.0, 0.0}, std::pair{0.5, 0.0}, std::pair{0.5, 0.1}}) {
     PackingOptions po;
     po.particles = 7000;  // 7 chunks: two threads used (threadsFor)
     po.friction = mu;
+    po.rollingFriction = mr;
     // The hash covers positions and velocities; the spins (kicked after each force pass, not
     // with the velocities) and torques are compared bit for bit.
     std::uint64_t hash[3];
@@ -242,7 +257,7 @@ TEST_CASE("simd kernel: 1 and 2 threads give the same forces and the same state 
       torque[k].assign(p.tz.begin(), p.tz.end());
       hash[k++] = w.stateHash();
     }
-    INFO("friction " << mu);
+    INFO("friction " << mu << " rolling friction " << mr);
     CHECK(hash[0] == hash[1]);
     CHECK(hash[1] == hash[2]);
     REQUIRE((mu > 0) == !spin[0].empty());
