@@ -346,12 +346,13 @@ inline T contactForce(const ContactCoefficients& k, T dt, T mEff, T overlap, T r
   return fn;
 }
 
-/// The fraction of the relative rolling velocity one contact's rolling torque may remove in a
-/// step (docs/MODEL.md, Rolling resistance). 1 would stop a lone contact's relative spin in one
+/// The fraction of the relative spin one contact's rolling torque may remove in a step
+/// (docs/MODEL.md, Rolling resistance). 1 would stop a lone contact's relative spin in one
 /// step; with N contacts on a grain the capped torques act as a viscous coupling whose explicit
-/// step is stable while about N kRollingStop / 2 < 1 (Gershgorin on the pair Laplacian, equal
-/// grains), so 1/4 keeps an fcc grain's 12 neighbours (eigenvalue 8 of the weighted Laplacian)
-/// stable and cannot reverse a lone contact's relative rotation.
+/// step is stable while about N kRollingStop < 2 (Gershgorin on the pair Laplacian of equal
+/// grains, each pair weighing 1/2), so a quarter keeps grains with up to 8 touching neighbours
+/// stable, and it never reverses a lone contact's relative spin. The price is creep at rest,
+/// which scales as 1 / kRollingStop (MODEL.md).
 inline constexpr float kRollingStop = 0.25f;
 
 /// Rolling resistance of one contact on particle i (Effect::RollingResistance): a constant

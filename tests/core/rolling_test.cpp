@@ -283,7 +283,7 @@ jitter = 0.1
 
 }  // namespace
 
-TEST_CASE("rolling resistance: poured grains stand in a heap at rest; without it they spread", "[physics][rolling][heap]") {
+TEST_CASE("rolling resistance: poured grains stand in a heap at rest, without it they spread", "[physics][rolling][heap]") {
   const double r = 0.005, T = 1.6;
   World with(parseScene(heapScene(0.1), "heap")), without(parseScene(heapScene(0.0), "heap"));
   with.advanceTo(T);
