@@ -308,17 +308,24 @@ TEST_CASE("the fp64 reference kernel agrees with the fp32 kernels to fp32's roun
   // 0.01 m centre distances, so fp32's relative error in a force is ~1e-7 / 1e-2 of the distance
   // over the overlap, ~1e-5; the bound is 1e-4 of the largest force.
   Fixture f(1000, Dimension::Three, 5u);
-  const EffectSet e{static_cast<std::uint32_t>(Effect::NormalDamping) | static_cast<std::uint32_t>(Effect::Friction)};
+  const EffectSet friction{static_cast<std::uint32_t>(Effect::NormalDamping) | static_cast<std::uint32_t>(Effect::Friction)};
+  for (const EffectSet e : {friction, friction.with(Effect::RollingResistance)})
   for (const ContactCoefficients& k : everyLaw()) {
     Fixture a = run(f, e, KernelKind::Simd, k), b = run(f, e, KernelKind::ScalarFp64, k);
-    double worst = 0.0, largest = 0.0;
+    double worst = 0.0, largest = 0.0, worstT = 0.0, largestT = 0.0;
     for (std::size_t i = 0; i < f.p.size(); ++i) {
       largest = std::max(largest, std::abs(static_cast<double>(b.p.fx[i])));
       worst = std::max(worst, std::abs(static_cast<double>(a.p.fx[i]) - static_cast<double>(b.p.fx[i])));
+      largestT = std::max(largestT, std::abs(static_cast<double>(b.p.tz[i])));
+      worstT = std::max(worstT, std::abs(static_cast<double>(a.p.tz[i]) - static_cast<double>(b.p.tz[i])));
     }
-    INFO("law " << lawName(k.law) << ": largest |f| " << largest << " N, largest fp32 - fp64 " << worst << " N");
+    INFO("effects " << e.bits << " law " << lawName(k.law) << ": largest |f| " << largest << " N, largest fp32 - fp64 "
+                    << worst << " N; largest |t_z| " << largestT << " N m, largest fp32 - fp64 " << worstT << " N m");
     CHECK(largest > 0.0);
     CHECK(worst < 1e-4 * largest);
     CHECK(worst > 0.0);  // the two arithmetics really differ
+    // Torques, the rolling torque's included, to the same bound.
+    CHECK(largestT > 0.0);
+    CHECK(worstT < 1e-4 * largestT);
   }
 }
