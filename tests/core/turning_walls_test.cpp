@@ -406,3 +406,35 @@ TEST_CASE("the drum demo: a turning hollow shell in the rolling regime, its grai
     CHECK(std::hypot(x.x(), x.y()) + static_cast<double>(w.particles().rec[i].radius) <= c.radius);
   }
 }
+
+TEST_CASE("turntable: rolling resistance brakes a grain's spin relative to the table, not to the ground", "[turn][rolling][physics]") {
+  // A grain co-rotating with a turntable (v = Omega x r, w = Omega) is at rest on it: no
+  // rolling torque may act. Braking its spin against the ground instead would stop its y spin
+  // in ~2 ms (mu_r r m g / I = 490 rad/s^2 here).
+  const double omega = 1.0, r0 = 0.1, r = 0.005;
+  const std::string text = fmt::format(R"(
+[simulation]
+gravity = [0, -9.81, 0]
+{}
+rolling_friction = 0.1
+[[wall]]
+name = "table"
+type = "plane"
+point = [0, 0, 0]
+normal = [0, 1, 0]
+angular_velocity = [0, {}, 0]
+[[particle]]
+position = [{}, {}, 0]
+velocity = [0, 0, {}]
+angular_velocity = [0, {}, 0]
+radius = {}
+)", kSoftMaterial, omega, r0, r, -omega * r0, omega, r, r);
+  World w(parseScene(text, "turntable_rolling"));
+  REQUIRE(w.effects().has(Effect::RollingResistance));
+  w.advanceTo(0.3);
+  INFO("spin " << spin(w, 0).transpose() << " rad/s");
+  CHECK(spin(w, 0).y() == Approx(omega).epsilon(0.02));
+  // Still carried round: 0.3 rad of the circle, within 2 %.
+  const Eigen::Vector3d x = position(w, 0);
+  CHECK(std::atan2(-x.z(), x.x()) == Approx(0.3 * omega).epsilon(0.02));
+}
