@@ -25,6 +25,8 @@ struct ViewFlags {
   std::string cull = "on";
   bool noOverlay = false;
   double halvesAt = -1;
+  std::string panel = "none";
+  int aa = 1;
 };
 
 template <class E>
@@ -53,6 +55,9 @@ std::function<render::ViewOptions()> addViewOptions(CLI::App& cmd) {
   cmd.add_option("--sphere-path", flags->path, "auto|points|quads");
   cmd.add_option("--cull", flags->cull, "on|off: drop hidden spheres on the CPU (front view)");
   cmd.add_flag("--no-overlay", flags->noOverlay, "No time or legend");
+  cmd.add_option("--panel", flags->panel,
+                 "Plot panel, bottom right: none (default) | auto | histogram | discharge | speed (see dem run --help)");
+  cmd.add_option("--aa", flags->aa, "Anti-aliasing: draw N times the size, average N x N blocks down (1 default, 2 or 4)");
   return [flags]() {
     render::ViewOptions v;
     render::parseSize(flags->size, v.width, v.height, "--size");
@@ -66,6 +71,8 @@ std::function<render::ViewOptions()> addViewOptions(CLI::App& cmd) {
     v.culling = pick<render::Culling>("--cull", flags->cull, {{"on", render::Culling::On}, {"off", render::Culling::Off}});
     v.overlay = flags->noOverlay ? render::Overlay::Off : render::Overlay::On;
     if (flags->halvesAt >= 0) v.halvesTime = flags->halvesAt;
+    v.panel = render::parsePanelKind(flags->panel, "--panel");
+    v.aa = render::checkAa(flags->aa, "--aa");
     return v;
   };
 }

@@ -166,6 +166,7 @@ class RecorderHooks final : public FrameHooks {
         figureTimes_ = {0.5 * (w.time() + until)};
       }
       render::RecorderOptions fo = ro;
+      fo.view.panel = render::PanelKind::None;  // the paper's figures keep to the grains
       fo.videoPath.clear();
       fo.view.colour = render::ColourScheme::Halves;
       fo.view.halvesTime = figureTimes_.front();
@@ -242,6 +243,7 @@ class RecorderHooks final : public FrameHooks {
     std::string stamp = fmt::format("t{:06.3f}s", w.time());
     render::ViewOptions layers = view_;
     layers.colour = render::ColourScheme::Layers;
+    layers.panel = render::PanelKind::None;
     std::string a = fmt::format("{}/fig3_layers_{}.png", o_.figuresDir, stamp);
     render::renderPng(f, layers, a);
     figures_.push_back(a);

@@ -26,6 +26,8 @@ struct FrameOptions {
   std::string figuresDir;  ///< Fig. 3/4 style PNGs; empty: none
   std::string preset = "veryfast";  ///< x264 preset
   int crf = 23;                     ///< x264 constant rate factor (lower: better, bigger)
+  std::string panel = "auto";       ///< plot panel: none|auto|histogram|discharge|speed
+  int aa = 1;                       ///< supersampling factor: 1, 2 or 4
 };
 
 /// Receives the world after each step and decides itself when a frame is due.

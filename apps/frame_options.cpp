@@ -24,6 +24,8 @@ render::ViewOptions viewOf(const FrameOptions& o) {
   v.palette = colourBlind ? render::Palette::ColourBlind : render::Palette::Standard;
   if (o.view == "orbit") v.view = render::ViewKind::Orbit;
   else if (o.view != "front") throw Error(fmt::format("--view must be front or orbit, got '{}'", o.view));
+  v.panel = render::parsePanelKind(o.panel, "--panel");
+  v.aa = render::checkAa(o.aa, "--aa");
   return v;
 }
 
@@ -56,6 +58,13 @@ void addFrameOptions(CLI::App& run, FrameOptions& o) {
                  "Simulated seconds between frames (0: ~10 s of video; with --realtime, 1/fps: the video plays in real time)");
   run.add_option("--preset", o.preset, "x264 preset (ultrafast .. veryslow; default veryfast)");
   run.add_option("--crf", o.crf, "x264 quality, 0..51 (lower: better and bigger; default 23)");
+  run.add_option("--panel", o.panel,
+                 "Plot panel at the bottom right of the video and PNG frames: none, auto (default: histogram when the "
+                 "scene has [output] histogram, else discharge when it has an outlet, else none), histogram (grains per "
+                 "x-bin against the binomial), discharge (grains out against time) or speed (mean speed against time)");
+  run.add_option("--aa", o.aa,
+                 "Anti-aliasing: draw at N times the size and average N x N blocks down (1 default, 2 or 4; 2 costs "
+                 "about 4x the drawing)");
   run.add_option("--figures", o.figuresDir, "Write Fig. 3 (layers) and Fig. 4 (halves) style PNGs into this folder");
 }
 

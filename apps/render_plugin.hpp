@@ -22,7 +22,7 @@ struct RenderPluginApi {
   /// `dem bench render`: prints the figures (JSON or text).
   void (*benchRender)(const render::BenchOptions& o, bool json);
 };
-inline constexpr int kRenderPluginVersion = 2;
+inline constexpr int kRenderPluginVersion = 3;
 
 /// The entry point the plugin exports (extern "C", so dlsym finds it by this name).
 inline constexpr const char* kRenderPluginSymbol = "dem_render_plugin";

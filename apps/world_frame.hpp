@@ -32,6 +32,12 @@ class WorldFrame {
     time_ = w.time();
     releaseTime_ = w.releaseTime();
     batches_ = std::max(1, w.batchCount());
+    const OutputSpec& out = w.spec().output;
+    panel_.histogramX0 = out.histogramX0;
+    panel_.histogramX1 = out.histogramX1;
+    panel_.histogramBins = out.histogramBins;
+    panel_.outlet = w.spec().outlet.enabled;
+    exited_ = static_cast<long>(w.exits().size());
   }
   WorldFrame(WorldFrame&&) = default;
   WorldFrame& operator=(WorldFrame&&) = default;
@@ -54,6 +60,8 @@ class WorldFrame {
     f.time = time_;
     f.releaseTime = releaseTime_;
     f.batches = batches_;
+    f.panel = panel_;
+    f.exited = exited_;
     return f;
   }
   /// s, the simulated time of the copy.
@@ -68,6 +76,8 @@ class WorldFrame {
   Eigen::AlignedBox3d bounds_;
   double time_ = 0.0, releaseTime_ = 0.0;
   int batches_ = 1;
+  render::PanelSpec panel_;
+  long exited_ = 0;
 };
 
 }  // namespace dem::app

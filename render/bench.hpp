@@ -56,6 +56,7 @@ struct BenchResult {
   double warmupMs = 0;        // first frame, shader compile included
   double submitted = 0;       // median spheres submitted after culling
   std::string path, codec, gl, depth, culling;
+  int aa = 1;                 // supersampling factor
 };
 
 /// Runs the benchmark. Throws dem::Error like the renderer does.

@@ -27,6 +27,14 @@ struct SphereView {
   std::size_t count = 0;
 };
 
+/// The few scene numbers the plot panel needs (render/panel.hpp), copied from the scene by the
+/// caller. Zero bins: the scene has no histogram.
+struct PanelSpec {
+  double histogramX0 = 0.0, histogramX1 = 0.0;  // m, the scene's [output] histogram range
+  int histogramBins = 0;
+  bool outlet = false;  // the scene has an outlet
+};
+
 /// One frame's worth of state.
 struct FrameInput {
   SphereView spheres;
@@ -35,6 +43,8 @@ struct FrameInput {
   double time = 0.0;            // s, simulated time
   double releaseTime = 0.0;     // s, when discharge starts
   int batches = 1;              // number of fill batches (legend entries for layers)
+  PanelSpec panel;              // scene numbers for the plot panel
+  long exited = 0;              // grains that crossed the outlet so far (World::exits().size())
 };
 
 }  // namespace dem::render

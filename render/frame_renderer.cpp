@@ -13,6 +13,7 @@
 #include "render/gl.hpp"
 #include "render/gl_context.hpp"
 #include "render/overlay.hpp"
+#include "render/panel.hpp"
 #include "render/wall_mesh.hpp"
 
 namespace dem::render {
@@ -219,14 +220,40 @@ void setMatrix(GLuint program, const char* name, const Eigen::Matrix4d& m) {
   glUniformMatrix4fv(glGetUniformLocation(program, name), 1, GL_FALSE, f.data());
 }
 
+// The options GL draws with: the frame's size times the supersampling factor.
+ViewOptions drawnOptions(const ViewOptions& o) {
+  ViewOptions d = o;
+  d.width = o.width * checkAa(o.aa, "render: aa");
+  d.height = o.height * o.aa;
+  return d;
+}
+
+// Each aa x aa block of `big` averaged (rounded) into one pixel of `out`.
+void downsample(const Image& big, int aa, Image& out) {
+  const int n = aa * aa;
+  for (int y = 0; y < out.height; ++y)
+    for (int x = 0; x < out.width; ++x) {
+      int sum[4] = {n / 2, n / 2, n / 2, n / 2};
+      for (int j = 0; j < aa; ++j) {
+        const std::uint8_t* p = big.at(x * aa, y * aa + j);
+        for (int i = 0; i < aa; ++i, p += 4)
+          for (int c = 0; c < 4; ++c) sum[c] += p[c];
+      }
+      std::uint8_t* q = out.at(x, y);
+      for (int c = 0; c < 4; ++c) q[c] = static_cast<std::uint8_t>(sum[c] / n);
+    }
+}
+
 }  // namespace
 
 struct FrameRenderer::Impl {
   ViewOptions options;
+  ViewOptions drawn;  // options at the size GL draws (times aa)
   GlContext context;
   Colourer colourer;
   OcclusionCuller culler;
-  Image image;
+  PlotPanel panel;
+  Image image, big;  // the frame; with aa > 1, the supersampled drawing
   const char* lastPath = "points";
 
   GLuint fbo = 0, colourRb = 0, depthRb = 0;
@@ -242,11 +269,16 @@ struct FrameRenderer::Impl {
   std::vector<ScreenSphere> screen;
   std::vector<WallVertex> wallVertices;
 
-  explicit Impl(const ViewOptions& o) : options(o), colourer(o) {
-    if (o.width <= 0 || o.height <= 0 || o.width > 16384 || o.height > 16384)
-      throw Error("render: size " + std::to_string(o.width) + "x" + std::to_string(o.height) +
+  explicit Impl(const ViewOptions& view) : options(view), drawn(drawnOptions(view)), colourer(view), panel(view.panel) {
+    if (view.width <= 0 || view.height <= 0 || view.width > 16384 || view.height > 16384)
+      throw Error("render: size " + std::to_string(view.width) + "x" + std::to_string(view.height) +
                   " not in 1..16384");
-    image.resize(o.width, o.height);
+    if (drawn.width > 16384 || drawn.height > 16384)
+      throw Error("render: size " + std::to_string(view.width) + "x" + std::to_string(view.height) + " with aa " +
+                  std::to_string(view.aa) + " is over 16384 px drawn");
+    image.resize(view.width, view.height);
+    if (view.aa > 1) big.resize(drawn.width, drawn.height);
+    const ViewOptions& o = drawn;
     glGenFramebuffers(1, &fbo);
     glBindFramebuffer(GL_FRAMEBUFFER, fbo);
     glGenRenderbuffers(1, &colourRb);
@@ -341,7 +373,7 @@ struct FrameRenderer::Impl {
     // Camera from the bounds; the largest radius pads the depth range.
     float maxRadius = 0;
     for (std::size_t i = 0; i < n; ++i) maxRadius = std::max(maxRadius, s.radius[i]);
-    const Camera cam = frameCamera(options, frame.bounds, maxRadius);
+    const Camera cam = frameCamera(drawn, frame.bounds, maxRadius);
     const bool ortho = cam.ortho;
 
     // Colours, then the spheres that may be seen, packed relative to the camera origin.
@@ -359,7 +391,7 @@ struct FrameRenderer::Impl {
                      static_cast<float>((cam.top - (s.y[i] - cam.origin.y())) * ppm),
                      static_cast<float>(static_cast<double>(s.radius[i]) * ppm), static_cast<float>(s.z[i] - cam.origin.z()),
                      s.radius[i]};
-      culler.cull(screen, options.width, options.height, keep);
+      culler.cull(screen, drawn.width, drawn.height, keep);
       local.cullMs = msSince(tc);
     } else {
       keep.resize(n);
@@ -392,7 +424,7 @@ struct FrameRenderer::Impl {
       if (w.active) active.push_back(&w);
     wallVertices.clear();
     Eigen::AlignedBox3d box = frame.bounds.isEmpty() ? Eigen::AlignedBox3d(cam.origin, cam.origin) : frame.bounds;
-    double thickness = ortho ? 2.0 / cam.pixelsPerMetre : 2e-3 * box.sizes().norm();
+    double thickness = ortho ? 2.0 * drawn.aa / cam.pixelsPerMetre : 2e-3 * box.sizes().norm();
     appendWallMeshes(active, box, cam.origin, cam.eye, ortho, thickness, wallVertices);
 
     glBindBuffer(GL_ARRAY_BUFFER, sphereBuf);
@@ -407,7 +439,7 @@ struct FrameRenderer::Impl {
     // Draw.
     auto t1 = Clock::now();
     glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-    glViewport(0, 0, options.width, options.height);
+    glViewport(0, 0, drawn.width, drawn.height);
     glClearColor(1, 1, 1, 1);
     glClearDepth(1.0);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
@@ -455,14 +487,18 @@ struct FrameRenderer::Impl {
     glFinish();
     local.drawMs = msSince(t1);
 
-    // Read back (rows come top first: the projection is flipped).
+    // Read back (rows come top first: the projection is flipped), then average the
+    // supersampled blocks down; the overlay and panel are drawn at the frame's own size.
     auto t2 = Clock::now();
-    glReadPixels(0, 0, options.width, options.height, GL_RGBA, GL_UNSIGNED_BYTE, image.rgba.data());
+    Image& target = options.aa > 1 ? big : image;
+    glReadPixels(0, 0, drawn.width, drawn.height, GL_RGBA, GL_UNSIGNED_BYTE, target.rgba.data());
     checkGl("draw and glReadPixels");
+    if (options.aa > 1) downsample(big, options.aa, image);
     local.readbackMs = msSince(t2);
 
     auto t3 = Clock::now();
     if (options.overlay == Overlay::On) drawOverlay(image, frame.time, colourer.legend(frame));
+    panel.draw(image, frame);
     local.overlayMs = msSince(t3);
     if (t) *t = local;
     return image;

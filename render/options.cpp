@@ -18,6 +18,20 @@ ColourScheme parseColourScheme(const std::string& value, const std::string& opti
   throw Error(option + ": '" + value + "' is not one of layers|halves|speed|age");
 }
 
+PanelKind parsePanelKind(const std::string& value, const std::string& option) {
+  if (value == "none") return PanelKind::None;
+  if (value == "auto") return PanelKind::Auto;
+  if (value == "histogram") return PanelKind::Histogram;
+  if (value == "discharge") return PanelKind::Discharge;
+  if (value == "speed") return PanelKind::Speed;
+  throw Error(option + ": '" + value + "' is not one of none|auto|histogram|discharge|speed");
+}
+
+int checkAa(int aa, const std::string& option) {
+  if (aa != 1 && aa != 2 && aa != 4) throw Error(option + ": " + std::to_string(aa) + " is not 1, 2 or 4");
+  return aa;
+}
+
 void parseSize(const std::string& value, int& width, int& height, const std::string& option) {
   const auto x = value.find('x');
   char* end = nullptr;
@@ -70,6 +84,17 @@ const char* toString(ColourScheme scheme) {
     case ColourScheme::Halves: return "halves";
     case ColourScheme::Speed: return "speed";
     case ColourScheme::Age: return "age";
+  }
+  return "?";
+}
+
+const char* toString(PanelKind kind) {
+  switch (kind) {
+    case PanelKind::None: return "none";
+    case PanelKind::Auto: return "auto";
+    case PanelKind::Histogram: return "histogram";
+    case PanelKind::Discharge: return "discharge";
+    case PanelKind::Speed: return "speed";
   }
   return "?";
 }

@@ -38,6 +38,15 @@ enum class Culling { On, Off };
 /// Whether the sim time and the colour legend are drawn.
 enum class Overlay { On, Off };
 
+/// Which plot the panel at the bottom right draws from the frame's own grains (render/panel.hpp).
+enum class PanelKind {
+  None,       ///< no panel
+  Auto,       ///< Histogram when the scene has one, else Discharge when it has an outlet, else None
+  Histogram,  ///< grains per x-bin over the scene's histogram range, with the binomial C(n,k)/2^n
+  Discharge,  ///< grains that crossed the outlet against time
+  Speed,      ///< mean grain speed against time
+};
+
 /// Everything that decides what one frame looks like.
 struct ViewOptions {
   int width = 1280;   // px, even for video
@@ -57,6 +66,9 @@ struct ViewOptions {
   SpherePath path = SpherePath::Auto;
   Culling culling = Culling::On;
   Overlay overlay = Overlay::On;
+  PanelKind panel = PanelKind::None;
+  /// Supersampling: drawn at aa times the size, each aa x aa block averaged down (1, 2 or 4).
+  int aa = 1;
 };
 
 /// Video and PNG frame output of a run.
@@ -74,6 +86,10 @@ struct RecorderOptions {
 
 /// Parses "layers|halves|speed|age"; throws dem::Error naming `option` and the value.
 ColourScheme parseColourScheme(const std::string& value, const std::string& option = "--color");
+/// Parses "none|auto|histogram|discharge|speed"; throws dem::Error naming `option` and the value.
+PanelKind parsePanelKind(const std::string& value, const std::string& option = "--panel");
+/// Checks a supersampling factor (1, 2 or 4); throws dem::Error naming `option` and the value.
+int checkAa(int aa, const std::string& option = "--aa");
 /// Parses "WxH" (both positive and even); throws dem::Error naming `option` and the value.
 void parseSize(const std::string& value, int& width, int& height, const std::string& option = "--size");
 /// The largest frame `autoFrameSize` gives.
@@ -93,5 +109,7 @@ const char* videoMuxer(const std::string& path, const std::string& option = "--v
 
 /// Name of a scheme ("layers", ...).
 const char* toString(ColourScheme scheme);
+/// Name of a panel kind ("none", "histogram", ...).
+const char* toString(PanelKind kind);
 
 }  // namespace dem::render

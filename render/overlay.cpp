@@ -68,6 +68,8 @@ const char* glyph(char c) {
   return kGlyphs[u - 32];
 }
 
+}  // namespace
+
 void fillRect(Image& image, int x0, int y0, int w, int h, Rgb c, int alpha) {
   int x1 = std::min(image.width, x0 + w), y1 = std::min(image.height, y0 + h);
   x0 = std::max(0, x0);
@@ -82,7 +84,7 @@ void fillRect(Image& image, int x0, int y0, int w, int h, Rgb c, int alpha) {
     }
 }
 
-void panel(Image& image, int x, int y, int w, int h, int scale) {
+void drawBox(Image& image, int x, int y, int w, int h, int scale) {
   fillRect(image, x, y, w, h, {255, 255, 255}, 215);
   const Rgb edge{120, 120, 120};
   fillRect(image, x, y, w, std::max(1, scale / 2), edge, 255);
@@ -91,8 +93,12 @@ void panel(Image& image, int x, int y, int w, int h, int scale) {
   fillRect(image, x + w - std::max(1, scale / 2), y, std::max(1, scale / 2), h, edge, 255);
 }
 
-constexpr Rgb kInk{20, 20, 20};
+int textHeight(int scale) { return kGlyphH * scale; }
 
+int overlayScale(const Image& image) { return std::max(1, image.height / 360); }
+
+namespace {
+constexpr Rgb kInk{20, 20, 20};
 }  // namespace
 
 int textWidth(const std::string& text, int scale) {
@@ -111,13 +117,13 @@ void drawText(Image& image, int x, int y, const std::string& text, Rgb colour, i
 }
 
 void drawOverlay(Image& image, double time, const Legend& legend) {
-  const int s = std::max(1, image.height / 360);
+  const int s = overlayScale(image);
   const int pad = 3 * s;
   // Sim time, top left.
   char buf[64];
   std::snprintf(buf, sizeof buf, "t = %.3f s", time);
   std::string clock = buf;
-  panel(image, pad, pad, textWidth(clock, s) + 2 * pad, kGlyphH * s + 2 * pad, s);
+  drawBox(image, pad, pad, textWidth(clock, s) + 2 * pad, kGlyphH * s + 2 * pad, s);
   drawText(image, 2 * pad, 2 * pad, clock, kInk, s);
 
   // Legend, top right: title, then swatches or a ramp with its end values.
@@ -135,7 +141,7 @@ void drawOverlay(Image& image, double time, const Legend& legend) {
   }
   const int h = rows * kLine * s - 3 * s + 2 * pad;
   const int x0 = image.width - pad - width - 2 * pad, y0 = pad;
-  panel(image, x0, y0, width + 2 * pad, h, s);
+  drawBox(image, x0, y0, width + 2 * pad, h, s);
   int x = x0 + pad, y = y0 + pad;
   drawText(image, x, y, legend.title, kInk, s);
   y += kLine * s;

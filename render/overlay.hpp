@@ -12,6 +12,14 @@ namespace dem::render {
 void drawText(Image& image, int x, int y, const std::string& text, Rgb colour, int scale);
 /// Width in px of `text` at `scale`.
 int textWidth(const std::string& text, int scale);
+/// Height in px of one line of text at `scale` (the glyph's 7 rows).
+int textHeight(int scale);
+/// Blends `colour` over the w x h rectangle at (x, y) with `alpha` (0..255). Clipped.
+void fillRect(Image& image, int x, int y, int w, int h, Rgb colour, int alpha);
+/// The overlay's translucent white box with a grey edge.
+void drawBox(Image& image, int x, int y, int w, int h, int scale);
+/// The overlay's font scale for an image (2 at 720p).
+int overlayScale(const Image& image);
 
 /// Draws the sim time (top left) and the legend (top right) on translucent white panels.
 /// Font scale follows the image height (2 at 720p).
