@@ -67,10 +67,12 @@ void frameAndLabels(Image& image, const PanelLayout& l, const std::string& title
 
 PanelLayout panelLayout(int width, int height) {
   PanelLayout l;
-  const int s = std::max(1, height / 360);
+  // The overlay's scale, but 1 in frames under 600 px wide (the dryer, the Galton board), so
+  // the tick labels fit 150 px.
+  const int s = std::max(1, std::min(height / 360, width / 300));
   const int pad = 3 * s;
   l.scale = s;
-  l.w = std::min(width - 2 * pad, std::max(static_cast<int>(std::lround(0.3 * width)), 100 * s));
+  l.w = std::min(width - 2 * pad, std::max(static_cast<int>(std::lround(0.3 * width)), 150 * s));
   l.h = std::min(height / 2, static_cast<int>(std::lround(0.62 * l.w)));
   l.x = width - pad - l.w;
   l.y = height - pad - l.h;

@@ -20,7 +20,7 @@ struct PanelLayout {
   int scale = 1;                               // font scale
 };
 
-/// The panel's place in a width x height frame: about 30 % of the width (at least 100 font
+/// The panel's place in a width x height frame: about 30 % of the width (at least 150 font
 /// pixels wide), at most half the height, bottom right.
 PanelLayout panelLayout(int width, int height);
 /// The kind Auto stands for with this scene: Histogram when it has one, else Discharge when it
