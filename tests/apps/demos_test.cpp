@@ -57,7 +57,8 @@ TEST_CASE("demos: dem run writes run.json with its time, steps and real-time fac
 
 TEST_CASE("demos: dem bench demos runs the chosen demos with video and prints their figures", "[demos][cli][bench]") {
   const std::string dir = dem::test::scratchDir("demos-bench");
-  auto r = runDem("bench demos --only cradle,galton --until 0.1 --size 160x120 --fps 20 --json --out " + dir);
+  const std::string scenes = std::string(DEM_SOURCE_DIR) + "/assets/scenes/demos";
+  auto r = runDem("bench demos --scenes " + scenes + " --only cradle,galton --until 0.1 --size 160x120 --fps 20 --json --out " + dir);
   INFO(r.output);
   REQUIRE(r.exitCode == 0);
   for (const char* key : {"\"size\": \"160x120\"", "\"fps\": 20", "\"name\": \"cradle\"", "\"name\": \"galton\"", "\"grains\": 10",
@@ -75,7 +76,7 @@ TEST_CASE("demos: dem bench demos runs the chosen demos with video and prints th
 
 TEST_CASE("demos: dem bench demos refuses an unknown demo and a missing folder, by option", "[demos][cli][bench]") {
   const std::string dir = dem::test::scratchDir("demos-bench-bad");
-  auto a = runDem("bench demos --only nosuch --no-video --out " + dir);
+  auto a = runDem("bench demos --scenes " + std::string(DEM_SOURCE_DIR) + "/assets/scenes/demos --only nosuch --no-video --out " + dir);
   CHECK(a.exitCode == 1);
   CHECK(a.output.find("--only nosuch: no such demo (demos: ") != std::string::npos);
   CHECK(a.output.find("galton") != std::string::npos);
