@@ -3,7 +3,10 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <cerrno>
 
 #include <cstring>
 
@@ -41,6 +44,13 @@ pid_t spawnSelf(const std::vector<std::string>& args, const std::string& log, co
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) throw Error(fmt::format("{}: cannot start {}: {}", what, args.size() > 1 ? "dem " + args[1] : "dem", std::strerror(rc)));
   return pid;
+}
+
+int waitChild(pid_t pid, const std::string& what) {
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) throw Error(fmt::format("{}: cannot wait for dem run: {}", what, std::strerror(errno)));
+  return status;
 }
 
 }  // namespace dem::app

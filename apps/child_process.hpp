@@ -13,4 +13,8 @@ namespace dem::app {
 /// naming `what` when it cannot start.
 pid_t spawnSelf(const std::vector<std::string>& args, const std::string& log, const std::string& what);
 
+/// Waits for child `pid` (again when a signal interrupts the wait) and returns its waitpid
+/// status; throws dem::Error naming `what` when it cannot be waited for (SIGCHLD ignored).
+int waitChild(pid_t pid, const std::string& what);
+
 }  // namespace dem::app

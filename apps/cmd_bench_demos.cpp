@@ -97,6 +97,10 @@ void benchDemos(const DemosOptions& o) {
   for (const Demo& d : demos) {
     const std::string runDir = o.out + "/" + d.name, log = o.out + "/" + d.name + ".log";
     std::error_code ec;
+    // An earlier bench's run (it holds a run.json) is replaced; any other folder of that name
+    // under --out is the user's and is left alone.
+    if (fs::exists(runDir, ec) && !fs::is_empty(runDir, ec) && !fs::exists(runDir + "/run.json", ec))
+      throw Error(fmt::format("--out {}: {} exists and is not a demo's run (no run.json); choose another --out", o.out, runDir));
     fs::remove_all(runDir, ec);
     fs::remove(log, ec);
     std::vector<std::string> args = {"dem", "run", d.scene, "--out", runDir};
@@ -111,9 +115,7 @@ void benchDemos(const DemosOptions& o) {
       std::printf("%s ...\n", d.name.c_str());
       std::fflush(stdout);
     }
-    const pid_t pid = spawnSelf(args, log, d.name);
-    int status = 0;
-    while (waitpid(pid, &status, 0) < 0) {}
+    const int status = waitChild(spawnSelf(args, log, d.name), d.name);
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
       throw Error(fmt::format("demo {} ({}) failed: {} (log: {})", d.name, d.scene, lastLine(log), log));
     const std::string path = runDir + "/run.json";

@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -225,13 +226,35 @@ void run(const RunOptions& o) {
   checkFinite();
   emit();
   if (frames) frames->frame(w);
-  const TimedSteps timed = stepTimed(w, until, progress, [&](StepStatus st) {
-    if (any(st, StepStatus::LargeOverlap)) ++overlapWarnings;
-    if (due(os.seriesEvery, w.time()) > lastSeries) checkFinite();
-    emit();
-    if (frames) frames->frame(w);
-    if (pacer) waitFor(pacer->sleepFor(w.time()));
-  });
+  // A picture output that fails mid-run (a viewer gone from a --video - pipe, a full disk)
+  // leaves a good state: it ends the loop, the checkpoint is written, then its error is told.
+  struct FramesFailed {};
+  std::exception_ptr framesError;
+  TimedSteps timed;
+  try {
+    timed = stepTimed(w, until, progress, [&](StepStatus st) {
+      if (any(st, StepStatus::LargeOverlap)) ++overlapWarnings;
+      if (due(os.seriesEvery, w.time()) > lastSeries) checkFinite();
+      emit();
+      if (frames) {
+        try {
+          frames->frame(w);
+        } catch (...) {
+          framesError = std::current_exception();
+          throw FramesFailed{};
+        }
+      }
+      if (pacer) waitFor(pacer->sleepFor(w.time()));
+    });
+  } catch (const FramesFailed&) {
+    w.writeCheckpoint(out + "/checkpoint.bin");
+    try {
+      std::rethrow_exception(framesError);
+    } catch (const Error& e) {
+      throw Error(fmt::format("{} (at t = {:.4f} s; the checkpoint is written: continue with dem run --restart {}/checkpoint.bin)",
+                              e.what(), w.time(), out));
+    }
+  }
   if (!timed.failure.empty()) throw Error(timed.failure);
   // A paced run that reached its end does not end ahead of the clock (up to one check).
   if (pacer && !timed.stopSignal) waitFor(pacer->ahead(w.time()));

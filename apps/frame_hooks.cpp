@@ -40,7 +40,8 @@ class FrameWorker {
   explicit FrameWorker(const render::RecorderOptions& ro) {
     std::promise<void> ready;
     std::future<void> started = ready.get_future();
-    thread_ = std::thread([this, ro, &ready]() {
+    // The promise moves into the worker: it outlives set_value() whatever this thread does next.
+    thread_ = std::thread([this, ro, ready = std::move(ready)]() mutable {
       try {
         recorder_ = std::make_unique<render::Recorder>(ro);
       } catch (...) {
@@ -115,7 +116,9 @@ class FrameWorker {
       }
     }
     try {
-      if (finishing_ && !error_) recorder_->finish();
+      // error_ first: after fail() finishing_ may still be written by finish(); without an
+      // error the loop left under the lock, having seen closing_ (and finishing_) set.
+      if (!error_ && finishing_) recorder_->finish();
     } catch (...) {
       fail();
     }

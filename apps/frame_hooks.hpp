@@ -38,10 +38,11 @@ class FrameHooks {
   /// The run's last state (after the final step, before finish()).
   virtual void last(const World& world) = 0;
   virtual void finish() = 0;
-  /// Wall seconds spent drawing and encoding so far.
+  /// Wall seconds the step loop's thread spent on pictures so far: handing frames to the
+  /// frames thread (and waiting for it when two are queued), the figures, the video's end.
   virtual double seconds() const = 0;
-  /// Of those, the video's and PNG frames' drawing (with the read-back) and encoding (video
-  /// and PNG), s; the figures are in seconds() only.
+  /// Seconds the frames thread spent drawing (with the read-back) and encoding (video and
+  /// PNG frames): beside the simulation, so not a part of the step loop's wall time.
   virtual double drawSeconds() const = 0;
   virtual double encodeSeconds() const = 0;
   /// Appends ", drawing X %, encoding Y %" to the summary line.

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <atomic>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -20,7 +21,10 @@
 namespace dem::app {
 
 namespace {
-volatile std::sig_atomic_t stopRequested = 0;
+// Lock-free atomic, not a volatile sig_atomic_t: the handler may run on any thread (the frames
+// worker's, x264's, llvmpipe's) while the step loop reads the flag on the main thread.
+std::atomic<int> stopRequested{0};
+static_assert(std::atomic<int>::is_always_lock_free, "the stop flag is set in a signal handler");
 void recordStop(int sig) { stopRequested = sig; }
 }  // namespace
 

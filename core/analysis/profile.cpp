@@ -58,8 +58,11 @@ double frontX(const Particles& p, double beyond) {
   if (p.size() == 0) return kNaN;
   std::vector<double> edge(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) edge[i] = p.px(i) + static_cast<double>(p.rec[i].radius);
+  // Leave out the floor(beyond n) grains furthest ahead: none of a small bed (the front is its
+  // furthest grain), 8 of 400.
   const double clamped = std::clamp(beyond, 0.0, 1.0);
-  const auto k = static_cast<std::size_t>(std::floor((1.0 - clamped) * static_cast<double>(edge.size() - 1)));
+  const auto ahead = static_cast<std::size_t>(std::floor(clamped * static_cast<double>(edge.size())));
+  const std::size_t k = edge.size() - 1 - std::min(ahead, edge.size() - 1);
   std::nth_element(edge.begin(), edge.begin() + static_cast<std::ptrdiff_t>(k), edge.end());
   return edge[k];
 }

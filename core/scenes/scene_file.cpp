@@ -806,8 +806,8 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
     s.output.histogramX0 = h[0];
     s.output.histogramX1 = h[1];
     s.output.histogramBins = out.integer("histogram_bins", 10);
-    if (s.output.histogramBins < 1 || s.output.histogramBins > 100000)
-      out.fail("histogram_bins", fmt::format("must be 1 .. 100000, got {}", s.output.histogramBins));
+    if (s.output.histogramBins < 1 || s.output.histogramBins > 1000)
+      out.fail("histogram_bins", fmt::format("must be 1 .. 1000, got {}", s.output.histogramBins));
     if (!s.output.measures) out.fail("histogram", "is one of the measures: set measures = true");
   }
 

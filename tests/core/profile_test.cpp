@@ -61,11 +61,14 @@ TEST_CASE("profile: the front of a bed ignores a few grains thrown far ahead", "
   for (int k = 0; k < 400; ++k) xs.push_back(0.001 * k);  // a bed up to x = 0.399 m
   xs.push_back(5.0);                                      // one grain bounced away
   World w(parseScene(grainsAt(xs), "bed"));
-  // 2 % of 401 grains may lie beyond: the straggler and the bed's last 7 grains.
+  // floor(2 % of 401) = 8 grains may lie beyond: the straggler and the bed's last 7.
   const double front = frontX(w.particles());
   CHECK(front > 0.39 - 0.001);
   CHECK(front < 0.40 + 0.001);
   CHECK(frontX(w.particles(), 0.0) == Approx(5.001));  // no allowance: the furthest edge
+  // A bed of two grains has no grain to leave out: its front is the furthest one's edge.
+  World two(parseScene(grainsAt({0.0, 0.1}), "two"));
+  CHECK(frontX(two.particles()) == Approx(0.101));
 }
 
 TEST_CASE("scene: peg_array places a triangle or full staggered rows, divider_array the bins", "[profile][scene]") {
