@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <string>
 
+#include "core/analysis/profile.hpp"
 #include "render/overlay.hpp"
 
 namespace dem::render {
@@ -23,11 +24,6 @@ std::string label(double v) {
   if (std::fabs(v - std::round(v)) < 1e-9 && std::fabs(v) < 1e6) std::snprintf(buf, sizeof buf, "%.0f", v);
   else std::snprintf(buf, sizeof buf, "%.3g", v);
   return buf;
-}
-
-// C(n, k) / 2^n through logarithms (no overflow for n in the thousands).
-double binomialShare(int n, int k) {
-  return std::exp(std::lgamma(n + 1.0) - std::lgamma(k + 1.0) - std::lgamma(n - k + 1.0) - n * std::log(2.0));
 }
 
 int rowOf(const PanelLayout& l, double v, double top) {
@@ -102,12 +98,9 @@ double niceCeil(double v) {
 std::vector<double> histogramCounts(const SphereView& spheres, double x0, double x1, int bins) {
   std::vector<double> counts(static_cast<std::size_t>(std::max(bins, 0)), 0.0);
   if (bins < 1 || !(x1 > x0) || !spheres.x) return counts;
-  const double width = (x1 - x0) / bins;
   for (std::size_t i = 0; i < spheres.count; ++i) {
-    const double x = spheres.x[i];
-    if (!(x >= x0 && x < x1)) continue;
-    const int k = std::min(bins - 1, static_cast<int>((x - x0) / width));
-    counts[static_cast<std::size_t>(k)] += 1.0;
+    const std::size_t k = binOfX(spheres.x[i], x0, x1, counts.size());
+    if (k < counts.size()) counts[k] += 1.0;
   }
   return counts;
 }
@@ -129,8 +122,8 @@ void PlotPanel::draw(Image& image, const FrameInput& frame) {
     const std::vector<double> counts = histogramCounts(frame.spheres, p.histogramX0, p.histogramX1, bins);
     double total = 0.0, most = 0.0;
     for (double c : counts) total += c, most = std::max(most, c);
-    std::vector<double> model(counts.size());
-    for (int k = 0; k < bins; ++k) most = std::max(most, model[k] = total * binomialShare(bins - 1, k));
+    std::vector<double> model = bins > 0 ? binomialHalf(bins - 1) : std::vector<double>{};
+    for (double& m : model) most = std::max(most, m *= total);
     const double top = niceCeil(most);
     frameAndLabels(image, l, "grains per bin", top, label(p.histogramX0) + " m", label(p.histogramX1) + " m");
     const int bottom = l.plotY + l.plotH;

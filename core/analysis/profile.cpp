@@ -23,18 +23,12 @@ PositionHistogram histogramX(const Particles& p, double x0, double x1, int bins)
   h.x0 = x0;
   h.x1 = x1;
   h.counts.assign(static_cast<std::size_t>(bins), 0);
-  const double perMetre = static_cast<double>(bins) / (x1 - x0);
   for (std::size_t i = 0; i < p.size(); ++i) {
     const double x = p.px(i);
-    if (x < x0) {
-      ++h.below;
-    } else if (x >= x1) {
-      ++h.above;
-    } else {
-      // Rounding may put x just below x1 into bin `bins`: clamp to the last.
-      const auto k = std::min(static_cast<std::size_t>((x - x0) * perMetre), h.counts.size() - 1);
-      ++h.counts[k];
-    }
+    const std::size_t k = binOfX(x, x0, x1, h.counts.size());
+    if (k < h.counts.size()) ++h.counts[k];
+    else if (x < x0) ++h.below;
+    else ++h.above;
   }
   return h;
 }

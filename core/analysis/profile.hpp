@@ -2,6 +2,7 @@
 /// Measures of where the grains lie at the end of a run, for scenes whose answer is a shape
 /// rather than a discharge: the Galton board's bins (a histogram of x) and a collapsed column's
 /// runout (the front of the spread bed). Computed once from the final state: nothing is sampled.
+#include <algorithm>
 #include <cstddef>
 #include <vector>
 
@@ -18,6 +19,14 @@ struct PositionHistogram {
   double binLow(std::size_t k) const;
   double binHigh(std::size_t k) const;
 };
+
+/// The bin of x among `bins` equal bins over [x0, x1): its index, or bins when x lies outside
+/// (the one rule histogramX and the renderer's histogram panel both count by).
+inline std::size_t binOfX(double x, double x0, double x1, std::size_t bins) {
+  if (!(x >= x0 && x < x1)) return bins;
+  // Rounding may put x just below x1 into bin `bins`: clamp to the last.
+  return std::min(static_cast<std::size_t>((x - x0) * static_cast<double>(bins) / (x1 - x0)), bins - 1);
+}
 
 /// The histogram of p's grains over `bins` (>= 1) bins from x0 to x1 (> x0).
 PositionHistogram histogramX(const Particles& p, double x0, double x1, int bins);
