@@ -2,7 +2,7 @@
 # dem loads only when a command draws, so runs without pictures and the benchmarks do not map
 # OSMesa, libLLVM, libpng or FFmpeg (apps/render_plugin.hpp).
 add_executable(dem main.cpp cmd_run.cpp cmd_bench.cpp cmd_render.cpp cmd_accuracy.cpp cmd_report.cpp cmd_sweep.cpp cmd_bench_demos.cpp child_process.cpp gnuplot.cpp
-  run_loop.cpp frame_options.cpp render_link.cpp)
+  run_loop.cpp frame_options.cpp render_link.cpp process_comm.cpp)
 target_include_directories(dem PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dem PRIVATE dem_core dem_render_options dem_flags CLI11::CLI11 fmt::fmt ${CMAKE_DL_LIBS})
 
@@ -16,6 +16,10 @@ target_link_options(dem_render_plugin PRIVATE -Wl,--no-undefined)
 add_dependencies(dem dem_render_plugin)
 
 # Bench-only driver (no render libraries) for measuring thread scaling on other machines.
-add_executable(dem-bench bench_main.cpp cmd_bench.cpp run_loop.cpp)
+add_executable(dem-bench bench_main.cpp cmd_bench.cpp run_loop.cpp process_comm.cpp)
 target_include_directories(dem-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dem-bench PRIVATE dem_core dem_flags CLI11::CLI11 fmt::fmt)
+if(DEM_HAVE_MPI)
+  target_link_libraries(dem PRIVATE dem_mpi)
+  target_link_libraries(dem-bench PRIVATE dem_mpi)
+endif()

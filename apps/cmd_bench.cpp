@@ -16,6 +16,7 @@
 #include "core/error.hpp"
 #include "core/scenes/packing.hpp"
 #include "core/world.hpp"
+#include "process_comm.hpp"
 #include "run_loop.hpp"
 
 namespace dem::app {
@@ -61,6 +62,8 @@ double startupRssBytes() {
 
 struct PackResult {
   std::size_t particles = 0;
+  int ranks = 1;
+  double imbalance = 1.0;
   int threads = 1, threadsUsed = 1;
   double pps = 0, nsPerContact = 0, contactsPerParticle = 0, bytesPerParticle = 0, rssPerParticle = 0;
   double settleWall = 0, dt = 0;
@@ -103,6 +106,9 @@ void writeLammpsData(const World& w, const std::string& path) {
 /// takes far longer than timing it).
 World settledPack(const BenchOptions& o, std::size_t n, double& settleWall) {
   std::string file;
+  if (!o.cache.empty() && processCount() > 1)
+    throw UsageError(fmt::format("--cache: a packing split over {} processes is not checkpointed yet; leave --cache out",
+                                 processCount()));
   if (!o.cache.empty()) {
     std::filesystem::create_directories(o.cache);
     file = o.rollingFriction > 0.0 ? fmt::format("{}/pack_n{}_mu{}_mr{}_t{}.ckpt", o.cache, n, o.friction, o.rollingFriction, o.settle)
@@ -121,7 +127,7 @@ World settledPack(const BenchOptions& o, std::size_t n, double& settleWall) {
   po.particles = n;
   po.friction = o.friction;
   po.rollingFriction = o.rollingFriction;
-  World w(packingScene(po));
+  World w(packingScene(po), processComm());
   w.setThreads(o.threads);
   // Settle: the grains drop from a loose lattice and come to rest under gravity.
   double t0 = nowSeconds();
@@ -136,7 +142,10 @@ PackResult runPack(const BenchOptions& o, std::size_t n) {
   World w = settledPack(o, n, r.settleWall);
   w.setThreads(o.threads);
   w.setKernel(parseKernel(o.kernel));
-  if (!o.lammpsData.empty()) writeLammpsData(w, o.lammpsData);
+  if (!o.lammpsData.empty()) {
+    if (w.distributed()) throw UsageError("--lammps-data: writes one process's packing; leave mpirun out");
+    writeLammpsData(w, o.lammpsData);
+  }
   double best = 1e300;
   std::uint64_t rebuilds0 = w.rebuilds();
   for (int k = 0; k < o.repeat; ++k) {
@@ -145,17 +154,21 @@ PackResult runPack(const BenchOptions& o, std::size_t n) {
     best = std::min(best, nowSeconds() - s);
   }
   Diagnostics d = w.diagnostics();
-  double np = static_cast<double>(w.particles().size());
+  double np = static_cast<double>(w.grainCount());
   double pairContacts = static_cast<double>(d.contacts - d.wallContacts);
-  r.particles = w.particles().size();
+  r.particles = w.grainCount();
+  r.ranks = w.ranks();
+  r.imbalance = w.imbalance();
   r.threads = w.threads();
   r.threadsUsed = w.threadsUsed();
   r.pps = np * o.steps / best;
   r.nsPerContact = best * 1e9 / o.steps / std::max(1.0, pairContacts);
   r.contactsPerParticle = pairContacts / np;
+  // Split over processes: this process's bytes over its own grains.
   r.parts = w.stateParts();
-  r.bytesPerParticle = static_cast<double>(r.parts.total()) / np;
-  r.rssPerParticle = peakRssBytes() / np;
+  const double own = static_cast<double>(std::max<std::size_t>(1, w.ownRange().second - w.ownRange().first));
+  r.bytesPerParticle = static_cast<double>(r.parts.total()) / own;
+  r.rssPerParticle = peakRssBytes() / own;
   r.rebuilds = w.rebuilds() - rebuilds0;
   r.dt = w.timeStep().dt;
   r.hash = fmt::format("{:016x}", w.stateHash());
@@ -165,17 +178,20 @@ PackResult runPack(const BenchOptions& o, std::size_t n) {
 void benchPack(const BenchOptions& o) {
   startupRssBytes();
   PackResult r = runPack(o, o.n);
+  if (!leadProcess()) return;
   if (o.json) {
-    std::printf("{\"bench\": \"pack\", \"particles\": %zu, \"steps\": %d, \"repeat\": %d, \"threads\": %d, \"threads_used\": %d, \"kernel\": \"%s\", "
+    std::printf("{\"bench\": \"pack\", \"particles\": %zu, \"steps\": %d, \"repeat\": %d, \"ranks\": %d, \"imbalance\": %.3f, \"threads\": %d, \"threads_used\": %d, \"kernel\": \"%s\", "
                 "\"arch\": \"%s\", \"friction\": %g, \"rolling_friction\": %g, \"dt\": %g, \"particle_steps_per_s\": %.6g, \"ns_per_contact\": %.4g, "
                 "\"contacts_per_particle\": %.3f, \"bytes_per_particle\": %.1f, \"bytes_by_part\": %s, \"peak_rss_per_particle\": %.1f, \"startup_rss_mb\": %.1f, "
                 "\"rebuilds\": %llu, \"settle_s\": %g, \"settle_wall_s\": %.2f, \"state_hash\": \"%s\"}\n",
-                r.particles, o.steps, o.repeat, r.threads, r.threadsUsed, o.kernel.c_str(), archName(), o.friction, o.rollingFriction, r.dt, r.pps,
+                r.particles, o.steps, o.repeat, r.ranks, r.imbalance, r.threads, r.threadsUsed, o.kernel.c_str(), archName(), o.friction, o.rollingFriction, r.dt, r.pps,
                 r.nsPerContact, r.contactsPerParticle, r.bytesPerParticle, partsJson(r.parts, static_cast<double>(r.particles)).c_str(),
                 r.rssPerParticle, startupRssBytes() / 1048576.0, static_cast<unsigned long long>(r.rebuilds), o.settle, r.settleWall, r.hash.c_str());
   } else {
-    std::printf("build: kernel %s, arch %s, %d threads (%d used at this size)\n", o.kernel.c_str(), archName(), r.threads,
+    std::printf("build: kernel %s, arch %s, %d threads (%d used at this size)", o.kernel.c_str(), archName(), r.threads,
                 r.threadsUsed);
+    if (r.ranks > 1) std::printf(" on each of %d processes (largest share %.3f of the mean)", r.ranks, r.imbalance);
+    std::printf("\n");
     std::printf("pack: %zu grains, friction %g, rolling friction %g, %d steps x %d repeats (min), dt %g s\n", r.particles,
                 o.friction, o.rollingFriction, o.steps, o.repeat, r.dt);
     std::printf("  %.4g particle-steps/s, %.3g ns per contact, %.2f contacts per particle, %.0f bytes per particle "
@@ -192,6 +208,7 @@ void benchPack(const BenchOptions& o) {
 }
 
 void benchScaling(const BenchOptions& o) {
+  if (processCount() > 1) throw UsageError("bench scaling times one process; under mpirun run bench pack per size");
   startupRssBytes();
   std::vector<std::size_t> sizes;
   std::stringstream ss(o.sizes);

@@ -33,6 +33,7 @@
 #include "frame_hooks.hpp"
 #include "pacer.hpp"
 #include "render_plugin.hpp"
+#include "process_comm.hpp"
 #include "run_loop.hpp"
 
 namespace dem::app {
@@ -113,6 +114,17 @@ void printMeasures(const DischargeMeasures& m, const MixingProbe* mixing, const 
 void run(const RunOptions& o) {
   // Everything is validated before the first byte is written.
   checkTimeOptions(o);
+  // Split over processes (mpirun): rank 0 writes every file; the others step and reduce.
+  const int procs = processCount();
+  const bool lead = leadProcess();
+  if (procs > 1) {
+    auto refuse = [&](const std::string& what) {
+      throw UsageError(fmt::format("{}: not on {} processes yet (mpirun); run it on one process", what, procs));
+    };
+    if (!o.restart.empty()) refuse("--restart");
+    if (o.realtime) refuse("--realtime");
+    if (wantsPictures(o.frames)) refuse("pictures (--figures, --video)");
+  }
   std::optional<World> world;
   bool restarted = !o.restart.empty();
   double until = 0.0;
@@ -128,7 +140,10 @@ void run(const RunOptions& o) {
     SceneSpec spec = loadScene(o.scene, fieldOverrides(o.sets));
     applyOverrides(spec, o);
     until = spec.simulation.until;
-    world.emplace(std::move(spec));
+    if (procs > 1 && spec.output.measures)
+      throw UsageError(fmt::format("output.measures = true: the measures are not taken on {} processes yet (mpirun); "
+                                   "add --set output.measures=false, or run on one process", procs));
+    world.emplace(std::move(spec), processComm());
   }
   World& w = *world;
   std::string out = o.out.empty() ? fmt::format("out/{}", w.spec().name) : o.out;
@@ -159,7 +174,7 @@ void run(const RunOptions& o) {
   if (os.measures && !mixingLost) mixing = std::make_unique<MixingProbe>(w, os.mixingEvery, os.mixingCell);
   std::error_code ec;
   const bool fresh = !std::filesystem::exists(out, ec);
-  prepareOutputDir(out, o.out.empty());
+  if (lead) prepareOutputDir(out, o.out.empty());
   // From here SIGINT and SIGTERM end the run as a normal end does (the video finished, the
   // checkpoint written) and exit 128 + the signal; installed before the video file exists.
   StopSignals stopSignals;
@@ -174,7 +189,8 @@ void run(const RunOptions& o) {
   }
 
   if (mixing) w.addProbe(*mixing);
-  SeriesWriter series(out + "/series.csv", restarted);
+  // Every process takes the rows' reductions; rank 0 writes them.
+  SeriesWriter series(lead ? out + "/series.csv" : "", restarted);
   auto due = [&](double every, double t) { return every > 0.0 ? std::floor(t / every + 1e-9) : -1.0; };
   double lastSeries = restarted ? due(os.seriesEvery, w.time()) : -1.0;
   double lastVtk = restarted ? due(os.vtkEvery, w.time()) : -1.0;
@@ -284,9 +300,11 @@ void run(const RunOptions& o) {
   Diagnostics d = w.diagnostics();
   std::printf("scene %s: t = %.4f s, %llu steps (dt = %.3g s, %llu neighbour-list builds), %zu grains, %zu discharged\n",
               w.spec().name.c_str(), w.time(), static_cast<unsigned long long>(steps), w.timeStep().dt,
-              static_cast<unsigned long long>(w.rebuilds() - rebuilds0), w.particles().size(), w.exits().size());
-  std::printf("speed: %.0f steps/s, %.3g particle-steps/s on %d threads (%s kernels)%s\n", steps / std::max(simWall, 1e-9),
+              static_cast<unsigned long long>(w.rebuilds() - rebuilds0), w.grainCount(), d.discharged);
+  std::printf("speed: %.0f steps/s, %.3g particle-steps/s on %d threads (%s kernels)%s", steps / std::max(simWall, 1e-9),
               particleSteps / std::max(simWall, 1e-9), w.threads(), archName(), threadsNote(w, "final").c_str());
+  if (w.distributed()) std::printf(" on each of %d processes (largest share %.3f of the mean)", w.ranks(), w.imbalance());
+  std::printf("\n");
   std::printf("wall time %.1f s: simulation %.0f %%", wall, 100.0 * simWall / std::max(wall, 1e-9));
   if (frames) frames->printShares(wall);
   if (o.realtime) std::printf(", waiting for the clock %.0f %%", 100.0 * waited / std::max(wall, 1e-9));
@@ -299,19 +317,23 @@ void run(const RunOptions& o) {
               out.c_str(), out.c_str());
   if (frames) frames->printOutputs();
   if (measures) printMeasures(*measures, mixing.get(), out, mixingLost);
-  // What this run cost, for dem bench demos and scripts: run.json beside series.csv.
+  // What this run cost, for dem bench demos and scripts: run.json beside series.csv, with the
+  // state hash (equal states, equal hashes: whatever the threads and processes).
   auto n = [](double v) { return jsonNumber(v, 6); };
+  const std::uint64_t hash = w.stateHash();
+  if (lead)
   writeFileAtomically(
       out + "/run.json",
       fmt::format("{{\"scene\": {}, \"dimension\": {}, \"grains\": {}, \"time_s\": {}, \"simulated_s\": {}, \"steps\": {}, "
                   "\"dt_s\": {}, \"threads\": {}, \"wall_s\": {}, \"sim_s\": {}, \"draw_s\": {}, \"encode_s\": {}, "
                   "\"wait_s\": {}, \"steps_per_s\": {}, \"particle_steps_per_s\": {}, \"realtime_factor\": {}, "
-                  "\"paced\": {}, \"interrupted\": {}}}\n",
-                  jsonString(w.spec().name), static_cast<int>(w.spec().simulation.dimension), w.particles().size(), n(w.time()),
+                  "\"paced\": {}, \"interrupted\": {}, \"ranks\": {}, \"state_hash\": \"{:016x}\"}}\n",
+                  jsonString(w.spec().name), static_cast<int>(w.spec().simulation.dimension), w.grainCount(), n(w.time()),
                   n(simulated), steps, n(w.timeStep().dt), w.threads(), n(loopWall), n(simWall),
                   n(frames ? frames->drawSeconds() : 0.0), n(frames ? frames->encodeSeconds() : 0.0), n(waited),
                   n(steps / std::max(simWall, 1e-9)), n(particleSteps / std::max(simWall, 1e-9)),
-                  n(simulated / std::max(loopWall, 1e-9)), o.realtime ? "true" : "false", timed.stopSignal ? "true" : "false"));
+                  n(simulated / std::max(loopWall, 1e-9)), o.realtime ? "true" : "false", timed.stopSignal ? "true" : "false",
+                  w.ranks(), hash));
   if (timed.stopSignal) {
     // Everything above went to its files as at a normal end; the one line comes last.
     std::fflush(stdout);

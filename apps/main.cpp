@@ -2,10 +2,12 @@
 #include "commands.hpp"
 #include "malloc_env.hpp"
 #include "omp_env.hpp"
+#include "process_comm.hpp"
 
 int main(int argc, char** argv) {
   dem::app::ensurePassiveOpenMpWait(argv);
   dem::app::returnLargeBlocksToSystem();
+  dem::app::startProcesses(&argc, &argv);
   CLI::App app{"dem: a SIMD discrete element engine with a headless renderer"};
   app.require_subcommand(1);
   dem::app::addRunCommands(app);
@@ -18,5 +20,5 @@ int main(int argc, char** argv) {
   dem::app::addBenchCommands(*bench);
   dem::app::addBenchRenderCommands(*bench);
   dem::app::addBenchDemosCommand(*bench);
-  return dem::app::parseAndRun(app, argc, argv, "dem");
+  return dem::app::finishProcesses(dem::app::parseAndRun(app, argc, argv, "dem"));
 }

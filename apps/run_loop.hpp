@@ -89,7 +89,7 @@ TimedSteps stepTimed(World& w, double until, Progress& progress, After&& after) 
     const double s0 = nowSeconds();
     const StepStatus status = w.step();
     t.wall += nowSeconds() - s0;
-    t.particleSteps += static_cast<double>(w.particles().size());
+    t.particleSteps += static_cast<double>(w.grainCount());
     if (any(status, StepStatus::NonFinite)) {
       t.failure = w.nonFiniteReport();
       break;

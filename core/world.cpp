@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numbers>
+#include <tuple>
 
 #include <fmt/format.h>
 
@@ -31,7 +33,7 @@ struct StepLimits {
 
 }  // namespace
 
-World::World(SceneSpec spec) : World(std::move(spec), RestoreTag{}) {
+World::World(SceneSpec spec, const Comm* comm) : World(std::move(spec), RestoreTag{}, comm) {
   // A grain whose centre is inside a wall is pushed out at the wall's stiffness from one step
   // to the next: the run blew up with advice to reduce dt. Say where it is instead. (An overlap
   // with the centre outside is a deep insertion, which the contact resolves.)
@@ -67,7 +69,7 @@ World::World(SceneSpec spec) : World(std::move(spec), RestoreTag{}) {
     warnings_.push_back("no grain can be placed: every emitter site lies inside a wall");
 }
 
-World::World(SceneSpec spec, RestoreTag) : spec_(std::move(spec)) { setup(); }
+World::World(SceneSpec spec, RestoreTag, const Comm* comm) : spec_(std::move(spec)), comm_(comm) { setup(); }
 
 void World::setup() {
   const SimulationSpec& sim = spec_.simulation;
@@ -267,6 +269,21 @@ void World::setup() {
   setThreads(sim.threads);
   if (sim.fp64) kernel_ = KernelKind::ScalarFp64;
   refreshWallKernels();
+  if (distributed()) {
+    // Every process places the same batches: the sites any process's grains occupy, and a
+    // new frame fitted to every process's grains. The hooks hold the Comm, not the World.
+    const Comm* comm = comm_;
+    emitters_.shareOccupancy = [comm](std::vector<std::uint8_t>& taken) { comm->anyOf(taken.data(), taken.size()); };
+    p_.sharedBounds = [comm](double lo[3], double hi[3], bool any) {
+      double v[6];
+      for (int a = 0; a < 3; ++a) {
+        v[a] = any ? -lo[a] : -std::numeric_limits<double>::infinity();
+        v[3 + a] = any ? hi[a] : -std::numeric_limits<double>::infinity();
+      }
+      comm->max(v, 6);
+      for (int a = 0; a < 3; ++a) { lo[a] = -v[a]; hi[a] = v[3 + a]; }
+    };
+  }
 }
 
 void World::checkRunTo(double until, const std::string& field) const {
@@ -324,7 +341,7 @@ void World::watchOutlet() {
   if (!spec_.outlet.enabled) return;
   if (exited_.size() < p_.nextId()) exited_.resize(p_.nextId(), 0);
   const double reach = spec_.outlet.y + static_cast<double>(skin_);
-  for (std::size_t i = 0; i < p_.size(); ++i)
+  for (std::size_t i = ownRange().first; i < ownRange().second; ++i)
     if (!exited_[p_.id[i]] && p_.py(i) < reach) outletWatch_.push_back(static_cast<std::uint32_t>(i));
 }
 
@@ -364,6 +381,10 @@ struct KeptHistory {
 }  // namespace
 
 void World::rebuild() {
+  if (distributed()) {
+    rebuildDistributed();
+    return;
+  }
   bool friction = effects_.has(Effect::Friction);
   const DepthMode depth = depthMode();
   // History is keyed by storage index, not by id: each entry is kept under its grain's index
@@ -552,9 +573,13 @@ void World::computeForces(bool kick) {
   StepContext c = stepContext(kick);
   ForceTotals t = kernelFor(effects_, kernel_, pp_.law).forces(c);
   lastMaxOverlap_ = t.maxOverlap;
+  lastPairSlots_ = t.pairSlots;
   lastContacts_ = t.pairSlots / 2 + t.wallContacts;
   lastWallContacts_ = t.wallContacts;
-  for (int a = 0; a < 3; ++a) lastWallForce_[a] = t.wallForce[a];
+  for (int a = 0; a < 3; ++a) {
+    lastWallSum_[a] = t.wallForce[a];
+    lastWallForce_[a] = t.wallForce[a].value();
+  }
 }
 
 StepStatus World::step() {
@@ -576,8 +601,17 @@ StepStatus World::step() {
   StepContext c = stepContext(false);
   const KernelEntry& k = kernelFor(effects_, kernel_, pp_.law);
   // No grain can have moved further since the last build than the sum of every drift's
-  // largest step (no reference positions kept: 12 bytes a grain less).
-  moved_ += k.kickDrift(c);
+  // largest step (no reference positions kept: 12 bytes a grain less). Split over processes,
+  // the largest of every process's own grains (and the last pass's overlap, in the same call).
+  std::tie(c.stepFrom, c.stepTo) = ownRange();
+  double stepMax = k.kickDrift(c);
+  if (distributed()) {
+    double v[2] = {stepMax, lastMaxOverlap_};
+    comm_->max(v, 2);
+    stepMax = v[0];
+    globalOverlap_ = v[1];
+  }
+  moved_ += stepMax;
 
   // Moving walls: translation, and the turn as |omega| t from the step count (no sum of
   // increments). How far a wall's surface can have gone since the build: its translation plus,
@@ -614,13 +648,18 @@ StepStatus World::step() {
   // and a wall moving towards each other.
   const double skin = static_cast<double>(skin_);
   if (needRebuild_ || 2.0 * moved_ > skin || moved_ + maxWallDisp > skin) {
-    std::size_t before = p_.size();
+    std::size_t before = grainCount();
     rebuild();
     status = status | StepStatus::Rebuilt;
-    if (p_.size() < before) status = status | StepStatus::ParticlesRemoved;
+    if (grainCount() < before) status = status | StepStatus::ParticlesRemoved;
+  } else if (distributed()) {
+    refreshGhosts();
   }
   computeForces(true);
-  if (lastMaxOverlap_ > 0.1 * static_cast<double>(maxRadius_)) status = status | StepStatus::LargeOverlap;
+  // Split over processes, the overlap is every process's as of the step before (reduced with
+  // the drift's step: one collective a step).
+  const double overlap = distributed() ? globalOverlap_ : lastMaxOverlap_;
+  if (overlap > 0.1 * static_cast<double>(maxRadius_)) status = status | StepStatus::LargeOverlap;
   for (Probe* probe : probes_) probe->afterStep(*this, status);
   return status;
 }
@@ -718,24 +757,107 @@ Eigen::AlignedBox3d World::bounds() const {
 
 Diagnostics World::diagnostics() const {
   Diagnostics d;
-  for (std::size_t i = 0; i < p_.size(); ++i) {
+  // Each grain's translational and rotational energy, summed in storage order.
+  auto energy = [&](std::size_t i, double& translation, double& rotation) {
     double m = 1.0 / static_cast<double>(p_.rec[i].invMass);
     double v2 = p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i];
-    d.kineticEnergy += 0.5 * m * v2;
+    translation = 0.5 * m * v2;
+    rotation = 0.0;
     if (p_.hasRotation()) {
       const SpinRecord& s = p_.spin[i];
       double wx = static_cast<double>(s.wx), wy = static_cast<double>(s.wy), wz = static_cast<double>(s.wz);
-      d.kineticEnergy += 0.5 * (wx * wx + wy * wy + wz * wz) / static_cast<double>(s.invInertia);
+      rotation = 0.5 * (wx * wx + wy * wy + wz * wz) / static_cast<double>(s.invInertia);
     }
+  };
+  if (!distributed()) {
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      double t, r;
+      energy(i, t, r);
+      d.kineticEnergy += t;
+      if (p_.hasRotation()) d.kineticEnergy += r;
+    }
+    d.maxOverlap = lastMaxOverlap_;
+    d.contacts = lastContacts_;
+    d.wallContacts = lastWallContacts_;
+    d.discharged = exits_.size();
+    for (int a = 0; a < 3; ++a) d.wallForce[a] = lastWallForce_[a];
+    return d;
   }
-  d.maxOverlap = lastMaxOverlap_;
-  d.contacts = lastContacts_;
-  d.wallContacts = lastWallContacts_;
-  for (int a = 0; a < 3; ++a) d.wallForce[a] = lastWallForce_[a];
-  return d;
+  // Split: the slabs come in key order by rank and the own grains in key order within each,
+  // so rank 0 sums the gathered energies in one process's storage order (the same bits); the
+  // wall force is an exact sum (ExactSum), the same in any grouping.
+  Bytes mine;
+  putBytes(mine, lastMaxOverlap_);
+  putBytes(mine, static_cast<std::uint64_t>(lastPairSlots_));
+  putBytes(mine, static_cast<std::uint64_t>(lastWallContacts_));
+  for (int a = 0; a < 3; ++a) putBytes(mine, lastWallSum_[a]);
+  putBytes(mine, static_cast<std::uint64_t>(exits_.size()));
+  putBytes(mine, static_cast<std::uint64_t>(ownEnd_ - ownBegin_));
+  for (std::size_t i = ownBegin_; i < ownEnd_; ++i) {
+    double t, r;
+    energy(i, t, r);
+    putBytes(mine, t);
+    putBytes(mine, r);
+  }
+  Bytes all = comm_->gather(mine);
+  Bytes out;
+  if (comm_->rank() == 0) {
+    std::size_t at = 0;
+    ExactSum wall[3];
+    std::size_t pairSlots = 0;  // a pair across slabs is a slot on each side: halved once, below
+    for (int k = 0; k < comm_->size(); ++k) {
+      d.maxOverlap = std::max(d.maxOverlap, takeBytes<double>(all, at));
+      pairSlots += takeBytes<std::uint64_t>(all, at);
+      d.wallContacts += takeBytes<std::uint64_t>(all, at);
+      for (int a = 0; a < 3; ++a) wall[a].add(takeBytes<ExactSum>(all, at));
+      d.discharged += takeBytes<std::uint64_t>(all, at);
+      const auto grains = takeBytes<std::uint64_t>(all, at);
+      for (std::uint64_t g = 0; g < grains; ++g) {
+        d.kineticEnergy += takeBytes<double>(all, at);
+        const double r = takeBytes<double>(all, at);
+        if (p_.hasRotation()) d.kineticEnergy += r;
+      }
+    }
+    for (int a = 0; a < 3; ++a) d.wallForce[a] = wall[a].value();
+    d.contacts = pairSlots / 2 + d.wallContacts;
+    putBytes(out, d);
+  }
+  comm_->broadcast(out);
+  std::size_t at = 0;
+  return takeBytes<Diagnostics>(out, at);
 }
 
 std::uint64_t World::stateHash() const {
+  if (distributed()) {
+    // Every process's own grains at rank 0, hashed there as one process would.
+    struct Grain {
+      std::uint32_t id;
+      double x[6];
+    };
+    Bytes mine;
+    for (std::size_t i = ownBegin_; i < ownEnd_; ++i)
+      putBytes(mine, Grain{p_.id[i], {p_.px(i), p_.py(i), p_.pz(i), p_.vx[i], p_.vy[i], p_.vz[i]}});
+    Bytes all = comm_->gather(mine);
+    Bytes out;
+    if (comm_->rank() == 0) {
+      std::vector<Grain> grains(all.size() / sizeof(Grain));
+      std::memcpy(static_cast<void*>(grains.data()), all.data(), grains.size() * sizeof(Grain));
+      std::sort(grains.begin(), grains.end(), [](const Grain& a, const Grain& b) { return a.id < b.id; });
+      std::uint64_t h = 1469598103934665603ull;
+      auto mix = [&](const void* data, std::size_t bytes) {
+        const auto* b = static_cast<const unsigned char*>(data);
+        for (std::size_t k = 0; k < bytes; ++k) { h ^= b[k]; h *= 1099511628211ull; }
+      };
+      for (const Grain& g : grains) {
+        mix(&g.id, 4);
+        for (double v : g.x) mix(&v, 8);
+      }
+      putBytes(out, h);
+    }
+    comm_->broadcast(out);
+    std::size_t at = 0;
+    return takeBytes<std::uint64_t>(out, at);
+  }
   std::vector<std::uint32_t> byId(p_.size());
   for (std::size_t i = 0; i < byId.size(); ++i) byId[i] = static_cast<std::uint32_t>(i);
   std::sort(byId.begin(), byId.end(), [&](std::uint32_t a, std::uint32_t b) { return p_.id[a] < p_.id[b]; });

@@ -2,6 +2,7 @@
 /// The engine's API: a World built from a scene, advanced one step at a time.
 #include <algorithm>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -13,6 +14,7 @@
 #include "core/geometry/wall_bins.hpp"
 #include "core/geometry/wall_kernel.hpp"
 #include "core/integrate/stepper.hpp"
+#include "core/parallel/comm.hpp"
 #include "core/scenario/emitters.hpp"
 #include "core/scenario/probe.hpp"
 #include "core/scenario/release.hpp"
@@ -56,6 +58,7 @@ struct Diagnostics {
   std::size_t contacts = 0;     // touching pairs (particle-particle + particle-wall)
   std::size_t wallContacts = 0;
   double wallForce[3] = {0, 0, 0};  // N, sum of forces the walls exert on grains
+  std::size_t discharged = 0;   // grains that crossed the outlet plane (exits)
 };
 
 /// Time-step figures derived from the scene.
@@ -87,7 +90,10 @@ struct StateBytes {
 class World {
  public:
   /// Validates the scene (throws dem::Error naming the field) and places the first batches.
-  explicit World(SceneSpec spec);
+  /// With `comm` of more than one process, the grains are split over them (domain
+  /// decomposition: docs/SCALING.md); every process constructs and steps its World together,
+  /// and the state is the same bits as one process's.
+  explicit World(SceneSpec spec, const Comm* comm = nullptr);
 
   /// Throws dem::Error naming `field` unless `until` is after time() and reachable in at most
   /// kMaxSteps steps.
@@ -130,10 +136,30 @@ class World {
   StateBytes stateParts() const;
   /// Box around emitter regions, obstacles, the outlet and the metering wall's end position.
   Eigen::AlignedBox3d bounds() const;
-  /// Current diagnostics (kinetic energy summed in id order: independent of threads).
+  /// Current diagnostics (kinetic energy summed in storage order, which is cell then id:
+  /// independent of threads and processes). Split over processes, every process calls it
+  /// together and gets the whole world's figures.
   Diagnostics diagnostics() const;
   /// FNV-1a hash of positions and velocities in id order: equal states give equal hashes.
+  /// Split over processes, a collective like diagnostics().
   std::uint64_t stateHash() const;
+  /// Whether the grains are split over more than one process.
+  bool distributed() const { return comm_ != nullptr && comm_->size() > 1; }
+  /// Processes the grains are split over (1: this one holds them all).
+  int ranks() const { return distributed() ? comm_->size() : 1; }
+  /// Grains in the whole world (particles().size() holds this process's, ghosts included).
+  std::size_t grainCount() const { return distributed() ? globalGrains_ : p_.size(); }
+  /// This process's own grains: storage indices [first, second) (the rest are ghosts, copies of
+  /// other processes' grains near its domain).
+  std::pair<std::size_t, std::size_t> ownRange() const {
+    return distributed() ? std::pair{ownBegin_, ownEnd_} : std::pair<std::size_t, std::size_t>{0, p_.size()};
+  }
+  /// Split over processes: the whole world as one process holds it (the same grains in the
+  /// same storage order, neighbour list, history and exits: its checkpoint is one process's,
+  /// byte for byte), at rank 0; nothing elsewhere. A collective.
+  std::optional<World> gathered() const;
+  /// The largest over the mean of the processes' own grains at the last build (1: balanced).
+  double imbalance() const { return imbalance_; }
   /// Grains the emitters will place in all, counting sites free of walls (an upper bound:
   /// later batches also skip sites still occupied by earlier grains).
   std::size_t plannedParticles() const;
@@ -142,7 +168,7 @@ class World {
   /// Time of the release event (infinite when the scene has none).
   double releaseTime() const;
   /// Feeds `probe` after every step from now on; it must outlive its registration (removeProbe).
-  void addProbe(Probe& probe) { probes_.push_back(&probe); }
+  void addProbe(Probe& probe);
   void removeProbe(const Probe& probe) { std::erase(probes_, &probe); }
   /// Threads the step loop may use (setThreads).
   int threads() const { return threads_; }
@@ -160,8 +186,14 @@ class World {
 
  private:
   struct RestoreTag {};
-  World(SceneSpec spec, RestoreTag);
+  World(SceneSpec spec, RestoreTag, const Comm* comm = nullptr);
   void setup();
+  /// rebuild() where the grains are split: the ghosts go, the outlet, the box and the planes
+  /// of cells agreed, grains moved to the process that owns their plane with their history,
+  /// new ghosts, then the same sort, list and wall candidates as one process.
+  void rebuildDistributed();
+  /// Copies the own grains that are ghosts elsewhere to those processes (after every drift).
+  void refreshGhosts();
   /// Applies the outlet, sorts, builds the neighbour list and wall candidates, carries the
   /// tangential history over, and resets the displacement bound.
   void rebuild();
@@ -224,11 +256,27 @@ class World {
   // step, m (what the rebuild trigger compares with the skin).
   double moved_ = 0.0;
   double lastMaxOverlap_ = 0.0;
-  std::size_t lastContacts_ = 0, lastWallContacts_ = 0;
+  std::size_t lastContacts_ = 0, lastWallContacts_ = 0, lastPairSlots_ = 0;
   double lastWallForce_[3] = {0, 0, 0};
+  ExactSum lastWallSum_[3];  // the same, exact (what processes add up: diagnostics())
   int threads_ = 1;
   KernelKind kernel_ = KernelKind::Simd;
   bool needRebuild_ = true;
+
+  // Domain decomposition (distributed()): slabs of cell planes along slabAxis.
+  const Comm* comm_ = nullptr;
+  bool replicated_ = true;          // every process holds every grain (until the first build)
+  std::size_t ownBegin_ = 0, ownEnd_ = 0;  // this process's own grains, storage indices
+  std::size_t builtCount_ = 0;      // grains here at the last build (later ones: a new batch)
+  std::size_t globalGrains_ = 0;
+  double imbalance_ = 1.0;
+  double globalOverlap_ = 0.0;      // largest overlap over every process, one step behind
+  SharedLayout layout_;
+  std::vector<std::int32_t> planes_;  // rank r owns planes [planes_[r], planes_[r + 1])
+  // Ghost refresh: to rank r the own grains ghostSend_[r], into the ghosts ghostRecv_[r]
+  // (both ascending: sorted by cell then id, both sides list the same grains in one order).
+  std::vector<std::vector<std::uint32_t>> ghostSend_, ghostRecv_;
+  std::vector<Bytes> ghostOut_, ghostIn_;
 };
 
 }  // namespace dem

@@ -10,5 +10,8 @@ target_compile_definitions(dem_tests PRIVATE
   DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DEM_BINARY_DIR="${PROJECT_BINARY_DIR}"
   DEM_EXE="$<TARGET_FILE:dem>")
 add_dependencies(dem_tests dem)
+if(DEM_HAVE_MPI AND MPIEXEC_EXECUTABLE)
+  target_compile_definitions(dem_tests PRIVATE DEM_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
 catch_discover_tests(dem_tests WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
   PROPERTIES ENVIRONMENT "DISPLAY=")

@@ -193,6 +193,11 @@ double kickDrift(StepContext& c) {
     }
     if constexpr (E.has(Effect::Friction)) spinKick(p, static_cast<float>(h), static_cast<std::size_t>(c0), static_cast<std::size_t>(c1));
     // The largest step, and whether any is NaN (reported as +inf so the caller sees it).
+    const auto from = static_cast<std::ptrdiff_t>(std::min(c.stepFrom, static_cast<std::size_t>(n)));
+    const auto to = static_cast<std::ptrdiff_t>(std::min(c.stepTo, static_cast<std::size_t>(n)));
+    if (c0 < from || c1 > to)
+      for (std::ptrdiff_t k = 0; k < c1 - c0; ++k)
+        if (c0 + k < from || c0 + k >= to) d2buf[k] = 0.0;
     double m = maxD2;
     int nan = 0;
 #pragma omp simd reduction(max : m) reduction(| : nan)
@@ -455,9 +460,9 @@ inline void addWalls(StepContext& c, std::size_t g, float dt, ForceTotals& acc) 
       rollingTorque<E, R>(w.coeff, fn, R(dt), ri, R(1.0f), R(1.0f), R(p.spin[i].invInertia), rwx, rwy, rwz, tx, ty, tz);
     }
     if constexpr (E.has(Effect::Friction)) { c.wsx[s] = static_cast<float>(sx); c.wsy[s] = static_cast<float>(sy); c.wsz[s] = static_cast<float>(sz); }
-    acc.wallForce[0] += static_cast<double>(fx - bx);
-    acc.wallForce[1] += static_cast<double>(fy - by);
-    acc.wallForce[2] += static_cast<double>(fz - bz);
+    acc.wallForce[0].add(static_cast<double>(fx - bx));
+    acc.wallForce[1].add(static_cast<double>(fy - by));
+    acc.wallForce[2].add(static_cast<double>(fz - bz));
     acc.maxOverlap = std::max(acc.maxOverlap, static_cast<double>(overlap));
     ++acc.wallContacts;
   }
@@ -493,7 +498,7 @@ inline ForceTotals reduceChunks(const ForceTotals* part, std::size_t chunks) {
     total.maxOverlap = std::max(total.maxOverlap, a.maxOverlap);
     total.pairSlots += a.pairSlots;
     total.wallContacts += a.wallContacts;
-    for (int k = 0; k < 3; ++k) total.wallForce[k] += a.wallForce[k];
+    for (int k = 0; k < 3; ++k) total.wallForce[k].add(a.wallForce[k]);
   }
   return total;
 }

@@ -15,12 +15,27 @@
 
 namespace dem {
 
+/// A sum of doubles that does not depend on the order of its terms: each is rounded to a whole
+/// number of 2^-64 (N, for the wall force) and added as a 128-bit integer, so threads, chunks
+/// and processes that hold the terms in other groups get the same bits. |term| < 2^62.
+struct ExactSum {
+  __extension__ typedef __int128 Fixed;  // GCC and Clang; __extension__: no -Wpedantic note
+  Fixed fixed = 0;
+  void add(double v) {
+    constexpr double kMost = 4.611686018427387904e18;  // 2^62
+    const double t = std::clamp(v, -kMost, kMost) * 18446744073709551616.0;  // NaN stays NaN
+    fixed += t == t ? static_cast<Fixed>(t) : 0;
+  }
+  void add(const ExactSum& o) { fixed += o.fixed; }
+  double value() const { return static_cast<double>(fixed) * 5.42101086242752217e-20; }  // 2^-64
+};
+
 /// Reductions of one force pass, summed over fixed chunks in a fixed order.
 struct ForceTotals {
   double maxOverlap = 0.0;     // m
   std::size_t pairSlots = 0;   // touching list slots (each pair appears twice)
   std::size_t wallContacts = 0;
-  double wallForce[3] = {0, 0, 0};  // N
+  ExactSum wallForce[3];       // N
 };
 
 /// Everything a step kernel reads or writes, as raw views.
@@ -47,6 +62,10 @@ struct StepContext {
   /// chunk (fused: no pass of its own), of the spins after the rows (kickSpins, same parallel
   /// region). Off for the forces at the start of a run.
   bool kick = false;
+  /// The grains whose step counts in kickDrift's largest displacement, [stepFrom, stepTo): a
+  /// process's own where the grains are split (its ghosts are copies, refreshed after the drift).
+  std::size_t stepFrom = 0;
+  std::size_t stepTo = static_cast<std::size_t>(-1);
 };
 
 /// Fixed chunk of particles whose partial sums are reduced in order (thread-count independent).

@@ -95,6 +95,11 @@ class Reader {
 }  // namespace
 
 void World::writeCheckpoint(const std::string& path) const {
+  if (distributed()) {
+    // Split over processes: rank 0 writes the whole world, as one process would have.
+    if (std::optional<World> whole = gathered()) whole->writeCheckpoint(path);
+    return;
+  }
   if (spec_.source.empty()) throw Error(fmt::format("{}: this world was not built from a scene file, so it cannot be checkpointed", path));
   std::string tmp = path + ".tmp";
   {

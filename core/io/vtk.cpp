@@ -20,6 +20,10 @@ void dataArray(std::FILE* f, const char* type, const char* name, int comps, std:
 }  // namespace
 
 void writeVtp(const World& world, const std::string& path) {
+  if (world.distributed()) {
+    if (std::optional<World> whole = world.gathered()) writeVtp(*whole, path);
+    return;
+  }
   const Particles& p = world.particles();
   std::size_t n = p.size();
   std::string tmp = path + ".tmp";
@@ -46,6 +50,7 @@ void writeVtp(const World& world, const std::string& path) {
 }
 
 SeriesWriter::SeriesWriter(const std::string& path, bool append) : path_(path) {
+  if (path.empty()) return;
   f_ = std::fopen(path.c_str(), append ? "a" : "w");
   if (!f_) throw Error(fmt::format("{}: cannot write series: {}", path, std::strerror(errno)));
   if (!append) std::fprintf(f_, "time_s,particles,kinetic_energy_J,discharged,max_overlap_m,contacts\n");
@@ -57,7 +62,8 @@ SeriesWriter::~SeriesWriter() {
 
 void SeriesWriter::row(const World& w) {
   Diagnostics d = w.diagnostics();
-  std::fprintf(f_, "%.6f,%zu,%.9g,%zu,%.6g,%zu\n", w.time(), w.particles().size(), d.kineticEnergy, w.exits().size(), d.maxOverlap, d.contacts);
+  if (!f_) return;
+  std::fprintf(f_, "%.6f,%zu,%.9g,%zu,%.6g,%zu\n", w.time(), w.grainCount(), d.kineticEnergy, d.discharged, d.maxOverlap, d.contacts);
   if (std::fflush(f_) != 0) throw Error(fmt::format("{}: writing series failed: {}", path_, std::strerror(errno)));
 }
 

@@ -206,9 +206,29 @@ void Emitters::emitBatch(std::size_t k, int batch, Particles& p, const std::vect
   const std::size_t need = p.size() + sitesPerBatch(k, batch, walls);
   if (need > p.capacity()) p.reserve(std::max(need, p.capacity() + p.capacity() / 2));
   int placed = 0;
+  if (!shareOccupancy) {
+    forEachSite(k, batch, walls, [&](const ParticleInit& q, double r) {
+      if (e.perBatch > 0 && placed >= e.perBatch) return false;
+      if (freeOfGrains(q, r)) {
+        p.add(q);
+        ++placed;
+      }
+      return true;
+    });
+    return;
+  }
+  // Split over processes: every site's test first, made global, then the same placement as
+  // above on every process (the test reads only the grains there before the batch).
+  std::vector<std::uint8_t> taken;
   forEachSite(k, batch, walls, [&](const ParticleInit& q, double r) {
+    taken.push_back(freeOfGrains(q, r) ? 0 : 1);
+    return true;
+  });
+  shareOccupancy(taken);
+  std::size_t site = 0;
+  forEachSite(k, batch, walls, [&](const ParticleInit& q, double) {
     if (e.perBatch > 0 && placed >= e.perBatch) return false;
-    if (freeOfGrains(q, r)) {
+    if (!taken[site++]) {
       p.add(q);
       ++placed;
     }

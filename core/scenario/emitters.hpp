@@ -4,6 +4,7 @@
 /// simulation only sees grains appear (World::step calls emitDue before the drift).
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "core/geometry/wall_kernel.hpp"
@@ -32,6 +33,11 @@ class Emitters {
   static double grainBound(const EmitterSpec& e, bool planar);
   /// Fill batches in all: the largest first_tag + batches (for colour legends).
   int batchCount() const;
+  /// Where the grains are split over processes: the sites of a batch that grains here occupy
+  /// (1 per site clear of walls, in visiting order) made those of every process, in place. A
+  /// collective: every process places the same batch and keeps what falls in its domain at
+  /// the next build. Empty: one process, which sees every grain.
+  std::function<void(std::vector<std::uint8_t>& taken)> shareOccupancy;
   /// Batches placed so far, per emitter (checkpoints write and restore it).
   std::vector<int>& done() { return done_; }
   const std::vector<int>& done() const { return done_; }

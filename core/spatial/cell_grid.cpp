@@ -40,6 +40,33 @@ std::string NeighborList::layoutError(std::size_t n) {
   return "";
 }
 
+GridGeometry GridGeometry::fit(const float lo[3], const float hi[3], std::size_t n, float cellSize, Dimension dim) {
+  DEM_ASSERT(cellSize > 0.0f);
+  GridGeometry g;
+  int axes = dim == Dimension::Three ? 3 : 2;
+  double h = static_cast<double>(cellSize);
+  for (;;) {
+    double cells = 1.0;
+    for (int a = 0; a < axes; ++a) cells *= std::floor(static_cast<double>(hi[a] - lo[a]) / h) + 1.0;
+    if (cells <= kMaxCellsPerParticle * static_cast<double>(n) + 64.0) break;
+    h *= 1.5;
+  }
+  g.inv = static_cast<float>(1.0 / h);
+  for (int a = 0; a < 3; ++a) {
+    g.origin[a] = lo[a];
+    g.dims[a] = a < axes ? static_cast<std::int32_t>(std::floor((hi[a] - lo[a]) * g.inv)) + 1 : 1;
+  }
+  int slow = axes - 1;
+  for (int a = axes - 2; a >= 0; --a)
+    if (g.dims[a] > g.dims[slow]) slow = a;
+  // The other two in index order (in 2D, z, one cell deep, is the middle one).
+  int k = 0;
+  for (int a = 0; a < 3; ++a)
+    if (a != slow) g.keyAxis[k++] = a;
+  g.keyAxis[2] = slow;
+  return g;
+}
+
 void CellGrid::layout(const Particles& p, float cellSize, Dimension dim) {
   DEM_ASSERT(cellSize > 0.0f);
   std::size_t n = p.size();
@@ -60,19 +87,20 @@ void CellGrid::layout(const Particles& p, float cellSize, Dimension dim) {
       lo[2] = std::min(lo[2], bz_[i]); hi[2] = std::max(hi[2], bz_[i]);
     }
   }
-  for (int a = 0; a < 3; ++a) { lo_[a] = static_cast<double>(lo[a]); hi_[a] = static_cast<double>(hi[a]); }
-  int axes = dim == Dimension::Three ? 3 : 2;
-  double h = static_cast<double>(cellSize);
-  for (;;) {
-    double cells = 1.0;
-    for (int a = 0; a < axes; ++a) cells *= std::floor(static_cast<double>(hi[a] - lo[a]) / h) + 1.0;
-    if (cells <= kMaxCellsPerParticle * static_cast<double>(n) + 64.0) break;
-    h *= 1.5;
+  std::size_t count = n;
+  if (shared_) {
+    for (int a = 0; a < 3; ++a) { lo[a] = shared_->lo[a]; hi[a] = shared_->hi[a]; }
+    count = shared_->particles;
   }
-  inv_ = static_cast<float>(1.0 / h);
-  for (int a = 0; a < 3; ++a) {
-    origin_[a] = lo[a];
-    dims_[a] = a < axes ? static_cast<std::int32_t>(std::floor((hi[a] - lo[a]) * inv_)) + 1 : 1;
+  for (int a = 0; a < 3; ++a) { lo_[a] = static_cast<double>(lo[a]); hi_[a] = static_cast<double>(hi[a]); }
+  geom_ = GridGeometry::fit(lo, hi, count, cellSize, dim);
+  for (int a = 0; a < 3; ++a) dims_[a] = geom_.dims[geom_.keyAxis[a]];
+  firstPlane_ = 0;
+  if (shared_) {
+    // The planes held here; every grain here lies in them (its own and its ghosts').
+    const int slab = geom_.slabAxis();
+    firstPlane_ = std::max(0, shared_->first);
+    dims_[2] = std::max(1, std::min(geom_.dims[slab], shared_->last) - firstPlane_);
   }
   keys_.resize(n);
   for (std::size_t i = 0; i < n; ++i) keys_[i] = keyOf(bx_[i], by_[i], bz_[i]);
@@ -83,20 +111,20 @@ void CellGrid::releaseBuildPositions() {
 }
 
 std::uint32_t CellGrid::keyOf(float x, float y, float z) const {
-  auto cell = [&](float v, int a) {
-    auto c = static_cast<std::int32_t>((v - origin_[a]) * inv_);
-    return std::clamp(c, 0, dims_[a] - 1);
-  };
-  return static_cast<std::uint32_t>((cell(z, 2) * dims_[1] + cell(y, 1)) * dims_[0] + cell(x, 0));
+  const float v[3] = {x, y, z};
+  const std::int32_t fast = geom_.cell(v[geom_.keyAxis[0]], geom_.keyAxis[0]);
+  const std::int32_t mid = geom_.cell(v[geom_.keyAxis[1]], geom_.keyAxis[1]);
+  const std::int32_t slow = std::clamp(geom_.cell(v[geom_.keyAxis[2]], geom_.keyAxis[2]) - firstPlane_, 0, dims_[2] - 1);
+  return static_cast<std::uint32_t>((slow * dims_[1] + mid) * dims_[0] + fast);
 }
 
 void CellGrid::sortParticles(Particles& p, float cellSize, Dimension dim, std::vector<ParticleIndex>& order) {
   std::size_t n = p.size();
   layout(p, cellSize, dim);
-  // Counting sort by cell key (cells x-fastest): stable, O(n + cells). Tried and dropped
+  // Counting sort by cell key (cells in rows along keyAxis[0]), O(n + cells). Tried and dropped
   // (1M-grain bench bed, 1 thread, best of 4 alternating runs): cells along a Morton
   // curve, and Morton-ordered runs of 8 cells along x. Both put most neighbours closer in memory,
-  // yet both were slower (-20 to -32 %, and -17 %): in x-fastest order a block's partners come as
+  // yet both were slower (-20 to -32 %, and -17 %): in row order a block's partners come as
   // nine sequential streams (3 x 3 rows of cells) that the hardware prefetcher follows, however far
   // apart the rows are; along a curve they jump.
   std::size_t cells = static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2];
@@ -105,13 +133,24 @@ void CellGrid::sortParticles(Particles& p, float cellSize, Dimension dim, std::v
   for (std::size_t c = 0; c < cells; ++c) count[c + 1] += count[c];
   order.resize(n);
   for (std::size_t i = 0; i < n; ++i) order[count[keys_[i]]++] = static_cast<ParticleIndex>(i);
+  // A cell's grains by id (insertion sort: a few grains a cell), not in the order they came in:
+  // the order a row sums its partners in is then the same on every process that holds them.
+  for (std::size_t c = 0, begin = 0; c < cells; begin = count[c], ++c)
+    for (std::size_t k = begin + 1; k < count[c]; ++k) {
+      const ParticleIndex moving = order[k];
+      const std::uint32_t id = p.id[moving];
+      std::size_t m = k;
+      for (; m > begin && p.id[order[m - 1]] > id; --m) order[m] = order[m - 1];
+      order[m] = moving;
+    }
   // Recomputed by every layout: not kept between builds (nor through the permutation).
   releaseMemory(keys_);
   releaseBuildPositions();
   p.permute(order);
 }
 
-void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Dimension dim, NeighborList& list) {
+void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Dimension dim, NeighborList& list,
+                              std::size_t rowsBegin, std::size_t rowsEnd) {
   layout(p, cellSize, dim);
   std::size_t n = p.size();
   std::size_t cells = static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2];
@@ -130,16 +169,26 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
   frame_ = PositionFrame::covering(lo_, hi_, 2.0 * static_cast<double>(skin) + 0.05 * extent);
 
   // Offset width: a neighbour of a particle in cell c lies in cells c - w .. c + w (keys
-  // x-fastest, w one plane, one row and one cell), so the index span of that key window bounds
+  // in rows, w one plane, one row and one cell), so the index span of that key window bounds
   // |j - i| before any pair is searched.
-  int zr = dim == Dimension::Three ? 1 : 0;
-  const std::size_t w = static_cast<std::size_t>(zr) * dims_[0] * dims_[1] + dims_[0] + 1;
-  std::size_t span = 0;
-  for (std::size_t c = 0; c < cells; ++c) {
+  // In key order (c below: the cell along keyAxis[0]; y, z: keyAxis[1], keyAxis[2]); an axis
+  // one cell deep (z in 2D) adds no plane or row.
+  const std::size_t w = (dims_[2] > 1 ? static_cast<std::size_t>(dims_[0]) * dims_[1] : 0) +
+                        (dims_[1] > 1 ? static_cast<std::size_t>(dims_[0]) : 0) + 1;
+  // Split over processes, the span of the own cells (their windows lie in the own and ghost
+  // planes held here), the widest over every process: the width one process would choose.
+  std::size_t span = 0, c0 = 0, c1 = cells;
+  if (shared_) {
+    const std::size_t plane = static_cast<std::size_t>(dims_[0]) * dims_[1];
+    c0 = static_cast<std::size_t>(std::clamp(shared_->ownFirst - firstPlane_, 0, dims_[2])) * plane;
+    c1 = static_cast<std::size_t>(std::clamp(shared_->ownLast - firstPlane_, 0, dims_[2])) * plane;
+  }
+  for (std::size_t c = c0; c < c1; ++c) {
     if (cellStart_[c] == cellStart_[c + 1]) continue;
     std::size_t lo = cellStart_[c >= w ? c - w : 0], hi = cellStart_[std::min(cells, c + w + 1)];
     span = std::max(span, hi - 1 - lo);
   }
+  if (shared_ && shared_->widest) span = shared_->widest(span);
   const bool narrow = span <= static_cast<std::size_t>(std::min(narrowSpan_, NeighborList::kNarrowSpan));
 
   const std::size_t blocks = padded(n) / kBlock;
@@ -182,7 +231,7 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
       std::vector<std::uint32_t>& out = scratch_[l];
       counts[l] = 0;
       std::size_t i = b * kBlock + l;
-      if (i >= n) continue;
+      if (i >= n || i < rowsBegin || i >= rowsEnd) continue;
       const std::uint32_t key = keys_[i];
       if (key != rowsKey) {
         rowsKey = key;
@@ -190,7 +239,7 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
         const std::int32_t cx = static_cast<std::int32_t>(key % dims_[0]);
         const std::int32_t cy = static_cast<std::int32_t>((key / dims_[0]) % dims_[1]);
         const std::int32_t cz = static_cast<std::int32_t>(key / dims_[0] / dims_[1]);
-        for (int dz = -zr; dz <= zr; ++dz) {
+        for (int dz = -1; dz <= 1; ++dz) {
           const std::int32_t z = cz + dz;
           if (z < 0 || z >= dims_[2]) continue;
           for (int dy = -1; dy <= 1; ++dy) {

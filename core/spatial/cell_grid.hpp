@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -34,7 +35,7 @@ inline constexpr std::size_t kBlock = kPadding;
 ///
 /// The offsets are int16 (`near`) whenever the build can prove every neighbour lies within
 /// kNarrowSpan storage indices, which the spatial sort makes the usual case (the 1M-grain bench
-/// bed spans 6.5k: cells x-fastest, so the window is two planes of cells), else int32 (`far`);
+/// bed spans 6.5k: cells in rows, so the window is two planes of cells), else int32 (`far`);
 /// exactly one of the two is filled. int16 halves the list (24 instead of 48 B a grain at 1M)
 /// and what the force pass streams of it. The scalar reference walks the same layout
 /// (historySlot()), and tangential history is kept per entry for both kernels. There is no
@@ -116,15 +117,57 @@ struct NeighborList {
 /// cutoff test and the wall candidates all use it).
 inline float buildPosition(double v) { return static_cast<float>(v); }
 
+/// Where the cells lie: the origin, the inverse cell size and the cells per axis, fitted to a
+/// box of build positions (fp32) holding n grains, and the order of the axes in the cell keys.
+/// A pure function of its inputs, so processes that agree on the box and the count agree on
+/// every cell and key.
+///
+/// The keys run fastest along keyAxis[0] and slowest along keyAxis[2], the axis with the most
+/// cells (z on ties, then y; in 2D x or y, z being one cell deep): a domain is split along it
+/// (slabs of planes: a process's cells are one range of keys, so its grains are one range of
+/// the sorted storage), and the int16 offsets' window, two planes of cells, is the smallest.
+struct GridGeometry {
+  float origin[3] = {0, 0, 0};
+  float inv = 1.0f;
+  std::int32_t dims[3] = {1, 1, 1};
+  int keyAxis[3] = {0, 1, 2};
+  /// The axis the keys run slowest along (and a domain is split along).
+  int slabAxis() const { return keyAxis[2]; }
+  static GridGeometry fit(const float lo[3], const float hi[3], std::size_t n, float cellSize, Dimension dim);
+  /// The cell of build coordinate v on axis a (clamped to the grid).
+  std::int32_t cell(float v, int a) const {
+    const auto c = static_cast<std::int32_t>((v - origin[a]) * inv);
+    return std::clamp(c, 0, dims[a] - 1);
+  }
+};
+
+/// What the processes of a split domain agree on before a build: the box of every process's
+/// build positions and their count, and which planes of cells (along slabAxis) this process
+/// holds, its own and the ghosts' beside them: [first, last) (GridGeometry::slabAxis).
+struct SharedLayout {
+  float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  std::size_t particles = 0;
+  std::int32_t first = 0, last = 0;
+  std::int32_t ownFirst = 0, ownLast = 0;  ///< the own planes, [ownFirst, ownLast)
+  /// The largest of every process's value (a collective): the offsets' width is agreed on.
+  std::function<std::size_t(std::size_t)> widest;
+};
+
 /// The grid of cells used for sorting and neighbour search.
 class CellGrid {
  public:
-  /// Computes cell keys from the positions (rounded to fp32) and counting-sorts every particle
-  /// column by key. `order` receives the permutation applied (new index k held old index order[k]).
+  /// Computes cell keys from the positions (rounded to fp32) and sorts every particle column by
+  /// key, a cell's grains by id (so the order is the same whichever grains a process holds).
+  /// `order` receives the permutation applied (new index k held old index order[k]).
   void sortParticles(Particles& p, float cellSize, Dimension dim, std::vector<ParticleIndex>& order);
   /// Builds cell tables from the positions (no reordering) and the neighbour list with cutoff
-  /// r_i + r_j + skin measured on the positions rounded to fp32 (buildPosition).
-  void buildNeighbors(const Particles& p, float cellSize, float skin, Dimension dim, NeighborList& list);
+  /// r_i + r_j + skin measured on the positions rounded to fp32 (buildPosition). Only particles
+  /// [rowsBegin, rowsEnd) get rows (a process's own grains; its ghosts are partners only).
+  void buildNeighbors(const Particles& p, float cellSize, float skin, Dimension dim, NeighborList& list,
+                      std::size_t rowsBegin = 0, std::size_t rowsEnd = static_cast<std::size_t>(-1));
+  /// Lays the next builds out on a box, count and plane window agreed with other processes
+  /// (nullptr: the particles' own, as one process).
+  void share(const SharedLayout* layout) { shared_ = layout; }
   /// The tightest fixed-point frame over the last build's positions, with room for them to
   /// move until the next (the world reframes the particles in it).
   const PositionFrame& buildFrame() const { return frame_; }
@@ -135,6 +178,8 @@ class CellGrid {
   /// Largest index span the int16 layout is used for (tests lower it to exercise int32).
   void setNarrowSpan(std::int32_t span) { narrowSpan_ = span; }
 
+  /// The whole grid of the last build (every process's).
+  const GridGeometry& geometry() const { return geom_; }
   /// Number of cells in the last build.
   std::size_t cellCount() const { return static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2]; }
 
@@ -144,9 +189,12 @@ class CellGrid {
   void releaseBuildPositions();
   std::uint32_t keyOf(float x, float y, float z) const;
 
-  float origin_[3] = {0, 0, 0};
-  float inv_ = 1.0f;
+  GridGeometry geom_;               // the whole grid (every process's)
+  // The cells held here in key order (dims_[0] along keyAxis[0]): geom_'s, less the planes
+  // outside the window along the slab axis (keyAxis[2]).
   std::int32_t dims_[3] = {1, 1, 1};
+  std::int32_t firstPlane_ = 0;  // the window's first plane along the slab axis
+  const SharedLayout* shared_ = nullptr;
   std::vector<std::uint32_t> keys_;
   // Size cells+1; particles of cell c: [cellStart[c], cellStart[c+1]). Only the build reads it,
   // so it is freed after (~3 bytes a grain at 1M: one cell per grain or so).

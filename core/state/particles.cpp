@@ -1,5 +1,6 @@
 #include "core/state/particles.hpp"
 
+#include <cstring>
 #include <numbers>
 
 #include "core/error.hpp"
@@ -61,10 +62,12 @@ void Particles::frameFor(double x, double y, double z) {
   // grains placed outward from one end reframes a logarithmic number of times, not per grain.
   double lo[3], hi[3];
   bounds(lo, hi);
+  if (sharedBounds) sharedBounds(lo, hi, count_ > 0);
+  const bool none = count_ == 0 && !sharedBounds;
   const double v[3] = {x, y, z};
   double extent = 0.0;
   for (int a = 0; a < 3; ++a) {
-    if (count_ == 0) lo[a] = hi[a] = v[a];
+    if (none) lo[a] = hi[a] = v[a];
     lo[a] = std::min(lo[a], v[a]);
     hi[a] = std::max(hi[a], v[a]);
     extent = std::max(extent, hi[a] - lo[a]);
@@ -92,6 +95,29 @@ void Particles::reframe(const PositionFrame& f) {
   }
   frame_ = f;
   framed_ = true;
+}
+
+std::size_t Particles::packedBytes() const {
+  std::size_t bytes = 0;
+  forEachColumn([&](const auto& c) { bytes += sizeof(c[0]); });
+  return bytes;
+}
+
+void Particles::pack(std::size_t i, std::vector<std::byte>& out) const {
+  forEachColumn([&](const auto& c) {
+    const auto* b = reinterpret_cast<const std::byte*>(&c[i]);
+    out.insert(out.end(), b, b + sizeof(c[i]));
+  });
+}
+
+ParticleIndex Particles::unpack(const std::vector<std::byte>& in, std::size_t& at) {
+  const std::size_t k = count_;
+  resize(count_ + 1);
+  forEachColumn([&](auto& c) {
+    std::memcpy(static_cast<void*>(&c[k]), in.data() + at, sizeof(c[k]));
+    at += sizeof(c[k]);
+  });
+  return static_cast<ParticleIndex>(k);
 }
 
 void Particles::removeFlagged(std::span<const std::uint8_t> flags) {

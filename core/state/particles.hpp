@@ -3,6 +3,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <numbers>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -128,6 +129,17 @@ class Particles {
   void reframe(const PositionFrame& f);
   /// Bounds of the live positions (lo = hi = 0 when empty).
   void bounds(double lo[3], double hi[3]) const;
+  /// What a new frame for an added grain is fitted to instead of bounds() where the grains are
+  /// split over processes: a collective that gives every process the same box (every process
+  /// adds the same grains, so all of them call it together). Empty: bounds().
+  std::function<void(double lo[3], double hi[3], bool any)> sharedBounds;
+  /// Bytes of one grain in pack() (every column).
+  std::size_t packedBytes() const;
+  /// Appends every column of particle i to `out` (a grain moving to another process).
+  void pack(std::size_t i, std::vector<std::byte>& out) const;
+  /// Appends a particle from pack()'s bytes at out[at...] (moved past them); returns its index.
+  /// Its id and position are the packed ones, in this frame (the processes share one).
+  ParticleIndex unpack(const std::vector<std::byte>& in, std::size_t& at);
   /// Bytes held by the records (part of bytes()).
   std::size_t recordBytes() const { return rec.capacity() * sizeof(PairRecord); }
   /// Resizes every column for n live particles (padding refilled inert); used by checkpoints.
@@ -142,6 +154,13 @@ class Particles {
   /// Calls f(column) for every allocated column, in a fixed order (sort, checkpoint, hash).
   template <class F>
   void forEachColumn(F&& f) {
+    f(rx); f(ry); f(rz);
+    f(vx); f(vy); f(vz); f(fx); f(fy); f(fz);
+    f(rec); f(tag); f(id);
+    if (hasRotation()) { f(spin); f(tx); f(ty); f(tz); }
+  }
+  template <class F>
+  void forEachColumn(F&& f) const {
     f(rx); f(ry); f(rz);
     f(vx); f(vy); f(vz); f(fx); f(fy); f(fz);
     f(rec); f(tag); f(id);

@@ -1,0 +1,532 @@
+/// The World split over processes (domain decomposition), with the same bits as one process.
+///
+/// Each process owns a slab of cell planes along the slowest axis of the cell keys (the one
+/// with the most cells: GridGeometry), chosen at every build from the grains per plane so that the slabs hold
+/// about equal counts. Every process lays the cells out on the same box and count (agreed by
+/// reduction), so a cell, a frame and a key are the same everywhere; the storage is sorted by
+/// cell, then id, so a process's rows list their partners in the order one process's would,
+/// and every sum runs in the same order. Ghosts (the grains of the planes beside a slab) are
+/// copied after every drift; they have no rows and no wall candidates (their forces are their
+/// owner's to compute). docs/SCALING.md has the design and the costs.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <optional>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+#include "core/world.hpp"
+
+namespace dem {
+
+namespace {
+
+/// A tangential history entry carried by id: the owner grain's id, the partner's id (or a
+/// wall's index), the slip.
+struct IdSlip {
+  std::uint32_t owner, partner;
+  float sx, sy, sz;
+};
+
+/// The rank that owns `plane` (planes[r] <= plane < planes[r + 1]; empty ranges own nothing).
+int ownerOf(const std::vector<std::int32_t>& planes, std::int32_t plane) {
+  const auto it = std::upper_bound(planes.begin(), planes.end(), plane);
+  return static_cast<int>(it - planes.begin()) - 1;
+}
+
+}  // namespace
+
+void World::addProbe(Probe& probe) {
+  if (distributed())
+    throw Error(fmt::format("measures (probes) read the whole world, which {} processes split: run them on one process",
+                            comm_->size()));
+  probes_.push_back(&probe);
+}
+
+void World::rebuildDistributed() {
+  const bool friction = effects_.has(Effect::Friction);
+  const Dimension dim = spec_.simulation.dimension;
+  const DepthMode depth = depthMode();
+  const int me = comm_->rank(), ranks = comm_->size();
+  const auto R = static_cast<std::size_t>(ranks);
+
+  // History of the own grains, by id (their storage indices change, and so may their process).
+  std::vector<IdSlip> pairHist, wallHist;
+  if (friction && !replicated_) {
+    const std::size_t nb = std::min(list_.size(), p_.size());
+    list_.forEachEntry(nb, [&](std::size_t i, std::size_t h, std::ptrdiff_t off) {
+      if (off == 0 || i < ownBegin_ || i >= ownEnd_) return;
+      if (list_.sx[h] == 0.0f && list_.sy[h] == 0.0f && list_.sz[h] == 0.0f) return;
+      pairHist.push_back({p_.id[i], p_.id[static_cast<std::size_t>(static_cast<std::ptrdiff_t>(i) + off)], list_.sx[h],
+                          list_.sy[h], list_.sz[h]});
+    });
+    for (std::size_t g = 0; g < wallGrain_.size(); ++g)
+      for (std::uint32_t s = wallStart_[g]; s < wallStart_[g + 1]; ++s)
+        if (wsx_[s] != 0.0f || wsy_[s] != 0.0f || wsz_[s] != 0.0f)
+          wallHist.push_back({p_.id[wallGrain_[g]], wallIndex_[s], wsx_[s], wsy_[s], wsz_[s]});
+  }
+
+  // The ghosts go (copies); a new batch (every process placed it) stays until its grains'
+  // planes are known.
+  std::size_t fresh = 0;  // grains here from index `fresh` on are a batch every process holds
+  {
+    const std::size_t n = p_.size();
+    std::vector<std::uint8_t> drop(n, 0);
+    bool any = false;
+    if (!replicated_)
+      for (std::size_t i = 0; i < std::min(n, builtCount_); ++i)
+        if (i < ownBegin_ || i >= ownEnd_) { drop[i] = 1; any = true; }
+    if (any) p_.removeFlagged(drop);
+    fresh = replicated_ ? 0 : p_.size() - (n - std::min(n, builtCount_));
+  }
+  // The outlet, as one process applies it (a grain a batch holds everywhere is recorded by
+  // rank 0 only).
+  if (spec_.outlet.enabled) {
+    const std::size_t n = p_.size();
+    if (exited_.size() < p_.nextId()) exited_.resize(p_.nextId(), 0);
+    removeFlags_.assign(n, 0);
+    bool any = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double y = p_.py(i);
+      if (y < spec_.outlet.y && !exited_[p_.id[i]]) {
+        if (i < fresh || me == 0) recordExit(i);
+        else exited_[p_.id[i]] = 1;
+      }
+      if (y < spec_.outlet.removeBelow) { removeFlags_[i] = 1; any = true; }
+    }
+    if (any) {
+      std::size_t freshLeft = 0;
+      for (std::size_t i = fresh; i < n; ++i) freshLeft += removeFlags_[i] == 0;
+      p_.removeFlagged(removeFlags_);
+      fresh = p_.size() - freshLeft;
+    }
+  }
+
+  // The box of every process's build positions and their count: the grid and the frame
+  // one process would lay out. A batch held everywhere is counted once (rank 0).
+  std::vector<float> bx(p_.size()), by(p_.size()), bz(p_.size());
+  float lo[3] = {std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity(),
+                 std::numeric_limits<float>::infinity()};
+  float hi[3] = {-lo[0], -lo[1], -lo[2]};
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    bx[i] = buildPosition(p_.px(i)); by[i] = buildPosition(p_.py(i)); bz[i] = buildPosition(p_.pz(i));
+    const float b[3] = {bx[i], by[i], bz[i]};
+    for (int a = 0; a < 3; ++a) { lo[a] = std::min(lo[a], b[a]); hi[a] = std::max(hi[a], b[a]); }
+  }
+  const auto counted = [&](std::size_t i) { return i < fresh || me == 0; };
+  std::uint64_t mine = 0;
+  for (std::size_t i = 0; i < p_.size(); ++i) mine += counted(i);
+  comm_->minMax(lo, hi);
+  std::uint64_t total = mine;
+  comm_->sum(&total, 1);
+  if (total == 0)
+    for (int a = 0; a < 3; ++a) lo[a] = hi[a] = 0.0f;
+  for (int a = 0; a < 3; ++a) { layout_.lo[a] = lo[a]; layout_.hi[a] = hi[a]; }
+  layout_.particles = total;
+  globalGrains_ = total;
+  const GridGeometry geom = GridGeometry::fit(lo, hi, total, cellSize_, dim);
+  const int axis = geom.slabAxis();
+  auto planeOf = [&](std::size_t i) {
+    const float b[3] = {bx[i], by[i], bz[i]};
+    return geom.cell(b[axis], axis);
+  };
+
+  // Slabs of about equal counts.
+  std::vector<std::uint64_t> perPlane(static_cast<std::size_t>(geom.dims[axis]), 0);
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    if (counted(i)) ++perPlane[static_cast<std::size_t>(planeOf(i))];
+  comm_->sum(perPlane.data(), perPlane.size());
+  planes_ = splitPlanes(perPlane, ranks);
+  {
+    std::uint64_t most = 0;
+    for (int r = 0; r < ranks; ++r) {
+      std::uint64_t held = 0;
+      for (std::int32_t k = planes_[static_cast<std::size_t>(r)]; k < planes_[static_cast<std::size_t>(r) + 1]; ++k)
+        held += perPlane[static_cast<std::size_t>(k)];
+      most = std::max(most, held);
+    }
+    imbalance_ = total > 0 ? static_cast<double>(most) * ranks / static_cast<double>(total) : 1.0;
+  }
+
+  // Grains to the process that owns their plane, with their history and exit flag.
+  {
+    std::vector<Bytes> out(R), in;
+    std::vector<std::uint8_t> leave(p_.size(), 0);
+    std::stable_sort(pairHist.begin(), pairHist.end(), [](const IdSlip& a, const IdSlip& b) { return a.owner < b.owner; });
+    std::stable_sort(wallHist.begin(), wallHist.end(), [](const IdSlip& a, const IdSlip& b) { return a.owner < b.owner; });
+    auto entriesOf = [](const std::vector<IdSlip>& h, std::uint32_t id) {
+      auto first = std::lower_bound(h.begin(), h.end(), id, [](const IdSlip& e, std::uint32_t v) { return e.owner < v; });
+      auto last = std::upper_bound(first, h.end(), id, [](std::uint32_t v, const IdSlip& e) { return v < e.owner; });
+      return std::pair{first, last};
+    };
+    if (exited_.size() < p_.nextId()) exited_.resize(p_.nextId(), 0);
+    std::vector<std::uint8_t> moved(p_.nextId(), 0);  // by id: history that left with its grain
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      const int to = ownerOf(planes_, planeOf(i));
+      if (to == me) continue;
+      leave[i] = 1;
+      if (i >= fresh) continue;  // a batch every process holds: its owner keeps its own copy
+      Bytes& b = out[static_cast<std::size_t>(to)];
+      p_.pack(i, b);
+      putBytes(b, exited_[p_.id[i]]);
+      for (const std::vector<IdSlip>* h : {&pairHist, &wallHist}) {
+        const auto [e0, e1] = entriesOf(*h, p_.id[i]);
+        putBytes(b, static_cast<std::uint32_t>(e1 - e0));
+        for (auto e = e0; e != e1; ++e) putBytes(b, *e);
+      }
+      moved[p_.id[i]] = 1;
+    }
+    std::erase_if(pairHist, [&](const IdSlip& e) { return moved[e.owner] != 0; });
+    std::erase_if(wallHist, [&](const IdSlip& e) { return moved[e.owner] != 0; });
+    p_.removeFlagged(leave);
+    comm_->exchange(out, in, false);
+    for (int r = 0; r < ranks; ++r) {
+      const Bytes& b = in[static_cast<std::size_t>(r)];
+      if (r == me) continue;
+      std::size_t at = 0;
+      while (at < b.size()) {
+        const ParticleIndex i = p_.unpack(b, at);
+        if (exited_.size() < p_.nextId()) exited_.resize(p_.nextId(), 0);
+        exited_[p_.id[i]] = takeBytes<std::uint8_t>(b, at);
+        for (std::vector<IdSlip>* h : {&pairHist, &wallHist}) {
+          const auto k = takeBytes<std::uint32_t>(b, at);
+          for (std::uint32_t e = 0; e < k; ++e) h->push_back(takeBytes<IdSlip>(b, at));
+        }
+      }
+    }
+  }
+  const std::size_t own = p_.size();
+
+  // Ghosts: every own grain in the plane below or above another process's slab goes there as
+  // a copy.
+  std::vector<std::int32_t> ghostFrom(own, -1);
+  std::vector<std::vector<std::uint32_t>> sentIds(R);
+  {
+    std::vector<Bytes> out(R), in;
+    for (std::size_t i = 0; i < own; ++i) {
+      const double at[3] = {p_.px(i), p_.py(i), p_.pz(i)};
+      const std::int32_t k = geom.cell(buildPosition(at[axis]), axis);
+      for (int r = 0; r < ranks; ++r) {
+        const std::int32_t a = planes_[static_cast<std::size_t>(r)], b = planes_[static_cast<std::size_t>(r) + 1];
+        if (r == me || a == b || (k != a - 1 && k != b)) continue;
+        p_.pack(i, out[static_cast<std::size_t>(r)]);
+        sentIds[static_cast<std::size_t>(r)].push_back(p_.id[i]);
+      }
+    }
+    comm_->exchange(out, in, false);
+    for (int r = 0; r < ranks; ++r) {
+      if (r == me) continue;
+      const Bytes& b = in[static_cast<std::size_t>(r)];
+      std::size_t at = 0;
+      while (at < b.size()) {
+        p_.unpack(b, at);
+        ghostFrom.push_back(r);
+      }
+    }
+  }
+
+  // The sort and the list, on the shared layout over this slab and its ghost planes.
+  layout_.first = planes_[static_cast<std::size_t>(me)] - 1;
+  layout_.last = planes_[static_cast<std::size_t>(me) + 1] + 1;
+  layout_.ownFirst = planes_[static_cast<std::size_t>(me)];
+  layout_.ownLast = planes_[static_cast<std::size_t>(me) + 1];
+  if (!layout_.widest) {
+    const Comm* comm = comm_;
+    layout_.widest = [comm](std::size_t span) {
+      double v = static_cast<double>(span);  // exact: a span is below 2^53
+      comm->max(&v, 1);
+      return static_cast<std::size_t>(v);
+    };
+  }
+  grid_.share(&layout_);
+  std::vector<ParticleIndex> order;
+  grid_.sortParticles(p_, cellSize_, dim, order);
+  {
+    std::vector<std::int32_t> from(order.size());
+    for (std::size_t k = 0; k < order.size(); ++k) from[k] = ghostFrom[order[k]];
+    ghostFrom.swap(from);
+  }
+  // The own grains are one range: the ghosts' planes are below and above the slab's.
+  const std::size_t n = p_.size();
+  ownBegin_ = 0;
+  while (ownBegin_ < n && ghostFrom[ownBegin_] >= 0) ++ownBegin_;
+  ownEnd_ = ownBegin_;
+  while (ownEnd_ < n && ghostFrom[ownEnd_] < 0) ++ownEnd_;
+  DEM_ASSERT(ownEnd_ - ownBegin_ == own);
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    for (int a = 0; a < 3; ++a) wallDisp0_[3 * w + a] = walls_[w].displacement[a];
+    wallAngle0_[w] = walls_[w].angle;
+  }
+  grid_.buildNeighbors(p_, cellSize_, skin_, dim, list_, ownBegin_, ownEnd_);
+  p_.reframe(grid_.buildFrame());
+  ++rebuilds_;
+
+  // Wall candidates of the own grains, as World::rebuild finds them.
+  wallGrain_.clear();
+  wallStart_.assign(1, 0);
+  wallIndex_.clear();
+  double rounding2 = 0.0;
+  double blo[3], bhi[3];
+  grid_.buildBounds(blo, bhi);
+  wallBins_.build(wallKernels_, wallDisp0_.data(), blo, bhi, static_cast<double>(maxRadius_) + static_cast<double>(skin_),
+                  static_cast<double>(cellSize_), own / 8 + 64, depth);
+  for (std::size_t i = ownBegin_; i < ownEnd_; ++i) {
+    const std::size_t had = wallIndex_.size();
+    const double reach = static_cast<double>(p_.rec[i].radius) + static_cast<double>(skin_);
+    const double px = p_.px(i), py = p_.py(i), pz = p_.pz(i);
+    const double x0 = static_cast<double>(buildPosition(px)), y0 = static_cast<double>(buildPosition(py)),
+                 z0 = static_cast<double>(buildPosition(pz));
+    rounding2 = std::max(rounding2, (px - x0) * (px - x0) + (py - y0) * (py - y0) + (pz - z0) * (pz - z0));
+    for (const std::uint16_t w : wallBins_.walls(wallBins_.binOf(x0, y0, z0))) {
+      const WallKernel& k = wallKernels_[w];
+      const double* d0 = &wallDisp0_[3 * w];
+      const double x = x0 + (k.disp[0] - d0[0]), y = y0 + (k.disp[1] - d0[1]), z = z0 + (k.disp[2] - d0[2]);
+      if (!wallBins_.boxless(w) &&
+          boxGap(k, x, y, z, depth) > reach * (1.0 + 1e-9) + 1e-12 * (1.0 + std::abs(x) + std::abs(y) + std::abs(z)))
+        continue;
+      if (surfaceDistance(k, x, y, z, depth).dist < reach) wallIndex_.push_back(static_cast<std::uint16_t>(w));
+    }
+    if (wallIndex_.size() > had) {
+      wallGrain_.push_back(static_cast<std::uint32_t>(i));
+      wallStart_.push_back(static_cast<std::uint32_t>(wallIndex_.size()));
+    }
+  }
+  comm_->max(&rounding2, 1);
+  moved_ = std::sqrt(rounding2);
+
+  // Storage index by id, for the history's partners and the ghost lists.
+  std::vector<std::uint32_t> indexOf(p_.nextId(), std::numeric_limits<std::uint32_t>::max());
+  for (std::size_t i = 0; i < n; ++i) indexOf[p_.id[i]] = static_cast<std::uint32_t>(i);
+  if (friction) {
+    const std::size_t slots = list_.historySlots(), wslots = wallIndex_.size();
+    list_.sx.assign(slots, 0.0f); list_.sy.assign(slots, 0.0f); list_.sz.assign(slots, 0.0f);
+    wsx_.assign(wslots, 0.0f); wsy_.assign(wslots, 0.0f); wsz_.assign(wslots, 0.0f);
+    std::stable_sort(pairHist.begin(), pairHist.end(), [](const IdSlip& a, const IdSlip& b) { return a.owner < b.owner; });
+    std::stable_sort(wallHist.begin(), wallHist.end(), [](const IdSlip& a, const IdSlip& b) { return a.owner < b.owner; });
+    list_.withOffsets([&](const auto* offsets) {
+      for (const IdSlip& e : pairHist) {
+        const std::uint32_t i = indexOf[e.owner], j = indexOf[e.partner];
+        if (i == std::numeric_limits<std::uint32_t>::max() || j == std::numeric_limits<std::uint32_t>::max()) continue;
+        const std::ptrdiff_t want = static_cast<std::ptrdiff_t>(j) - static_cast<std::ptrdiff_t>(i);
+        for (std::size_t m = 0, d = list_.depth(i); m < d; ++m) {
+          const std::size_t h = list_.historySlot(i, m);
+          const std::ptrdiff_t off = offsets[h];
+          if (off == want) { list_.sx[h] = e.sx; list_.sy[h] = e.sy; list_.sz[h] = e.sz; break; }
+          if (off == 0 || off > want) break;
+        }
+      }
+    });
+    for (const IdSlip& e : wallHist) {
+      const std::uint32_t i = indexOf[e.owner];
+      if (i == std::numeric_limits<std::uint32_t>::max()) continue;
+      const auto [s0, s1] = wallSlots(i);
+      for (std::uint32_t s = s0; s < s1; ++s)
+        if (wallIndex_[s] == e.partner) { wsx_[s] = e.sx; wsy_[s] = e.sy; wsz_[s] = e.sz; break; }
+    }
+  }
+
+  // The ghost lists, ascending on both sides.
+  ghostSend_.assign(R, {});
+  ghostRecv_.assign(R, {});
+  for (std::size_t r = 0; r < R; ++r) {
+    for (const std::uint32_t id : sentIds[r]) ghostSend_[r].push_back(indexOf[id]);
+    std::sort(ghostSend_[r].begin(), ghostSend_[r].end());
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    if (ghostFrom[i] >= 0) ghostRecv_[static_cast<std::size_t>(ghostFrom[i])].push_back(static_cast<std::uint32_t>(i));
+  const std::size_t ghostBytes = sizeof(PairRecord) + 3 * sizeof(std::int32_t) + (p_.hasRotation() ? sizeof(SpinRecord) : 0);
+  ghostOut_.assign(R, {});
+  ghostIn_.assign(R, {});
+  for (std::size_t r = 0; r < R; ++r) {
+    ghostOut_[r].resize(ghostSend_[r].size() * ghostBytes);
+    ghostIn_[r].resize(ghostRecv_[r].size() * ghostBytes);
+  }
+  builtCount_ = n;
+  replicated_ = false;
+  watchOutlet();
+  needRebuild_ = false;
+}
+
+std::optional<World> World::gathered() const {
+  DEM_ASSERT(distributed());
+  const bool friction = effects_.has(Effect::Friction);
+  // This process's part: the own grains in storage order with their rows (partner ids, slip)
+  // and wall candidates, its exits and its last pass's totals.
+  Bytes mine;
+  putBytes(mine, lastMaxOverlap_);
+  putBytes(mine, static_cast<std::uint64_t>(lastPairSlots_));
+  putBytes(mine, static_cast<std::uint64_t>(lastWallContacts_));
+  for (int a = 0; a < 3; ++a) putBytes(mine, lastWallSum_[a]);
+  putBytes(mine, static_cast<std::uint64_t>(exits_.size()));
+  for (const ExitRecord& e : exits_) putBytes(mine, e);
+  putBytes(mine, static_cast<std::uint64_t>(ownEnd_ - ownBegin_));
+  for (std::size_t i = ownBegin_; i < ownEnd_; ++i) {
+    p_.pack(i, mine);
+    const auto k = static_cast<std::uint32_t>(list_.neighbors(i));
+    putBytes(mine, k);
+    for (std::uint32_t m = 0; m < k; ++m) {
+      putBytes(mine, p_.id[list_.neighbor(i, m)]);
+      if (friction) {
+        const std::size_t h = list_.historySlot(i, m);
+        putBytes(mine, list_.sx[h]); putBytes(mine, list_.sy[h]); putBytes(mine, list_.sz[h]);
+      }
+    }
+    const auto [s0, s1] = wallSlots(i);
+    putBytes(mine, s1 - s0);
+    for (std::uint32_t sl = s0; sl < s1; ++sl) {
+      putBytes(mine, wallIndex_[sl]);
+      if (friction) { putBytes(mine, wsx_[sl]); putBytes(mine, wsy_[sl]); putBytes(mine, wsz_[sl]); }
+    }
+  }
+  std::vector<std::uint8_t> exited(p_.nextId(), 0);
+  std::copy_n(exited_.begin(), std::min(exited_.size(), exited.size()), exited.begin());
+  comm_->anyOf(exited.data(), exited.size());
+  const Bytes all = comm_->gather(mine);
+  if (comm_->rank() != 0) return std::nullopt;
+
+  // One process's World with the same state: the slabs come in key order by rank, so the own
+  // grains in rank order are one process's storage order.
+  std::optional<World> g;
+  g.emplace(World(spec_, RestoreTag{}));
+  World& w = *g;
+  w.time_ = time_; w.steps_ = steps_; w.rebuilds_ = rebuilds_;
+  w.release_.released() = release_.released();
+  w.emitters_.done() = emitters_.done();
+  w.walls_ = walls_;
+  w.refreshWallKernels();
+  w.wallDisp0_ = wallDisp0_; w.wallAngle0_ = wallAngle0_;
+  w.moved_ = moved_;
+  w.exited_ = exited;
+  w.p_.setNextId(p_.nextId());
+  w.p_.restoreFrame(p_.frame());
+  w.threads_ = threads_;
+  w.kernel_ = kernel_;
+  struct Row {
+    std::vector<std::uint32_t> partners;
+    std::vector<float> slip;  // 3 a partner (friction)
+  };
+  std::vector<Row> rows;
+  std::vector<Row> walls;  // partners: wall indices
+  std::vector<std::vector<ExitRecord>> exits;
+  ExactSum wall[3];
+  std::size_t at = 0;
+  for (int r = 0; r < comm_->size(); ++r) {
+    w.lastMaxOverlap_ = std::max(w.lastMaxOverlap_, takeBytes<double>(all, at));
+    w.lastPairSlots_ += takeBytes<std::uint64_t>(all, at);
+    w.lastWallContacts_ += takeBytes<std::uint64_t>(all, at);
+    for (int a = 0; a < 3; ++a) wall[a].add(takeBytes<ExactSum>(all, at));
+    exits.emplace_back(takeBytes<std::uint64_t>(all, at));
+    for (ExitRecord& e : exits.back()) e = takeBytes<ExitRecord>(all, at);
+    const auto grains = takeBytes<std::uint64_t>(all, at);
+    for (std::uint64_t q = 0; q < grains; ++q) {
+      w.p_.unpack(all, at);
+      Row& row = rows.emplace_back();
+      row.partners.resize(takeBytes<std::uint32_t>(all, at));
+      for (std::uint32_t& j : row.partners) {
+        j = takeBytes<std::uint32_t>(all, at);
+        if (friction)
+          for (int a = 0; a < 3; ++a) row.slip.push_back(takeBytes<float>(all, at));
+      }
+      Row& wr = walls.emplace_back();
+      wr.partners.resize(takeBytes<std::uint32_t>(all, at));
+      for (std::uint32_t& k : wr.partners) {
+        k = takeBytes<std::uint16_t>(all, at);
+        if (friction)
+          for (int a = 0; a < 3; ++a) wr.slip.push_back(takeBytes<float>(all, at));
+      }
+    }
+  }
+  for (int a = 0; a < 3; ++a) {
+    w.lastWallSum_[a] = wall[a];
+    w.lastWallForce_[a] = wall[a].value();
+  }
+  w.lastContacts_ = w.lastPairSlots_ / 2 + w.lastWallContacts_;
+  // The exits step by step as one process records them: a step's in storage order, which
+  // is rank order.
+  std::vector<std::size_t> next(exits.size(), 0);
+  for (;;) {
+    double t = std::numeric_limits<double>::infinity();
+    for (std::size_t r = 0; r < exits.size(); ++r)
+      if (next[r] < exits[r].size()) t = std::min(t, exits[r][next[r]].time);
+    if (!std::isfinite(t)) break;
+    for (std::size_t r = 0; r < exits.size(); ++r)
+      while (next[r] < exits[r].size() && exits[r][next[r]].time == t) w.exits_.push_back(exits[r][next[r]++]);
+  }
+
+  // The neighbour list in one process's slot-major layout, offsets from the partners' ids.
+  const std::size_t n = w.p_.size();
+  std::vector<std::uint32_t> indexOf(p_.nextId(), 0);
+  for (std::size_t i = 0; i < n; ++i) indexOf[w.p_.id[i]] = static_cast<std::uint32_t>(i);
+  NeighborList& L = w.list_;
+  L.narrowOffsets = list_.narrowOffsets;
+  const std::size_t blocks = padded(n) / kBlock;
+  L.blockStart.assign(blocks + 1, 0);
+  for (std::size_t b = 0; b < blocks; ++b) {
+    std::size_t depth = 0;
+    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) depth = std::max(depth, rows[i].partners.size());
+    L.blockStart[b + 1] = L.blockStart[b] + static_cast<std::uint32_t>(depth * kBlock);
+  }
+  const std::size_t entries = L.blockStart.back();
+  if (L.narrowOffsets) L.near.assign(entries, 0);
+  else L.far.assign(entries, 0);
+  if (friction) { L.sx.assign(entries, 0.0f); L.sy.assign(entries, 0.0f); L.sz.assign(entries, 0.0f); }
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t m = 0; m < rows[i].partners.size(); ++m) {
+      const std::size_t h = L.historySlot(i, m);
+      const std::int64_t off = static_cast<std::int64_t>(indexOf[rows[i].partners[m]]) - static_cast<std::int64_t>(i);
+      if (L.narrowOffsets) L.near[h] = static_cast<std::int16_t>(off);
+      else L.far[h] = static_cast<std::int32_t>(off);
+      if (friction) { L.sx[h] = rows[i].slip[3 * m]; L.sy[h] = rows[i].slip[3 * m + 1]; L.sz[h] = rows[i].slip[3 * m + 2]; }
+    }
+  w.wallGrain_.clear();
+  w.wallStart_.assign(1, 0);
+  w.wallIndex_.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (walls[i].partners.empty()) continue;
+    w.wallGrain_.push_back(static_cast<std::uint32_t>(i));
+    for (std::size_t m = 0; m < walls[i].partners.size(); ++m) {
+      w.wallIndex_.push_back(static_cast<std::uint16_t>(walls[i].partners[m]));
+      if (friction) {
+        w.wsx_.push_back(walls[i].slip[3 * m]); w.wsy_.push_back(walls[i].slip[3 * m + 1]);
+        w.wsz_.push_back(walls[i].slip[3 * m + 2]);
+      }
+    }
+    w.wallStart_.push_back(static_cast<std::uint32_t>(w.wallIndex_.size()));
+  }
+  w.checkRestoredLayout("the gathered world");
+  w.watchOutlet();
+  w.needRebuild_ = false;
+  return g;
+}
+
+void World::refreshGhosts() {
+  const std::size_t R = ghostSend_.size();
+  const bool spin = p_.hasRotation();
+  auto put = [](std::byte*& at, const auto& v) {
+    std::memcpy(at, &v, sizeof(v));
+    at += sizeof(v);
+  };
+  auto take = [](const std::byte*& at, auto& v) {
+    std::memcpy(&v, at, sizeof(v));
+    at += sizeof(v);
+  };
+  for (std::size_t r = 0; r < R; ++r) {
+    std::byte* at = ghostOut_[r].data();
+    for (const std::uint32_t i : ghostSend_[r]) {
+      put(at, p_.rec[i]); put(at, p_.rx[i]); put(at, p_.ry[i]); put(at, p_.rz[i]);
+      if (spin) put(at, p_.spin[i]);
+    }
+  }
+  comm_->exchange(ghostOut_, ghostIn_, true);
+  for (std::size_t r = 0; r < R; ++r) {
+    const std::byte* at = ghostIn_[r].data();
+    for (const std::uint32_t i : ghostRecv_[r]) {
+      take(at, p_.rec[i]); take(at, p_.rx[i]); take(at, p_.ry[i]); take(at, p_.rz[i]);
+      if (spin) take(at, p_.spin[i]);
+    }
+  }
+}
+
+}  // namespace dem
