@@ -64,6 +64,7 @@ struct PackResult {
   std::size_t particles = 0;
   int ranks = 1;
   double imbalance = 1.0;
+  std::size_t ghosts = 0;  // rank 0's
   int threads = 1, threadsUsed = 1;
   double pps = 0, nsPerContact = 0, contactsPerParticle = 0, bytesPerParticle = 0, rssPerParticle = 0;
   double settleWall = 0, dt = 0;
@@ -159,6 +160,7 @@ PackResult runPack(const BenchOptions& o, std::size_t n) {
   r.particles = w.grainCount();
   r.ranks = w.ranks();
   r.imbalance = w.imbalance();
+  r.ghosts = w.ghostCount();
   r.threads = w.threads();
   r.threadsUsed = w.threadsUsed();
   r.pps = np * o.steps / best;
@@ -180,17 +182,19 @@ void benchPack(const BenchOptions& o) {
   PackResult r = runPack(o, o.n);
   if (!leadProcess()) return;
   if (o.json) {
-    std::printf("{\"bench\": \"pack\", \"particles\": %zu, \"steps\": %d, \"repeat\": %d, \"ranks\": %d, \"imbalance\": %.3f, \"threads\": %d, \"threads_used\": %d, \"kernel\": \"%s\", "
+    std::printf("{\"bench\": \"pack\", \"particles\": %zu, \"steps\": %d, \"repeat\": %d, \"ranks\": %d, \"imbalance\": %.3f, \"ghosts\": %zu, \"threads\": %d, \"threads_used\": %d, \"kernel\": \"%s\", "
                 "\"arch\": \"%s\", \"friction\": %g, \"rolling_friction\": %g, \"dt\": %g, \"particle_steps_per_s\": %.6g, \"ns_per_contact\": %.4g, "
                 "\"contacts_per_particle\": %.3f, \"bytes_per_particle\": %.1f, \"bytes_by_part\": %s, \"peak_rss_per_particle\": %.1f, \"startup_rss_mb\": %.1f, "
                 "\"rebuilds\": %llu, \"settle_s\": %g, \"settle_wall_s\": %.2f, \"state_hash\": \"%s\"}\n",
-                r.particles, o.steps, o.repeat, r.ranks, r.imbalance, r.threads, r.threadsUsed, o.kernel.c_str(), archName(), o.friction, o.rollingFriction, r.dt, r.pps,
+                r.particles, o.steps, o.repeat, r.ranks, r.imbalance, r.ghosts, r.threads, r.threadsUsed, o.kernel.c_str(), archName(), o.friction, o.rollingFriction, r.dt, r.pps,
                 r.nsPerContact, r.contactsPerParticle, r.bytesPerParticle, partsJson(r.parts, static_cast<double>(r.particles)).c_str(),
                 r.rssPerParticle, startupRssBytes() / 1048576.0, static_cast<unsigned long long>(r.rebuilds), o.settle, r.settleWall, r.hash.c_str());
   } else {
     std::printf("build: kernel %s, arch %s, %d threads (%d used at this size)", o.kernel.c_str(), archName(), r.threads,
                 r.threadsUsed);
-    if (r.ranks > 1) std::printf(" on each of %d processes (largest share %.3f of the mean)", r.ranks, r.imbalance);
+    if (r.ranks > 1)
+      std::printf(" on each of %d processes (largest share %.3f of the mean; %zu ghosts on rank 0)", r.ranks, r.imbalance,
+                  r.ghosts);
     std::printf("\n");
     std::printf("pack: %zu grains, friction %g, rolling friction %g, %d steps x %d repeats (min), dt %g s\n", r.particles,
                 o.friction, o.rollingFriction, o.steps, o.repeat, r.dt);

@@ -158,6 +158,8 @@ class World {
   /// same storage order, neighbour list, history and exits: its checkpoint is one process's,
   /// byte for byte), at rank 0; nothing elsewhere. A collective.
   std::optional<World> gathered() const;
+  /// Ghosts held here: copies of other processes' grains beside this one's slab (0: one process).
+  std::size_t ghostCount() const { return distributed() ? p_.size() - (ownEnd_ - ownBegin_) : 0; }
   /// The largest over the mean of the processes' own grains at the last build (1: balanced).
   double imbalance() const { return imbalance_; }
   /// Grains the emitters will place in all, counting sites free of walls (an upper bound:

@@ -2,7 +2,9 @@
 // move at every build, grains that migrate with their friction history, contacts across the
 // slab boundaries), and the refusals of what a split world does not do yet. Skipped, with a
 // message, where the build has no MPI.
+#include <fstream>
 #include <regex>
+#include <sstream>
 #include <string>
 
 #include <catch2/catch.hpp>
@@ -21,6 +23,13 @@ RunResult mpiDem(int ranks, const std::string& args) {
                     args);
 }
 #endif
+
+std::string readWholeFileForTest(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
 
 std::string field(const std::string& json, const std::string& key) {
   std::smatch m;
@@ -60,5 +69,55 @@ TEST_CASE("mpi: a split world refuses what it does not do yet, by name, on every
   RunResult r = mpiDem(2, "bench pack --n 2000 --settle 0.001 --steps 1 --repeat 1 --cache " + scratchDir("mpi_cache"));
   CHECK(r.exitCode != 0);
   CHECK(r.output.find("--cache") != std::string::npos);
+#endif
+}
+
+TEST_CASE("mpi: dem run on 2 and 3 processes writes one process's files, byte for byte", "[mpi]") {
+#ifndef DEM_MPIEXEC
+  WARN("skipped: this build has no MPI");
+#else
+  // The small dryer to 0.8 s: emitter batches placed while the grains are split, the release,
+  // the outlet's exits, friction on the pipes and walls, rebuilds that move the slabs.
+  const std::string scene = std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer_small.toml";
+  const std::string dir = scratchDir("mpi_run");
+  const std::string args = " --set output.measures=false --set output.vtk_every=0.4 --until 0.8 --out ";
+  RunResult one = runDem("run " + scene + args + dir + "/one");
+  REQUIRE(one.exitCode == 0);
+  for (int ranks : {2, 3}) {
+    const std::string out = dir + "/split" + std::to_string(ranks);
+    RunResult split = mpiDem(ranks, "run " + scene + args + out);
+    INFO(split.output);
+    REQUIRE(split.exitCode == 0);
+    for (const char* file : {"/series.csv", "/checkpoint.bin", "/snapshot_00001.vtp"}) {
+      INFO(file);
+      const std::string a = readWholeFileForTest(dir + "/one" + file), b = readWholeFileForTest(out + file);
+      REQUIRE(!a.empty());
+      CHECK(a == b);
+    }
+    CHECK(field(readWholeFileForTest(out + "/run.json"), "ranks") == std::to_string(ranks));
+  }
+  // The 2-process checkpoint continues on one process as the uninterrupted run does.
+  RunResult longer = runDem("run " + scene + " --set output.measures=false --until 1.0 --out " + dir + "/long");
+  RunResult resumed = runDem("run --restart " + dir + "/split2/checkpoint.bin --until 1.0 --out " + dir + "/resumed");
+  REQUIRE(longer.exitCode == 0);
+  REQUIRE(resumed.exitCode == 0);
+  CHECK(field(readWholeFileForTest(dir + "/long/run.json"), "state_hash") ==
+        field(readWholeFileForTest(dir + "/resumed/run.json"), "state_hash"));
+#endif
+}
+
+TEST_CASE("mpi: dem run refuses, by name, what a split run does not do yet", "[mpi]") {
+#ifndef DEM_MPIEXEC
+  WARN("skipped: this build has no MPI");
+#else
+  const std::string scene = std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer_small.toml";
+  const std::string dir = scratchDir("mpi_refuse");
+  // The dryer asks for the measures (output.measures = true).
+  RunResult measures = mpiDem(2, "run " + std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer.toml --until 0.01 --out " + dir + "/m");
+  CHECK(measures.exitCode != 0);
+  CHECK(measures.output.find("output.measures") != std::string::npos);
+  RunResult video = mpiDem(2, "run " + scene + " --set output.measures=false --until 0.01 --video " + dir + "/v.mp4 --out " + dir + "/v");
+  CHECK(video.exitCode != 0);
+  CHECK(video.output.find("pictures") != std::string::npos);
 #endif
 }
