@@ -121,7 +121,6 @@ void run(const RunOptions& o) {
     auto refuse = [&](const std::string& what) {
       throw UsageError(fmt::format("{}: not on {} processes yet (mpirun); run it on one process", what, procs));
     };
-    if (!o.restart.empty()) refuse("--restart");
     if (o.realtime) refuse("--realtime");
     if (wantsPictures(o.frames)) refuse("pictures (--figures, --video)");
   }
@@ -130,6 +129,11 @@ void run(const RunOptions& o) {
   double until = 0.0;
   if (restarted) {
     world.emplace(World::readCheckpoint(o.restart));
+    // Every process read the same file; each keeps its share (the run goes on bit for bit).
+    world->distribute(processComm());
+    if (procs > 1 && world->spec().output.measures)
+      throw UsageError(fmt::format("{}: its scene takes the measures (output.measures = true), which are not taken on {} "
+                                   "processes yet (mpirun); restart it on one process", o.restart, procs));
     if (o.dt) throw Error("--dt cannot change on --restart (the run would not continue bit for bit)");
     if (!o.sets.empty()) throw Error(fmt::format("--set {}: fields cannot change on --restart (the checkpoint holds its scene)", o.sets.front()));
     until = o.until ? *o.until : world->spec().simulation.until;

@@ -269,7 +269,11 @@ void World::setup() {
   setThreads(sim.threads);
   if (sim.fp64) kernel_ = KernelKind::ScalarFp64;
   refreshWallKernels();
-  if (distributed()) {
+  if (distributed()) shareHooks();
+}
+
+void World::shareHooks() {
+  {
     // Every process places the same batches: the sites any process's grains occupy, and a
     // new frame fitted to every process's grains. The hooks hold the Comm, not the World.
     const Comm* comm = comm_;

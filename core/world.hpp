@@ -158,6 +158,11 @@ class World {
   /// same storage order, neighbour list, history and exits: its checkpoint is one process's,
   /// byte for byte), at rank 0; nothing elsewhere. A collective.
   std::optional<World> gathered() const;
+  /// Splits a world that every process restored from one checkpoint (readCheckpoint): each
+  /// keeps a range of the storage order, about equal counts, and as ghosts the partners its
+  /// rows name; the next build lays out the slabs. The run goes on as one process's, bit for
+  /// bit. A collective; nothing happens with one process.
+  void distribute(const Comm* comm);
   /// Ghosts held here: copies of other processes' grains beside this one's slab (0: one process).
   std::size_t ghostCount() const { return distributed() ? p_.size() - (ownEnd_ - ownBegin_) : 0; }
   /// The largest over the mean of the processes' own grains at the last build (1: balanced).
@@ -194,6 +199,8 @@ class World {
   /// of cells agreed, grains moved to the process that owns their plane with their history,
   /// new ghosts, then the same sort, list and wall candidates as one process.
   void rebuildDistributed();
+  /// The emitters' and the frame's collectives (distributed()).
+  void shareHooks();
   /// Copies the own grains that are ghosts elsewhere to those processes (after every drift).
   void refreshGhosts();
   /// Applies the outlet, sorts, builds the neighbour list and wall candidates, carries the

@@ -349,6 +349,132 @@ void World::rebuildDistributed() {
   needRebuild_ = false;
 }
 
+void World::distribute(const Comm* comm) {
+  comm_ = comm;
+  if (!distributed()) return;
+  const std::size_t R = static_cast<std::size_t>(comm_->size()), me = static_cast<std::size_t>(comm_->rank());
+  const std::size_t n = p_.size();
+  const bool friction = effects_.has(Effect::Friction);
+  auto firstOf = [&](std::size_t r) { return r * n / R; };
+  auto rankOf = [&](std::size_t g) {
+    std::size_t r = std::min(R - 1, g * R / std::max<std::size_t>(n, 1));
+    while (r > 0 && g < firstOf(r)) --r;
+    while (r + 1 < R && g >= firstOf(r + 1)) ++r;
+    return r;
+  };
+  const std::size_t g0 = firstOf(me), g1 = firstOf(me + 1);
+  // What stays here: the own range and every partner its rows name.
+  std::vector<std::uint8_t> keep(n, 0);
+  for (std::size_t i = g0; i < g1; ++i) {
+    keep[i] = 1;
+    for (std::size_t k = 0, d = list_.neighbors(i); k < d; ++k) keep[list_.neighbor(i, k)] = 1;
+  }
+  // Ghost lists: to rank r, the own grains its rows name; from rank s, the ghosts it owns.
+  ghostSend_.assign(R, {});
+  ghostRecv_.assign(R, {});
+  std::vector<std::uint32_t> local(n, 0);
+  {
+    std::uint32_t next = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      if (keep[i]) local[i] = next++;
+  }
+  for (std::size_t r = 0; r < R; ++r) {
+    if (r == me) continue;
+    std::vector<std::uint8_t> named(g1 - g0, 0);
+    for (std::size_t i = firstOf(r); i < firstOf(r + 1); ++i)
+      for (std::size_t k = 0, d = list_.neighbors(i); k < d; ++k) {
+        const std::size_t j = list_.neighbor(i, k);
+        if (j >= g0 && j < g1) named[j - g0] = 1;
+      }
+    for (std::size_t j = g0; j < g1; ++j)
+      if (named[j - g0]) ghostSend_[r].push_back(local[j]);
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    if (keep[i] && (i < g0 || i >= g1)) ghostRecv_[rankOf(i)].push_back(local[i]);
+
+  // The own rows in this process's storage (the same partners in the same order).
+  NeighborList L;
+  L.narrowOffsets = list_.narrowOffsets;
+  std::size_t kept = 0;
+  for (std::uint8_t k : keep) kept += k;
+  const std::size_t blocks = padded(kept) / kBlock;
+  std::vector<std::size_t> globalOf(kept);
+  for (std::size_t i = 0; i < n; ++i)
+    if (keep[i]) globalOf[local[i]] = i;
+  L.blockStart.assign(blocks + 1, 0);
+  auto rowOf = [&](std::size_t li) {
+    const std::size_t g = globalOf[li];
+    return g >= g0 && g < g1 ? list_.neighbors(g) : std::size_t{0};
+  };
+  for (std::size_t b = 0; b < blocks; ++b) {
+    std::size_t depth = 0;
+    for (std::size_t li = b * kBlock; li < std::min(kept, (b + 1) * kBlock); ++li) depth = std::max(depth, rowOf(li));
+    L.blockStart[b + 1] = L.blockStart[b] + static_cast<std::uint32_t>(depth * kBlock);
+  }
+  const std::size_t entries = L.blockStart.back();
+  if (L.narrowOffsets) L.near.assign(entries, 0);
+  else L.far.assign(entries, 0);
+  if (friction) { L.sx.assign(entries, 0.0f); L.sy.assign(entries, 0.0f); L.sz.assign(entries, 0.0f); }
+  for (std::size_t li = 0; li < kept; ++li) {
+    const std::size_t g = globalOf[li];
+    for (std::size_t k = 0, d = rowOf(li); k < d; ++k) {
+      const std::size_t h = L.historySlot(li, k), hg = list_.historySlot(g, k);
+      const std::int64_t off = static_cast<std::int64_t>(local[list_.neighbor(g, k)]) - static_cast<std::int64_t>(li);
+      if (L.narrowOffsets) L.near[h] = static_cast<std::int16_t>(off);
+      else L.far[h] = static_cast<std::int32_t>(off);
+      if (friction) { L.sx[h] = list_.sx[hg]; L.sy[h] = list_.sy[hg]; L.sz[h] = list_.sz[hg]; }
+    }
+  }
+  // Wall candidates of the own grains.
+  std::vector<std::uint32_t> wallGrain, wallStart(1, 0);
+  std::vector<std::uint16_t> wallIndex;
+  Column<float> wsx, wsy, wsz;
+  for (std::size_t g = g0; g < g1; ++g) {
+    const auto [s0, s1] = wallSlots(g);
+    if (s0 == s1) continue;
+    wallGrain.push_back(local[g]);
+    for (std::uint32_t sl = s0; sl < s1; ++sl) {
+      wallIndex.push_back(wallIndex_[sl]);
+      if (friction) { wsx.push_back(wsx_[sl]); wsy.push_back(wsy_[sl]); wsz.push_back(wsz_[sl]); }
+    }
+    wallStart.push_back(static_cast<std::uint32_t>(wallIndex.size()));
+  }
+  std::vector<std::uint8_t> drop(n);
+  for (std::size_t i = 0; i < n; ++i) drop[i] = keep[i] ? 0 : 1;
+  p_.removeFlagged(drop);
+  list_ = std::move(L);
+  wallGrain_ = std::move(wallGrain); wallStart_ = std::move(wallStart); wallIndex_ = std::move(wallIndex);
+  wsx_ = std::move(wsx); wsy_ = std::move(wsy); wsz_ = std::move(wsz);
+  checkRestoredLayout("the restored world's share");
+  ownBegin_ = g0 < n ? local[g0] : 0;
+  ownEnd_ = ownBegin_ + (g1 - g0);
+  // The own rows were checked against every index above; rows of ghosts are empty.
+  builtCount_ = p_.size();
+  globalGrains_ = n;
+  replicated_ = false;
+  imbalance_ = 1.0;
+  // Every process read every exit: rank 0 keeps them. The last pass's totals are one
+  // process's (the next pass makes them this process's own).
+  if (me != 0) {
+    exits_.clear();
+    lastMaxOverlap_ = 0.0;
+    lastContacts_ = lastWallContacts_ = 0;
+    for (ExactSum& w : lastWallSum_) w = {};
+  } else {
+    for (int a = 0; a < 3; ++a) { lastWallSum_[a] = {}; lastWallSum_[a].add(lastWallForce_[a]); }
+  }
+  lastPairSlots_ = 2 * (lastContacts_ - lastWallContacts_);
+  const std::size_t ghostBytes = sizeof(PairRecord) + 3 * sizeof(std::int32_t) + (p_.hasRotation() ? sizeof(SpinRecord) : 0);
+  ghostOut_.assign(R, {});
+  ghostIn_.assign(R, {});
+  for (std::size_t r = 0; r < R; ++r) {
+    ghostOut_[r].resize(ghostSend_[r].size() * ghostBytes);
+    ghostIn_[r].resize(ghostRecv_[r].size() * ghostBytes);
+  }
+  watchOutlet();
+  shareHooks();
+}
+
 std::optional<World> World::gathered() const {
   DEM_ASSERT(distributed());
   const bool friction = effects_.has(Effect::Friction);

@@ -1,7 +1,7 @@
 // Domain decomposition under mpirun: the same state hash on 1, 2 and 3 processes (slabs that
 // move at every build, grains that migrate with their friction history, contacts across the
-// slab boundaries), and the refusals of what a split world does not do yet. Skipped, with a
-// message, where the build has no MPI.
+// slab boundaries), the same files, restarts on another process count, and the refusals of
+// what a split world does not do yet. Skipped, with a message, where the build has no MPI.
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -97,12 +97,21 @@ TEST_CASE("mpi: dem run on 2 and 3 processes writes one process's files, byte fo
     CHECK(field(readWholeFileForTest(out + "/run.json"), "ranks") == std::to_string(ranks));
   }
   // The 2-process checkpoint continues on one process as the uninterrupted run does.
-  RunResult longer = runDem("run " + scene + " --set output.measures=false --until 1.0 --out " + dir + "/long");
+  RunResult longer = runDem("run " + scene + " --set output.measures=false --set output.vtk_every=0.4 --until 1.0 --out " + dir + "/long");
   RunResult resumed = runDem("run --restart " + dir + "/split2/checkpoint.bin --until 1.0 --out " + dir + "/resumed");
   REQUIRE(longer.exitCode == 0);
   REQUIRE(resumed.exitCode == 0);
   CHECK(field(readWholeFileForTest(dir + "/long/run.json"), "state_hash") ==
         field(readWholeFileForTest(dir + "/resumed/run.json"), "state_hash"));
+  // And on 3 processes from the 2-process checkpoint, on 2 from one process's: the same end,
+  // checkpoint and all.
+  for (const auto& [ranks, from] : {std::pair{3, "split2"}, std::pair{2, "one"}}) {
+    const std::string out = dir + "/resumed" + std::to_string(ranks);
+    RunResult r = mpiDem(ranks, "run --restart " + dir + "/" + from + "/checkpoint.bin --until 1.0 --out " + out);
+    INFO(r.output);
+    REQUIRE(r.exitCode == 0);
+    CHECK(readWholeFileForTest(out + "/checkpoint.bin") == readWholeFileForTest(dir + "/long/checkpoint.bin"));
+  }
 #endif
 }
 
