@@ -390,7 +390,6 @@ void World::rebuild() {
     return;
   }
   bool friction = effects_.has(Effect::Friction);
-  const DepthMode depth = depthMode();
   // History is keyed by storage index, not by id: each entry is kept under its grain's index
   // before the outlet and the sort, with the partner's index there (a wall: its wall index);
   // the carry-over maps both through the outlet's survivors and the sort's permutation to
@@ -442,54 +441,11 @@ void World::rebuild() {
   ++rebuilds_;
 
   // Wall candidates: walls within r + skin of the build positions, with the walls where they
-  // stood at the rebuild.
+  // stood at the rebuild. The list and the candidates were measured on the fp32 build
+  // positions, so the displacement bound starts at the farthest any grain is from its own: a
+  // pair may close that much before it has moved at all.
   std::size_t n = p_.size();
-  wallGrain_.clear();
-  wallStart_.assign(1, 0);
-  wallIndex_.clear();
-  // The kernels hold the current displacement; shifting the point by (disp - disp0) measures
-  // against the wall at its rebuild position without copying the kernels (no allocation).
-  // The list and the candidates were measured on the fp32 build positions, so the displacement
-  // bound starts at the farthest any grain is from its own: a pair may close that much before
-  // it has moved at all.
-  double rounding2 = 0.0;
-  // A grain tests only the walls its bin lists (every wall whose widened box meets the bin,
-  // ascending, and the planes): the same candidates in the same order as testing every wall.
-  // Bins of at least a cell, about 8 grains a bin at most: on the softened dryer (4500 grains,
-  // 19 walls; kn / 1000) the search took 0.35 of a 1.22 ms rebuild testing every wall, and
-  // 0.13 ms binned (finer bins, 1 or 2 grains a bin, were slower: 0.21 and 0.17 ms).
-  double lo[3], hi[3];
-  grid_.buildBounds(lo, hi);
-  wallBins_.build(wallKernels_, wallDisp0_.data(), lo, hi, static_cast<double>(maxRadius_) + static_cast<double>(skin_),
-                  static_cast<double>(cellSize_), n / 8 + 64, depth);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t had = wallIndex_.size();
-    double reach = static_cast<double>(p_.rec[i].radius) + static_cast<double>(skin_);
-    const double px = p_.px(i), py = p_.py(i), pz = p_.pz(i);
-    const double bx = static_cast<double>(buildPosition(px)), by = static_cast<double>(buildPosition(py)),
-                 bz = static_cast<double>(buildPosition(pz));
-    rounding2 = std::max(rounding2, (px - bx) * (px - bx) + (py - by) * (py - by) + (pz - bz) * (pz - bz));
-    for (const std::uint16_t w : wallBins_.walls(wallBins_.binOf(bx, by, bz))) {
-      const WallKernel& k = wallKernels_[w];
-      const double* d0 = &wallDisp0_[3 * w];
-      const double x = bx + (k.disp[0] - d0[0]);
-      const double y = by + (k.disp[1] - d0[1]);
-      const double z = bz + (k.disp[2] - d0[2]);
-      // The box first: most grains are far from most obstacles (the dryer's pipes), and the
-      // box is a lower bound of the distance, so the cull changes no candidate (the margin
-      // covers the exact distance's rounding, which grows with the coordinates). A plane's box
-      // bounds nothing (boxless): the cull would keep it anyway.
-      if (!wallBins_.boxless(w) &&
-          boxGap(k, x, y, z, depth) > reach * (1.0 + 1e-9) + 1e-12 * (1.0 + std::abs(x) + std::abs(y) + std::abs(z)))
-        continue;
-      if (surfaceDistance(k, x, y, z, depth).dist < reach)
-        wallIndex_.push_back(static_cast<std::uint16_t>(w));
-    }
-    if (wallIndex_.size() > had) {
-      wallGrain_.push_back(static_cast<std::uint32_t>(i));
-      wallStart_.push_back(static_cast<std::uint32_t>(wallIndex_.size()));
-    }
-  }
+  const double rounding2 = findWallCandidates(0, n);
   moved_ = std::sqrt(rounding2);
 
   if (friction) {
@@ -545,6 +501,54 @@ void World::rebuild() {
   }
   watchOutlet();
   needRebuild_ = false;
+}
+
+double World::findWallCandidates(std::size_t begin, std::size_t end) {
+  const DepthMode depth = depthMode();
+  wallGrain_.clear();
+  wallStart_.assign(1, 0);
+  wallIndex_.clear();
+  // The kernels hold the current displacement; shifting the point by (disp - disp0) measures
+  // against the wall at its rebuild position without copying the kernels (no allocation).
+  double rounding2 = 0.0;
+  // A grain tests only the walls its bin lists (every wall whose widened box meets the bin,
+  // ascending, and the planes): the same candidates in the same order as testing every wall.
+  // Bins of at least a cell, about 8 grains a bin at most: on the softened dryer (4500 grains,
+  // 19 walls; kn / 1000) the search took 0.35 of a 1.22 ms rebuild testing every wall, and
+  // 0.13 ms binned (finer bins, 1 or 2 grains a bin, were slower: 0.21 and 0.17 ms).
+  double lo[3], hi[3];
+  grid_.buildBounds(lo, hi);
+  wallBins_.build(wallKernels_, wallDisp0_.data(), lo, hi, static_cast<double>(maxRadius_) + static_cast<double>(skin_),
+                  static_cast<double>(cellSize_), (end - begin) / 8 + 64, depth);
+  for (std::size_t i = begin; i < end; ++i) {
+    const std::size_t had = wallIndex_.size();
+    double reach = static_cast<double>(p_.rec[i].radius) + static_cast<double>(skin_);
+    const double px = p_.px(i), py = p_.py(i), pz = p_.pz(i);
+    const double bx = static_cast<double>(buildPosition(px)), by = static_cast<double>(buildPosition(py)),
+                 bz = static_cast<double>(buildPosition(pz));
+    rounding2 = std::max(rounding2, (px - bx) * (px - bx) + (py - by) * (py - by) + (pz - bz) * (pz - bz));
+    for (const std::uint16_t w : wallBins_.walls(wallBins_.binOf(bx, by, bz))) {
+      const WallKernel& k = wallKernels_[w];
+      const double* d0 = &wallDisp0_[3 * w];
+      const double x = bx + (k.disp[0] - d0[0]);
+      const double y = by + (k.disp[1] - d0[1]);
+      const double z = bz + (k.disp[2] - d0[2]);
+      // The box first: most grains are far from most obstacles (the dryer's pipes), and the
+      // box is a lower bound of the distance, so the cull changes no candidate (the margin
+      // covers the exact distance's rounding, which grows with the coordinates). A plane's box
+      // bounds nothing (boxless): the cull would keep it anyway.
+      if (!wallBins_.boxless(w) &&
+          boxGap(k, x, y, z, depth) > reach * (1.0 + 1e-9) + 1e-12 * (1.0 + std::abs(x) + std::abs(y) + std::abs(z)))
+        continue;
+      if (surfaceDistance(k, x, y, z, depth).dist < reach)
+        wallIndex_.push_back(static_cast<std::uint16_t>(w));
+    }
+    if (wallIndex_.size() > had) {
+      wallGrain_.push_back(static_cast<std::uint32_t>(i));
+      wallStart_.push_back(static_cast<std::uint32_t>(wallIndex_.size()));
+    }
+  }
+  return rounding2;
 }
 
 std::pair<std::uint32_t, std::uint32_t> World::wallSlots(std::size_t i) const {
@@ -791,11 +795,7 @@ Diagnostics World::diagnostics() const {
   // so rank 0 sums the gathered energies in one process's storage order (the same bits); the
   // wall force is an exact sum (ExactSum), the same in any grouping.
   Bytes mine;
-  putBytes(mine, lastMaxOverlap_);
-  putBytes(mine, static_cast<std::uint64_t>(lastPairSlots_));
-  putBytes(mine, static_cast<std::uint64_t>(lastWallContacts_));
-  for (int a = 0; a < 3; ++a) putBytes(mine, lastWallSum_[a]);
-  putBytes(mine, static_cast<std::uint64_t>(exits_.size()));
+  putBytes(mine, passTotals());
   putBytes(mine, static_cast<std::uint64_t>(ownEnd_ - ownBegin_));
   for (std::size_t i = ownBegin_; i < ownEnd_; ++i) {
     double t, r;
@@ -807,14 +807,9 @@ Diagnostics World::diagnostics() const {
   Bytes out;
   if (comm_->rank() == 0) {
     std::size_t at = 0;
-    ExactSum wall[3];
-    std::size_t pairSlots = 0;  // a pair across slabs is a slot on each side: halved once, below
+    PassTotals total;
     for (int k = 0; k < comm_->size(); ++k) {
-      d.maxOverlap = std::max(d.maxOverlap, takeBytes<double>(all, at));
-      pairSlots += takeBytes<std::uint64_t>(all, at);
-      d.wallContacts += takeBytes<std::uint64_t>(all, at);
-      for (int a = 0; a < 3; ++a) wall[a].add(takeBytes<ExactSum>(all, at));
-      d.discharged += takeBytes<std::uint64_t>(all, at);
+      total.add(takeBytes<PassTotals>(all, at));
       const auto grains = takeBytes<std::uint64_t>(all, at);
       for (std::uint64_t g = 0; g < grains; ++g) {
         d.kineticEnergy += takeBytes<double>(all, at);
@@ -822,13 +817,27 @@ Diagnostics World::diagnostics() const {
         if (p_.hasRotation()) d.kineticEnergy += r;
       }
     }
-    for (int a = 0; a < 3; ++a) d.wallForce[a] = wall[a].value();
-    d.contacts = pairSlots / 2 + d.wallContacts;
+    // A pair across slabs is a slot on each side: halved once, here.
+    d.maxOverlap = total.maxOverlap;
+    d.contacts = total.pairSlots / 2 + total.wallContacts;
+    d.wallContacts = total.wallContacts;
+    d.discharged = total.exits;
+    for (int a = 0; a < 3; ++a) d.wallForce[a] = total.wallForce[a].value();
     putBytes(out, d);
   }
   comm_->broadcast(out);
   std::size_t at = 0;
   return takeBytes<Diagnostics>(out, at);
+}
+
+World::PassTotals World::passTotals() const {
+  PassTotals t;
+  t.maxOverlap = lastMaxOverlap_;
+  t.pairSlots = lastPairSlots_;
+  t.wallContacts = lastWallContacts_;
+  t.exits = exits_.size();
+  for (int a = 0; a < 3; ++a) t.wallForce[a] = lastWallSum_[a];
+  return t;
 }
 
 std::uint64_t World::stateHash() const {

@@ -201,6 +201,20 @@ class World {
   void rebuildDistributed();
   /// The emitters' and the frame's collectives (distributed()).
   void shareHooks();
+  /// Sizes the ghost refresh's buffers for ghostSend_ and ghostRecv_.
+  void sizeGhostBuffers();
+  /// The last force pass's totals and the exits recorded here, as processes add them up.
+  struct PassTotals {
+    double maxOverlap = 0.0;
+    std::uint64_t pairSlots = 0, wallContacts = 0, exits = 0;
+    ExactSum wallForce[3];
+    void add(const PassTotals& o) {
+      maxOverlap = std::max(maxOverlap, o.maxOverlap);
+      pairSlots += o.pairSlots; wallContacts += o.wallContacts; exits += o.exits;
+      for (int a = 0; a < 3; ++a) wallForce[a].add(o.wallForce[a]);
+    }
+  };
+  PassTotals passTotals() const;
   /// Copies the own grains that are ghosts elsewhere to those processes (after every drift).
   void refreshGhosts();
   /// Applies the outlet, sorts, builds the neighbour list and wall candidates, carries the
@@ -219,6 +233,9 @@ class World {
   /// Throws unless the restored neighbour list and wall candidates index only live grains and
   /// walls (readCheckpoint); sets the list's total.
   void checkRestoredLayout(const std::string& path);
+  /// Finds the wall candidates of grains [begin, end) at their build positions (the rest get
+  /// none); returns the largest squared distance of a grain from its fp32 build position.
+  double findWallCandidates(std::size_t begin, std::size_t end);
   /// Wall candidate slots [first, second) of particle i (empty without candidates).
   std::pair<std::uint32_t, std::uint32_t> wallSlots(std::size_t i) const;
   /// Views of the state for the step kernels (kick: the force pass ends with the second half kick).

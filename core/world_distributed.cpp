@@ -48,7 +48,6 @@ void World::addProbe(Probe& probe) {
 void World::rebuildDistributed() {
   const bool friction = effects_.has(Effect::Friction);
   const Dimension dim = spec_.simulation.dimension;
-  const DepthMode depth = depthMode();
   const int me = comm_->rank(), ranks = comm_->size();
   const auto R = static_cast<std::size_t>(ranks);
 
@@ -264,35 +263,7 @@ void World::rebuildDistributed() {
   ++rebuilds_;
 
   // Wall candidates of the own grains, as World::rebuild finds them.
-  wallGrain_.clear();
-  wallStart_.assign(1, 0);
-  wallIndex_.clear();
-  double rounding2 = 0.0;
-  double blo[3], bhi[3];
-  grid_.buildBounds(blo, bhi);
-  wallBins_.build(wallKernels_, wallDisp0_.data(), blo, bhi, static_cast<double>(maxRadius_) + static_cast<double>(skin_),
-                  static_cast<double>(cellSize_), own / 8 + 64, depth);
-  for (std::size_t i = ownBegin_; i < ownEnd_; ++i) {
-    const std::size_t had = wallIndex_.size();
-    const double reach = static_cast<double>(p_.rec[i].radius) + static_cast<double>(skin_);
-    const double px = p_.px(i), py = p_.py(i), pz = p_.pz(i);
-    const double x0 = static_cast<double>(buildPosition(px)), y0 = static_cast<double>(buildPosition(py)),
-                 z0 = static_cast<double>(buildPosition(pz));
-    rounding2 = std::max(rounding2, (px - x0) * (px - x0) + (py - y0) * (py - y0) + (pz - z0) * (pz - z0));
-    for (const std::uint16_t w : wallBins_.walls(wallBins_.binOf(x0, y0, z0))) {
-      const WallKernel& k = wallKernels_[w];
-      const double* d0 = &wallDisp0_[3 * w];
-      const double x = x0 + (k.disp[0] - d0[0]), y = y0 + (k.disp[1] - d0[1]), z = z0 + (k.disp[2] - d0[2]);
-      if (!wallBins_.boxless(w) &&
-          boxGap(k, x, y, z, depth) > reach * (1.0 + 1e-9) + 1e-12 * (1.0 + std::abs(x) + std::abs(y) + std::abs(z)))
-        continue;
-      if (surfaceDistance(k, x, y, z, depth).dist < reach) wallIndex_.push_back(static_cast<std::uint16_t>(w));
-    }
-    if (wallIndex_.size() > had) {
-      wallGrain_.push_back(static_cast<std::uint32_t>(i));
-      wallStart_.push_back(static_cast<std::uint32_t>(wallIndex_.size()));
-    }
-  }
+  double rounding2 = findWallCandidates(ownBegin_, ownEnd_);
   comm_->max(&rounding2, 1);
   moved_ = std::sqrt(rounding2);
 
@@ -336,13 +307,7 @@ void World::rebuildDistributed() {
   }
   for (std::size_t i = 0; i < n; ++i)
     if (ghostFrom[i] >= 0) ghostRecv_[static_cast<std::size_t>(ghostFrom[i])].push_back(static_cast<std::uint32_t>(i));
-  const std::size_t ghostBytes = sizeof(PairRecord) + 3 * sizeof(std::int32_t) + (p_.hasRotation() ? sizeof(SpinRecord) : 0);
-  ghostOut_.assign(R, {});
-  ghostIn_.assign(R, {});
-  for (std::size_t r = 0; r < R; ++r) {
-    ghostOut_[r].resize(ghostSend_[r].size() * ghostBytes);
-    ghostIn_[r].resize(ghostRecv_[r].size() * ghostBytes);
-  }
+  sizeGhostBuffers();
   builtCount_ = n;
   replicated_ = false;
   watchOutlet();
@@ -464,13 +429,7 @@ void World::distribute(const Comm* comm) {
     for (int a = 0; a < 3; ++a) { lastWallSum_[a] = {}; lastWallSum_[a].add(lastWallForce_[a]); }
   }
   lastPairSlots_ = 2 * (lastContacts_ - lastWallContacts_);
-  const std::size_t ghostBytes = sizeof(PairRecord) + 3 * sizeof(std::int32_t) + (p_.hasRotation() ? sizeof(SpinRecord) : 0);
-  ghostOut_.assign(R, {});
-  ghostIn_.assign(R, {});
-  for (std::size_t r = 0; r < R; ++r) {
-    ghostOut_[r].resize(ghostSend_[r].size() * ghostBytes);
-    ghostIn_[r].resize(ghostRecv_[r].size() * ghostBytes);
-  }
+  sizeGhostBuffers();
   watchOutlet();
   shareHooks();
 }
@@ -481,11 +440,7 @@ std::optional<World> World::gathered() const {
   // This process's part: the own grains in storage order with their rows (partner ids, slip)
   // and wall candidates, its exits and its last pass's totals.
   Bytes mine;
-  putBytes(mine, lastMaxOverlap_);
-  putBytes(mine, static_cast<std::uint64_t>(lastPairSlots_));
-  putBytes(mine, static_cast<std::uint64_t>(lastWallContacts_));
-  for (int a = 0; a < 3; ++a) putBytes(mine, lastWallSum_[a]);
-  putBytes(mine, static_cast<std::uint64_t>(exits_.size()));
+  putBytes(mine, passTotals());
   for (const ExitRecord& e : exits_) putBytes(mine, e);
   putBytes(mine, static_cast<std::uint64_t>(ownEnd_ - ownBegin_));
   for (std::size_t i = ownBegin_; i < ownEnd_; ++i) {
@@ -536,14 +491,12 @@ std::optional<World> World::gathered() const {
   std::vector<Row> rows;
   std::vector<Row> walls;  // partners: wall indices
   std::vector<std::vector<ExitRecord>> exits;
-  ExactSum wall[3];
+  PassTotals total;
   std::size_t at = 0;
   for (int r = 0; r < comm_->size(); ++r) {
-    w.lastMaxOverlap_ = std::max(w.lastMaxOverlap_, takeBytes<double>(all, at));
-    w.lastPairSlots_ += takeBytes<std::uint64_t>(all, at);
-    w.lastWallContacts_ += takeBytes<std::uint64_t>(all, at);
-    for (int a = 0; a < 3; ++a) wall[a].add(takeBytes<ExactSum>(all, at));
-    exits.emplace_back(takeBytes<std::uint64_t>(all, at));
+    const auto part = takeBytes<PassTotals>(all, at);
+    total.add(part);
+    exits.emplace_back(part.exits);
     for (ExitRecord& e : exits.back()) e = takeBytes<ExitRecord>(all, at);
     const auto grains = takeBytes<std::uint64_t>(all, at);
     for (std::uint64_t q = 0; q < grains; ++q) {
@@ -564,11 +517,14 @@ std::optional<World> World::gathered() const {
       }
     }
   }
-  for (int a = 0; a < 3; ++a) {
-    w.lastWallSum_[a] = wall[a];
-    w.lastWallForce_[a] = wall[a].value();
-  }
+  w.lastMaxOverlap_ = total.maxOverlap;
+  w.lastPairSlots_ = total.pairSlots;
+  w.lastWallContacts_ = total.wallContacts;
   w.lastContacts_ = w.lastPairSlots_ / 2 + w.lastWallContacts_;
+  for (int a = 0; a < 3; ++a) {
+    w.lastWallSum_[a] = total.wallForce[a];
+    w.lastWallForce_[a] = total.wallForce[a].value();
+  }
   // The exits step by step as one process records them: a step's in storage order, which
   // is rank order.
   std::vector<std::size_t> next(exits.size(), 0);
@@ -625,6 +581,18 @@ std::optional<World> World::gathered() const {
   w.watchOutlet();
   w.needRebuild_ = false;
   return g;
+}
+
+void World::sizeGhostBuffers() {
+  // What refreshGhosts sends of a ghost: its record, position residual and spin.
+  const std::size_t bytes = sizeof(PairRecord) + 3 * sizeof(std::int32_t) + (p_.hasRotation() ? sizeof(SpinRecord) : 0);
+  const std::size_t R = ghostSend_.size();
+  ghostOut_.assign(R, {});
+  ghostIn_.assign(R, {});
+  for (std::size_t r = 0; r < R; ++r) {
+    ghostOut_[r].resize(ghostSend_[r].size() * bytes);
+    ghostIn_[r].resize(ghostRecv_[r].size() * bytes);
+  }
 }
 
 void World::refreshGhosts() {
