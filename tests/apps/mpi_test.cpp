@@ -2,6 +2,7 @@
 // move at every build, grains that migrate with their friction history, contacts across the
 // slab boundaries), the same files, restarts on another process count, and the refusals of
 // what a split world does not do yet. Skipped, with a message, where the build has no MPI.
+#include <cstdlib>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -17,8 +18,13 @@ namespace {
 
 #ifdef DEM_MPIEXEC
 /// `mpirun -np R dem ARGS`, as root too (CI runs as root), more processes than cores allowed.
+/// The sanitizer build's leak check is off in these processes: OpenMPI keeps its runtime's
+/// state to the end in components it loads and unloads itself, which LeakSanitizer reports
+/// as leaks of unknown modules that no suppression can name (the one-process cases keep it).
 RunResult mpiDem(int ranks, const std::string& args) {
-  return runProgram(std::string("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 ") +
+  const char* asan = std::getenv("ASAN_OPTIONS");
+  return runProgram(std::string("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 "
+                                "ASAN_OPTIONS='") + (asan ? std::string(asan) + ":" : std::string()) + "detect_leaks=0' " +
                         DEM_MPIEXEC + " -np " + std::to_string(ranks) + " " + DEM_EXE,
                     args);
 }
