@@ -430,10 +430,7 @@ void World::rebuild() {
       if (!removeFlags_[i]) survivors.push_back(static_cast<std::uint32_t>(i));
   }
   grid_.sortParticles(p_, cellSize_, spec_.simulation.dimension, order);
-  for (std::size_t w = 0; w < walls_.size(); ++w) {
-    for (int a = 0; a < 3; ++a) wallDisp0_[3 * w + a] = walls_[w].displacement[a];
-    wallAngle0_[w] = walls_[w].angle;
-  }
+  markWallsBuilt();
   grid_.buildNeighbors(p_, cellSize_, skin_, spec_.simulation.dimension, list_);
   // The positions in the tightest frame over them (the finer the quantum, the finer the
   // records' neighbour differences).
@@ -501,6 +498,13 @@ void World::rebuild() {
   }
   watchOutlet();
   needRebuild_ = false;
+}
+
+void World::markWallsBuilt() {
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    for (int a = 0; a < 3; ++a) wallDisp0_[3 * w + a] = walls_[w].displacement[a];
+    wallAngle0_[w] = walls_[w].angle;
+  }
 }
 
 double World::findWallCandidates(std::size_t begin, std::size_t end) {
@@ -841,51 +845,38 @@ World::PassTotals World::passTotals() const {
 }
 
 std::uint64_t World::stateHash() const {
-  if (distributed()) {
-    // Every process's own grains at rank 0, hashed there as one process would.
-    struct Grain {
-      std::uint32_t id;
-      double x[6];
-    };
-    Bytes mine;
-    for (std::size_t i = ownBegin_; i < ownEnd_; ++i)
-      putBytes(mine, Grain{p_.id[i], {p_.px(i), p_.py(i), p_.pz(i), p_.vx[i], p_.vy[i], p_.vz[i]}});
-    Bytes all = comm_->gather(mine);
-    Bytes out;
-    if (comm_->rank() == 0) {
-      std::vector<Grain> grains(all.size() / sizeof(Grain));
-      std::memcpy(static_cast<void*>(grains.data()), all.data(), grains.size() * sizeof(Grain));
-      std::sort(grains.begin(), grains.end(), [](const Grain& a, const Grain& b) { return a.id < b.id; });
-      std::uint64_t h = 1469598103934665603ull;
-      auto mix = [&](const void* data, std::size_t bytes) {
-        const auto* b = static_cast<const unsigned char*>(data);
-        for (std::size_t k = 0; k < bytes; ++k) { h ^= b[k]; h *= 1099511628211ull; }
-      };
-      for (const Grain& g : grains) {
-        mix(&g.id, 4);
-        for (double v : g.x) mix(&v, 8);
-      }
-      putBytes(out, h);
-    }
-    comm_->broadcast(out);
-    std::size_t at = 0;
-    return takeBytes<std::uint64_t>(out, at);
-  }
-  std::vector<std::uint32_t> byId(p_.size());
-  for (std::size_t i = 0; i < byId.size(); ++i) byId[i] = static_cast<std::uint32_t>(i);
-  std::sort(byId.begin(), byId.end(), [&](std::uint32_t a, std::uint32_t b) { return p_.id[a] < p_.id[b]; });
-  std::uint64_t h = 1469598103934665603ull;
-  auto mix = [&](const void* data, std::size_t bytes) {
-    const auto* b = static_cast<const unsigned char*>(data);
-    for (std::size_t k = 0; k < bytes; ++k) { h ^= b[k]; h *= 1099511628211ull; }
+  // The own grains' ids, positions and velocities, gathered at rank 0 where the grains are
+  // split (every process's own grains: the whole world once), hashed there in id order.
+  struct Grain {
+    std::uint32_t id = 0;
+    double x[6] = {};
   };
-  for (std::uint32_t i : byId) {
-    mix(&p_.id[i], 4);
-    const double x[3] = {p_.px(i), p_.py(i), p_.pz(i)};
-    mix(&x[0], 8); mix(&x[1], 8); mix(&x[2], 8);
-    mix(&p_.vx[i], 8); mix(&p_.vy[i], 8); mix(&p_.vz[i], 8);
+  Bytes mine;
+  const auto [i0, i1] = ownRange();
+  mine.reserve((i1 - i0) * sizeof(Grain));
+  for (std::size_t i = i0; i < i1; ++i)
+    putBytes(mine, Grain{p_.id[i], {p_.px(i), p_.py(i), p_.pz(i), p_.vx[i], p_.vy[i], p_.vz[i]}});
+  const Bytes all = distributed() ? comm_->gather(mine) : std::move(mine);
+  Bytes out;
+  if (!distributed() || comm_->rank() == 0) {
+    std::vector<Grain> grains(all.size() / sizeof(Grain));
+    std::memcpy(static_cast<void*>(grains.data()), all.data(), grains.size() * sizeof(Grain));
+    std::sort(grains.begin(), grains.end(), [](const Grain& a, const Grain& b) { return a.id < b.id; });
+    std::uint64_t h = 1469598103934665603ull;
+    auto mix = [&](const void* data, std::size_t bytes) {
+      const auto* b = static_cast<const unsigned char*>(data);
+      for (std::size_t k = 0; k < bytes; ++k) { h ^= b[k]; h *= 1099511628211ull; }
+    };
+    for (const Grain& g : grains) {
+      mix(&g.id, 4);
+      for (const double& v : g.x) mix(&v, 8);
+    }
+    if (!distributed()) return h;
+    putBytes(out, h);
   }
-  return h;
+  comm_->broadcast(out);
+  std::size_t at = 0;
+  return takeBytes<std::uint64_t>(out, at);
 }
 
 }  // namespace dem

@@ -233,6 +233,8 @@ class World {
   /// Throws unless the restored neighbour list and wall candidates index only live grains and
   /// walls (readCheckpoint); sets the list's total.
   void checkRestoredLayout(const std::string& path);
+  /// Records where the walls stand at this build (the candidates are measured against it).
+  void markWallsBuilt();
   /// Finds the wall candidates of grains [begin, end) at their build positions (the rest get
   /// none); returns the largest squared distance of a grain from its fp32 build position.
   double findWallCandidates(std::size_t begin, std::size_t end);

@@ -254,10 +254,7 @@ void World::rebuildDistributed() {
   ownEnd_ = ownBegin_;
   while (ownEnd_ < n && ghostFrom[ownEnd_] < 0) ++ownEnd_;
   DEM_ASSERT(ownEnd_ - ownBegin_ == own);
-  for (std::size_t w = 0; w < walls_.size(); ++w) {
-    for (int a = 0; a < 3; ++a) wallDisp0_[3 * w + a] = walls_[w].displacement[a];
-    wallAngle0_[w] = walls_[w].angle;
-  }
+  markWallsBuilt();
   grid_.buildNeighbors(p_, cellSize_, skin_, dim, list_, ownBegin_, ownEnd_);
   p_.reframe(grid_.buildFrame());
   ++rebuilds_;
@@ -362,34 +359,23 @@ void World::distribute(const Comm* comm) {
   L.narrowOffsets = list_.narrowOffsets;
   std::size_t kept = 0;
   for (std::uint8_t k : keep) kept += k;
-  const std::size_t blocks = padded(kept) / kBlock;
   std::vector<std::size_t> globalOf(kept);
   for (std::size_t i = 0; i < n; ++i)
     if (keep[i]) globalOf[local[i]] = i;
-  L.blockStart.assign(blocks + 1, 0);
-  auto rowOf = [&](std::size_t li) {
-    const std::size_t g = globalOf[li];
-    return g >= g0 && g < g1 ? list_.neighbors(g) : std::size_t{0};
-  };
-  for (std::size_t b = 0; b < blocks; ++b) {
-    std::size_t depth = 0;
-    for (std::size_t li = b * kBlock; li < std::min(kept, (b + 1) * kBlock); ++li) depth = std::max(depth, rowOf(li));
-    L.blockStart[b + 1] = L.blockStart[b] + static_cast<std::uint32_t>(depth * kBlock);
-  }
-  const std::size_t entries = L.blockStart.back();
-  if (L.narrowOffsets) L.near.assign(entries, 0);
-  else L.far.assign(entries, 0);
-  if (friction) { L.sx.assign(entries, 0.0f); L.sy.assign(entries, 0.0f); L.sz.assign(entries, 0.0f); }
-  for (std::size_t li = 0; li < kept; ++li) {
-    const std::size_t g = globalOf[li];
-    for (std::size_t k = 0, d = rowOf(li); k < d; ++k) {
-      const std::size_t h = L.historySlot(li, k), hg = list_.historySlot(g, k);
-      const std::int64_t off = static_cast<std::int64_t>(local[list_.neighbor(g, k)]) - static_cast<std::int64_t>(li);
-      if (L.narrowOffsets) L.near[h] = static_cast<std::int16_t>(off);
-      else L.far[h] = static_cast<std::int32_t>(off);
-      if (friction) { L.sx[h] = list_.sx[hg]; L.sy[h] = list_.sy[hg]; L.sz[h] = list_.sz[hg]; }
-    }
-  }
+  L.layOut(
+      kept, friction,
+      [&](std::size_t li) {
+        const std::size_t g = globalOf[li];
+        return g >= g0 && g < g1 ? list_.neighbors(g) : std::size_t{0};
+      },
+      [&](std::size_t li, std::size_t k, float* slip) {
+        const std::size_t g = globalOf[li];
+        if (friction) {
+          const std::size_t hg = list_.historySlot(g, k);
+          slip[0] = list_.sx[hg]; slip[1] = list_.sy[hg]; slip[2] = list_.sz[hg];
+        }
+        return static_cast<std::int64_t>(local[list_.neighbor(g, k)]) - static_cast<std::int64_t>(li);
+      });
   // Wall candidates of the own grains.
   std::vector<std::uint32_t> wallGrain, wallStart(1, 0);
   std::vector<std::uint16_t> wallIndex;
@@ -543,25 +529,13 @@ std::optional<World> World::gathered() const {
   for (std::size_t i = 0; i < n; ++i) indexOf[w.p_.id[i]] = static_cast<std::uint32_t>(i);
   NeighborList& L = w.list_;
   L.narrowOffsets = list_.narrowOffsets;
-  const std::size_t blocks = padded(n) / kBlock;
-  L.blockStart.assign(blocks + 1, 0);
-  for (std::size_t b = 0; b < blocks; ++b) {
-    std::size_t depth = 0;
-    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) depth = std::max(depth, rows[i].partners.size());
-    L.blockStart[b + 1] = L.blockStart[b] + static_cast<std::uint32_t>(depth * kBlock);
-  }
-  const std::size_t entries = L.blockStart.back();
-  if (L.narrowOffsets) L.near.assign(entries, 0);
-  else L.far.assign(entries, 0);
-  if (friction) { L.sx.assign(entries, 0.0f); L.sy.assign(entries, 0.0f); L.sz.assign(entries, 0.0f); }
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t m = 0; m < rows[i].partners.size(); ++m) {
-      const std::size_t h = L.historySlot(i, m);
-      const std::int64_t off = static_cast<std::int64_t>(indexOf[rows[i].partners[m]]) - static_cast<std::int64_t>(i);
-      if (L.narrowOffsets) L.near[h] = static_cast<std::int16_t>(off);
-      else L.far[h] = static_cast<std::int32_t>(off);
-      if (friction) { L.sx[h] = rows[i].slip[3 * m]; L.sy[h] = rows[i].slip[3 * m + 1]; L.sz[h] = rows[i].slip[3 * m + 2]; }
-    }
+  L.layOut(
+      n, friction, [&](std::size_t i) { return rows[i].partners.size(); },
+      [&](std::size_t i, std::size_t m, float* slip) {
+        if (friction)
+          for (int a = 0; a < 3; ++a) slip[a] = rows[i].slip[3 * m + static_cast<std::size_t>(a)];
+        return static_cast<std::int64_t>(indexOf[rows[i].partners[m]]) - static_cast<std::int64_t>(i);
+      });
   w.wallGrain_.clear();
   w.wallStart_.assign(1, 0);
   w.wallIndex_.clear();

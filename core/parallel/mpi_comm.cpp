@@ -78,8 +78,9 @@ void MpiComm::exchange(const std::vector<Bytes>& out, std::vector<Bytes>& in, bo
     for (std::size_t r = 0; r < n; ++r) in[r].resize(recvCounts[r]);
   }
   // Point to point, only the non-empty messages (a split along one axis has two neighbours).
-  std::vector<MPI_Request> requests;
-  requests.reserve(2 * n);
+  // Kept between calls: the ghost refresh exchanges every step and allocates nothing.
+  std::vector<MPI_Request>& requests = requests_;
+  requests.clear();
   for (std::size_t r = 0; r < n; ++r)
     if (!in[r].empty() && static_cast<int>(r) != rank_) {
       requests.emplace_back();

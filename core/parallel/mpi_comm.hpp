@@ -1,5 +1,9 @@
 #pragma once
 /// Comm over MPI_COMM_WORLD (OpenMPI), for `mpirun -np R dem ...`.
+#include <mpi.h>
+
+#include <vector>
+
 #include "core/parallel/comm.hpp"
 
 namespace dem {
@@ -31,6 +35,7 @@ class MpiComm final : public Comm {
 
  private:
   int rank_ = 0, size_ = 1;
+  mutable std::vector<MPI_Request> requests_;  // exchange()'s, reused
 };
 
 }  // namespace dem

@@ -86,6 +86,33 @@ struct NeighborList {
         for (std::size_t l = 0; l < lanes; ++l) f(b * kBlock + l, row + l, offset(row + l));
     }
   }
+  /// Lays out rows for particles [0, n) that are known already (a world gathered from or
+  /// split over processes, not a build): length(i) is i's neighbour count, entry(i, k, slip)
+  /// returns its k-th neighbour's offset j - i and writes the slip (with `history`) into
+  /// slip[3]. The width is narrowOffsets as set; the offsets must fit it.
+  template <class Length, class Entry>
+  void layOut(std::size_t n, bool history, Length&& length, Entry&& entry) {
+    const std::size_t blocks = padded(n) / kBlock;
+    blockStart.assign(blocks + 1, 0);
+    for (std::size_t b = 0; b < blocks; ++b) {
+      std::size_t deepest = 0;
+      for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) deepest = std::max(deepest, length(i));
+      blockStart[b + 1] = blockStart[b] + static_cast<std::uint32_t>(deepest * kBlock);
+    }
+    const std::size_t entries = blockStart.back();
+    if (narrowOffsets) { far.clear(); near.assign(entries, 0); }
+    else { near.clear(); far.assign(entries, 0); }
+    if (history) { sx.assign(entries, 0.0f); sy.assign(entries, 0.0f); sz.assign(entries, 0.0f); }
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t k = 0, d = length(i); k < d; ++k) {
+        const std::size_t h = historySlot(i, k);
+        float slip[3] = {0, 0, 0};
+        const std::int64_t off = entry(i, k, slip);
+        if (narrowOffsets) near[h] = static_cast<std::int16_t>(off);
+        else far[h] = static_cast<std::int32_t>(off);
+        if (history) { sx[h] = slip[0]; sy[h] = slip[1]; sz[h] = slip[2]; }
+      }
+  }
   /// Number of neighbours of i: its slots up to the first offset 0 (no count is stored: a
   /// neighbour is never i itself, so 0 ends the row; 2 bytes a grain less). And the k-th.
   /// Used by tests and checks; the kernels and the rebuild walk the slots themselves
