@@ -860,7 +860,8 @@ std::uint64_t World::stateHash() const {
   Bytes out;
   if (!distributed() || comm_->rank() == 0) {
     std::vector<Grain> grains(all.size() / sizeof(Grain));
-    std::memcpy(static_cast<void*>(grains.data()), all.data(), grains.size() * sizeof(Grain));
+    if (!grains.empty())  // a world of no grains: memcpy must not see the empty vector's null
+      std::memcpy(static_cast<void*>(grains.data()), all.data(), grains.size() * sizeof(Grain));
     std::sort(grains.begin(), grains.end(), [](const Grain& a, const Grain& b) { return a.id < b.id; });
     std::uint64_t h = 1469598103934665603ull;
     auto mix = [&](const void* data, std::size_t bytes) {

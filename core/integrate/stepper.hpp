@@ -17,17 +17,27 @@ namespace dem {
 
 /// A sum of doubles that does not depend on the order of its terms: each is rounded to a whole
 /// number of 2^-64 (N, for the wall force) and added as a 128-bit integer, so threads, chunks
-/// and processes that hold the terms in other groups get the same bits. |term| < 2^62.
+/// and processes that hold the terms in other groups get the same bits. |term| <= 2^62; a total
+/// past +-2^62 N saturates there (no real scene's wall force comes near 4.6e18 N; a damaged
+/// checkpoint's overlaps did, and overflowing the integer would be undefined).
 struct ExactSum {
   __extension__ typedef __int128 Fixed;  // GCC and Clang; __extension__: no -Wpedantic note
   Fixed fixed = 0;
   void add(double v) {
     constexpr double kMost = 4.611686018427387904e18;  // 2^62
     const double t = std::clamp(v, -kMost, kMost) * 18446744073709551616.0;  // NaN stays NaN
-    fixed += t == t ? static_cast<Fixed>(t) : 0;
+    accumulate(t == t ? static_cast<Fixed>(t) : 0);
   }
-  void add(const ExactSum& o) { fixed += o.fixed; }
+  void add(const ExactSum& o) { accumulate(o.fixed); }
   double value() const { return static_cast<double>(fixed) * 5.42101086242752217e-20; }  // 2^-64
+
+ private:
+  static constexpr Fixed kMax = static_cast<Fixed>(1) << 126;  // 2^62 N in units of 2^-64 N
+  void accumulate(Fixed term) {
+    Fixed sum = 0;
+    if (__builtin_add_overflow(fixed, term, &sum)) sum = term > 0 ? kMax : -kMax;
+    fixed = std::clamp(sum, -kMax, kMax);
+  }
 };
 
 /// Reductions of one force pass, summed over fixed chunks in a fixed order.

@@ -166,6 +166,11 @@ World World::readCheckpoint(const std::string& path) {
   r.vec(w.emitters_.done());
   if (w.emitters_.done().size() != w.spec_.emitters.size())
     throw Error(fmt::format("{}: checkpoint has {} emitters, its scene {}", path, w.emitters_.done().size(), w.spec_.emitters.size()));
+  for (std::size_t e = 0; e < w.spec_.emitters.size(); ++e) {
+    const int done = w.emitters_.done()[e], batches = w.spec_.emitters[e].batches;
+    if (done < 0 || done > batches)  // the next batch's tag and sites follow from it
+      throw Error(fmt::format("{}: checkpoint is corrupt (emitter[{}] placed {} of {} batches)", path, e, done, batches));
+  }
   r.vec(w.exits_);
   r.vec(w.exited_);
   r.vec(w.wallDisp0_);
@@ -209,7 +214,11 @@ World World::readCheckpoint(const std::string& path) {
   w.watchOutlet();
   r.vec(w.list_.sx); r.vec(w.list_.sy); r.vec(w.list_.sz);
   r.vec(w.wsx_); r.vec(w.wsy_); r.vec(w.wsz_);
-  if (w.effects_.has(Effect::Friction) && (w.list_.sx.size() != w.list_.historySlots() || w.wsx_.size() != w.wallIndex_.size()))
+  // All six slip columns: a damaged file may keep one the right length and cut another.
+  const std::size_t slots = w.list_.historySlots(), wslots = w.wallIndex_.size();
+  const bool historyFits = w.list_.sx.size() == slots && w.list_.sy.size() == slots && w.list_.sz.size() == slots &&
+                           w.wsx_.size() == wslots && w.wsy_.size() == wslots && w.wsz_.size() == wslots;
+  if (w.effects_.has(Effect::Friction) && !historyFits)
     throw Error(fmt::format("{}: checkpoint history does not match the rebuilt neighbour list", path));
   r.pod(w.lastMaxOverlap_); r.pod(w.lastContacts_); r.pod(w.lastWallContacts_); r.pod(w.lastWallForce_);
   w.needRebuild_ = false;

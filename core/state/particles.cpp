@@ -29,7 +29,7 @@ ParticleIndex Particles::add(const ParticleInit& p) {
   frame_.encode(p.z, 2, rec[k].qz, rz[k]);
   vx[k] = p.vx; vy[k] = p.vy; vz[k] = p.vz;
   rec[k].radius = p.radius;
-  double r = p.radius;
+  const auto r = static_cast<double>(p.radius);
   double mass = body_.mass(static_cast<double>(p.density), r);
   rec[k].invMass = static_cast<float>(1.0 / mass);
   DEM_ASSERT(p.tag >= kTagMin && p.tag <= kTagMax);

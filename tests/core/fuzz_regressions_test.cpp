@@ -9,6 +9,8 @@
 #include <catch2/catch.hpp>
 
 #include "core/error.hpp"
+#include "core/integrate/stepper.hpp"
+#include "core/scenes/scene_file.hpp"
 #include "core/world.hpp"
 #include "support/helpers.hpp"
 
@@ -93,4 +95,63 @@ TEST_CASE("fuzz regression: every truncation and overwrite of a checkpoint is re
     bytes.replace(at, 8, std::string(8, '\xff'));
     CHECK_NOTHROW(restores(dir, bytes));
   }
+}
+
+TEST_CASE("fuzz regression: a checkpoint whose wall slip columns are cut is refused", "[fuzz]") {
+  // Found stepping a restored world: wsx kept its length, wsy and wsz were cut to nothing, and
+  // the first rebuild read them. tests/fuzz/corpus/checkpoint/cut_wall_slip.bin is that input.
+  std::string dir = dem::test::scratchDir("fuzz-slip");
+  const std::string cut = readBytes(std::string(DEM_SOURCE_DIR) + "/tests/fuzz/corpus/checkpoint/cut_wall_slip.bin");
+  REQUIRE(!cut.empty());
+  writeBytes(dir + "/cut.bin", cut);
+  CHECK_THROWS_WITH(dem::World::readCheckpoint(dir + "/cut.bin"), Catch::Contains("history does not match"));
+}
+
+TEST_CASE("fuzz regression: a checkpoint whose emitter placed a negative count of batches is refused", "[fuzz]") {
+  // Found stepping a restored world: the next batch's tag came out below the 16-bit range and
+  // Particles::add's assertion fired. tests/fuzz/corpus/checkpoint/negative_batches.bin.
+  std::string dir = dem::test::scratchDir("fuzz-batches");
+  const std::string bad = readBytes(std::string(DEM_SOURCE_DIR) + "/tests/fuzz/corpus/checkpoint/negative_batches.bin");
+  REQUIRE(!bad.empty());
+  writeBytes(dir + "/bad.bin", bad);
+  CHECK_THROWS_WITH(dem::World::readCheckpoint(dir + "/bad.bin"), Catch::Contains("emitter[0] placed"));
+}
+
+TEST_CASE("fuzz regression: the exact wall-force sum saturates at 2^62 N instead of overflowing", "[fuzz]") {
+  // Found stepping a restored world whose overlaps made wall forces of 1e30 N: two terms
+  // clamped to 2^62 N overflowed the 128-bit sum (tests/fuzz/corpus/checkpoint/huge_wall_force.bin).
+  constexpr double kMost = 4.611686018427387904e18;  // 2^62
+  dem::ExactSum s;
+  for (int k = 0; k < 4; ++k) s.add(1e30);
+  CHECK(s.value() == kMost);
+  for (int k = 0; k < 9; ++k) s.add(-1e30);
+  CHECK(s.value() == -kMost);
+  dem::ExactSum small;  // ordinary forces stay exact to 2^-64 N, in any order
+  small.add(1.5);
+  small.add(-0.25);
+  CHECK(small.value() == 1.25);
+}
+
+TEST_CASE("fuzz regression: a world with no grains yet hashes, steps and checkpoints", "[fuzz]") {
+  // The hash of an empty world copied zero bytes from an empty vector's null pointer (UBSan).
+  const std::string text = R"(
+[simulation]
+[grain]
+restitution = 0.5
+[[emitter]]
+min = [0, 0, 0]
+max = [0.02, 0.02, 0.02]
+radius = 0.004
+start = 0.01
+)";
+  dem::World empty(dem::parseScene(text, "late-fill"));
+  REQUIRE(empty.particles().size() == 0);
+  const std::uint64_t before = empty.stateHash();
+  CHECK(dem::World(dem::parseScene(text, "late-fill")).stateHash() == before);
+  const std::string dir = dem::test::scratchDir("fuzz-empty");
+  empty.writeCheckpoint(dir + "/empty.bin");
+  CHECK(dem::World::readCheckpoint(dir + "/empty.bin").stateHash() == before);
+  empty.advanceTo(0.02);  // the emitter's batch arrives at 0.01
+  CHECK(empty.particles().size() > 0);
+  CHECK(empty.stateHash() != before);
 }

@@ -1,5 +1,6 @@
 /// libFuzzer target: bytes as a checkpoint file. World::readCheckpoint must either restore a
-/// world or throw dem::Error; a crash, a sanitizer report or a hang is a bug.
+/// world or throw dem::Error, and the world must then step (tests/fuzz/step_briefly.hpp); a
+/// crash, a sanitizer report or a hang is a bug.
 #include <unistd.h>
 
 #include <cstddef>
@@ -10,6 +11,7 @@
 
 #include "core/error.hpp"
 #include "core/world.hpp"
+#include "step_briefly.hpp"
 
 namespace {
 /// readCheckpoint takes a path: one file per process in the temporary folder, rewritten for
@@ -30,7 +32,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::fclose(f);
   try {
     dem::World world = dem::World::readCheckpoint(path);
-    (void)world.stateHash();
+    dem::fuzz::stepBriefly(world);
   } catch (const dem::Error&) {
     // A refusal by name is the expected outcome for most inputs.
   }

@@ -1,5 +1,6 @@
 /// libFuzzer target: bytes as a TOML scene. Parsing and World set-up must either succeed or
-/// throw dem::Error; a crash, a sanitizer report or a hang is a bug.
+/// throw dem::Error, and the world must then step (tests/fuzz/step_briefly.hpp); a crash, a
+/// sanitizer report or a hang is a bug.
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -8,6 +9,7 @@
 #include "core/scenario/emitters.hpp"
 #include "core/scenes/scene_file.hpp"
 #include "core/world.hpp"
+#include "step_briefly.hpp"
 
 namespace {
 
@@ -35,7 +37,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     dem::SceneSpec spec = dem::parseScene(text, "<fuzz>");
     if (!(plannedBound(spec) <= kFuzzMaxGrains)) return 0;
     dem::World world(std::move(spec));
-    (void)world.stateHash();
+    dem::fuzz::stepBriefly(world);
   } catch (const dem::Error&) {
     // A refusal by name is the expected outcome for most inputs.
   }
