@@ -3,7 +3,10 @@
 // Each runs in under half a second (the 1e5-step resting bed: 0.17 s), so all are in the suite.
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
@@ -397,4 +400,34 @@ TEST_CASE("hard: a softened bed (softening 1000) settles with bounded overlap", 
   REQUIRE_FALSE(r.nonFinite);
   CHECK(r.maxOverlap < 0.05 * kR);
   CHECK(w.diagnostics().kineticEnergy < 1e-3 * kMass * 9.81 * 2.0 * kR * static_cast<double>(w.particles().size()));
+}
+
+TEST_CASE("hard: docs/HARD_CASES.md lists every hard case", "[hard][docs]") {
+  // Pass: every TEST_CASE of this file named "hard: ..." (but this one) has a row in
+  // docs/HARD_CASES.md whose first cell is its name without the prefix.
+  auto read = [](const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  const std::string source = read(std::string(DEM_SOURCE_DIR) + "/tests/core/hard_cases_test.cpp");
+  const std::string doc = read(std::string(DEM_SOURCE_DIR) + "/docs/HARD_CASES.md");
+  REQUIRE_FALSE(doc.empty());
+  const std::string self = "docs/HARD_CASES.md lists every hard case";
+  const std::string opening = std::string("TEST_CASE(\"") + "hard: ";  // built so this line does not match
+  std::vector<std::string> names;
+  std::istringstream lines(source);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind(opening, 0) != 0) continue;  // only lines that start with the opening
+    const std::size_t begin = opening.size(), end = line.find('"', begin);
+    if (end == std::string::npos) continue;
+    const std::string name = line.substr(begin, end - begin);
+    if (name != self) names.push_back(name);
+  }
+  REQUIRE(names.size() >= 20);
+  for (const std::string& name : names) {
+    INFO(name);
+    CHECK(doc.find("| " + name + " |") != std::string::npos);
+  }
 }
