@@ -47,7 +47,7 @@ E pick(const std::string& option, const std::string& value,
 std::function<render::ViewOptions()> addViewOptions(CLI::App& cmd) {
   auto flags = std::make_shared<ViewFlags>();
   cmd.add_option("--size", flags->size, "Frame size WxH, even (default 1280x720)");
-  cmd.add_option("--color", flags->colour, "Colour by layers|halves|speed|age (default layers)");
+  cmd.add_option("--color", flags->colour, "Colour by layers|halves|speed|age|size (default layers)");
   cmd.add_option("--palette", flags->palette, "standard|colorblind (Okabe-Ito, viridis)");
   cmd.add_option("--halves-at", flags->halvesAt, "Time (s) at which left/right halves are fixed (default: release)");
   cmd.add_option("--view", flags->view, "front (orthographic, paper figures) | orbit (perspective)");

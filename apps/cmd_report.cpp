@@ -210,9 +210,10 @@ void runReport(const fs::path& dir, const fs::path& plots, Page& page, const Scr
          fmt::format("set datafile separator ','\nset xlabel 'time, s'\nset ylabel 'Lacey index (0 segregated, 1 random)'\n"
                      "set yrange [-0.05:1.05]\nplot {} using 1:2 with linespoints lw 2 pt 7 title 'whole bed'",
                      gnuplotQuoted((dir / "mixing.csv").string())));
-    page.heading("Lateral mixing");
-    page.paragraph("Each grain is labelled by the half it was in at the release (Fig. 4); Lacey's index over square cells.");
-    page.image(plots / "mixing.png", "Lacey's mixing index of the Fig. 4 halves against time (mixing.csv)");
+    page.heading("Mixing");
+    page.paragraph("Each grain is labelled by the half it was in at the release (Fig. 4), or by its size where the scene "
+                   "sets output.mixing_by = \"size\"; Lacey's index over square cells.");
+    page.image(plots / "mixing.png", "Lacey's mixing index of the labels against time (mixing.csv)");
     const Table rows = readCsv(dir / "mixing_rows.csv");
     if (!rows.rows.empty()) {
       const std::string last = rows.rows.back()[0];

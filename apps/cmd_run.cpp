@@ -153,6 +153,7 @@ void run(const RunOptions& o) {
   std::string out = o.out.empty() ? fmt::format("out/{}", w.spec().name) : o.out;
   FrameOptions frameOptions = o.frames;
   resolveFrameSize(frameOptions, w);
+  resolveColour(frameOptions, w);
   validateFrameOptions(frameOptions, out);
   // --realtime: a video that plays at the run's own pace, unless an interval was given.
   if (o.realtime && frameOptions.frameInterval == 0.0) frameOptions.frameInterval = 1.0 / frameOptions.fps;
@@ -170,12 +171,13 @@ void run(const RunOptions& o) {
     // instead of killing the run with SIGPIPE.
     signal(SIGPIPE, SIG_IGN);
   }
-  // The mixing labels are fixed at the release and not kept in checkpoints: a restart past
-  // the release continues the discharge measures but not mixing.csv.
+  // The halves' labels are fixed at the release and not kept in checkpoints: a restart past
+  // the release continues the discharge measures but not mixing.csv. Labels by size need no
+  // memory, so they continue.
   const OutputSpec& os = w.spec().output;
   std::unique_ptr<MixingProbe> mixing;
-  const bool mixingLost = os.measures && restarted && w.time() > w.releaseTime();
-  if (os.measures && !mixingLost) mixing = std::make_unique<MixingProbe>(w, os.mixingEvery, os.mixingCell);
+  const bool mixingLost = os.measures && restarted && os.mixingBy == OutputSpec::MixingLabel::Halves && w.time() > w.releaseTime();
+  if (os.measures && !mixingLost) mixing = std::make_unique<MixingProbe>(w, os.mixingEvery, os.mixingCell, os.mixingBy);
   std::error_code ec;
   const bool fresh = !std::filesystem::exists(out, ec);
   if (lead) prepareOutputDir(out, o.out.empty());

@@ -18,7 +18,7 @@ struct FrameOptions {
   int every = 1;           ///< PNG: every Nth video frame
   int fps = 30;
   std::string size = "auto";  ///< WxH, or auto: the scene's aspect within 1280x720 (resolveFrameSize)
-  std::string color = "layers";
+  std::string color = "auto";  ///< a scheme, or auto: size where the scene measures mixing by size, else layers
   double frameInterval = 0.0;  ///< s of simulated time per frame; 0: the whole run in ~10 s of video
   bool colorBlind = false;
   std::string palette = "standard";  ///< standard|colorblind (same as dem render's --palette)
@@ -65,6 +65,9 @@ inline bool wantsPictures(const FrameOptions& o) {
 /// render::autoFrameSize of the bounds' x and y extents (a tall scene fills 720 px of height,
 /// a wide one 1280 px of width), the orbit view 1280x720. Any other value is left as it is.
 void resolveFrameSize(FrameOptions& o, const World& world);
+/// Resolves color = "auto" for the scene: size where it measures mixing by size
+/// (output.mixing_by, a segregation scene), else layers.
+void resolveColour(FrameOptions& o, const World& world);
 /// The view the options describe (after resolveFrameSize); throws naming the first bad option.
 render::ViewOptions viewOf(const FrameOptions& o);
 /// A sink for the options (validated by validateFrameOptions), or null when no picture was

@@ -39,6 +39,11 @@ void resolveFrameSize(FrameOptions& o, const World& world) {
   o.size = fmt::format("{}x{}", width, height);
 }
 
+void resolveColour(FrameOptions& o, const World& world) {
+  if (o.color != "auto") return;
+  o.color = world.spec().output.mixingBy == OutputSpec::MixingLabel::Size ? "size" : "layers";
+}
+
 void addFrameOptions(CLI::App& run, FrameOptions& o) {
   run.add_option("--video", o.video,
                  "Write an H.264 video of the run, streamed as it runs: PATH.mp4, .mkv or .ts (the container follows the "
@@ -50,7 +55,9 @@ void addFrameOptions(CLI::App& run, FrameOptions& o) {
   run.add_option("--size", o.size,
                  "Frame size WxH (even numbers), or auto (default): the scene's aspect within 1280x720, so a tall scene "
                  "fills the height (front view; orbit: 1280x720)");
-  run.add_option("--color", o.color, "Colour scheme: layers|halves|speed|age");
+  run.add_option("--color", o.color,
+                 "Colour scheme: layers|halves|speed|age|size, or auto (default): size where the scene sets "
+                 "output.mixing_by = \"size\", else layers");
   run.add_flag("--colorblind", o.colorBlind, "Colour-blind safe palette (Okabe-Ito, viridis)");
   run.add_option("--palette", o.palette, "standard|colorblind (as dem render; --colorblind is the same)");
   run.add_option("--view", o.view, "Camera: front (orthographic, the paper's view) or orbit");

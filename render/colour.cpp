@@ -88,6 +88,13 @@ double Colourer::ageMax(const FrameInput& frame) const {
   return std::max(1e-3, frame.time - start);
 }
 
+std::pair<double, double> Colourer::radiusRange(const FrameInput& frame) {
+  const SphereView& s = frame.spheres;
+  if (s.count == 0) return {0.0, 0.0};
+  const auto [lo, hi] = std::minmax_element(s.radius, s.radius + s.count);
+  return {*lo, *hi};
+}
+
 void Colourer::colour(const FrameInput& frame, std::span<std::uint32_t> out) {
   const SphereView& s = frame.spheres;
   DEM_ASSERT(out.size() >= s.count);
@@ -156,6 +163,19 @@ void Colourer::colour(const FrameInput& frame, std::span<std::uint32_t> out) {
       }
       break;
     }
+    case ColourScheme::Size: {
+      // The ramp spans this frame's radii, so two sizes take its two ends whatever they are.
+      require(s.radius, "radius", options_.colour);
+      const auto [lo, hi] = radiusRange(frame);
+      const double scale = hi > lo ? 1.0 / (hi - lo) : 0.0;
+      std::uint32_t lut[256];
+      for (int k = 0; k < 256; ++k) lut[k] = packRgba(ramp(k / 255.0));
+      for (std::size_t i = 0; i < s.count; ++i) {
+        const double t = std::clamp((static_cast<double>(s.radius[i]) - lo) * scale, 0.0, 1.0);
+        out[i] = lut[static_cast<int>(t * 255.0 + 0.5)];
+      }
+      break;
+    }
   }
 }
 
@@ -189,6 +209,14 @@ Legend Colourer::legend(const FrameInput& frame) const {
       for (int k = 0; k < 64; ++k) l.ramp.push_back(ramp(k / 63.0));
       l.rampLow.assign(1, '0');  // not = "0": GCC 12 -O3 gives a false -Wrestrict there
       l.rampHigh = speed ? number(speedMax(frame), "m/s") : number(ageMax(frame), "s");
+      break;
+    }
+    case ColourScheme::Size: {
+      l.title = "radius";
+      for (int k = 0; k < 64; ++k) l.ramp.push_back(ramp(k / 63.0));
+      const auto [lo, hi] = radiusRange(frame);
+      l.rampLow = number(1e3 * lo, "mm");
+      l.rampHigh = number(1e3 * hi, "mm");
       break;
     }
   }

@@ -15,7 +15,8 @@ ColourScheme parseColourScheme(const std::string& value, const std::string& opti
   if (value == "halves") return ColourScheme::Halves;
   if (value == "speed") return ColourScheme::Speed;
   if (value == "age") return ColourScheme::Age;
-  throw Error(option + ": '" + value + "' is not one of layers|halves|speed|age");
+  if (value == "size") return ColourScheme::Size;
+  throw Error(option + ": '" + value + "' is not one of layers|halves|speed|age|size");
 }
 
 PanelKind parsePanelKind(const std::string& value, const std::string& option) {
@@ -84,6 +85,7 @@ const char* toString(ColourScheme scheme) {
     case ColourScheme::Halves: return "halves";
     case ColourScheme::Speed: return "speed";
     case ColourScheme::Age: return "age";
+    case ColourScheme::Size: return "size";
   }
   return "?";
 }

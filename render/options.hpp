@@ -11,6 +11,7 @@ enum class ColourScheme {
   Halves,  ///< red/green by left/right half at a moment (paper Fig. 4): lateral mixing
   Speed,   ///< by |v|, 0..speedMax
   Age,     ///< by time spent in the scene since release (residence time during discharge)
+  Size,    ///< by radius, the frame's smallest to its largest: size segregation
 };
 
 /// Colour set; ColourBlind uses Okabe-Ito categories and viridis ramps.
@@ -84,7 +85,7 @@ struct RecorderOptions {
   int pngLevel = 1;        // zlib level 0..9 (1 with the SUB filter: ~2x faster than 6, same size)
 };
 
-/// Parses "layers|halves|speed|age"; throws dem::Error naming `option` and the value.
+/// Parses "layers|halves|speed|age|size"; throws dem::Error naming `option` and the value.
 ColourScheme parseColourScheme(const std::string& value, const std::string& option = "--color");
 /// Parses "none|auto|histogram|discharge|speed"; throws dem::Error naming `option` and the value.
 PanelKind parsePanelKind(const std::string& value, const std::string& option = "--panel");

@@ -36,6 +36,25 @@ LaceyResult laceyIndex(const std::vector<std::size_t>& ones, const std::vector<s
   return r;
 }
 
+double radialSpreadRatio(const std::vector<double>& x, const std::vector<double>& y, const std::vector<std::uint8_t>& label) {
+  double cx = 0.0, cy = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if (label[i] <= 1) { cx += x[i]; cy += y[i]; ++n; }
+  if (n == 0) return kNaN;
+  cx /= static_cast<double>(n);
+  cy /= static_cast<double>(n);
+  double sum[2] = {0.0, 0.0};
+  std::size_t count[2] = {0, 0};
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (label[i] > 1) continue;
+    sum[label[i]] += std::hypot(x[i] - cx, y[i] - cy);
+    ++count[label[i]];
+  }
+  if (count[0] == 0 || count[1] == 0 || sum[0] <= 0.0) return kNaN;
+  return (sum[1] / static_cast<double>(count[1])) / (sum[0] / static_cast<double>(count[0]));
+}
+
 CellCounts countCells(const MixingGrid& g, const std::vector<double>& x, const std::vector<double>& y,
                       const std::vector<std::uint8_t>& label) {
   CellCounts c;
@@ -57,7 +76,8 @@ CellCounts countCells(const MixingGrid& g, const std::vector<double>& x, const s
   return c;
 }
 
-MixingProbe::MixingProbe(const World& w, double every, double cell) : every_(every) {
+MixingProbe::MixingProbe(const World& w, double every, double cell, OutputSpec::MixingLabel by)
+    : every_(every), by_(by) {
   if (!(every > 0.0) || !std::isfinite(every)) throw Error(fmt::format("output.mixing_every must be > 0 s, got {}", every));
   if (!(cell >= 0.0) || !std::isfinite(cell)) throw Error(fmt::format("output.mixing_cell must be >= 0 m, got {}", cell));
   const SceneSpec& s = w.spec();
@@ -72,6 +92,12 @@ MixingProbe::MixingProbe(const World& w, double every, double cell) : every_(eve
   grid_.bottom = s.outlet.enabled ? s.outlet.y : (b.isEmpty() ? 0.0 : b.min().y());
   start_ = std::isfinite(w.releaseTime()) ? w.releaseTime() : 0.0;
   next_ = start_;
+  if (by_ == OutputSpec::MixingLabel::Size) {
+    const double small = smallestRadius(s), large = largestRadius(s);
+    if (!(large > small))
+      throw Error(fmt::format("output.mixing_by: 'size' needs grains of two sizes, but every grain of the scene has r = {} m", large));
+    largeAbove_ = static_cast<float>(0.5 * (small + large));
+  }
 }
 
 void MixingProbe::afterStep(const World& w, StepStatus) {
@@ -88,7 +114,8 @@ void MixingProbe::finish(const World& w) {
 
 void MixingProbe::sample(const World& w) {
   const Particles& p = w.particles();
-  if (label_.empty()) {
+  const bool bySize = by_ == OutputSpec::MixingLabel::Size;
+  if (!bySize && label_.empty()) {
     label_.assign(p.nextId(), 255);
     for (std::size_t i = 0; i < p.size(); ++i) label_[p.id[i]] = p.px(i) < grid_.centre ? 0 : 1;
   }
@@ -97,7 +124,8 @@ void MixingProbe::sample(const World& w) {
     if (p.py(i) < outletY_) continue;
     x_.push_back(p.px(i));
     y_.push_back(p.py(i));
-    sampleLabel_.push_back(p.id[i] < label_.size() ? label_[p.id[i]] : 255);
+    if (bySize) sampleLabel_.push_back(p.rec[i].radius > largeAbove_ ? 1 : 0);
+    else sampleLabel_.push_back(p.id[i] < label_.size() ? label_[p.id[i]] : 255);
   }
   const CellCounts c = countCells(grid_, x_, y_, sampleLabel_);
   // A cell counts once it holds a few grains: a cell of two grains is mixed or not by chance.
@@ -105,6 +133,7 @@ void MixingProbe::sample(const World& w) {
   MixingSample s;
   s.time = w.time();
   s.all = laceyIndex(c.ones, c.totals, kMinGrains);
+  if (bySize) s.spreadRatio = radialSpreadRatio(x_, y_, sampleLabel_);
   const auto cols = static_cast<std::size_t>(c.columns);
   for (int r = 0; r < c.rows; ++r) {
     const auto from = static_cast<std::ptrdiff_t>(static_cast<std::size_t>(r) * cols);

@@ -2,7 +2,8 @@
 /// Lateral mixing (the paper's Fig. 4 as a number): each grain is labelled by the half of the
 /// bed it was in at the release (x left or right of the scene's centre, as the renderer's
 /// halves colouring does), and Lacey's index measures how far the labels have mixed over a grid
-/// of square cells, against time and height.
+/// of square cells, against time and height. With output.mixing_by = "size" the label is the
+/// grain's size instead (small or large), so the index measures size segregation.
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -44,35 +45,47 @@ struct CellCounts {
 CellCounts countCells(const MixingGrid& grid, const std::vector<double>& x, const std::vector<double>& y,
                       const std::vector<std::uint8_t>& label);
 
+/// Radial segregation of two labels: the mean distance in (x, y) of the label-1 grains from
+/// the centroid of all labelled ones (0 or 1; 255 skipped), over that of the label-0 grains.
+/// About 1 for a random mix; above 1 where label 1 rings label 0, as the large grains of a
+/// turning drum ring a core of small ones. NaN where a label has no grain.
+double radialSpreadRatio(const std::vector<double>& x, const std::vector<double>& y, const std::vector<std::uint8_t>& label);
+
 /// One sample of the mixing probe: Lacey over the whole bed and per row of cells.
 struct MixingSample {
   double time = 0.0;                 ///< s
   LaceyResult all;
+  double spreadRatio = kNaN;         ///< radialSpreadRatio of large over small (labels by size only)
   std::vector<LaceyResult> rows;     ///< per row of cells, bottom first
 };
 
 /// Samples Lacey's index every `every` seconds from the release on (the release time from the
-/// world; a scene without release fixes the halves at t = 0). The labels are fixed at the
-/// first sample at or after the release; grains placed later are left out. Grains below the
-/// outlet plane are left out (they have left the dryer).
+/// world; a scene without release fixes the halves at t = 0). Halves: the labels are fixed at
+/// the first sample at or after the release; grains placed later are left out. Size: label 1
+/// is a radius above the midpoint of the scene's smallest and largest, every grain present
+/// counts. Grains below the outlet plane are left out (they have left the dryer).
 class MixingProbe : public Probe {
  public:
-  /// cell: m, 0 means 4 of the scene's largest grain diameters. Throws dem::Error for every <= 0.
-  MixingProbe(const World& w, double every, double cell);
+  /// cell: m, 0 means 4 of the scene's largest grain diameters. Throws dem::Error for every <= 0,
+  /// and for labels by size in a scene of one size.
+  MixingProbe(const World& w, double every, double cell, OutputSpec::MixingLabel by = OutputSpec::MixingLabel::Halves);
   void afterStep(const World& w, StepStatus status) override;
   /// Takes a last sample at the world's current time unless one was just taken.
   void finish(const World& w);
   const MixingGrid& grid() const { return grid_; }
   const std::vector<MixingSample>& samples() const { return samples_; }
-  /// Whether the labels were fixed (false: the release was not reached).
-  bool labelled() const { return !label_.empty(); }
+  /// Whether the labels were fixed (false: the release was not reached; always true by size).
+  bool labelled() const { return by_ == OutputSpec::MixingLabel::Size || !label_.empty(); }
+  OutputSpec::MixingLabel labelledBy() const { return by_; }
 
  private:
   void sample(const World& w);
   MixingGrid grid_;
   double every_, start_, next_;
   double outletY_;
-  std::vector<std::uint8_t> label_;  // by id: 0 left, 1 right, 255 none
+  OutputSpec::MixingLabel by_;
+  float largeAbove_ = 0.0f;          // m, by size: label 1 above this radius
+  std::vector<std::uint8_t> label_;  // halves, by id: 0 left, 1 right, 255 none
   // The grains a sample counts, kept between samples (no allocation once grown).
   std::vector<double> x_, y_;
   std::vector<std::uint8_t> sampleLabel_;

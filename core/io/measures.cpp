@@ -53,7 +53,11 @@ std::string measuresJson(const World& w, const DischargeMeasures& d, const Mixin
     stalls += fmt::format("{}{{\"start_s\": {}, \"end_s\": {}}}", stalls.empty() ? "" : ", ", n(s.start), n(s.end));
   const bool hasResidence = d.residence.all.count > 0;
   double laceyFinal = kNaN;
-  if (mixing && !mixing->samples().empty()) laceyFinal = mixing->samples().back().all.index;
+  double spreadFinal = kNaN;
+  if (mixing && !mixing->samples().empty()) {
+    laceyFinal = mixing->samples().back().all.index;
+    spreadFinal = mixing->samples().back().spreadRatio;
+  }
   std::string held = "null";
   if (d.blocked) {
     held = fmt::format("{{\"x_m\": {}, \"y_m\": {}, \"wall\": {}}}", n(d.heldX), n(d.heldY), jsonString(d.heldWall));
@@ -63,10 +67,10 @@ std::string measuresJson(const World& w, const DischargeMeasures& d, const Mixin
       "\"blocked_threshold_grains\": {}, \"held_at\": {}, \"jam_window_s\": {}, \"watch_start_s\": {}, \"stalls\": [{}], "
       "\"flow_rate_grains_per_s\": {}, \"flow_rate_kg_per_s\": {}, \"residence_mean_s\": {}, \"residence_spread_s\": {}, "
       "\"residence_batches\": [{}], \"fifo_index\": {}, \"fifo_out_of_order\": {}, \"fifo_rank_correlation\": {}, \"lacey_final\": {}, "
-      "\"front_x_m\": {}, \"histogram\": {}}}\n",
+      "\"large_over_small_distance_final\": {}, \"front_x_m\": {}, \"histogram\": {}}}\n",
       jsonString(w.spec().name), n(w.time()), d.placed, d.exited, d.above, d.blocked ? 1 : 0, d.blockedGrains, held, n(d.jamWindow), n(d.watchStart), stalls,
       n(d.flowRate), n(d.massFlowRate), hasResidence ? n(d.residence.all.mean) : "null",
-      hasResidence ? n(d.residence.all.stddev) : "null", batches, n(d.fifo.gamma), n(d.fifo.outOfOrder), n(d.fifo.rankCorrelation), n(laceyFinal),
+      hasResidence ? n(d.residence.all.stddev) : "null", batches, n(d.fifo.gamma), n(d.fifo.outOfOrder), n(d.fifo.rankCorrelation), n(laceyFinal), n(spreadFinal),
       n(frontX(w.particles())), histogramJson(sceneHistogram(w)));
 }
 
@@ -86,10 +90,14 @@ void writeMeasures(const std::string& dir, const World& w, const DischargeMeasur
   writeFileAtomically(dir + "/residence.csv", residence);
 
   if (mixing) {
-    std::string all = "time_s,lacey,grains,cells\n", rows = "time_s,y_min_m,y_max_m,lacey,grains,cells\n";
+    // Labels by size add the radial spread ratio of large over small grains.
+    const bool bySize = mixing->labelledBy() == OutputSpec::MixingLabel::Size;
+    std::string all = bySize ? "time_s,lacey,grains,cells,large_over_small_distance\n" : "time_s,lacey,grains,cells\n";
+    std::string rows = "time_s,y_min_m,y_max_m,lacey,grains,cells\n";
     const MixingGrid& g = mixing->grid();
     for (const MixingSample& s : mixing->samples()) {
-      all += fmt::format("{},{}\n", num(s.time), lacey(s.all));
+      all += bySize ? fmt::format("{},{},{}\n", num(s.time), lacey(s.all), num(s.spreadRatio))
+                    : fmt::format("{},{}\n", num(s.time), lacey(s.all));
       for (std::size_t r = 0; r < s.rows.size(); ++r)
         rows += fmt::format("{},{},{},{}\n", num(s.time), num(g.bottom + static_cast<double>(r) * g.cell),
                             num(g.bottom + static_cast<double>(r + 1) * g.cell), lacey(s.rows[r]));

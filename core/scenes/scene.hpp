@@ -145,6 +145,10 @@ struct OutputSpec {
   bool measures = false;
   double mixingEvery = 0.05;   // s, Lacey's index from the release on
   double mixingCell = 0.0;     // m, mixing cells' side; 0: 4 of the largest grain diameters
+  /// What labels a grain for Lacey's index: the half of the bed it was in at the release (the
+  /// paper's Fig. 4), or its size (small or large: a rotating drum's segregation).
+  enum class MixingLabel { Halves, Size };
+  MixingLabel mixingBy = MixingLabel::Halves;
   double jamWindow = 0.25;     // s, a discharge with no exit this long while grains remain has stalled
   /// The Galton board's bins (core/analysis/profile.hpp): with the measures, the grains are
   /// counted at the end by x in histogramBins equal bins over [histogramX0, histogramX1)

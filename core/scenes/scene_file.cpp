@@ -790,7 +790,7 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
     }
   }
   Fields out = top.sub("output");
-  out.only({"series_every", "vtk_every", "checkpoint_every", "measures", "mixing_every", "mixing_cell", "jam_window",
+  out.only({"series_every", "vtk_every", "checkpoint_every", "measures", "mixing_every", "mixing_cell", "mixing_by", "jam_window",
             "histogram", "histogram_bins"});
   s.output.seriesEvery = out.positive("series_every", s.output.seriesEvery);
   s.output.vtkEvery = out.nonNegative("vtk_every", s.output.vtkEvery);
@@ -798,6 +798,10 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
   s.output.measures = out.boolean("measures", false);
   s.output.mixingEvery = out.positive("mixing_every", s.output.mixingEvery);
   s.output.mixingCell = out.nonNegative("mixing_cell", s.output.mixingCell);
+  const std::string mixingBy = out.string("mixing_by", "halves");
+  if (mixingBy == "halves") s.output.mixingBy = OutputSpec::MixingLabel::Halves;
+  else if (mixingBy == "size") s.output.mixingBy = OutputSpec::MixingLabel::Size;
+  else out.fail("mixing_by", fmt::format("must be halves or size, got '{}'", mixingBy));
   s.output.jamWindow = out.positive("jam_window", s.output.jamWindow);
   if (out.has("histogram") || out.has("histogram_bins")) {
     if (!out.has("histogram")) out.fail("histogram_bins", "needs histogram = [x0, x1] (m)");

@@ -256,6 +256,21 @@ TEST_CASE("dem run --size auto follows the scene: a tall box gets a frame its he
   CHECK(dem::render::readPng(dir + "/fixed/frames/frame_000000.png").width == 64);
 }
 
+TEST_CASE("dem run --color auto colours a scene measuring mixing by size by size, others by layers", "[cli][render]") {
+  const std::string dir = dem::test::scratchDir("live-auto-colour");
+  const std::string demo = std::string(DEM_SOURCE_DIR) + "/assets/scenes/demos/segregation.toml";
+  auto frame = [&](const std::string& name, const std::string& extra) {
+    auto r = runDem("run " + demo + " --until 0.001 --out " + dir + "/" + name + " --frames " + dir + "/" + name +
+                    "/frames --frame-interval 1 --size 64x64 " + extra);
+    INFO(r.output);
+    REQUIRE(r.exitCode == 0);
+    return dem::render::readPng(dir + "/" + name + "/frames/frame_000000.png").rgba;
+  };
+  const auto automatic = frame("auto", "");
+  CHECK(automatic == frame("size", "--color size"));
+  CHECK(automatic != frame("layers", "--color layers"));
+}
+
 TEST_CASE("dem run --realtime paces a 0.2 s run to at least 0.2 s of wall time and reports it", "[cli][pacer]") {
   const std::string dir = dem::test::scratchDir("live-realtime");
   const std::string scene = writeScene(dir, "box.toml", kBox);

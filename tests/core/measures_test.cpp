@@ -4,6 +4,7 @@
 // were filled, and a bed that cannot leave (a jam).
 #include <cmath>
 #include <cstdint>
+#include <numbers>
 #include <random>
 #include <string>
 #include <vector>
@@ -232,6 +233,100 @@ mixing_every = 0.05
     CHECK(s.all.grains > 100);
     CHECK(s.all.index == Approx(0.0).margin(1e-9));
   }
+}
+
+TEST_CASE("measures: the radial spread ratio is the ring's radius over the core's, about 1 mixed", "[measures][segregation]") {
+  // Small grains (label 0) on a circle of radius 1 about (3, 2), large ones (1) on radius 2.
+  std::vector<double> x, y;
+  std::vector<std::uint8_t> label;
+  for (int k = 0; k < 360; ++k) {
+    const double a = 2.0 * std::numbers::pi * k / 360.0;
+    for (int l = 0; l < 2; ++l) {
+      x.push_back(3.0 + (1.0 + l) * std::cos(a));
+      y.push_back(2.0 + (1.0 + l) * std::sin(a));
+      label.push_back(static_cast<std::uint8_t>(l));
+    }
+  }
+  CHECK(radialSpreadRatio(x, y, label) == Approx(2.0).epsilon(1e-9));
+  label.push_back(255);  // an unlabelled grain far away moves nothing
+  x.push_back(1e3);
+  y.push_back(1e3);
+  CHECK(radialSpreadRatio(x, y, label) == Approx(2.0).epsilon(1e-9));
+  // The same points with labels drawn at random: 1 within sampling noise (720 grains: ~4 %).
+  std::mt19937 rng(7);
+  for (std::size_t i = 0; i + 1 < label.size(); ++i) label[i] = static_cast<std::uint8_t>(rng() % 2);
+  CHECK(radialSpreadRatio(x, y, label) == Approx(1.0).margin(0.1));
+  std::fill(label.begin(), label.end() - 1, std::uint8_t{0});  // no large grain: undefined
+  CHECK(std::isnan(radialSpreadRatio(x, y, label)));
+}
+
+TEST_CASE("measures: mixing_by = size labels every grain by its radius, and needs two sizes", "[measures][segregation]") {
+  // A 2D bed of two sizes at rest on a floor, no release: labels by size count every grain from
+  // t = 0, and the large ones are those above the midpoint radius.
+  auto bed = [](const std::string& sizes, const std::string& by) {
+    return fmt::format(R"(name = "sizes"
+[simulation]
+dimension = 2
+dt = 1e-5
+until = 0.1
+[grain]
+kn = 5.5e5
+restitution = 0.2
+[walls]
+kn = 3e6
+[[wall]]
+name = "floor"
+type = "plane"
+point = [0, 0, 0]
+normal = [0, 1, 0]
+[[emitter]]
+min = [-0.08, 0, 0]
+max = [0.08, 0.08, 0]
+{}
+[output]
+measures = true
+mixing_by = "{}"
+mixing_every = 0.05
+mixing_cell = 0.04
+)", sizes, by);
+  };
+  const std::string two = "radii = [0.004, 0.008]\nfractions = [0.5, 0.5]";
+  World w(parseScene(bed(two, "size"), "sizes"));
+  REQUIRE(w.spec().output.mixingBy == OutputSpec::MixingLabel::Size);
+  MixingProbe mixing(w, w.spec().output.mixingEvery, w.spec().output.mixingCell, w.spec().output.mixingBy);
+  w.addProbe(mixing);
+  w.advanceTo(w.spec().simulation.until);
+  mixing.finish(w);
+  w.removeProbe(mixing);
+  REQUIRE(mixing.labelled());
+  REQUIRE(mixing.samples().size() >= 2);
+  CHECK(mixing.samples().front().time <= 1.5e-5);  // after the first step: no release to wait for
+  std::size_t large = 0;
+  for (std::size_t i = 0; i < w.particles().size(); ++i) large += w.particles().rec[i].radius > 0.006f;
+  REQUIRE(large > 0);
+  REQUIRE(large < w.particles().size());
+  for (const MixingSample& s : mixing.samples()) {
+    CHECK(2 * s.all.grains > w.particles().size());  // cells of under 4 grains are left out
+    CHECK(std::isfinite(s.all.index));
+    CHECK(s.spreadRatio > 0.5);  // a random fill: about 1
+    CHECK(s.spreadRatio < 1.5);
+  }
+  // One size: nothing to label by size, refused by field.
+  World same(parseScene(bed("radius = 0.005", "size"), "one"));
+  CHECK_THROWS_WITH(MixingProbe(same, 0.05, 0.02, OutputSpec::MixingLabel::Size),
+                    Catch::Contains("output.mixing_by") && Catch::Contains("two sizes"));
+  CHECK_THROWS_WITH(parseScene(bed(two, "sizes"), "bad"),
+                    Catch::Contains("output.mixing_by") && Catch::Contains("halves or size") && Catch::Contains("'sizes'"));
+}
+
+TEST_CASE("the segregation demo: two sizes in the drum, measured by size", "[measures][segregation][scene]") {
+  const SceneSpec s = loadScene(std::string(DEM_SOURCE_DIR) + "/assets/scenes/demos/segregation.toml");
+  CHECK(s.output.measures);
+  CHECK(s.output.mixingBy == OutputSpec::MixingLabel::Size);
+  CHECK(smallestRadius(s) == Approx(0.004));
+  CHECK(largestRadius(s) == Approx(0.008));
+  const World w{SceneSpec(s)};
+  CHECK(w.warnings().empty());  // no packed-bed or stiffness warning: the demo runs clean
 }
 
 TEST_CASE("measures: the 2D study section blocks at d = 20 mm with friction on grains and pipes, not without", "[measures][scene]") {

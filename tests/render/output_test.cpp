@@ -235,6 +235,31 @@ TEST_CASE("halves are fixed per id at the moment; age counts from release", "[re
   CHECK(c[0] != c[1]);
 }
 
+TEST_CASE("size colours by radius over the frame's range, whatever the two sizes are", "[render][colour]") {
+  TinyScene scene;
+  scene.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 1, 1));
+  scene.add(0.2, 0.5, 0.5, 0.004f, 0);
+  scene.add(0.5, 0.5, 0.5, 0.008f, 0);
+  scene.add(0.8, 0.5, 0.5, 0.006f, 0);
+  ViewOptions v;
+  v.colour = ColourScheme::Size;
+  Colourer sizes(v);
+  std::vector<std::uint32_t> c(3);
+  sizes.colour(scene.frame(), c);
+  CHECK(c[0] == packRgba(sizes.ramp(0.0)));
+  CHECK(c[1] == packRgba(sizes.ramp(1.0)));
+  // Halfway, to the ramp's 256 steps (the float radii put it on either side of 127.5).
+  CHECK((c[2] == packRgba(sizes.ramp(127 / 255.0)) || c[2] == packRgba(sizes.ramp(128 / 255.0))));
+  const Legend l = sizes.legend(scene.frame());
+  CHECK(l.title == "radius");
+  CHECK(l.rampLow == "4.00 mm");
+  CHECK(l.rampHigh == "8.00 mm");
+  scene.radius.assign(3, 0.005f);  // one size: every grain the low end, nothing divides by zero
+  sizes.colour(scene.frame(), c);
+  CHECK((c[0] == packRgba(sizes.ramp(0.0)) && c[2] == c[0]));
+  CHECK(parseColourScheme("size") == ColourScheme::Size);
+}
+
 TEST_CASE("options parse and name the bad value", "[render][options]") {
   int w = 0, h = 0;
   parseSize("1280x720", w, h);
