@@ -97,24 +97,30 @@ TEST_CASE("fuzz regression: every truncation and overwrite of a checkpoint is re
   }
 }
 
+namespace {
+
+// A fuzz input kept in tests/fuzz/corpus/checkpoint: readCheckpoint must refuse it, with
+// a message containing `why`.
+void refusesCorpusInput(const std::string& name, const std::string& why) {
+  const std::string bytes = readBytes(std::string(DEM_SOURCE_DIR) + "/tests/fuzz/corpus/checkpoint/" + name);
+  REQUIRE(!bytes.empty());
+  const std::string path = dem::test::scratchDir("fuzz-corpus") + "/" + name;
+  writeBytes(path, bytes);
+  CHECK_THROWS_WITH(dem::World::readCheckpoint(path), Catch::Contains(why));
+}
+
+}  // namespace
+
 TEST_CASE("fuzz regression: a checkpoint whose wall slip columns are cut is refused", "[fuzz]") {
   // Found stepping a restored world: wsx kept its length, wsy and wsz were cut to nothing, and
-  // the first rebuild read them. tests/fuzz/corpus/checkpoint/cut_wall_slip.bin is that input.
-  std::string dir = dem::test::scratchDir("fuzz-slip");
-  const std::string cut = readBytes(std::string(DEM_SOURCE_DIR) + "/tests/fuzz/corpus/checkpoint/cut_wall_slip.bin");
-  REQUIRE(!cut.empty());
-  writeBytes(dir + "/cut.bin", cut);
-  CHECK_THROWS_WITH(dem::World::readCheckpoint(dir + "/cut.bin"), Catch::Contains("history does not match"));
+  // the first rebuild read them.
+  refusesCorpusInput("cut_wall_slip.bin", "history does not match");
 }
 
 TEST_CASE("fuzz regression: a checkpoint whose emitter placed a negative count of batches is refused", "[fuzz]") {
   // Found stepping a restored world: the next batch's tag came out below the 16-bit range and
-  // Particles::add's assertion fired. tests/fuzz/corpus/checkpoint/negative_batches.bin.
-  std::string dir = dem::test::scratchDir("fuzz-batches");
-  const std::string bad = readBytes(std::string(DEM_SOURCE_DIR) + "/tests/fuzz/corpus/checkpoint/negative_batches.bin");
-  REQUIRE(!bad.empty());
-  writeBytes(dir + "/bad.bin", bad);
-  CHECK_THROWS_WITH(dem::World::readCheckpoint(dir + "/bad.bin"), Catch::Contains("emitter[0] placed"));
+  // Particles::add's assertion fired.
+  refusesCorpusInput("negative_batches.bin", "emitter[0] placed");
 }
 
 TEST_CASE("fuzz regression: the exact wall-force sum saturates at 2^62 N instead of overflowing", "[fuzz]") {

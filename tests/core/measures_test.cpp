@@ -118,6 +118,14 @@ jitter = 0
                      name, until, emitter, extra);
 }
 
+/// Runs w to its scene's end with the mixing probe sampling, and takes the probe's last sample.
+void runWithProbe(World& w, MixingProbe& mixing) {
+  w.addProbe(mixing);
+  w.advanceTo(w.spec().simulation.until);
+  mixing.finish(w);
+  w.removeProbe(mixing);
+}
+
 /// A plane far below everything, removed at `time`: a release that changes nothing.
 std::string shutter(double time) {
   return fmt::format(R"([[wall]]
@@ -219,10 +227,7 @@ mixing_every = 0.05
   const std::string text = scene2d("bed", 0.3, emitter, rest);
   World w(parseScene(text, "bed"));
   MixingProbe mixing(w, w.spec().output.mixingEvery, w.spec().output.mixingCell);
-  w.addProbe(mixing);
-  w.advanceTo(w.spec().simulation.until);
-  mixing.finish(w);
-  w.removeProbe(mixing);
+  runWithProbe(w, mixing);
   REQUIRE(mixing.labelled());
   REQUIRE(mixing.samples().size() >= 2);
   CHECK(mixing.samples().front().time == Approx(0.2).margin(1e-5));
@@ -294,10 +299,7 @@ mixing_cell = 0.04
   World w(parseScene(bed(two, "size"), "sizes"));
   REQUIRE(w.spec().output.mixingBy == OutputSpec::MixingLabel::Size);
   MixingProbe mixing(w, w.spec().output.mixingEvery, w.spec().output.mixingCell, w.spec().output.mixingBy);
-  w.addProbe(mixing);
-  w.advanceTo(w.spec().simulation.until);
-  mixing.finish(w);
-  w.removeProbe(mixing);
+  runWithProbe(w, mixing);
   REQUIRE(mixing.labelled());
   REQUIRE(mixing.samples().size() >= 2);
   CHECK(mixing.samples().front().time <= 1.5e-5);  // after the first step: no release to wait for
