@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <utility>
 
 #include "core/error.hpp"
 
@@ -54,6 +55,14 @@ void require(const void* column, const char* name, ColourScheme scheme) {
 
 constexpr double kGravity = 9.81;  // m/s^2, only to scale the speed ramp
 
+/// The frame's smallest and largest radius (m; 0 and 0 for no spheres): the size ramp's ends.
+std::pair<double, double> radiusRange(const FrameInput& frame) {
+  const SphereView& s = frame.spheres;
+  if (s.count == 0) return {0.0, 0.0};
+  const auto [lo, hi] = std::minmax_element(s.radius, s.radius + s.count);
+  return {*lo, *hi};
+}
+
 }  // namespace
 
 Colourer::Colourer(const ViewOptions& options) : options_(options) {}
@@ -86,13 +95,6 @@ double Colourer::ageMax(const FrameInput& frame) const {
   if (options_.ageMax > 0) return options_.ageMax;
   const double start = std::isfinite(frame.releaseTime) ? frame.releaseTime : 0.0;
   return std::max(1e-3, frame.time - start);
-}
-
-std::pair<double, double> Colourer::radiusRange(const FrameInput& frame) {
-  const SphereView& s = frame.spheres;
-  if (s.count == 0) return {0.0, 0.0};
-  const auto [lo, hi] = std::minmax_element(s.radius, s.radius + s.count);
-  return {*lo, *hi};
 }
 
 void Colourer::colour(const FrameInput& frame, std::span<std::uint32_t> out) {

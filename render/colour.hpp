@@ -49,8 +49,6 @@ class Colourer {
  private:
   double speedMax(const FrameInput& frame) const;
   double ageMax(const FrameInput& frame) const;
-  /// The frame's smallest and largest radius (m; 0 and 0 for no spheres).
-  static std::pair<double, double> radiusRange(const FrameInput& frame);
 
   ViewOptions options_;
   std::vector<std::uint8_t> side_;   // per id: 0 unknown, 1 left, 2 right

@@ -102,7 +102,7 @@ namespace {
 // A fuzz input kept in tests/fuzz/corpus/checkpoint: readCheckpoint must refuse it, with
 // a message containing `why`.
 void refusesCorpusInput(const std::string& name, const std::string& why) {
-  const std::string bytes = readBytes(std::string(DEM_SOURCE_DIR) + "/tests/fuzz/corpus/checkpoint/" + name);
+  const std::string bytes = dem::test::sourceFile("tests/fuzz/corpus/checkpoint/" + name);
   REQUIRE(!bytes.empty());
   const std::string path = dem::test::scratchDir("fuzz-corpus") + "/" + name;
   writeBytes(path, bytes);

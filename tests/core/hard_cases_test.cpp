@@ -3,7 +3,6 @@
 // Each runs in under half a second (the 1e5-step resting bed: 0.17 s), so all are in the suite.
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -13,6 +12,7 @@
 
 #include "core/scenes/scene_file.hpp"
 #include "core/world.hpp"
+#include "support/helpers.hpp"
 
 using namespace dem;
 using Catch::Matchers::Contains;
@@ -405,14 +405,8 @@ TEST_CASE("hard: a softened bed (softening 1000) settles with bounded overlap", 
 TEST_CASE("hard: docs/HARD_CASES.md lists every hard case", "[hard][docs]") {
   // Pass: every TEST_CASE of this file named "hard: ..." (but this one) has a row in
   // docs/HARD_CASES.md whose first cell is its name without the prefix.
-  auto read = [](const std::string& path) {
-    std::ifstream in(path);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  };
-  const std::string source = read(std::string(DEM_SOURCE_DIR) + "/tests/core/hard_cases_test.cpp");
-  const std::string doc = read(std::string(DEM_SOURCE_DIR) + "/docs/HARD_CASES.md");
+  const std::string source = dem::test::sourceFile("tests/core/hard_cases_test.cpp");
+  const std::string doc = dem::test::sourceFile("docs/HARD_CASES.md");
   REQUIRE_FALSE(doc.empty());
   const std::string self = "docs/HARD_CASES.md lists every hard case";
   const std::string opening = std::string("TEST_CASE(\"") + "hard: ";  // built so this line does not match
