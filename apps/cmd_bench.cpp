@@ -62,6 +62,7 @@ double startupRssBytes() {
 
 struct PackResult {
   std::size_t particles = 0;
+  std::size_t own = 0;  // this process's grains (all of them on one process)
   int ranks = 1;
   double imbalance = 1.0;
   std::size_t ghosts = 0;  // rank 0's
@@ -73,7 +74,7 @@ struct PackResult {
   StateBytes parts;  // at the end of the timed steps
 };
 
-/// bytes_per_particle by part, as a JSON object (per grain, one decimal).
+/// bytes_per_particle by part, as a JSON object (per own grain, one decimal).
 std::string partsJson(const StateBytes& b, double n) {
   return fmt::format("{{\"particles\": {:.1f}, \"records\": {:.1f}, \"neighbor_list\": {:.1f}, \"history\": {:.1f}, "
                      "\"walls\": {:.1f}}}",
@@ -169,6 +170,7 @@ PackResult runPack(const BenchOptions& o, std::size_t n) {
   // Split over processes: this process's bytes over its own grains.
   r.parts = w.stateParts();
   const double own = static_cast<double>(std::max<std::size_t>(1, w.ownRange().second - w.ownRange().first));
+  r.own = static_cast<std::size_t>(own);
   r.bytesPerParticle = static_cast<double>(r.parts.total()) / own;
   r.rssPerParticle = peakRssBytes() / own;
   r.rebuilds = w.rebuilds() - rebuilds0;
@@ -187,7 +189,7 @@ void benchPack(const BenchOptions& o) {
                 "\"contacts_per_particle\": %.3f, \"bytes_per_particle\": %.1f, \"bytes_by_part\": %s, \"peak_rss_per_particle\": %.1f, \"startup_rss_mb\": %.1f, "
                 "\"rebuilds\": %llu, \"settle_s\": %g, \"settle_wall_s\": %.2f, \"state_hash\": \"%s\"}\n",
                 r.particles, o.steps, o.repeat, r.ranks, r.imbalance, r.ghosts, r.threads, r.threadsUsed, o.kernel.c_str(), archName(), o.friction, o.rollingFriction, r.dt, r.pps,
-                r.nsPerContact, r.contactsPerParticle, r.bytesPerParticle, partsJson(r.parts, static_cast<double>(r.particles)).c_str(),
+                r.nsPerContact, r.contactsPerParticle, r.bytesPerParticle, partsJson(r.parts, static_cast<double>(r.own)).c_str(),
                 r.rssPerParticle, startupRssBytes() / 1048576.0, static_cast<unsigned long long>(r.rebuilds), o.settle, r.settleWall, r.hash.c_str());
   } else {
     std::printf("build: kernel %s, arch %s, %d threads (%d used at this size)", o.kernel.c_str(), archName(), r.threads,

@@ -225,6 +225,7 @@ void World::rebuildDistributed() {
       }
     }
   }
+  p_.shrinkToFit();  // the first build hands most of the grains every process placed away
 
   // The sort and the list, on the shared layout over this slab and its ghost planes.
   layout_.first = planes_[static_cast<std::size_t>(me)] - 1;

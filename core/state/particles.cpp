@@ -163,6 +163,11 @@ void Particles::permute(std::span<const ParticleIndex> order) {
   });
 }
 
+void Particles::shrinkToFit() {
+  if (rec.capacity() <= padded(count_) + padded(count_) / 4) return;
+  forEachColumn([](auto& c) { c.shrink_to_fit(); });
+}
+
 std::size_t Particles::bytes() const {
   std::size_t b = 0;
   const_cast<Particles*>(this)->forEachColumn([&](auto& c) { b += c.capacity() * sizeof(c[0]); });

@@ -146,6 +146,10 @@ class Particles {
   void resize(std::size_t n);
   /// Particles the columns hold without reallocating.
   std::size_t capacity() const { return rec.capacity(); }
+  /// Gives back the columns' memory past the live grains (and their padding) when they hold
+  /// over 1.25 times that: a process that handed most of its grains to others keeps N / R
+  /// grains' worth, not N. Values are untouched.
+  void shrinkToFit();
   /// Reserves every column for n particles (emitters, before a batch).
   void reserve(std::size_t n) {
     forEachColumn([&](auto& c) { c.reserve(padded(n)); });

@@ -63,6 +63,13 @@ TEST_CASE("mpi: the bench pack gives one process's state hash on 2 and 3 process
       CHECK(field(split.output, "ranks") == std::to_string(ranks));
       CHECK(field(split.output, "particles") == field(one.output, "particles"));
       CHECK(field(split.output, "state_hash") == hash);
+      // A process keeps its share of the particle columns, not every grain it placed at the
+      // start: per own grain, one process's bytes plus its ghosts (195 on rank 0 here, 13-20 %
+      // of its grains), not R times them.
+      const auto columnBytes = [](const std::string& json) {
+        return std::stod(field(json.substr(json.find("\"bytes_by_part\"")), "particles"));
+      };
+      CHECK(columnBytes(split.output) < 1.4 * columnBytes(one.output));
     }
   }
 #endif
