@@ -10,7 +10,8 @@
 #   DIR/run.sh N [R:T...]                 on the other machine: the bench pack of N grains,
 #                                         frictionless and friction 0.5, on R ranks of T threads
 #                                         each (default 1:1 1:16 2:8 4:4 8:2 16:1); prints JSON
-#                                         lines and writes them to ${OUT:-.}/ranks.txt
+#                                         lines and writes them to ${OUT:-.}/ranks.txt; FRICTION
+#                                         picks the friction coefficients (default "0 0.5")
 #
 # The OpenMPI runtime is relocated with OPAL_PREFIX (Debian builds it prefix-relative), and
 # only its shared-memory transport is used (self, vader): one machine, no network. Each rank
@@ -35,6 +36,8 @@ stage)
     ldd "$f" 2>/dev/null | awk '/=> \//{print $3}'
   done | sort -u | while read -r lib; do
     base=$(basename "$lib")
+    # The C library stays the other machine's own: mpirun and the shell tools run on it.
+    case "$base" in libc.so*|libm.so*|libpthread.so*|libdl.so*|librt.so*|ld-linux*) continue ;; esac
     [ -e "$dir/ompi/usr/lib/x86_64-linux-gnu/$base" ] || cp -L "$lib" "$dir/ompi/lib/"
   done
   cp "$0" "$dir/device_ranks.sh"
@@ -54,19 +57,20 @@ run)
   export LD_LIBRARY_PATH="$here/ompi/usr/lib/x86_64-linux-gnu:$here/ompi/usr/lib/x86_64-linux-gnu/openmpi/lib:$here/ompi/lib"
   export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader OMPI_MCA_pml=ob1
   export OMPI_MCA_mca_base_component_show_load_errors=0 OMPI_MCA_btl_vader_single_copy_mechanism=none
+  export PMIX_MCA_pcompress_base_silence_warning=1
   loader=$(ls lib/ld-linux-x86-64.so.* | head -n 1)
   out=${OUT:-.}/ranks.txt
   steps=$((25000000 / n)); [ "$steps" -lt 20 ] && steps=20
   {
     lscpu | grep -E "Model name|^CPU\(s\)|Thread\(s\) per core|Core\(s\) per socket|Socket\(s\)|NUMA node\(s\)|L3" || true
-    for mu in 0 0.5; do
+    for mu in ${FRICTION:-0 0.5}; do
       for l in $layouts; do
         r=${l%%:*}; t=${l##*:}
         echo "# $n grains, friction $mu, $r ranks x $t threads"
         OMP_WAIT_POLICY=ACTIVE OMP_PROC_BIND=close OMP_PLACES=cores \
           mpirun -np "$r" --map-by "slot:PE=$t" --bind-to core -x OMP_WAIT_POLICY -x OMP_PROC_BIND -x OMP_PLACES \
           -x LD_LIBRARY_PATH \
-          "$loader" --library-path lib ./dem-bench bench pack --n "$n" --friction "$mu" --settle 0.01 --steps "$steps" \
+          "$loader" --library-path "$here/lib:$LD_LIBRARY_PATH" ./dem-bench bench pack --n "$n" --friction "$mu" --settle 0.01 --steps "$steps" \
           --repeat 3 --threads "$t" --json
       done
     done
