@@ -20,6 +20,7 @@
 
 #include "commands.hpp"
 #include "core/analysis/discharge.hpp"
+#include "core/analysis/energy.hpp"
 #include "core/analysis/mixing.hpp"
 #include "core/contact/families.hpp"
 #include "core/error.hpp"
@@ -202,9 +203,14 @@ void run(const RunOptions& o) {
   double lastVtk = restarted ? due(os.vtkEvery, w.time()) : -1.0;
   double lastCkpt = due(os.checkpointEvery, w.time());
   int vtkCount = 0;
+  EnergyWatch energy;  // from this run's first row (a restart's watch starts again)
   auto emit = [&]() {
     double t = w.time();
-    if (double k = due(os.seriesEvery, t); k > lastSeries) { series.row(w); lastSeries = k; }
+    if (double k = due(os.seriesEvery, t); k > lastSeries) {
+      const std::optional<std::string> warning = energy.observe(t, series.row(w));
+      if (warning && lead) { std::printf("warning: %s\n", warning->c_str()); std::fflush(stdout); }
+      lastSeries = k;
+    }
     if (double k = due(os.vtkEvery, t); os.vtkEvery > 0.0 && k > lastVtk) {
       writeVtp(w, fmt::format("{}/snapshot_{:05d}.vtp", out, static_cast<int>(k)));
       lastVtk = k;
@@ -333,13 +339,13 @@ void run(const RunOptions& o) {
       fmt::format("{{\"scene\": {}, \"dimension\": {}, \"grains\": {}, \"time_s\": {}, \"simulated_s\": {}, \"steps\": {}, "
                   "\"dt_s\": {}, \"threads\": {}, \"wall_s\": {}, \"sim_s\": {}, \"draw_s\": {}, \"encode_s\": {}, "
                   "\"wait_s\": {}, \"steps_per_s\": {}, \"particle_steps_per_s\": {}, \"realtime_factor\": {}, "
-                  "\"paced\": {}, \"interrupted\": {}, \"ranks\": {}, \"state_hash\": \"{:016x}\"}}\n",
+                  "\"paced\": {}, \"interrupted\": {}, \"ranks\": {}, \"energy_created_share\": {}, \"state_hash\": \"{:016x}\"}}\n",
                   jsonString(w.spec().name), static_cast<int>(w.spec().simulation.dimension), w.grainCount(), n(w.time()),
                   n(simulated), steps, n(w.timeStep().dt), w.threads(), n(loopWall), n(simWall),
                   n(frames ? frames->drawSeconds() : 0.0), n(frames ? frames->encodeSeconds() : 0.0), n(waited),
                   n(steps / std::max(simWall, 1e-9)), n(particleSteps / std::max(simWall, 1e-9)),
                   n(simulated / std::max(loopWall, 1e-9)), o.realtime ? "true" : "false", timed.stopSignal ? "true" : "false",
-                  w.ranks(), hash));
+                  w.ranks(), n(energy.createdShare()), hash));
   if (timed.stopSignal) {
     // Everything above went to its files as at a normal end; the one line comes last.
     std::fflush(stdout);

@@ -50,8 +50,11 @@ World::World(SceneSpec spec, const Comm* comm) : World(std::move(spec), RestoreT
   }
   // Place the batches due at t = 0, then the first neighbour list and forces.
   emitters_.emitDue(0.0, p_, wallKernels_, static_cast<double>(maxRadius_));
+  for (std::size_t i = 0; i < p_.size(); ++i) inserted_.add(total(grainEnergy(i)));
   rebuild();
   computeForces(false);
+  // Overlaps the grains were placed with hold energy from the start: placed with them.
+  for (std::size_t i = ownRange().first; i < ownRange().second; ++i) placedElastic_.add(grainElastic(i));
   // The fixed-point frame spans every grain: its quantum (extent / 2^30) is every contact's
   // position resolution. Past 1e-4 of the smallest radius, say so (a grain placed 1000 m away).
   if (p_.size() > 0) {
@@ -328,6 +331,7 @@ bool World::applyOutlet() {
     if (y < spec_.outlet.y && !exited_[p_.id[i]]) recordExit(i);
     if (y < spec_.outlet.removeBelow) {
       removeFlags_[i] = 1;
+      removed_.add(total(grainEnergy(i)));
       any = true;
     }
   }
@@ -592,13 +596,17 @@ void World::computeForces(bool kick) {
     lastWallSum_[a] = t.wallForce[a];
     lastWallForce_[a] = t.wallForce[a].value();
   }
+  // A step's pass: the walls' power at its end, times dt in energies() (the rectangle rule).
+  if (kick) wallPowerSum_.add(t.wallPower);
 }
 
 StepStatus World::step() {
   StepStatus status = StepStatus::Ok;
   const double dt = timeStep_.dt;
   // Events due at this time: emitter batches and the release.
+  const std::size_t held = p_.size();
   if (emitters_.emitDue(time_ + 0.5 * dt, p_, wallKernels_, static_cast<double>(maxRadius_))) {
+    for (std::size_t i = held; i < p_.size(); ++i) inserted_.add(total(grainEnergy(i)));
     needRebuild_ = true;
     status = status | StepStatus::ParticlesAdded;
   }
@@ -841,7 +849,119 @@ World::PassTotals World::passTotals() const {
   t.wallContacts = lastWallContacts_;
   t.exits = exits_.size();
   for (int a = 0; a < 3; ++a) t.wallForce[a] = lastWallSum_[a];
+  t.wallPowerSum = wallPowerSum_;
+  t.placedElastic = placedElastic_;
+  t.removed = removed_;
   return t;
+}
+
+std::pair<double, double> World::grainEnergy(std::size_t i) const {
+  const double m = 1.0 / static_cast<double>(p_.rec[i].invMass);
+  double e = 0.5 * m * (p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]);
+  if (p_.hasRotation()) {
+    const SpinRecord& s = p_.spin[i];
+    const double wx = s.wx, wy = s.wy, wz = s.wz;
+    e += 0.5 * (wx * wx + wy * wy + wz * wz) / static_cast<double>(s.invInertia);
+  }
+  const Eigen::Vector3d& g = spec_.simulation.gravity;
+  return {e, -m * (g.x() * p_.px(i) + g.y() * p_.py(i) + g.z() * p_.pz(i))};
+}
+
+double World::grainElastic(std::size_t i) const {
+  const bool friction = effects_.has(Effect::Friction);
+  const double xi = p_.px(i), yi = p_.py(i), zi = p_.pz(i);
+  const double ri = p_.rec[i].radius, mi = 1.0 / static_cast<double>(p_.rec[i].invMass);
+  double e = 0.0;
+  // The spring's energy at this overlap and slip under law L with coefficients k: kSpringEnergy
+  // F_spring overlap + |F_t spring|^2 / (2 k_t) = 1/2 k_t |s|^2.
+  const auto spring = [&](const ContactCoefficients& k, double mEff, double overlap, double rStar, const float* s) {
+    return withLaw(k.law, [&](auto law) {
+      using L = decltype(law);
+      const auto pr = L::template pair<double>(k, mEff, overlap, rStar);
+      double v = L::kSpringEnergy * L::template normal<false, double>(k, pr, mEff, overlap, 0.0) * overlap;
+      if (s) {
+        const double sx = s[0], sy = s[1], sz = s[2];
+        v += 0.5 * L::template tangentialStiffness<double>(k, pr) * (sx * sx + sy * sy + sz * sz);
+      }
+      return v;
+    });
+  };
+  if (i < list_.size() && !list_.blockStart.empty()) {
+    for (std::size_t m = 0, d = list_.depth(i); m < d; ++m) {
+      const std::size_t h = list_.historySlot(i, m);
+      const std::ptrdiff_t off = list_.offset(h);
+      if (off == 0) break;
+      const auto j = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(i) + off);
+      const double rj = p_.rec[j].radius, mj = 1.0 / static_cast<double>(p_.rec[j].invMass);
+      const double dx = p_.px(j) - xi, dy = p_.py(j) - yi, dz = p_.pz(j) - zi;
+      const double overlap = ri + rj - std::sqrt(dx * dx + dy * dy + dz * dz);
+      if (overlap <= 0.0) continue;
+      const float s[3] = {friction ? list_.sx[h] : 0.0f, friction ? list_.sy[h] : 0.0f, friction ? list_.sz[h] : 0.0f};
+      e += 0.5 * spring(pp_, mi * mj / (mi + mj), overlap, ri * rj / (ri + rj), friction ? s : nullptr);
+    }
+  }
+  const auto [s0, s1] = wallSlots(i);
+  for (std::uint32_t sl = s0; sl < s1; ++sl) {
+    const WallKernel& w = wallKernels_[wallIndex_[sl]];
+    if (!w.active) continue;
+    const SurfaceDistance sd = surfaceDistance(w, xi, yi, zi, depthMode(), ri);
+    const double overlap = ri - sd.dist;
+    if (overlap <= 0.0) continue;
+    const float s[3] = {friction ? wsx_[sl] : 0.0f, friction ? wsy_[sl] : 0.0f, friction ? wsz_[sl] : 0.0f};
+    e += spring(w.coeff, mi, overlap, ri, friction ? s : nullptr);
+  }
+  return e;
+}
+
+EnergyBudget World::energies() const {
+  const auto [i0, i1] = ownRange();
+  const double dt = timeStep_.dt;
+  EnergyBudget b;
+  if (!distributed()) {
+    for (std::size_t i = i0; i < i1; ++i) {
+      const auto [kinetic, potential] = grainEnergy(i);
+      b.kinetic += kinetic;
+      b.potential += potential;
+      b.elastic += grainElastic(i);
+    }
+    b.wallWork = dt * wallPowerSum_.value();
+    b.inserted = inserted_.value() + placedElastic_.value();
+    b.removed = removed_.value();
+    return b;
+  }
+  // Split: the own grains' figures gathered in one process's storage order (as diagnostics()
+  // does), the exact sums added up.
+  Bytes mine;
+  putBytes(mine, passTotals());
+  putBytes(mine, static_cast<std::uint64_t>(i1 - i0));
+  for (std::size_t i = i0; i < i1; ++i) {
+    const auto [kinetic, potential] = grainEnergy(i);
+    putBytes(mine, kinetic);
+    putBytes(mine, potential);
+    putBytes(mine, grainElastic(i));
+  }
+  Bytes all = comm_->gather(mine);
+  Bytes out;
+  if (comm_->rank() == 0) {
+    std::size_t at = 0;
+    PassTotals total;
+    for (int k = 0; k < comm_->size(); ++k) {
+      total.add(takeBytes<PassTotals>(all, at));
+      const auto grains = takeBytes<std::uint64_t>(all, at);
+      for (std::uint64_t q = 0; q < grains; ++q) {
+        b.kinetic += takeBytes<double>(all, at);
+        b.potential += takeBytes<double>(all, at);
+        b.elastic += takeBytes<double>(all, at);
+      }
+    }
+    b.wallWork = dt * total.wallPowerSum.value();
+    b.inserted = inserted_.value() + total.placedElastic.value();
+    b.removed = total.removed.value();
+    putBytes(out, b);
+  }
+  comm_->broadcast(out);
+  std::size_t at = 0;
+  return takeBytes<EnergyBudget>(out, at);
 }
 
 std::uint64_t World::stateHash() const {

@@ -61,6 +61,18 @@ struct Diagnostics {
   std::size_t discharged = 0;   // grains that crossed the outlet plane (exits)
 };
 
+/// The energy account of a run (World::energies), J. Potential is -m g.x (zero at the origin);
+/// elastic, what the springs of the touching contacts hold (normal and tangential, grains and
+/// walls); wallWork, what moving walls did on the grains; inserted, what placed grains brought
+/// (their kinetic and potential energy, and the springs of overlaps they were placed with);
+/// removed, what the outlet took away. What is left is dissipated: by the dashpots, friction,
+/// rolling resistance, the clip, and by the integrator's error, which can make it fall
+/// (energy created: EnergyWatch).
+struct EnergyBudget {
+  double kinetic = 0.0, potential = 0.0, elastic = 0.0, wallWork = 0.0, inserted = 0.0, removed = 0.0;
+  double dissipated() const { return inserted + wallWork - removed - (kinetic + potential + elastic); }
+};
+
 /// Time-step figures derived from the scene.
 struct TimeStepInfo {
   double contactTime;  // s, shortest binary contact duration (Eq. 3, both families)
@@ -140,6 +152,9 @@ class World {
   /// independent of threads and processes). Split over processes, every process calls it
   /// together and gets the whole world's figures.
   Diagnostics diagnostics() const;
+  /// The energy account (EnergyBudget); a walk over the contacts, so for series rows, not
+  /// every step. Split over processes, a collective with the same bits as one process.
+  EnergyBudget energies() const;
   /// FNV-1a hash of positions and velocities in id order: equal states give equal hashes.
   /// Split over processes, a collective like diagnostics().
   std::uint64_t stateHash() const;
@@ -208,10 +223,12 @@ class World {
     double maxOverlap = 0.0;
     std::uint64_t pairSlots = 0, wallContacts = 0, exits = 0;
     ExactSum wallForce[3];
+    ExactSum wallPowerSum, placedElastic, removed;  // the energy account's own-grain sums
     void add(const PassTotals& o) {
       maxOverlap = std::max(maxOverlap, o.maxOverlap);
       pairSlots += o.pairSlots; wallContacts += o.wallContacts; exits += o.exits;
       for (int a = 0; a < 3; ++a) wallForce[a].add(o.wallForce[a]);
+      wallPowerSum.add(o.wallPowerSum); placedElastic.add(o.placedElastic); removed.add(o.removed);
     }
   };
   PassTotals passTotals() const;
@@ -287,6 +304,16 @@ class World {
   std::size_t lastContacts_ = 0, lastWallContacts_ = 0, lastPairSlots_ = 0;
   double lastWallForce_[3] = {0, 0, 0};
   ExactSum lastWallSum_[3];  // the same, exact (what processes add up: diagnostics())
+  // The energy account's running sums, exact so that processes add them up to one process's
+  // bits: the walls' power summed over the steps' force passes (times dt: their work), the
+  // springs of the grains placed at the start (this process's own grains), the energy of the
+  // grains placed (every process places the same: not summed) and of those the outlet removed.
+  ExactSum wallPowerSum_, placedElastic_, inserted_, removed_;
+  /// Grain i's kinetic (translation + rotation) and potential energy, J.
+  std::pair<double, double> grainEnergy(std::size_t i) const;
+  static double total(std::pair<double, double> e) { return e.first + e.second; }
+  /// Grain i's share of its contacts' springs: half of each pair's, all of each wall's, J.
+  double grainElastic(std::size_t i) const;
   int threads_ = 1;
   KernelKind kernel_ = KernelKind::Simd;
   bool needRebuild_ = true;

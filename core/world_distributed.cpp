@@ -93,7 +93,11 @@ void World::rebuildDistributed() {
         if (i < fresh || me == 0) recordExit(i);
         else exited_[p_.id[i]] = 1;
       }
-      if (y < spec_.outlet.removeBelow) { removeFlags_[i] = 1; any = true; }
+      if (y < spec_.outlet.removeBelow) {
+        removeFlags_[i] = 1;
+        any = true;
+        if (i < fresh || me == 0) removed_.add(total(grainEnergy(i)));  // a batch's grain: once
+      }
     }
     if (any) {
       std::size_t freshLeft = 0;
@@ -412,6 +416,7 @@ void World::distribute(const Comm* comm) {
     lastMaxOverlap_ = 0.0;
     lastContacts_ = lastWallContacts_ = 0;
     for (ExactSum& w : lastWallSum_) w = {};
+    wallPowerSum_ = placedElastic_ = removed_ = {};  // rank 0 carries the restored sums
   } else {
     for (int a = 0; a < 3; ++a) { lastWallSum_[a] = {}; lastWallSum_[a].add(lastWallForce_[a]); }
   }
@@ -508,6 +513,10 @@ std::optional<World> World::gathered() const {
   w.lastPairSlots_ = total.pairSlots;
   w.lastWallContacts_ = total.wallContacts;
   w.lastContacts_ = w.lastPairSlots_ / 2 + w.lastWallContacts_;
+  w.wallPowerSum_ = total.wallPowerSum;
+  w.placedElastic_ = total.placedElastic;
+  w.removed_ = total.removed;
+  w.inserted_ = inserted_;  // every process placed every grain
   for (int a = 0; a < 3; ++a) {
     w.lastWallSum_[a] = total.wallForce[a];
     w.lastWallForce_[a] = total.wallForce[a].value();

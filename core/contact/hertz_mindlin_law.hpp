@@ -106,6 +106,8 @@ struct HertzPair {
 /// The law as the kernels see it (see LinearLaw for the interface).
 struct HertzMindlinLaw {
   static constexpr bool kReducedRadius = true;
+  /// Stored energy over F_spring * overlap: 2/5 (F grows as overlap^(3/2)).
+  static constexpr double kSpringEnergy = 0.4;
   template <class T>
   using Pair = HertzPair<T>;
   template <class T>

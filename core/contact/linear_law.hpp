@@ -66,6 +66,8 @@ struct NoPairTerms {};
 struct LinearLaw {
   /// Whether the kernels must form the reduced radius R* = r_i r_j / (r_i + r_j).
   static constexpr bool kReducedRadius = false;
+  /// The normal spring's stored energy over F_spring * overlap: 1/2 (F grows as the overlap).
+  static constexpr double kSpringEnergy = 0.5;
   template <class T>
   using Pair = NoPairTerms;
   template <class T>

@@ -463,6 +463,10 @@ inline void addWalls(StepContext& c, std::size_t g, float dt, ForceTotals& acc) 
     acc.wallForce[0].add(static_cast<double>(fx - bx));
     acc.wallForce[1].add(static_cast<double>(fy - by));
     acc.wallForce[2].add(static_cast<double>(fz - bz));
+    // The force on the grain times the wall's surface velocity under it: the wall's power.
+    if (vwx != 0.0 || vwy != 0.0 || vwz != 0.0)
+      acc.wallPower.add(static_cast<double>(fx - bx) * vwx + static_cast<double>(fy - by) * vwy +
+                        static_cast<double>(fz - bz) * vwz);
     acc.maxOverlap = std::max(acc.maxOverlap, static_cast<double>(overlap));
     ++acc.wallContacts;
   }
@@ -499,6 +503,7 @@ inline ForceTotals reduceChunks(const ForceTotals* part, std::size_t chunks) {
     total.pairSlots += a.pairSlots;
     total.wallContacts += a.wallContacts;
     for (int k = 0; k < 3; ++k) total.wallForce[k].add(a.wallForce[k]);
+    total.wallPower.add(a.wallPower);
   }
   return total;
 }

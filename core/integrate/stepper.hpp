@@ -46,6 +46,7 @@ struct ForceTotals {
   std::size_t pairSlots = 0;   // touching list slots (each pair appears twice)
   std::size_t wallContacts = 0;
   ExactSum wallForce[3];       // N
+  ExactSum wallPower;          // W, what moving walls do on the grains
 };
 
 /// Everything a step kernel reads or writes, as raw views.

@@ -27,8 +27,8 @@ namespace {
 // live in the records only, '6' since positions are fixed point (quanta in the records), '7'
 // since the list stores no neighbour counts, '8' since tags are 16-bit, '9' since exit records
 // carry the exit's x and the grain's mass, 'A' since walls turn (each wall's angle and the
-// angles at the last build).
-constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', 'A'};
+// angles at the last build), 'B' since the energy account's sums are kept.
+constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', 'B'};
 
 class Writer {
  public:
@@ -137,6 +137,7 @@ void World::writeCheckpoint(const std::string& path) const {
     w.vec(list_.sx); w.vec(list_.sy); w.vec(list_.sz);
     w.vec(wsx_); w.vec(wsy_); w.vec(wsz_);
     w.pod(lastMaxOverlap_); w.pod(lastContacts_); w.pod(lastWallContacts_); w.pod(lastWallForce_);
+    w.pod(wallPowerSum_.fixed); w.pod(placedElastic_.fixed); w.pod(inserted_.fixed); w.pod(removed_.fixed);
     w.close();
     if (!w.ok()) throw Error(fmt::format("{}: writing checkpoint failed: {}", tmp, std::strerror(errno)));
   }
@@ -221,6 +222,7 @@ World World::readCheckpoint(const std::string& path) {
   if (w.effects_.has(Effect::Friction) && !historyFits)
     throw Error(fmt::format("{}: checkpoint history does not match the rebuilt neighbour list", path));
   r.pod(w.lastMaxOverlap_); r.pod(w.lastContacts_); r.pod(w.lastWallContacts_); r.pod(w.lastWallForce_);
+  r.pod(w.wallPowerSum_.fixed); r.pod(w.placedElastic_.fixed); r.pod(w.inserted_.fixed); r.pod(w.removed_.fixed);
   w.needRebuild_ = false;
   return w;
 }

@@ -53,18 +53,23 @@ SeriesWriter::SeriesWriter(const std::string& path, bool append) : path_(path) {
   if (path.empty()) return;
   f_ = std::fopen(path.c_str(), append ? "a" : "w");
   if (!f_) throw Error(fmt::format("{}: cannot write series: {}", path, std::strerror(errno)));
-  if (!append) std::fprintf(f_, "time_s,particles,kinetic_energy_J,discharged,max_overlap_m,contacts\n");
+  if (!append)
+    std::fprintf(f_, "time_s,particles,kinetic_energy_J,discharged,max_overlap_m,contacts,potential_energy_J,"
+                     "elastic_energy_J,wall_work_J,inserted_energy_J,removed_energy_J,dissipated_energy_J\n");
 }
 
 SeriesWriter::~SeriesWriter() {
   if (f_) std::fclose(f_);
 }
 
-void SeriesWriter::row(const World& w) {
+EnergyBudget SeriesWriter::row(const World& w) {
   Diagnostics d = w.diagnostics();
-  if (!f_) return;
-  std::fprintf(f_, "%.6f,%zu,%.9g,%zu,%.6g,%zu\n", w.time(), w.grainCount(), d.kineticEnergy, d.discharged, d.maxOverlap, d.contacts);
+  EnergyBudget e = w.energies();
+  if (!f_) return e;
+  std::fprintf(f_, "%.6f,%zu,%.9g,%zu,%.6g,%zu,%.12g,%.9g,%.9g,%.12g,%.12g,%.9g\n", w.time(), w.grainCount(), d.kineticEnergy,
+               d.discharged, d.maxOverlap, d.contacts, e.potential, e.elastic, e.wallWork, e.inserted, e.removed, e.dissipated());
   if (std::fflush(f_) != 0) throw Error(fmt::format("{}: writing series failed: {}", path_, std::strerror(errno)));
+  return e;
 }
 
 }  // namespace dem

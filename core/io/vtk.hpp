@@ -20,8 +20,10 @@ class SeriesWriter {
   ~SeriesWriter();
   SeriesWriter(const SeriesWriter&) = delete;
   SeriesWriter& operator=(const SeriesWriter&) = delete;
-  /// time, particles, kinetic energy, discharged, max overlap, contacts.
-  void row(const World& world);
+  /// time, particles, kinetic energy, discharged, max overlap, contacts, then the energy
+  /// account (EnergyBudget: potential, elastic, wall work, inserted, removed, dissipated);
+  /// returns the account (on every process).
+  EnergyBudget row(const World& world);
 
  private:
   std::FILE* f_ = nullptr;
