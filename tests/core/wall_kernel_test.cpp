@@ -483,6 +483,13 @@ TEST_CASE("turns no finite box bounds are refused with the wall named", "[geomet
   CHECK_THROWS_WITH(kernelOf(column), Catch::Contains("'column'") && Catch::Contains("no finite box"));
 }
 
+// GCC 12 at -O3 (the scalar build) reports the Prism alternative's vector as maybe
+// uninitialized where assigning a Cylinder destroys the Plane the wall held: the Prism branch
+// of libstdc++'s <variant> reset, not taken. A false positive, so it is off for this case only.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 TEST_CASE("default pivots: cylinder axis midpoint, prism centroid at mid-depth, plane point", "[geometry][turn]") {
   Wall w;
   w.shape = Cylinder{{0.0, 0.0, -0.02}, {0.02, 0.04, 0.02}, 0.1};
@@ -496,6 +503,9 @@ TEST_CASE("default pivots: cylinder axis midpoint, prism centroid at mid-depth, 
   w.pivot = Eigen::Vector3d(1.0, 2.0, 3.0);
   CHECK((wallPivot(w) - Eigen::Vector3d(1.0, 2.0, 3.0)).norm() == 0.0);
 }
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
 TEST_CASE("hollow cylinder: distance inside, normal towards the axis, ends and the 2D circle", "[geometry][drum]") {
   Wall drum;
