@@ -7,6 +7,7 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
@@ -124,6 +125,33 @@ TEST_CASE("mpi: dem run on 2 and 3 processes writes one process's files, byte fo
     INFO(r.output);
     REQUIRE(r.exitCode == 0);
     CHECK(readWholeFileForTest(out + "/checkpoint.bin") == readWholeFileForTest(dir + "/long/checkpoint.bin"));
+  }
+#endif
+}
+
+TEST_CASE("mpi: the energy account of a turning drum and a discharging hopper is one process's", "[mpi][energy]") {
+#ifndef DEM_MPIEXEC
+  WARN("skipped: this build has no MPI");
+#else
+  // series.csv byte for byte: the drum's shell work (an exact sum per process) and the springs
+  // across the slab boundaries (half of a pair on each side) while batches arrive; the
+  // hopper's outlet removing grains that several processes held.
+  struct Case { const char* scene; const char* args; std::vector<int> ranks; };
+  for (const Case& c : {Case{"demos/drum", " --until 0.3", {2, 3}},
+                        Case{"demos/hopper", " --until 1.5 --set output.measures=false", {2}}}) {
+    const std::string scene = std::string(DEM_SOURCE_DIR) + "/assets/scenes/" + c.scene + ".toml";
+    const std::string dir = scratchDir("mpi_energy");
+    RunResult one = runDem("run " + scene + c.args + " --out " + dir + "/one");
+    REQUIRE(one.exitCode == 0);
+    const std::string series = readWholeFileForTest(dir + "/one/series.csv");
+    REQUIRE(series.find("wall_work_J") != std::string::npos);
+    for (int ranks : c.ranks) {
+      const std::string out = dir + "/split" + std::to_string(ranks);
+      RunResult split = mpiDem(ranks, "run " + scene + c.args + " --out " + out);
+      INFO(c.scene << " on " << ranks << " processes: " << split.output);
+      REQUIRE(split.exitCode == 0);
+      CHECK(readWholeFileForTest(out + "/series.csv") == series);
+    }
   }
 #endif
 }
