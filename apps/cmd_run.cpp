@@ -123,7 +123,6 @@ void run(const RunOptions& o) {
       throw UsageError(fmt::format("{}: not on {} processes yet (mpirun); run it on one process", what, procs));
     };
     if (o.realtime) refuse("--realtime");
-    if (wantsPictures(o.frames)) refuse("pictures (--figures, --video)");
   }
   std::optional<World> world;
   bool restarted = !o.restart.empty();

@@ -145,7 +145,7 @@ class FrameWorker {
 
 class RecorderHooks final : public FrameHooks {
  public:
-  RecorderHooks(const FrameOptions& o, const World& w, double until) : o_(o) {
+  RecorderHooks(const FrameOptions& o, const World& w, double until) : o_(o), schedule_(o, w, until) {
     render::RecorderOptions ro;
     ro.view = viewOf(o);
     view_ = ro.view;
@@ -156,23 +156,14 @@ class RecorderHooks final : public FrameHooks {
     ro.crf = o.crf;
     ro.preset = o.preset;
     ro.every = o.every;
-    // Default: the whole run in about ten seconds of video.
-    interval_ = o.frameInterval > 0.0 ? o.frameInterval : std::max(w.timeStep().dt, (until - w.time()) / (10.0 * o.fps));
-    next_ = w.time();
-    if (!o.video.empty() || !o.framesDir.empty()) recorder_ = std::make_unique<FrameWorker>(ro);
-    if (!o.figuresDir.empty()) {
+    if (schedule_.frames) recorder_ = std::make_unique<FrameWorker>(ro);
+    if (!schedule_.figureTimes.empty()) {
       prepareOutputDir(o.figuresDir, false, "--figures");
-      double release = w.releaseTime();
-      if (std::isfinite(release) && release < until) {
-        figureTimes_ = {release, 0.5 * (release + until)};
-      } else {
-        figureTimes_ = {0.5 * (w.time() + until)};
-      }
       render::RecorderOptions fo = ro;
       fo.view.panel = render::PanelKind::None;  // the paper's figures keep to the grains
       fo.videoPath.clear();
       fo.view.colour = render::ColourScheme::Halves;
-      fo.view.halvesTime = figureTimes_.front();
+      fo.view.halvesTime = schedule_.figureTimes.front();
       fo.framesDir = o.figuresDir + "/.halves";
       fo.every = 1;
       halves_ = std::make_unique<render::Recorder>(fo);
@@ -181,15 +172,15 @@ class RecorderHooks final : public FrameHooks {
 
   void frame(const World& w) override {
     double t = w.time(), half = 0.5 * w.timeStep().dt;
-    if (recorder_ && t + half >= next_) {
+    if (recorder_ && schedule_.frameDue(t, half)) {
       double s = nowSeconds();
       recorder_->add(WorldFrame(w));
       seconds_ += nowSeconds() - s;
-      while (next_ <= t + half) next_ += interval_;
+      schedule_.takeFrame(t, half);
     }
-    if (halves_ && nextFigure_ < figureTimes_.size() && t + half >= figureTimes_[nextFigure_]) {
+    if (halves_ && schedule_.figureDue(t, half)) {
       figure(w);
-      ++nextFigure_;
+      ++schedule_.nextFigure;
     }
   }
 
@@ -261,9 +252,8 @@ class RecorderHooks final : public FrameHooks {
   render::ViewOptions view_;
   std::unique_ptr<FrameWorker> recorder_;
   std::unique_ptr<render::Recorder> halves_;
-  double interval_ = 0.0, next_ = 0.0, seconds_ = 0.0;
-  std::vector<double> figureTimes_;
-  std::size_t nextFigure_ = 0;
+  FrameSchedule schedule_;
+  double seconds_ = 0.0;
   std::vector<std::string> figures_;
 };
 

@@ -2,6 +2,7 @@
 /// What `dem run` needs from the renderer: options, and a sink called after every step.
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -28,6 +29,23 @@ struct FrameOptions {
   int crf = 23;                     ///< x264 constant rate factor (lower: better, bigger)
   std::string panel = "auto";       ///< plot panel: none|auto|histogram|discharge|speed
   int aa = 1;                       ///< supersampling factor: 1, 2 or 4
+};
+
+/// When a run's pictures are due: video and PNG frames every `interval` s of simulated time
+/// from the start (default: the whole run in about ten seconds of video), the Fig. 3/4
+/// figures at the release and half-way from it to the end (or half-way through the run where
+/// nothing is released). The sink draws on it; a run split over processes gathers its grains
+/// to rank 0 on it (makeFrameHooks).
+struct FrameSchedule {
+  FrameSchedule(const FrameOptions& o, const World& w, double until);
+  bool frames = false;              ///< video or PNG frames asked for
+  double interval = 0.0, next = 0.0;
+  std::vector<double> figureTimes;  ///< empty: no figures
+  std::size_t nextFigure = 0;
+  /// Whether a frame (a figure) is due at time t, half a step early; takeFrame() moves past it.
+  bool frameDue(double t, double half) const { return frames && t + half >= next; }
+  void takeFrame(double t, double half) { while (next <= t + half) next += interval; }
+  bool figureDue(double t, double half) const { return nextFigure < figureTimes.size() && t + half >= figureTimes[nextFigure]; }
 };
 
 /// Receives the world after each step and decides itself when a frame is due.

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iterator>
 
@@ -109,6 +110,17 @@ void validateFrameOptions(const FrameOptions& o, const std::string& outDir) {
     checkOutputFile(o.video, "--video");
   parentExists("--frames", o.framesDir);
   parentExists("--figures", o.figuresDir);
+}
+
+FrameSchedule::FrameSchedule(const FrameOptions& o, const World& w, double until) {
+  frames = !o.video.empty() || !o.framesDir.empty();
+  interval = o.frameInterval > 0.0 ? o.frameInterval : std::max(w.timeStep().dt, (until - w.time()) / (10.0 * o.fps));
+  next = w.time();
+  if (!o.figuresDir.empty()) {
+    const double release = w.releaseTime();
+    if (std::isfinite(release) && release < until) figureTimes = {release, 0.5 * (release + until)};
+    else figureTimes = {0.5 * (w.time() + until)};
+  }
 }
 
 }  // namespace dem::app

@@ -3,6 +3,7 @@
 // slab boundaries), the same files, restarts on another process count, and the refusals of
 // what a split world does not do yet. Skipped, with a message, where the build has no MPI.
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -166,8 +167,40 @@ TEST_CASE("mpi: dem run refuses, by name, what a split run does not do yet", "[m
   RunResult measures = mpiDem(2, "run " + std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer.toml --until 0.01 --out " + dir + "/m");
   CHECK(measures.exitCode != 0);
   CHECK(measures.output.find("output.measures") != std::string::npos);
-  RunResult video = mpiDem(2, "run " + scene + " --set output.measures=false --until 0.01 --video " + dir + "/v.mp4 --out " + dir + "/v");
-  CHECK(video.exitCode != 0);
-  CHECK(video.output.find("pictures") != std::string::npos);
+  RunResult paced = mpiDem(2, "run " + scene + " --set output.measures=false --until 0.01 --realtime --out " + dir + "/r");
+  CHECK(paced.exitCode != 0);
+  CHECK(paced.output.find("--realtime") != std::string::npos);
+#endif
+}
+
+TEST_CASE("mpi: pictures of a split run are one process's, byte for byte", "[mpi][render]") {
+#ifndef DEM_MPIEXEC
+  WARN("skipped: this build has no MPI");
+#else
+  // Every frame and figure gathers the grains to rank 0, which draws the world one process
+  // would hold: the PNG frames and the Fig. 3/4 figures are the same files. (The MP4's bytes
+  // are not compared: x264 writes its thread count, which follows the cores a process has.)
+  const std::string scene = std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer_small.toml";
+  const std::string dir = scratchDir("mpi_pictures");
+  const std::string args = " --set output.measures=false --until 0.5 --frame-interval 0.1 --size 320x240";
+  auto pictures = [&](const std::string& name) {
+    return " --frames " + dir + "/" + name + "/frames --figures " + dir + "/" + name + "/figures --video " + dir + "/" + name +
+           "/run.mp4 --out " + dir + "/" + name;
+  };
+  RunResult one = runDem("run " + scene + args + pictures("one"));
+  REQUIRE(one.exitCode == 0);
+  RunResult split = mpiDem(2, "run " + scene + args + pictures("two"));
+  INFO(split.output);
+  REQUIRE(split.exitCode == 0);
+  int files = 0;
+  for (const char* sub : {"/frames/", "/figures/"})
+    for (const auto& e : std::filesystem::directory_iterator(dir + "/one" + sub)) {
+      const std::string name = e.path().filename().string();
+      INFO(sub << name);
+      CHECK(readWholeFileForTest(e.path().string()) == readWholeFileForTest(dir + "/two" + sub + name));
+      ++files;
+    }
+  CHECK(files == 12);  // 6 frames (0 to 0.5 s), Fig. 3 and Fig. 4 at 0.2, 0.35 and 0.5 s
+  CHECK(std::filesystem::file_size(dir + "/two/run.mp4") > 0);
 #endif
 }
