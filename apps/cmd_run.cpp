@@ -131,9 +131,6 @@ void run(const RunOptions& o) {
     world.emplace(World::readCheckpoint(o.restart));
     // Every process read the same file; each keeps its share (the run goes on bit for bit).
     world->distribute(processComm());
-    if (procs > 1 && world->spec().output.measures)
-      throw UsageError(fmt::format("{}: its scene takes the measures (output.measures = true), which are not taken on {} "
-                                   "processes yet (mpirun); restart it on one process", o.restart, procs));
     if (o.dt) throw Error("--dt cannot change on --restart (the run would not continue bit for bit)");
     if (!o.sets.empty()) throw Error(fmt::format("--set {}: fields cannot change on --restart (the checkpoint holds its scene)", o.sets.front()));
     until = o.until ? *o.until : world->spec().simulation.until;
@@ -144,9 +141,6 @@ void run(const RunOptions& o) {
     SceneSpec spec = loadScene(o.scene, fieldOverrides(o.sets));
     applyOverrides(spec, o);
     until = spec.simulation.until;
-    if (procs > 1 && spec.output.measures)
-      throw UsageError(fmt::format("output.measures = true: the measures are not taken on {} processes yet (mpirun); "
-                                   "add --set output.measures=false, or run on one process", procs));
     world.emplace(std::move(spec), processComm());
   }
   World& w = *world;
@@ -194,7 +188,15 @@ void run(const RunOptions& o) {
     throw;
   }
 
-  if (mixing) w.addProbe(*mixing);
+  // Split over processes the probe samples the world gathered to rank 0 when a sample is due
+  // (in the step loop below); the others keep its schedule.
+  if (mixing && !w.distributed()) w.addProbe(*mixing);
+  auto sampleSplit = [&](StepStatus st) {
+    if (!mixing || !w.distributed() || !mixing->due(w)) return;
+    const std::optional<World> whole = w.gathered();
+    if (whole) mixing->afterStep(*whole, st);
+    else mixing->skip(w);
+  };
   // Every process takes the rows' reductions; rank 0 writes them.
   SeriesWriter series(lead ? out + "/series.csv" : "", restarted);
   auto due = [&](double every, double t) { return every > 0.0 ? std::floor(t / every + 1e-9) : -1.0; };
@@ -261,6 +263,7 @@ void run(const RunOptions& o) {
   try {
     timed = stepTimed(w, until, progress, [&](StepStatus st) {
       if (any(st, StepStatus::LargeOverlap)) ++overlapWarnings;
+      sampleSplit(st);
       if (due(os.seriesEvery, w.time()) > lastSeries) checkFinite();
       emit();
       if (frames) {
@@ -299,12 +302,17 @@ void run(const RunOptions& o) {
   const double loopWall = nowSeconds() - t0, simulated = w.time() - time0;
   std::optional<DischargeMeasures> measures;
   if (os.measures) {
+    // Split over processes: from the world gathered to rank 0 (the exits and the state at the end).
+    const std::optional<World> whole = w.distributed() ? w.gathered() : std::nullopt;
+    const World* m = w.distributed() ? (whole ? &*whole : nullptr) : &w;
     if (mixing) {
-      mixing->finish(w);
-      w.removeProbe(*mixing);
+      if (m) mixing->finish(*m);
+      if (!w.distributed()) w.removeProbe(*mixing);
     }
-    measures = measureDischarge(w, os.jamWindow);
-    writeMeasures(out, w, *measures, mixing.get());
+    if (m) {
+      measures = measureDischarge(*m, os.jamWindow);
+      writeMeasures(out, *m, *measures, mixing.get());
+    }
   }
   double wall = nowSeconds() - t0;
   std::uint64_t steps = w.steps() - steps0;

@@ -101,8 +101,12 @@ MixingProbe::MixingProbe(const World& w, double every, double cell, OutputSpec::
 }
 
 void MixingProbe::afterStep(const World& w, StepStatus) {
-  if (w.time() + 0.5 * w.timeStep().dt < next_) return;
+  if (!due(w)) return;
   sample(w);
+  skip(w);
+}
+
+void MixingProbe::skip(const World& w) {
   next_ = start_ + (std::floor((w.time() + 0.5 * w.timeStep().dt - start_) / every_) + 1.0) * every_;
 }
 

@@ -70,6 +70,11 @@ class MixingProbe : public Probe {
   /// and for labels by size in a scene of one size.
   MixingProbe(const World& w, double every, double cell, OutputSpec::MixingLabel by = OutputSpec::MixingLabel::Halves);
   void afterStep(const World& w, StepStatus status) override;
+  /// Whether a sample is due at w's time (the schedule depends on the time alone), and moving
+  /// past it without sampling: what the processes of a split run that do not sample keep
+  /// (rank 0 samples the gathered world).
+  bool due(const World& w) const { return w.time() + 0.5 * w.timeStep().dt >= next_; }
+  void skip(const World& w);
   /// Takes a last sample at the world's current time unless one was just taken.
   void finish(const World& w);
   const MixingGrid& grid() const { return grid_; }

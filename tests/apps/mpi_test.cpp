@@ -2,6 +2,7 @@
 // move at every build, grains that migrate with their friction history, contacts across the
 // slab boundaries), the same files, restarts on another process count, and the refusals of
 // what a split world does not do yet. Skipped, with a message, where the build has no MPI.
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -130,16 +131,15 @@ TEST_CASE("mpi: dem run on 2 and 3 processes writes one process's files, byte fo
 #endif
 }
 
-TEST_CASE("mpi: the energy account of a turning drum and a discharging hopper is one process's", "[mpi][energy]") {
+TEST_CASE("mpi: the energy account of a turning drum is one process's", "[mpi][energy]") {
 #ifndef DEM_MPIEXEC
   WARN("skipped: this build has no MPI");
 #else
   // series.csv byte for byte: the drum's shell work (an exact sum per process) and the springs
-  // across the slab boundaries (half of a pair on each side) while batches arrive; the
-  // hopper's outlet removing grains that several processes held.
+  // across the slab boundaries (half of a pair on each side) while batches arrive. (The
+  // hopper's outlet removing grains is in the measures' case below.)
   struct Case { const char* scene; const char* args; std::vector<int> ranks; };
-  for (const Case& c : {Case{"demos/drum", " --until 0.3", {2, 3}},
-                        Case{"demos/hopper", " --until 1.5 --set output.measures=false", {2}}}) {
+  for (const Case& c : {Case{"demos/drum", " --until 0.3", {2, 3}}}) {
     const std::string scene = std::string(DEM_SOURCE_DIR) + "/assets/scenes/" + c.scene + ".toml";
     const std::string dir = scratchDir("mpi_energy");
     RunResult one = runDem("run " + scene + c.args + " --out " + dir + "/one");
@@ -163,13 +163,36 @@ TEST_CASE("mpi: dem run refuses, by name, what a split run does not do yet", "[m
 #else
   const std::string scene = std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer_small.toml";
   const std::string dir = scratchDir("mpi_refuse");
-  // The dryer asks for the measures (output.measures = true).
-  RunResult measures = mpiDem(2, "run " + std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer.toml --until 0.01 --out " + dir + "/m");
-  CHECK(measures.exitCode != 0);
-  CHECK(measures.output.find("output.measures") != std::string::npos);
   RunResult paced = mpiDem(2, "run " + scene + " --set output.measures=false --until 0.01 --realtime --out " + dir + "/r");
   CHECK(paced.exitCode != 0);
   CHECK(paced.output.find("--realtime") != std::string::npos);
+#endif
+}
+
+TEST_CASE("mpi: the measures of a split run are one process's, byte for byte", "[mpi]") {
+#ifndef DEM_MPIEXEC
+  WARN("skipped: this build has no MPI");
+#else
+  // The hopper to 2 s: half its grains out through the orifice (the outlet removes them from
+  // the processes that held them), the mixing probe sampling the world gathered to rank 0,
+  // the discharge measures from the gathered exits and end state.
+  const std::string scene = std::string(DEM_SOURCE_DIR) + "/assets/scenes/demos/hopper.toml";
+  const std::string dir = scratchDir("mpi_measures");
+  const std::string args = " --until 2 --set output.vtk_every=1 --out ";
+  RunResult one = runDem("run " + scene + args + dir + "/one");
+  REQUIRE(one.exitCode == 0);
+  REQUIRE(one.output.find("measures: ") != std::string::npos);
+  const std::string exits = readWholeFileForTest(dir + "/one/exits.csv");
+  CHECK(std::count(exits.begin(), exits.end(), '\n') > 100);  // grains left (1050 of 2100 when written)
+  RunResult split = mpiDem(2, "run " + scene + args + dir + "/two");
+  INFO(split.output);
+  REQUIRE(split.exitCode == 0);
+  for (const char* file : {"/series.csv", "/measures.json", "/exits.csv", "/residence.csv", "/mixing.csv", "/mixing_rows.csv"}) {
+    INFO(file);
+    const std::string a = readWholeFileForTest(dir + "/one" + file);
+    CHECK(!a.empty());
+    CHECK(a == readWholeFileForTest(dir + "/two" + file));
+  }
 #endif
 }
 
