@@ -72,6 +72,9 @@ class GatheringHooks final : public FrameHooks {
 }  // namespace
 
 const RenderPluginApi& renderPlugin() {
+#ifdef DEM_NO_RENDER
+  throw Error("this dem was built without the renderer (DEM_BUILD_RENDER=OFF): pictures and video need a build with it");
+#endif
   static const RenderPluginApi* api = [] {
     namespace fs = std::filesystem;
     std::error_code ec;
