@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -803,32 +804,21 @@ Diagnostics World::diagnostics() const {
     for (int a = 0; a < 3; ++a) d.wallForce[a] = lastWallForce_[a];
     return d;
   }
-  // Split: the slabs come in key order by rank and the own grains in key order within each,
-  // so rank 0 sums the gathered energies in one process's storage order (the same bits); the
-  // wall force is an exact sum (ExactSum), the same in any grouping.
-  Bytes mine;
-  putBytes(mine, passTotals());
-  putBytes(mine, static_cast<std::uint64_t>(ownEnd_ - ownBegin_));
-  for (std::size_t i = ownBegin_; i < ownEnd_; ++i) {
-    double t, r;
-    energy(i, t, r);
-    putBytes(mine, t);
-    putBytes(mine, r);
-  }
-  Bytes all = comm_->gather(mine);
+  // Split: rank 0 sums the gathered energies in one process's storage order (the same bits);
+  // the wall force is an exact sum (ExactSum), the same in any grouping.
+  const std::optional<PassTotals> gathered = gatherOwn<2>(
+      [&](std::size_t i) {
+        std::array<double, 2> v;
+        energy(i, v[0], v[1]);
+        return v;
+      },
+      [&](const std::array<double, 2>& v) {
+        d.kineticEnergy += v[0];
+        if (p_.hasRotation()) d.kineticEnergy += v[1];
+      });
   Bytes out;
-  if (comm_->rank() == 0) {
-    std::size_t at = 0;
-    PassTotals total;
-    for (int k = 0; k < comm_->size(); ++k) {
-      total.add(takeBytes<PassTotals>(all, at));
-      const auto grains = takeBytes<std::uint64_t>(all, at);
-      for (std::uint64_t g = 0; g < grains; ++g) {
-        d.kineticEnergy += takeBytes<double>(all, at);
-        const double r = takeBytes<double>(all, at);
-        if (p_.hasRotation()) d.kineticEnergy += r;
-      }
-    }
+  if (gathered) {
+    const PassTotals& total = *gathered;
     // A pair across slabs is a slot on each side: halved once, here.
     d.maxOverlap = total.maxOverlap;
     d.contacts = total.pairSlots / 2 + total.wallContacts;
@@ -840,6 +830,30 @@ Diagnostics World::diagnostics() const {
   comm_->broadcast(out);
   std::size_t at = 0;
   return takeBytes<Diagnostics>(out, at);
+}
+
+template <std::size_t K, class PerGrain, class Each>
+std::optional<World::PassTotals> World::gatherOwn(PerGrain&& perGrain, Each&& each) const {
+  const auto [i0, i1] = ownRange();
+  Bytes mine;
+  putBytes(mine, passTotals());
+  putBytes(mine, static_cast<std::uint64_t>(i1 - i0));
+  for (std::size_t i = i0; i < i1; ++i)
+    for (const double v : perGrain(i)) putBytes(mine, v);
+  const Bytes all = comm_->gather(mine);
+  if (comm_->rank() != 0) return std::nullopt;
+  std::size_t at = 0;
+  PassTotals total;
+  for (int k = 0; k < comm_->size(); ++k) {
+    total.add(takeBytes<PassTotals>(all, at));
+    const auto grains = takeBytes<std::uint64_t>(all, at);
+    for (std::uint64_t g = 0; g < grains; ++g) {
+      std::array<double, K> v;
+      for (double& x : v) x = takeBytes<double>(all, at);
+      each(v);
+    }
+  }
+  return total;
 }
 
 World::PassTotals World::passTotals() const {
@@ -929,31 +943,21 @@ EnergyBudget World::energies() const {
     b.removed = removed_.value();
     return b;
   }
-  // Split: the own grains' figures gathered in one process's storage order (as diagnostics()
-  // does), the exact sums added up.
-  Bytes mine;
-  putBytes(mine, passTotals());
-  putBytes(mine, static_cast<std::uint64_t>(i1 - i0));
-  for (std::size_t i = i0; i < i1; ++i) {
-    const auto [kinetic, potential] = grainEnergy(i);
-    putBytes(mine, kinetic);
-    putBytes(mine, potential);
-    putBytes(mine, grainElastic(i));
-  }
-  Bytes all = comm_->gather(mine);
+  // Split: the own grains' figures gathered in one process's storage order, the exact sums
+  // added up.
+  const std::optional<PassTotals> gathered = gatherOwn<3>(
+      [&](std::size_t i) {
+        const auto [kinetic, potential] = grainEnergy(i);
+        return std::array<double, 3>{kinetic, potential, grainElastic(i)};
+      },
+      [&](const std::array<double, 3>& v) {
+        b.kinetic += v[0];
+        b.potential += v[1];
+        b.elastic += v[2];
+      });
   Bytes out;
-  if (comm_->rank() == 0) {
-    std::size_t at = 0;
-    PassTotals total;
-    for (int k = 0; k < comm_->size(); ++k) {
-      total.add(takeBytes<PassTotals>(all, at));
-      const auto grains = takeBytes<std::uint64_t>(all, at);
-      for (std::uint64_t q = 0; q < grains; ++q) {
-        b.kinetic += takeBytes<double>(all, at);
-        b.potential += takeBytes<double>(all, at);
-        b.elastic += takeBytes<double>(all, at);
-      }
-    }
+  if (gathered) {
+    const PassTotals& total = *gathered;
     b.wallWork = dt * total.wallPowerSum.value();
     b.inserted = inserted_.value() + total.placedElastic.value();
     b.removed = total.removed.value();

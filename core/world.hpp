@@ -232,6 +232,12 @@ class World {
     }
   };
   PassTotals passTotals() const;
+  /// Split over processes: every process's PassTotals and, for each own grain, the K values
+  /// perGrain(i) returns, gathered at rank 0 and handed to each(values) in one process's
+  /// storage order (the slabs come in key order by rank, the own grains in key order within
+  /// each). Returns the processes' totals added up at rank 0 (nothing elsewhere). A collective.
+  template <std::size_t K, class PerGrain, class Each>
+  std::optional<PassTotals> gatherOwn(PerGrain&& perGrain, Each&& each) const;
   /// Copies the own grains that are ghosts elsewhere to those processes (after every drift).
   void refreshGhosts();
   /// Applies the outlet, sorts, builds the neighbour list and wall candidates, carries the
