@@ -16,12 +16,9 @@ option(DEM_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
 option(DEM_VALIDATE "Enable O(n) DEM_VALIDATE checks" OFF)
 option(DEM_BUILD_TESTS "Build the test suite" ON)
 # OFF: dem without the renderer (no OSMesa, libpng or FFmpeg needed: a cluster's build for
-# runs and benchmarks); its picture options are refused by name. The suite needs the renderer.
+# runs and benchmarks); its picture options are refused by name, and the suite is the tests
+# of core (those of the renderer and the programs draw).
 option(DEM_BUILD_RENDER "Build the renderer plugin (pictures and video)" ON)
-if(NOT DEM_BUILD_RENDER AND DEM_BUILD_TESTS)
-  message(STATUS "dem: DEM_BUILD_RENDER=OFF builds no test suite (it draws): DEM_BUILD_TESTS is off")
-  set(DEM_BUILD_TESTS OFF)
-endif()
 set(DEM_MPI "auto" CACHE STRING "Domain decomposition over MPI: auto (where OpenMPI is found), on or off")
 set_property(CACHE DEM_MPI PROPERTY STRINGS auto on off)
 

@@ -1,10 +1,18 @@
 find_package(Catch2 2 REQUIRED)
 include(Catch)
-file(GLOB DEM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/apps/*.cpp)
+# Without the renderer (DEM_BUILD_RENDER=OFF) the tests of core alone: those of the renderer
+# and of the programs draw.
+file(GLOB DEM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp)
+if(DEM_BUILD_RENDER)
+  file(GLOB DEM_DRAWING_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/apps/*.cpp)
+  list(APPEND DEM_TEST_SOURCES ${DEM_DRAWING_TEST_SOURCES})
+endif()
 add_executable(dem_tests main.cpp ${DEM_TEST_SOURCES})
-target_link_libraries(dem_tests PRIVATE dem_core dem_render dem_flags Catch2::Catch2 fmt::fmt)
+target_link_libraries(dem_tests PRIVATE dem_core dem_flags Catch2::Catch2 fmt::fmt)
+if(DEM_BUILD_RENDER)
+  target_link_libraries(dem_tests PRIVATE dem_render)
+endif()
 target_include_directories(dem_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(dem_tests PRIVATE
   DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DEM_BINARY_DIR="${PROJECT_BINARY_DIR}"
