@@ -71,7 +71,6 @@ TEST_CASE("energy: an elastic impact's springs hold its energy at the peak, the 
       CHECK(worst < bound * e0);
       CHECK(w.energies().elastic == 0.0);  // apart again
       CHECK(std::abs(w.energies().dissipated()) < 2e-3 * e0);
-      UNSCOPED_INFO("worst " << worst / e0 << " final " << w.energies().dissipated() / e0);
     }
   }
 }
