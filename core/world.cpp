@@ -779,17 +779,7 @@ Eigen::AlignedBox3d World::bounds() const {
 Diagnostics World::diagnostics() const {
   Diagnostics d;
   // Each grain's translational and rotational energy, summed in storage order.
-  auto energy = [&](std::size_t i, double& translation, double& rotation) {
-    double m = 1.0 / static_cast<double>(p_.rec[i].invMass);
-    double v2 = p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i];
-    translation = 0.5 * m * v2;
-    rotation = 0.0;
-    if (p_.hasRotation()) {
-      const SpinRecord& s = p_.spin[i];
-      double wx = static_cast<double>(s.wx), wy = static_cast<double>(s.wy), wz = static_cast<double>(s.wz);
-      rotation = 0.5 * (wx * wx + wy * wy + wz * wz) / static_cast<double>(s.invInertia);
-    }
-  };
+  auto energy = [&](std::size_t i, double& translation, double& rotation) { grainKinetic(i, translation, rotation); };
   if (!distributed()) {
     for (std::size_t i = 0; i < p_.size(); ++i) {
       double t, r;
@@ -869,16 +859,23 @@ World::PassTotals World::passTotals() const {
   return t;
 }
 
-std::pair<double, double> World::grainEnergy(std::size_t i) const {
+void World::grainKinetic(std::size_t i, double& translation, double& rotation) const {
   const double m = 1.0 / static_cast<double>(p_.rec[i].invMass);
-  double e = 0.5 * m * (p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]);
+  translation = 0.5 * m * (p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]);
+  rotation = 0.0;
   if (p_.hasRotation()) {
     const SpinRecord& s = p_.spin[i];
     const double wx = s.wx, wy = s.wy, wz = s.wz;
-    e += 0.5 * (wx * wx + wy * wy + wz * wz) / static_cast<double>(s.invInertia);
+    rotation = 0.5 * (wx * wx + wy * wy + wz * wz) / static_cast<double>(s.invInertia);
   }
+}
+
+std::pair<double, double> World::grainEnergy(std::size_t i) const {
+  double translation, rotation;
+  grainKinetic(i, translation, rotation);
+  const double m = 1.0 / static_cast<double>(p_.rec[i].invMass);
   const Eigen::Vector3d& g = spec_.simulation.gravity;
-  return {e, -m * (g.x() * p_.px(i) + g.y() * p_.py(i) + g.z() * p_.pz(i))};
+  return {translation + rotation, -m * (g.x() * p_.px(i) + g.y() * p_.py(i) + g.z() * p_.pz(i))};
 }
 
 double World::grainElastic(std::size_t i) const {

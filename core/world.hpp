@@ -315,6 +315,8 @@ class World {
   // springs of the grains placed at the start (this process's own grains), the energy of the
   // grains placed (every process places the same: not summed) and of those the outlet removed.
   ExactSum wallPowerSum_, placedElastic_, inserted_, removed_;
+  /// Grain i's translational and rotational kinetic energy, J (rotation 0 without spins).
+  void grainKinetic(std::size_t i, double& translation, double& rotation) const;
   /// Grain i's kinetic (translation + rotation) and potential energy, J.
   std::pair<double, double> grainEnergy(std::size_t i) const;
   static double total(std::pair<double, double> e) { return e.first + e.second; }

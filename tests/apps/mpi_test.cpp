@@ -40,6 +40,16 @@ std::string readWholeFileForTest(const std::string& path) {
   return ss.str();
 }
 
+/// Checks that every file of `files` in folder a is non-empty and has the bytes of b's.
+void sameFiles(const std::string& a, const std::string& b, std::initializer_list<const char*> files) {
+  for (const char* file : files) {
+    INFO(file);
+    const std::string bytes = readWholeFileForTest(a + file);
+    CHECK(!bytes.empty());
+    CHECK(bytes == readWholeFileForTest(b + file));
+  }
+}
+
 std::string field(const std::string& json, const std::string& key) {
   std::smatch m;
   if (std::regex_search(json, m, std::regex("\"" + key + "\": *\"?([^,\"}]*)"))) return m[1];
@@ -138,21 +148,17 @@ TEST_CASE("mpi: the energy account of a turning drum is one process's", "[mpi][e
   // series.csv byte for byte: the drum's shell work (an exact sum per process) and the springs
   // across the slab boundaries (half of a pair on each side) while batches arrive. (The
   // hopper's outlet removing grains is in the measures' case below.)
-  struct Case { const char* scene; const char* args; std::vector<int> ranks; };
-  for (const Case& c : {Case{"demos/drum", " --until 0.3", {2, 3}}}) {
-    const std::string scene = std::string(DEM_SOURCE_DIR) + "/assets/scenes/" + c.scene + ".toml";
-    const std::string dir = scratchDir("mpi_energy");
-    RunResult one = runDem("run " + scene + c.args + " --out " + dir + "/one");
-    REQUIRE(one.exitCode == 0);
-    const std::string series = readWholeFileForTest(dir + "/one/series.csv");
-    REQUIRE(series.find("wall_work_J") != std::string::npos);
-    for (int ranks : c.ranks) {
-      const std::string out = dir + "/split" + std::to_string(ranks);
-      RunResult split = mpiDem(ranks, "run " + scene + c.args + " --out " + out);
-      INFO(c.scene << " on " << ranks << " processes: " << split.output);
-      REQUIRE(split.exitCode == 0);
-      CHECK(readWholeFileForTest(out + "/series.csv") == series);
-    }
+  const std::string scene = std::string(DEM_SOURCE_DIR) + "/assets/scenes/demos/drum.toml";
+  const std::string dir = scratchDir("mpi_energy");
+  RunResult one = runDem("run " + scene + " --until 0.3 --out " + dir + "/one");
+  REQUIRE(one.exitCode == 0);
+  REQUIRE(readWholeFileForTest(dir + "/one/series.csv").find("wall_work_J") != std::string::npos);
+  for (int ranks : {2, 3}) {
+    const std::string out = dir + "/split" + std::to_string(ranks);
+    RunResult split = mpiDem(ranks, "run " + scene + " --until 0.3 --out " + out);
+    INFO("drum on " << ranks << " processes: " << split.output);
+    REQUIRE(split.exitCode == 0);
+    sameFiles(dir + "/one", out, {"/series.csv"});
   }
 #endif
 }
@@ -187,12 +193,7 @@ TEST_CASE("mpi: the measures of a split run are one process's, byte for byte", "
   RunResult split = mpiDem(2, "run " + scene + args + dir + "/two");
   INFO(split.output);
   REQUIRE(split.exitCode == 0);
-  for (const char* file : {"/series.csv", "/measures.json", "/exits.csv", "/residence.csv", "/mixing.csv", "/mixing_rows.csv"}) {
-    INFO(file);
-    const std::string a = readWholeFileForTest(dir + "/one" + file);
-    CHECK(!a.empty());
-    CHECK(a == readWholeFileForTest(dir + "/two" + file));
-  }
+  sameFiles(dir + "/one", dir + "/two", {"/series.csv", "/measures.json", "/exits.csv", "/residence.csv", "/mixing.csv", "/mixing_rows.csv"});
 #endif
 }
 
