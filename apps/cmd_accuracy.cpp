@@ -54,8 +54,8 @@ struct Vary {
 /// stable limit of an undamped linear contact (2 / pi of the contact time); a refused value is a
 /// row anyway. The fp64 kernel runs at the scalar reference's speed (4-5x slower than SIMD), so
 /// flows leave it out of the default set (the dryer's would take about three minutes);
-/// `--vary precision=fp64` asks for it.
-std::vector<Vary> defaultVary(ProbeKind kind) {
+/// `--vary precision=fp64` asks for it. A scene with friction also runs without its history.
+std::vector<Vary> defaultVary(ProbeKind kind, bool friction) {
   std::vector<Vary> v = {{"softening", {"10", "100", "1000"}}, {"dt_safety", {"0.1", "0.2"}},
                          {"skin", {"0.2", "1.6"}},             {"clip", {"cap", "force"}},
                          {"law", {"hertz_mindlin"}},            {"fidelity", {"fast", "interactive"}}};
@@ -63,6 +63,7 @@ std::vector<Vary> defaultVary(ProbeKind kind) {
     v[1].values.insert(v[1].values.begin(), "0.05");
     v.push_back({"precision", {"fp64"}});
   }
+  if (friction) v.push_back({"friction_history", {"none"}});
   return v;
 }
 
@@ -160,11 +161,11 @@ std::string jsonObservables(const RunResult& r, ProbeKind kind) {
     }
     return fmt::format("{{\"grains\": {}, \"discharged\": {}, \"discharge_curve\": [{}], \"residence_count\": {}, "
                        "\"residence_mean\": {}, \"residence_spread\": {}, \"batches\": [{}], \"bed_height\": {}, "
-                       "\"max_overlap\": {}, \"kinetic_energy\": {}}}",
+                       "\"max_overlap\": {}, \"kinetic_energy\": {}, \"fifo\": {}, \"lacey\": {}}}",
                        f.grains, f.discharged.empty() ? 0 : f.discharged.back(), curve, f.residence.all.count,
                        jsonNumber(f.residence.all.count ? f.residence.all.mean : kNaN),
                        jsonNumber(f.residence.all.count ? f.residence.all.stddev : kNaN), batches, jsonNumber(f.bedHeight),
-                       jsonNumber(f.maxOverlap), jsonNumber(f.kineticEnergy));
+                       jsonNumber(f.maxOverlap), jsonNumber(f.kineticEnergy), jsonNumber(f.fifo), jsonNumber(f.lacey));
   }
   const ImpactObservables& m = r.impact;
   return fmt::format("{{\"target\": {}, \"law\": \"{}\", \"impact_speed\": {}, \"rebound_speed\": {}, \"restitution\": {}, "
@@ -227,7 +228,7 @@ std::string header(const ErrorColumn& c) {
   static const std::pair<const char*, const char*> kShort[] = {
       {"residence_mean", "res.mean"}, {"residence_spread", "res.spread"}, {"bed_height", "bed h"},
       {"max_overlap", "max ovl"},     {"kinetic_energy", "KE"},           {"restitution", "e"},
-      {"contact_time", "t_c"},        {"peak_overlap", "peak"}};
+      {"contact_time", "t_c"},        {"peak_overlap", "peak"},           {"mixing", "mix"}};
   std::string h = c.name;
   for (const auto& [name, shortName] : kShort)
     if (c.name == name) h = shortName;
@@ -247,11 +248,12 @@ void printTable(const std::string& scene, ProbeKind kind, double until, int thre
   if (kind == ProbeKind::Flow) {
     const FlowObservables& f = ref.flow;
     std::printf("reference: %zu grains discharged by %.4g s, residence %.4g s (sd %.3g s) over %zu grains, bed height %.4g m "
-                "above y = %g, largest overlap %.3g m, kinetic energy %.4g J\n",
+                "above y = %g, largest overlap %.3g m, kinetic energy %.4g J, FIFO index %.3g, Lacey %.3g\n",
                 f.discharged.empty() ? 0 : f.discharged.back(), until, f.residence.all.mean, f.residence.all.stddev,
-                f.residence.all.count, f.bedHeight, f.datum, f.maxOverlap, f.kineticEnergy);
+                f.residence.all.count, f.bedHeight, f.datum, f.maxOverlap, f.kineticEnergy, f.fifo, f.lacey);
     std::printf("discharge: max over the %.3g s samples of |N(t) - N_ref(t)| / N_ref(end); residence (pooled over batches), "
-                "bed height (95th percentile of y, at the end), largest overlap, kinetic energy (at the end): relative\n",
+                "bed height (95th percentile of y, at the end), largest overlap, kinetic energy (at the end): relative; "
+                "fifo (gamma) and mixing (Lacey at the end): absolute differences\n",
                 f.every);
   } else {
     const ImpactObservables& m = ref.impact;
@@ -263,16 +265,16 @@ void printTable(const std::string& scene, ProbeKind kind, double until, int thre
     std::printf("errors relative to the reference run (e, t_c, peak) and to the closed forms (/closed)\n");
   }
   const std::vector<ErrorColumn> cols = errorColumns(kind);
-  std::printf("\n%-11s %-13s %10s %9s %8s %10s %8s", "knob", "value", "dt s", "steps", "wall s", "p-steps/s", "speed-up");
+  std::printf("\n%-16s %-13s %10s %9s %8s %10s %8s", "knob", "value", "dt s", "steps", "wall s", "p-steps/s", "speed-up");
   for (const ErrorColumn& c : cols) std::printf(" %11s", header(c).c_str());
   std::printf("\n");
   for (const RunResult* r : runs) {
     const std::string value = r->value.empty() ? "-" : r->value;
     if (!r->error.empty() && r->steps == 0) {
-      std::printf("%-11s %-13s refused: %s\n", r->knob.c_str(), value.c_str(), r->error.c_str());
+      std::printf("%-16s %-13s refused: %s\n", r->knob.c_str(), value.c_str(), r->error.c_str());
       continue;
     }
-    std::printf("%-11s %-13s %10.3g %9llu %8.3g %10.3g %7.2fx", r->knob.c_str(), value.c_str(), r->dt,
+    std::printf("%-16s %-13s %10.3g %9llu %8.3g %10.3g %7.2fx", r->knob.c_str(), value.c_str(), r->dt,
                 static_cast<unsigned long long>(r->steps), r->wall, r->pps(), r->speedup);
     if (!r->error.empty()) {
       std::printf("  failed: %s\n", r->error.c_str());
@@ -416,7 +418,11 @@ void accuracy(const AccuracyOptions& o) {
 
   std::vector<Vary> vary;
   for (const std::string& item : o.vary) vary.push_back(parseVary(item));
-  if (vary.empty()) vary = defaultVary(kind);
+  if (vary.empty()) {
+    bool friction = scene.grain.friction > 0.0;
+    for (const Wall& w : scene.walls) friction = friction || w.material.friction > 0.0;
+    vary = defaultVary(kind, friction);
+  }
   // Each value applied to a copy now, so that an unknown knob or a bad value stops the command
   // before the first run.
   struct Variant {
@@ -520,19 +526,20 @@ void addAccuracyCommands(CLI::App& app) {
       "scene as written and errors against the reference.\n"
       "Flows: discharge = max over the sample times of |N(t) - N_ref(t)| / N_ref(end) (grains out by t, from the "
       "exit records); residence time mean and spread (pooled over batches); bed height (95th percentile of the grain "
-      "centres' y, at the end); largest overlap; kinetic energy at the end: relative.\n"
+      "centres' y, at the end); largest overlap; kinetic energy at the end: relative. fifo (the first-in-first-out "
+      "index, gamma) and mixing (Lacey's index at the end): absolute differences.\n"
       "Binary impacts (one grain and plane walls, or two grains, no emitters): restitution, contact time and peak "
       "overlap, relative to the reference run and to the closed forms (linear law; undamped Hertz; damped Hertz: "
       "restitution only).\n"
       "Knobs:" + knobs);
   a->add_option("scene", o->scene, "Scene file (TOML)")->required();
   std::string defaults;
-  for (const Vary& v : defaultVary(ProbeKind::Impact)) {
+  for (const Vary& v : defaultVary(ProbeKind::Impact, true)) {
     defaults += " " + v.knob + "=";
     for (std::size_t k = 0; k < v.values.size(); ++k) defaults += (k ? "," : "") + v.values[k];
   }
   a->add_option("--vary", o->vary, "KNOB=V1,V2,...: run each value (repeatable); default" + defaults +
-                                   " (flows: without dt_safety=0.05 and precision)")
+                                   " (flows: without dt_safety=0.05 and precision; friction_history only where the scene has friction)")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   a->add_option("--until", o->until, "Simulated time of every run, s (default: simulation.until)");

@@ -31,6 +31,7 @@ struct BenchOptions {
   double settle = 0.05;
   double friction = 0.0;
   double rollingFriction = 0.0;
+  std::string frictionHistory = "full";
   std::string kernel = "simd";
   bool json = false;
   std::string expectHash;
@@ -113,8 +114,9 @@ World settledPack(const BenchOptions& o, std::size_t n, double& settleWall) {
                                  processCount()));
   if (!o.cache.empty()) {
     std::filesystem::create_directories(o.cache);
-    file = o.rollingFriction > 0.0 ? fmt::format("{}/pack_n{}_mu{}_mr{}_t{}.ckpt", o.cache, n, o.friction, o.rollingFriction, o.settle)
-                                   : fmt::format("{}/pack_n{}_mu{}_t{}.ckpt", o.cache, n, o.friction, o.settle);
+    file = o.rollingFriction > 0.0 ? fmt::format("{}/pack_n{}_mu{}_mr{}_t{}", o.cache, n, o.friction, o.rollingFriction, o.settle)
+                                   : fmt::format("{}/pack_n{}_mu{}_t{}", o.cache, n, o.friction, o.settle);
+    file += o.frictionHistory == "none" ? "_nohistory.ckpt" : ".ckpt";
     if (std::filesystem::exists(file)) {
       try {
         settleWall = 0;
@@ -129,6 +131,7 @@ World settledPack(const BenchOptions& o, std::size_t n, double& settleWall) {
   po.particles = n;
   po.friction = o.friction;
   po.rollingFriction = o.rollingFriction;
+  po.frictionHistory = o.frictionHistory != "none";
   World w(packingScene(po), processComm());
   w.setThreads(o.threads);
   // Settle: the grains drop from a loose lattice and come to rest under gravity.
@@ -185,10 +188,10 @@ void benchPack(const BenchOptions& o) {
   if (!leadProcess()) return;
   if (o.json) {
     std::printf("{\"bench\": \"pack\", \"particles\": %zu, \"steps\": %d, \"repeat\": %d, \"ranks\": %d, \"imbalance\": %.3f, \"ghosts\": %zu, \"threads\": %d, \"threads_used\": %d, \"kernel\": \"%s\", "
-                "\"arch\": \"%s\", \"friction\": %g, \"rolling_friction\": %g, \"dt\": %g, \"particle_steps_per_s\": %.6g, \"ns_per_contact\": %.4g, "
+                "\"arch\": \"%s\", \"friction\": %g, \"rolling_friction\": %g, \"friction_history\": \"%s\", \"dt\": %g, \"particle_steps_per_s\": %.6g, \"ns_per_contact\": %.4g, "
                 "\"contacts_per_particle\": %.3f, \"bytes_per_particle\": %.1f, \"bytes_by_part\": %s, \"peak_rss_per_particle\": %.1f, \"startup_rss_mb\": %.1f, "
                 "\"rebuilds\": %llu, \"settle_s\": %g, \"settle_wall_s\": %.2f, \"state_hash\": \"%s\"}\n",
-                r.particles, o.steps, o.repeat, r.ranks, r.imbalance, r.ghosts, r.threads, r.threadsUsed, o.kernel.c_str(), archName(), o.friction, o.rollingFriction, r.dt, r.pps,
+                r.particles, o.steps, o.repeat, r.ranks, r.imbalance, r.ghosts, r.threads, r.threadsUsed, o.kernel.c_str(), archName(), o.friction, o.rollingFriction, o.frictionHistory.c_str(), r.dt, r.pps,
                 r.nsPerContact, r.contactsPerParticle, r.bytesPerParticle, partsJson(r.parts, static_cast<double>(r.own)).c_str(),
                 r.rssPerParticle, startupRssBytes() / 1048576.0, static_cast<unsigned long long>(r.rebuilds), o.settle, r.settleWall, r.hash.c_str());
   } else {
@@ -198,8 +201,8 @@ void benchPack(const BenchOptions& o) {
       std::printf(" on each of %d processes (largest share %.3f of the mean; %zu ghosts on rank 0)", r.ranks, r.imbalance,
                   r.ghosts);
     std::printf("\n");
-    std::printf("pack: %zu grains, friction %g, rolling friction %g, %d steps x %d repeats (min), dt %g s\n", r.particles,
-                o.friction, o.rollingFriction, o.steps, o.repeat, r.dt);
+    std::printf("pack: %zu grains, friction %g, rolling friction %g, friction history %s, %d steps x %d repeats (min), "
+                "dt %g s\n", r.particles, o.friction, o.rollingFriction, o.frictionHistory.c_str(), o.steps, o.repeat, r.dt);
     std::printf("  %.4g particle-steps/s, %.3g ns per contact, %.2f contacts per particle, %.0f bytes per particle "
                 "(peak RSS %.0f, of which %.0f MB at start-up)\n",
                 r.pps, r.nsPerContact, r.contactsPerParticle, r.bytesPerParticle, r.rssPerParticle,
@@ -246,6 +249,9 @@ void addCommon(CLI::App* p, const std::shared_ptr<BenchOptions>& o) {
   p->add_option("--friction", o->friction, "Coulomb friction (> 0 runs the history kernel)")->check(CLI::NonNegativeNumber);
   p->add_option("--rolling-friction", o->rollingFriction, "Rolling friction mu_r, grains and walls (> 0 runs the rolling-resistance kernel; needs --friction > 0)")
       ->check(CLI::NonNegativeNumber);
+  p->add_option("--friction-history", o->frictionHistory,
+                "Tangential slip per contact: full (default) or none (a capped viscous stick; needs --friction > 0)")
+      ->check(CLI::IsMember({"full", "none"}));
   p->add_option("--cache", o->cache, "Folder for settled checkpoints, reused when present");
   p->add_option("--kernel", o->kernel, "Force kernel: simd (default), scalar (the reference) or fp64 (the scalar kernel in double)")
       ->check(CLI::IsMember({"simd", "scalar", "fp64"}));

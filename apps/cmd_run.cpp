@@ -402,8 +402,9 @@ void info(const std::string& path, const std::vector<std::string>& sets, bool js
   else
     std::printf("grains       %s, r %.4g .. %.4g m: mass %.4g .. %.4g kg\n", shape.c_str(), rMin, rMax, mMin, mMax);
   const SimulationSpec& sim = spec.simulation;
-  std::printf("contact law  %s between grains; fidelity %s, softening %g, clip %s\n", lawName(w.pairLaw()),
-              fidelityName(sim.fidelity), sim.softening, clipName(sim.clip));
+  std::printf("contact law  %s between grains; fidelity %s, softening %g, clip %s, friction history %s\n",
+              lawName(w.pairLaw()), fidelityName(sim.fidelity), sim.softening, clipName(sim.clip),
+              sim.frictionHistory ? "full" : "none");
   std::printf("contact time %.4g s (shortest family)\n", ts.contactTime);
   std::printf("dt           %.4g s (stable limit %.4g s of %s, %.1f steps per contact)\n", ts.dt, ts.dtStable, ts.stableBy.c_str(),
               ts.contactTime / ts.dt);

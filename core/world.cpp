@@ -225,6 +225,9 @@ void World::setup() {
   if (!rollingBy.empty() && !anyFriction)
     throw Error(fmt::format("{} = {} needs friction: grain.friction and every wall's friction are 0, so grains do not "
                             "turn and there is no rolling to resist", rollingBy, rollingValue));
+  if (!sim.frictionHistory && !anyFriction)
+    throw Error("simulation.friction_history = \"none\" needs friction: grain.friction and every wall's friction are 0, "
+                "so there is no tangential force to keep history for");
   for (std::size_t k = 0; k < spec_.particles.size() && !anyFriction; ++k) {
     const ParticleInit& q = spec_.particles[k];
     if (q.wx != 0.0 || q.wy != 0.0 || q.wz != 0.0)
@@ -259,6 +262,7 @@ void World::setup() {
   if (sim.gravity.norm() > 0.0) effects_ = effects_.with(Effect::Gravity);
   if (anyDamping) effects_ = effects_.with(Effect::NormalDamping);
   if (anyFriction) effects_ = effects_.with(Effect::Friction);
+  if (anyFriction && !sim.frictionHistory) effects_ = effects_.with(Effect::HistoryFree);
   if (!rollingBy.empty()) effects_ = effects_.with(Effect::RollingResistance);
   if (sim.dimension == Dimension::Two) effects_ = effects_.with(Effect::Planar2D);
   if (anyMoving) effects_ = effects_.with(Effect::MovingWalls);
@@ -332,7 +336,7 @@ bool World::applyOutlet() {
     if (y < spec_.outlet.y && !exited_[p_.id[i]]) recordExit(i);
     if (y < spec_.outlet.removeBelow) {
       removeFlags_[i] = 1;
-      removed_.add(total(grainEnergy(i)));
+      removed_.add(leavingEnergy(i));
       any = true;
     }
   }
@@ -394,7 +398,7 @@ void World::rebuild() {
     rebuildDistributed();
     return;
   }
-  bool friction = effects_.has(Effect::Friction);
+  const bool history = keepsHistory(effects_);
   // History is keyed by storage index, not by id: each entry is kept under its grain's index
   // before the outlet and the sort, with the partner's index there (a wall: its wall index);
   // the carry-over maps both through the outlet's survivors and the sort's permutation to
@@ -404,7 +408,7 @@ void World::rebuild() {
   // grain had cost ~300 bytes a grain on top).
   KeptHistory pairKept, wallKept;
   std::size_t nKept = 0;
-  if (friction) {
+  if (history) {
     nKept = std::min(list_.size(), p_.size());
     // In the list's own order (forEachEntry): each particle's entries in k order, as collect
     // needs; past a row's end the offset is 0.
@@ -429,7 +433,7 @@ void World::rebuild() {
   std::vector<ParticleIndex> order;
   std::vector<std::uint32_t> survivors;  // index after the outlet's removal -> before (if any removed)
   const std::size_t before = p_.size();
-  if (applyOutlet() && friction) {
+  if (applyOutlet() && history) {
     survivors.reserve(p_.size());
     for (std::size_t i = 0; i < before; ++i)
       if (!removeFlags_[i]) survivors.push_back(static_cast<std::uint32_t>(i));
@@ -450,7 +454,7 @@ void World::rebuild() {
   const double rounding2 = findWallCandidates(0, n);
   moved_ = std::sqrt(rounding2);
 
-  if (friction) {
+  if (history) {
     std::size_t slots = list_.historySlots(), wslots = wallIndex_.size();
     list_.sx.assign(slots, 0.0f); list_.sy.assign(slots, 0.0f); list_.sz.assign(slots, 0.0f);
     wsx_.assign(wslots, 0.0f); wsy_.assign(wslots, 0.0f); wsz_.assign(wslots, 0.0f);
@@ -670,7 +674,9 @@ StepStatus World::step() {
   const double skin = static_cast<double>(skin_);
   if (needRebuild_ || 2.0 * moved_ > skin || moved_ + maxWallDisp > skin) {
     std::size_t before = grainCount();
+    midStep_ = true;
     rebuild();
+    midStep_ = false;
     status = status | StepStatus::Rebuilt;
     if (grainCount() < before) status = status | StepStatus::ParticlesRemoved;
   } else if (distributed()) {
@@ -878,8 +884,28 @@ std::pair<double, double> World::grainEnergy(std::size_t i) const {
   return {translation + rotation, -m * (g.x() * p_.px(i) + g.y() * p_.py(i) + g.z() * p_.pz(i))};
 }
 
+double World::leavingEnergy(std::size_t i) const {
+  if (!midStep_) return total(grainEnergy(i));
+  const double h = 0.5 * timeStep_.dt, im = static_cast<double>(p_.rec[i].invMass), m = 1.0 / im;
+  const Eigen::Vector3d& g = spec_.simulation.gravity;
+  const bool planar = spec_.simulation.dimension == Dimension::Two;
+  const double vx = p_.vx[i] + h * (static_cast<double>(p_.fx[i]) * im + g.x());
+  const double vy = p_.vy[i] + h * (static_cast<double>(p_.fy[i]) * im + g.y());
+  const double vz = planar ? p_.vz[i] : p_.vz[i] + h * (static_cast<double>(p_.fz[i]) * im + g.z());
+  double e = 0.5 * m * (vx * vx + vy * vy + vz * vz) - m * (g.x() * p_.px(i) + g.y() * p_.py(i) + g.z() * p_.pz(i));
+  if (p_.hasRotation()) {
+    const SpinRecord& s = p_.spin[i];
+    const double ii = static_cast<double>(s.invInertia);
+    const double wx = static_cast<double>(s.wx) + h * static_cast<double>(p_.tx[i]) * ii;
+    const double wy = static_cast<double>(s.wy) + h * static_cast<double>(p_.ty[i]) * ii;
+    const double wz = static_cast<double>(s.wz) + h * static_cast<double>(p_.tz[i]) * ii;
+    e += 0.5 * (wx * wx + wy * wy + wz * wz) / ii;
+  }
+  return e;
+}
+
 double World::grainElastic(std::size_t i) const {
-  const bool friction = effects_.has(Effect::Friction);
+  const bool history = keepsHistory(effects_);
   const double xi = p_.px(i), yi = p_.py(i), zi = p_.pz(i);
   const double ri = p_.rec[i].radius, mi = 1.0 / static_cast<double>(p_.rec[i].invMass);
   double e = 0.0;
@@ -907,8 +933,8 @@ double World::grainElastic(std::size_t i) const {
       const double dx = p_.px(j) - xi, dy = p_.py(j) - yi, dz = p_.pz(j) - zi;
       const double overlap = ri + rj - std::sqrt(dx * dx + dy * dy + dz * dz);
       if (overlap <= 0.0) continue;
-      const float s[3] = {friction ? list_.sx[h] : 0.0f, friction ? list_.sy[h] : 0.0f, friction ? list_.sz[h] : 0.0f};
-      e += 0.5 * spring(pp_, mi * mj / (mi + mj), overlap, ri * rj / (ri + rj), friction ? s : nullptr);
+      const float s[3] = {history ? list_.sx[h] : 0.0f, history ? list_.sy[h] : 0.0f, history ? list_.sz[h] : 0.0f};
+      e += 0.5 * spring(pp_, mi * mj / (mi + mj), overlap, ri * rj / (ri + rj), history ? s : nullptr);
     }
   }
   const auto [s0, s1] = wallSlots(i);
@@ -918,8 +944,8 @@ double World::grainElastic(std::size_t i) const {
     const SurfaceDistance sd = surfaceDistance(w, xi, yi, zi, depthMode(), ri);
     const double overlap = ri - sd.dist;
     if (overlap <= 0.0) continue;
-    const float s[3] = {friction ? wsx_[sl] : 0.0f, friction ? wsy_[sl] : 0.0f, friction ? wsz_[sl] : 0.0f};
-    e += spring(w.coeff, mi, overlap, ri, friction ? s : nullptr);
+    const float s[3] = {history ? wsx_[sl] : 0.0f, history ? wsy_[sl] : 0.0f, history ? wsz_[sl] : 0.0f};
+    e += spring(w.coeff, mi, overlap, ri, history ? s : nullptr);
   }
   return e;
 }

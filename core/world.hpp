@@ -320,6 +320,12 @@ class World {
   /// Grain i's kinetic (translation + rotation) and potential energy, J.
   std::pair<double, double> grainEnergy(std::size_t i) const;
   static double total(std::pair<double, double> e) { return e.first + e.second; }
+  /// The energy grain i takes with it when the outlet removes it at a rebuild, J. A step's
+  /// rebuild falls between its drift and its force pass (midStep_), where v and w are
+  /// half-kicked: the kinetic part uses them kicked on by the last forces (the step's end, as
+  /// the dashpot's predicted u), so that a free grain leaves with the energy it holds there.
+  double leavingEnergy(std::size_t i) const;
+  bool midStep_ = false;  // inside step(), between the drift and the force pass
   /// Grain i's share of its contacts' springs: half of each pair's, all of each wall's, J.
   double grainElastic(std::size_t i) const;
   int threads_ = 1;

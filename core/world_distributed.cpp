@@ -46,14 +46,14 @@ void World::addProbe(Probe& probe) {
 }
 
 void World::rebuildDistributed() {
-  const bool friction = effects_.has(Effect::Friction);
+  const bool history = keepsHistory(effects_);
   const Dimension dim = spec_.simulation.dimension;
   const int me = comm_->rank(), ranks = comm_->size();
   const auto R = static_cast<std::size_t>(ranks);
 
   // History of the own grains, by id (their storage indices change, and so may their process).
   std::vector<IdSlip> pairHist, wallHist;
-  if (friction && !replicated_) {
+  if (history && !replicated_) {
     const std::size_t nb = std::min(list_.size(), p_.size());
     list_.forEachEntry(nb, [&](std::size_t i, std::size_t h, std::ptrdiff_t off) {
       if (off == 0 || i < ownBegin_ || i >= ownEnd_) return;
@@ -96,7 +96,7 @@ void World::rebuildDistributed() {
       if (y < spec_.outlet.removeBelow) {
         removeFlags_[i] = 1;
         any = true;
-        if (i < fresh || me == 0) removed_.add(total(grainEnergy(i)));  // a batch's grain: once
+        if (i < fresh || me == 0) removed_.add(leavingEnergy(i));  // a batch's grain: once
       }
     }
     if (any) {
@@ -272,7 +272,7 @@ void World::rebuildDistributed() {
   // Storage index by id, for the history's partners and the ghost lists.
   std::vector<std::uint32_t> indexOf(p_.nextId(), std::numeric_limits<std::uint32_t>::max());
   for (std::size_t i = 0; i < n; ++i) indexOf[p_.id[i]] = static_cast<std::uint32_t>(i);
-  if (friction) {
+  if (history) {
     const std::size_t slots = list_.historySlots(), wslots = wallIndex_.size();
     list_.sx.assign(slots, 0.0f); list_.sy.assign(slots, 0.0f); list_.sz.assign(slots, 0.0f);
     wsx_.assign(wslots, 0.0f); wsy_.assign(wslots, 0.0f); wsz_.assign(wslots, 0.0f);
@@ -321,7 +321,7 @@ void World::distribute(const Comm* comm) {
   if (!distributed()) return;
   const std::size_t R = static_cast<std::size_t>(comm_->size()), me = static_cast<std::size_t>(comm_->rank());
   const std::size_t n = p_.size();
-  const bool friction = effects_.has(Effect::Friction);
+  const bool history = keepsHistory(effects_);
   auto firstOf = [&](std::size_t r) { return r * n / R; };
   auto rankOf = [&](std::size_t g) {
     std::size_t r = std::min(R - 1, g * R / std::max<std::size_t>(n, 1));
@@ -368,14 +368,14 @@ void World::distribute(const Comm* comm) {
   for (std::size_t i = 0; i < n; ++i)
     if (keep[i]) globalOf[local[i]] = i;
   L.layOut(
-      kept, friction,
+      kept, history,
       [&](std::size_t li) {
         const std::size_t g = globalOf[li];
         return g >= g0 && g < g1 ? list_.neighbors(g) : std::size_t{0};
       },
       [&](std::size_t li, std::size_t k, float* slip) {
         const std::size_t g = globalOf[li];
-        if (friction) {
+        if (history) {
           const std::size_t hg = list_.historySlot(g, k);
           slip[0] = list_.sx[hg]; slip[1] = list_.sy[hg]; slip[2] = list_.sz[hg];
         }
@@ -391,7 +391,7 @@ void World::distribute(const Comm* comm) {
     wallGrain.push_back(local[g]);
     for (std::uint32_t sl = s0; sl < s1; ++sl) {
       wallIndex.push_back(wallIndex_[sl]);
-      if (friction) { wsx.push_back(wsx_[sl]); wsy.push_back(wsy_[sl]); wsz.push_back(wsz_[sl]); }
+      if (history) { wsx.push_back(wsx_[sl]); wsy.push_back(wsy_[sl]); wsz.push_back(wsz_[sl]); }
     }
     wallStart.push_back(static_cast<std::uint32_t>(wallIndex.size()));
   }
@@ -428,7 +428,7 @@ void World::distribute(const Comm* comm) {
 
 std::optional<World> World::gathered() const {
   DEM_ASSERT(distributed());
-  const bool friction = effects_.has(Effect::Friction);
+  const bool history = keepsHistory(effects_);
   // This process's part: the own grains in storage order with their rows (partner ids, slip)
   // and wall candidates, its exits and its last pass's totals.
   Bytes mine;
@@ -441,7 +441,7 @@ std::optional<World> World::gathered() const {
     putBytes(mine, k);
     for (std::uint32_t m = 0; m < k; ++m) {
       putBytes(mine, p_.id[list_.neighbor(i, m)]);
-      if (friction) {
+      if (history) {
         const std::size_t h = list_.historySlot(i, m);
         putBytes(mine, list_.sx[h]); putBytes(mine, list_.sy[h]); putBytes(mine, list_.sz[h]);
       }
@@ -450,7 +450,7 @@ std::optional<World> World::gathered() const {
     putBytes(mine, s1 - s0);
     for (std::uint32_t sl = s0; sl < s1; ++sl) {
       putBytes(mine, wallIndex_[sl]);
-      if (friction) { putBytes(mine, wsx_[sl]); putBytes(mine, wsy_[sl]); putBytes(mine, wsz_[sl]); }
+      if (history) { putBytes(mine, wsx_[sl]); putBytes(mine, wsy_[sl]); putBytes(mine, wsz_[sl]); }
     }
   }
   std::vector<std::uint8_t> exited(p_.nextId(), 0);
@@ -497,14 +497,14 @@ std::optional<World> World::gathered() const {
       row.partners.resize(takeBytes<std::uint32_t>(all, at));
       for (std::uint32_t& j : row.partners) {
         j = takeBytes<std::uint32_t>(all, at);
-        if (friction)
+        if (history)
           for (int a = 0; a < 3; ++a) row.slip.push_back(takeBytes<float>(all, at));
       }
       Row& wr = walls.emplace_back();
       wr.partners.resize(takeBytes<std::uint32_t>(all, at));
       for (std::uint32_t& k : wr.partners) {
         k = takeBytes<std::uint16_t>(all, at);
-        if (friction)
+        if (history)
           for (int a = 0; a < 3; ++a) wr.slip.push_back(takeBytes<float>(all, at));
       }
     }
@@ -540,9 +540,9 @@ std::optional<World> World::gathered() const {
   NeighborList& L = w.list_;
   L.narrowOffsets = list_.narrowOffsets;
   L.layOut(
-      n, friction, [&](std::size_t i) { return rows[i].partners.size(); },
+      n, history, [&](std::size_t i) { return rows[i].partners.size(); },
       [&](std::size_t i, std::size_t m, float* slip) {
-        if (friction)
+        if (history)
           for (int a = 0; a < 3; ++a) slip[a] = rows[i].slip[3 * m + static_cast<std::size_t>(a)];
         return static_cast<std::int64_t>(indexOf[rows[i].partners[m]]) - static_cast<std::int64_t>(i);
       });
@@ -554,7 +554,7 @@ std::optional<World> World::gathered() const {
     w.wallGrain_.push_back(static_cast<std::uint32_t>(i));
     for (std::size_t m = 0; m < walls[i].partners.size(); ++m) {
       w.wallIndex_.push_back(static_cast<std::uint16_t>(walls[i].partners[m]));
-      if (friction) {
+      if (history) {
         w.wsx_.push_back(walls[i].slip[3 * m]); w.wsy_.push_back(walls[i].slip[3 * m + 1]);
         w.wsz_.push_back(walls[i].slip[3 * m + 2]);
       }

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Regenerates docs/accuracy/: `dem accuracy` on the binary impact and on the dryer (2.6 s of
-# flow) with the default knob set, as tables (.txt), rows (.csv), plots (.png) and Markdown
+# Regenerates docs/accuracy/: `dem accuracy` on the binary impact, the dryer (2.6 s of flow) and
+# the hopper demo (a frictional flow, 2.5 s) with the default knob set, as tables (.txt), rows (.csv), plots (.png) and Markdown
 # tables (.md), which it also writes into README.md and docs/ACCURACY.md between their
 # `<!-- accuracy:NAME -->` and `<!-- /accuracy:NAME -->` lines. About eight minutes on the
 # 2-core development machine, nearly all of it the dryer.
@@ -16,6 +16,7 @@ markdown() {  # markdown CSV impact|flow [KNOBS: a regex of the knobs to keep]
   awk -F, -v kind="$2" -v keep="${3:-.}" '
     function pct(x) { if (x == "") return "-"; return sprintf("%.2g %%", 100 * x) }
     function num(x) { return sprintf("%.3g", x) }
+    function pts(x) { if (x == "") return "-"; return sprintf("%.2g", x) }
     NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next }
     $col["knob"] !~ keep { next }
     {
@@ -27,11 +28,11 @@ markdown() {  # markdown CSV impact|flow [KNOBS: a regex of the knobs to keep]
         printf "| %s | %s | %d | %sx | %s | %s | %s |\n", name, num($col["dt"]), $col["steps"], num($col["speedup"]),
                pct($col["closed_restitution"]), pct($col["closed_contact_time"]), pct($col["closed_peak_overlap"])
       } else {
-        if (!header) { print "| run | dt s | wall s | speed-up | discharge | residence mean | residence spread | bed height | largest overlap |"
-                       print "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"; header = 1 }
-        printf "| %s | %s | %s | %sx | %s | %s | %s | %s | %s |\n", name, num($col["dt"]), num($col["wall_s"]), num($col["speedup"]),
+        if (!header) { print "| run | dt s | wall s | speed-up | discharge | residence mean | residence spread | bed height | largest overlap | FIFO index | mixing index |"
+                       print "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"; header = 1 }
+        printf "| %s | %s | %s | %sx | %s | %s | %s | %s | %s | %s | %s |\n", name, num($col["dt"]), num($col["wall_s"]), num($col["speedup"]),
                pct($col["discharge"]), pct($col["residence_mean"]), pct($col["residence_spread"]), pct($col["bed_height"]),
-               pct($col["max_overlap"])
+               pct($col["max_overlap"]), pts($col["fifo"]), pts($col["mixing"])
       }
     }' "$1"
 }
@@ -46,10 +47,12 @@ splice() {  # splice FILE NAME TABLE
   mv "$1.tmp" "$1"
 }
 
-for s in impact dryer; do
+for s in impact dryer hopper; do
   kind=flow
   [[ $s == impact ]] && kind=impact
-  "$dem" accuracy "assets/scenes/$s.toml" --csv "$out/$s.csv" --plot "$out/$s.png" > "$out/$s.txt.tmp"
+  scene=assets/scenes/$s.toml
+  [[ $s == hopper ]] && scene=assets/scenes/demos/hopper.toml
+  "$dem" accuracy "$scene" --csv "$out/$s.csv" --plot "$out/$s.png" > "$out/$s.txt.tmp"
   mv "$out/$s.txt.tmp" "$out/$s.txt"
   markdown "$out/$s.csv" "$kind" > "$out/$s.md"
   splice docs/ACCURACY.md "$s" "$out/$s.md"

@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "core/analysis/discharge.hpp"
+#include "core/analysis/mixing.hpp"
 #include "core/contact/laws.hpp"
 #include "core/error.hpp"
 
@@ -106,7 +108,7 @@ double bedHeight(const World& w, double datum) {
   return y[k] - datum;
 }
 
-FlowProbe::FlowProbe(const SceneSpec& spec, double every) : emitters_(spec.emitters) {
+FlowProbe::FlowProbe(const SceneSpec& spec, double every) : emitters_(spec.emitters), output_(spec.output) {
   if (!(every > 0.0) || !std::isfinite(every)) throw Error(fmt::format("flow probe: sample interval must be > 0 s, got {}", every));
   obs_.every = every;
   obs_.datum = spec.outlet.enabled ? spec.outlet.y : 0.0;
@@ -121,9 +123,23 @@ FlowProbe::FlowProbe(const SceneSpec& spec, double every) : emitters_(spec.emitt
   obs_.times.push_back(until);
 }
 
+FlowProbe::~FlowProbe() = default;
+FlowProbe::FlowProbe(FlowProbe&&) noexcept = default;
+
 void FlowProbe::take(const World& w) { obs_.maxOverlap = std::max(obs_.maxOverlap, w.diagnostics().maxOverlap); }
 
 void FlowProbe::sample(const World& w) {
+  // The mixing probe's grid spans the grains: it starts with the first sample that has some. A
+  // scene whose cells it cannot set up (dem run would refuse its measures) has no mixing index.
+  if (!mixingTried_ && w.grainCount() > 0) {
+    mixingTried_ = true;
+    try {
+      mixing_ = std::make_unique<MixingProbe>(w, output_.mixingEvery, output_.mixingCell, output_.mixingBy);
+    } catch (const Error&) {
+      mixing_.reset();
+    }
+  }
+  if (mixing_) mixing_->afterStep(w, StepStatus::Ok);
   // A sample is due once the time is within half a step of the next sample time.
   if (w.time() + 0.5 * w.timeStep().dt < next_) return;
   take(w);
@@ -139,6 +155,16 @@ FlowObservables FlowProbe::finish(const World& w) {
   obs_.discharged = dischargeCurve(w.exits(), obs_.times);
   obs_.residence = residenceTimes(w.exits(), emitters_);
   obs_.grains = w.particles().size();
+  std::vector<double> fills, exits;
+  for (const ExitRecord& e : w.exits()) {
+    const double f = fillTime(emitters_, e.tag);
+    if (!std::isnan(f)) { fills.push_back(f); exits.push_back(e.time); }
+  }
+  obs_.fifo = fifoIndex(fills, exits).gamma;
+  if (mixing_) {
+    mixing_->finish(w);
+    if (mixing_->labelled() && !mixing_->samples().empty()) obs_.lacey = mixing_->samples().back().all.index;
+  }
   return obs_;
 }
 
@@ -325,6 +351,8 @@ std::vector<ObservableError> flowErrors(const FlowObservables& v, const FlowObse
       {"bed_height", relativeError(v.bedHeight, ref.bedHeight)},
       {"max_overlap", relativeError(v.maxOverlap, ref.maxOverlap)},
       {"kinetic_energy", relativeError(v.kineticEnergy, ref.kineticEnergy)},
+      {"fifo", std::abs(v.fifo - ref.fifo)},
+      {"mixing", std::abs(v.lacey - ref.lacey)},
   };
 }
 

@@ -1,13 +1,14 @@
 #pragma once
 /// What `dem accuracy` measures of a run and compares between runs. A flow's observables (the
 /// discharge curve, residence times per batch, bed height, largest overlap, final kinetic
-/// energy) come from a FlowProbe; a binary impact's (restitution, contact time, peak overlap,
+/// energy, the first-in-first-out and mixing indices) come from a FlowProbe; a binary impact's (restitution, contact time, peak overlap,
 /// and their closed forms) from an ImpactProbe. Both are Probes: registered with
 /// World::addProbe, the world feeds them after each step; a probe only reads the World, and
 /// nothing here prints.
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -67,16 +68,27 @@ struct FlowObservables {
   double maxOverlap = 0.0;              ///< m, largest diagnostics().maxOverlap at the samples
   double kineticEnergy = 0.0;           ///< J, at the end
   std::size_t grains = 0;               ///< grains in the world at the end
+  /// First-in-first-out: Goodman and Kruskal's gamma of fill against exit order (FifoIndex,
+  /// core/analysis/discharge.hpp); NaN with fewer than two batches among the exits.
+  double fifo = kNaN;
+  /// Lacey's mixing index at the end (MixingProbe with the scene's output.mixing_* settings);
+  /// NaN where it was not measured (the release not reached, too few grains in the cells).
+  double lacey = kNaN;
 };
+
+class MixingProbe;
 
 /// Samples a flow every `every` seconds of simulated time. The discharge curve is counted from
 /// World::exits() at the end on the nominal sample times, so it does not depend on where the
-/// steps fall; exit times are those World records (at list rebuilds).
+/// steps fall; exit times are those World records (to the step). Lacey's index is sampled by a
+/// MixingProbe of its own, at the scene's output.mixing_every.
 class FlowProbe : public Probe {
  public:
   /// every: sample interval, s (> 0; throws dem::Error otherwise). Bed heights are measured
   /// above the scene's outlet plane when it has one, else above y = 0.
   FlowProbe(const SceneSpec& spec, double every);
+  ~FlowProbe() override;
+  FlowProbe(FlowProbe&&) noexcept;
   /// Call once before the first step and after every step: takes a sample (bed height, largest
   /// overlap) whenever the world's time has reached the next sample time.
   void sample(const World& w);
@@ -89,6 +101,9 @@ class FlowProbe : public Probe {
   void take(const World& w);
 
   std::vector<EmitterSpec> emitters_;
+  OutputSpec output_;
+  std::unique_ptr<MixingProbe> mixing_;  // from the first sample with grains
+  bool mixingTried_ = false;
   FlowObservables obs_;
   double next_ = 0.0;  // s, the next sample time
 };
@@ -159,7 +174,9 @@ double relativeError(double v, double r);
 /// - residence_mean, residence_spread: the pooled mean and standard deviation of the residence
 ///   time (over all batches), relative;
 /// - bed_height (at the end), max_overlap (largest at the samples), kinetic_energy (at the
-///   end): relative.
+///   end): relative;
+/// - fifo, mixing: the difference of the FIFO index (gamma, -1 .. 1) and of Lacey's index at the
+///   end (0 .. about 1), absolute (both are already fractions; NaN where either is unmeasured).
 std::vector<ObservableError> flowErrors(const FlowObservables& v, const FlowObservables& ref);
 /// An impact's errors against the reference run: restitution, contact_time, peak_overlap, relative.
 std::vector<ObservableError> impactErrors(const ImpactObservables& v, const ImpactObservables& ref);

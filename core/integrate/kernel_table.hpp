@@ -30,8 +30,9 @@ namespace dem::detail {
 template <class Law, std::uint32_t Bits, KernelKind K>
 constexpr KernelEntry entry() {
   constexpr EffectSet e{Bits};
-  // The drift does not read the rolling bit: its variants share the drift without it.
-  constexpr EffectSet d{Bits & ~static_cast<std::uint32_t>(Effect::RollingResistance)};
+  // The drift reads neither the rolling nor the history bit: its variants share one drift.
+  constexpr EffectSet d{Bits & ~(static_cast<std::uint32_t>(Effect::RollingResistance) |
+                                 static_cast<std::uint32_t>(Effect::HistoryFree))};
   if constexpr (K == KernelKind::Simd) return {&kickDrift<d>, &computeForcesSimd<Law, e>};
   else if constexpr (K == KernelKind::ScalarFp64) return {&kickDrift<d>, &computeForces<Law, e, double>};
   else return {&kickDrift<d>, &computeForces<Law, e, float>};

@@ -267,6 +267,15 @@ inline void pairScalars(T d2, T a, T& d, T& inv, T& mEff) {
   mEff = q * d2;
 }
 
+/// The fraction of the contact point's tangential velocity that history-free friction's stick
+/// would remove in one step (docs/MODEL.md, History-free friction), and its force per unit
+/// velocity over m_eff / dt. The contact point of two solid spheres (or a sphere on a wall)
+/// answers a tangential impulse with 1 / m_t = 3.5 / m_eff (translation and both spins), so
+/// the rate is the fraction over 3.5; a quarter keeps grains with up to 8 touching neighbours
+/// stable, as kRollingStop, and never reverses a lone contact's sliding.
+inline constexpr float kStickFraction = 0.25f;
+inline constexpr float kStickRate = kStickFraction / 3.5f;
+
 /// Force of one contact on particle i under Law (Eqs. 3-5 for the linear laws). n points from
 /// the partner to i; (vx, vy, vz) is v_i - v_partner at the centres; (qx, qy, qz) = r_i w_i +
 /// r_j w_j for the rotational part; rStar the reduced radius (read only by laws whose
@@ -295,33 +304,45 @@ inline T contactForce(const ContactCoefficients& k, T dt, T mEff, T overlap, T r
   add(fy, fn * ny);
   add(fz, fn * nz);
   if constexpr (E.has(Effect::Friction)) {
-    const T ks = Law::template tangentialStiffness<T>(k, pr);
     // Contact-point velocity: v_i - v_j + (w_i r_i + w_j r_j) x (-n). Its normal part is vn:
     // (q x n) . n = 0, so the tangential part is c - vn n (five operations fewer than c . n).
     T cx = vx - (qy * nz - qz * ny);
     T cy = vy - (qz * nx - qx * nz);
     T cz = vz - (qx * ny - qy * nx);
     T utx = cx - vn * nx, uty = cy - vn * ny, utz = cz - vn * nz;
-    // Rotate the stored slip into the current tangent plane, then accumulate.
-    T sn = sx * nx + sy * ny + sz * nz;
-    sx = sx - sn * nx + utx * dt;
-    sy = sy - sn * ny + uty * dt;
-    sz = sz - sn * nz + utz * dt;
-    T fsx = -ks * sx, fsy = -ks * sy, fsz = -ks * sz;
-    T fs2 = fsx * fsx + fsy * fsy + fsz * fsz;
     // NormalClip::Cap and Force: the cap sees the pushing part only.
     T cap = k.clipCap ? mu * abs(maxWide(fn, zero)) : mu * abs(fn);
+    constexpr bool kHistory = keepsHistory(E);
+    T fsx, fsy, fsz;
+    [[maybe_unused]] T ks = zero;
+    if constexpr (kHistory) {
+      ks = Law::template tangentialStiffness<T>(k, pr);
+      // Rotate the stored slip into the current tangent plane, then accumulate.
+      T sn = sx * nx + sy * ny + sz * nz;
+      sx = sx - sn * nx + utx * dt;
+      sy = sy - sn * ny + uty * dt;
+      sz = sz - sn * nz + utz * dt;
+      fsx = -ks * sx; fsy = -ks * sy; fsz = -ks * sz;
+    } else {
+      // No slip kept: a viscous stick that would remove kStickFraction of the contact point's
+      // tangential velocity in a step, capped by Coulomb (docs/MODEL.md, History-free friction).
+      const T eta = mEff * (T(kStickRate) / dt);
+      fsx = zero - eta * utx; fsy = zero - eta * uty; fsz = zero - eta * utz;
+    }
+    T fs2 = fsx * fsx + fsy * fsy + fsz * fsz;
     if constexpr (std::is_floating_point_v<T>) {
       if (fs2 > cap * cap) {
         // Coulomb cap of Eq. 4; the slip is shortened to match (sliding). The slip matching a
         // capped force is -F/ks, as a product: three divisions per sliding row were ~10 % of
         // the friction kernel (perf annotate); for the linear laws 1/ks is a per-call constant.
-        const T invKs = Law::template inverseTangential<T>(k, ks);
         T scale = cap / sqrt(fs2);
         fsx *= scale; fsy *= scale; fsz *= scale;
-        // 0 - x, not -x: a cap of zero (a clipped F_n) gives +0 in both kernels, not a zero whose
-        // sign depends on how each rounded the slip before it was capped.
-        sx = zero - fsx * invKs; sy = zero - fsy * invKs; sz = zero - fsz * invKs;
+        if constexpr (kHistory) {
+          const T invKs = Law::template inverseTangential<T>(k, ks);
+          // 0 - x, not -x: a cap of zero (a clipped F_n) gives +0 in both kernels, not a zero
+          // whose sign depends on how each rounded the slip before it was capped.
+          sx = zero - fsx * invKs; sy = zero - fsy * invKs; sz = zero - fsz * invKs;
+        }
       }
     } else {
       // Only touching lanes: an off lane's numbers are meaningless and would take the branch.
@@ -329,14 +350,16 @@ inline T contactForce(const ContactCoefficients& k, T dt, T mEff, T overlap, T r
       if (anyLane(capped)) {
         // The same per lane; lanes not capped keep their values (not x * 1: the slip's
         // -(-ks s) / ks would not round-trip).
-        const T invKs = Law::template inverseTangential<T>(k, ks);
         T scale = cap / sqrt(fs2);
         fsx = selectLanes(capped, fsx * scale, fsx);
         fsy = selectLanes(capped, fsy * scale, fsy);
         fsz = selectLanes(capped, fsz * scale, fsz);
-        sx = selectLanes(capped, zero - fsx * invKs, sx);
-        sy = selectLanes(capped, zero - fsy * invKs, sy);
-        sz = selectLanes(capped, zero - fsz * invKs, sz);
+        if constexpr (kHistory) {
+          const T invKs = Law::template inverseTangential<T>(k, ks);
+          sx = selectLanes(capped, zero - fsx * invKs, sx);
+          sy = selectLanes(capped, zero - fsy * invKs, sy);
+          sz = selectLanes(capped, zero - fsz * invKs, sz);
+        }
       }
     }
     T visc = Law::template tangentialDamping<T>(k, pr, mEff);
@@ -423,7 +446,7 @@ inline void addWalls(StepContext& c, std::size_t g, float dt, ForceTotals& acc) 
     SurfaceDistance sd = w.active ? surfaceDistance(w, xi, yi, zi, depth, static_cast<double>(ri)) : SurfaceDistance{1e30, 0, 1, 0};
     R overlap = ri - static_cast<R>(sd.dist);
     if (overlap <= R(0.0f)) {
-      if constexpr (E.has(Effect::Friction)) { c.wsx[s] = 0; c.wsy[s] = 0; c.wsz[s] = 0; }
+      if constexpr (keepsHistory(E)) { c.wsx[s] = 0; c.wsy[s] = 0; c.wsz[s] = 0; }
       continue;
     }
     R nx = static_cast<R>(sd.nx), ny = static_cast<R>(sd.ny), nz = static_cast<R>(sd.nz);
@@ -431,8 +454,8 @@ inline void addWalls(StepContext& c, std::size_t g, float dt, ForceTotals& acc) 
     R qx = 0, qy = 0, qz = 0, sx = 0, sy = 0, sz = 0;
     if constexpr (E.has(Effect::Friction)) {
       qx = ri * wxi; qy = ri * wyi; qz = ri * wzi;
-      sx = R(c.wsx[s]); sy = R(c.wsy[s]); sz = R(c.wsz[s]);
     }
+    if constexpr (keepsHistory(E)) { sx = R(c.wsx[s]); sy = R(c.wsy[s]); sz = R(c.wsz[s]); }
     R bx = fx, by = fy, bz = fz;
     // The wall's surface velocity under the grain: its translation, plus omega x (x - pivot now)
     // at the surface point x = c - dist n for a turning wall (in double, as the geometry).
@@ -459,7 +482,7 @@ inline void addWalls(StepContext& c, std::size_t g, float dt, ForceTotals& acc) 
       if (w.rotating) { rwx -= static_cast<R>(w.omega[0]); rwy -= static_cast<R>(w.omega[1]); rwz -= static_cast<R>(w.omega[2]); }
       rollingTorque<E, R>(w.coeff, fn, R(dt), ri, R(1.0f), R(1.0f), R(p.spin[i].invInertia), rwx, rwy, rwz, tx, ty, tz);
     }
-    if constexpr (E.has(Effect::Friction)) { c.wsx[s] = static_cast<float>(sx); c.wsy[s] = static_cast<float>(sy); c.wsz[s] = static_cast<float>(sz); }
+    if constexpr (keepsHistory(E)) { c.wsx[s] = static_cast<float>(sx); c.wsy[s] = static_cast<float>(sy); c.wsz[s] = static_cast<float>(sz); }
     acc.wallForce[0].add(static_cast<double>(fx - bx));
     acc.wallForce[1].add(static_cast<double>(fy - by));
     acc.wallForce[2].add(static_cast<double>(fz - bz));
@@ -558,7 +581,7 @@ ForceTotals computeForcesOver(StepContext& c, const Off* off) {
         R rs = ri + rj;
         R d2 = dx * dx + dy * dy + dz * dz;
         if (!(d2 > R(0.0f) && d2 < rs * rs)) {  // d2 = 0: the padding's self-pairs (never a real pair)
-          if constexpr (E.has(Effect::Friction)) { L.sx[hs] = 0; L.sy[hs] = 0; L.sz[hs] = 0; }
+          if constexpr (keepsHistory(E)) { L.sx[hs] = 0; L.sy[hs] = 0; L.sz[hs] = 0; }
           continue;
         }
         R d, inv, mEff;
@@ -571,8 +594,8 @@ ForceTotals computeForcesOver(StepContext& c, const Off* off) {
         if constexpr (E.has(Effect::Friction)) {
           const SpinRecord& w = spin[j];
           qx = rwxi + rj * R(w.wx); qy = rwyi + rj * R(w.wy); qz = rwzi + rj * R(w.wz);
-          sx = R(L.sx[hs]); sy = R(L.sy[hs]); sz = R(L.sz[hs]);
         }
+        if constexpr (keepsHistory(E)) { sx = R(L.sx[hs]); sy = R(L.sy[hs]); sz = R(L.sz[hs]); }
         [[maybe_unused]] const R fn = contactForce<Law, E, R>(c.pp, R(dt), mEff, overlap, rStar, nx, ny, nz, R(me.ux) - R(o.ux),
                                              R(me.uy) - R(o.uy), R(me.uz) - R(o.uz), qx, qy, qz, sx, sy, sz, fx, fy, fz,
                                              tx, ty, tz);
@@ -582,7 +605,7 @@ ForceTotals computeForcesOver(StepContext& c, const Off* off) {
           rollingTorque<E, R>(c.pp, fn, R(dt), ri, rj, rs, R(wi.invInertia) + R(wj.invInertia),
                               R(wi.wx) - R(wj.wx), R(wi.wy) - R(wj.wy), R(wi.wz) - R(wj.wz), tx, ty, tz);
         }
-        if constexpr (E.has(Effect::Friction)) {
+        if constexpr (keepsHistory(E)) {
           L.sx[hs] = static_cast<float>(sx); L.sy[hs] = static_cast<float>(sy); L.sz[hs] = static_cast<float>(sz);
         }
         acc.maxOverlap = std::max(acc.maxOverlap, static_cast<double>(overlap));
@@ -615,6 +638,7 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
   constexpr std::size_t kL = kLanes;
   constexpr bool kFriction = E.has(Effect::Friction);
   constexpr bool kRolling = E.has(Effect::RollingResistance);
+  constexpr bool kHistory = keepsHistory(E);
   Particles& p = *c.p;
   NeighborList& L = *c.list;
   const std::size_t n = p.size();
@@ -681,7 +705,7 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
           auto on = andLanes(d2 > zero, d2 < rs * rs);  // d2 = 0: the padding's self-pairs
           if (!anyLane(on)) {
             // No lane touches: skip the row (most rows near the end of a block are padding).
-            if constexpr (kFriction) { storeLanes(hsx + e, zero); storeLanes(hsy + e, zero); storeLanes(hsz + e, zero); }
+            if constexpr (kHistory) { storeLanes(hsx + e, zero); storeLanes(hsy + e, zero); storeLanes(hsz + e, zero); }
             continue;
           }
           W d, inv, mEff;
@@ -696,14 +720,14 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
             if constexpr (kRolling) loadSpin<W>(spinBase, row, wxj, wyj, wzj, iij);
             else loadSpin<W>(spinBase, row, wxj, wyj, wzj);
             qx = rwxi + rj * wxj; qy = rwyi + rj * wyj; qz = rwzi + rj * wzj;
-            sx = loadLanes<W>(hsx + e); sy = loadLanes<W>(hsy + e); sz = loadLanes<W>(hsz + e);
           }
+          if constexpr (kHistory) { sx = loadLanes<W>(hsx + e); sy = loadLanes<W>(hsy + e); sz = loadLanes<W>(hsz + e); }
           [[maybe_unused]] const W fn = contactForce<Law, E, W>(pp, dt, mEff, overlap, rStar, nx, ny, nz, vxi - uxj, vyi - uyj,
                                                vzi - uzj, qx, qy, qz, sx, sy, sz, fx, fy, fz, tx, ty, tz, on);
           if constexpr (kRolling)
             rollingTorque<E, W>(pp, fn, dt, ri, rj, rs, iii + iij, wxi - wxj, wyi - wyj, wzi - wzj, tx, ty,
                                 tz, on);
-          if constexpr (kFriction) {
+          if constexpr (kHistory) {
             storeLanes(hsx + e, selectLanes(on, sx, zero));
             storeLanes(hsy + e, selectLanes(on, sy, zero));
             storeLanes(hsz + e, selectLanes(on, sz, zero));

@@ -219,7 +219,7 @@ World World::readCheckpoint(const std::string& path) {
   const std::size_t slots = w.list_.historySlots(), wslots = w.wallIndex_.size();
   const bool historyFits = w.list_.sx.size() == slots && w.list_.sy.size() == slots && w.list_.sz.size() == slots &&
                            w.wsx_.size() == wslots && w.wsy_.size() == wslots && w.wsz_.size() == wslots;
-  if (w.effects_.has(Effect::Friction) && !historyFits)
+  if (keepsHistory(w.effects_) && !historyFits)
     throw Error(fmt::format("{}: checkpoint history does not match the rebuilt neighbour list", path));
   r.pod(w.lastMaxOverlap_); r.pod(w.lastContacts_); r.pod(w.lastWallContacts_); r.pod(w.lastWallForce_);
   r.pod(w.wallPowerSum_.fixed); r.pod(w.placedElastic_.fixed); r.pod(w.inserted_.fixed); r.pod(w.removed_.fixed);

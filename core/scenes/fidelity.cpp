@@ -42,6 +42,7 @@ const std::vector<KnobInfo>& accuracyKnobs() {
       {"skin", "Verlet skin in grain radii (the list's reach beyond contact)"},
       {"clip", "normal force at the end of a damped contact: none, cap or force"},
       {"precision", "kernel arithmetic: fp32 (SIMD) or fp64 (the scalar kernel in double)"},
+      {"friction_history", "tangential slip per contact: full (Eq. 4's spring) or none (a capped viscous stick)"},
       {"fidelity", "a preset: reference, paper, fast or interactive"},
   };
   return kKnobs;
@@ -78,6 +79,8 @@ void applyKnob(SceneSpec& s, std::string_view name, std::string_view value) {
 
   } else if (name == "precision") {
     sim.fp64 = parsePrecision(value, name);
+  } else if (name == "friction_history") {
+    sim.frictionHistory = parseFrictionHistory(value, name);
   } else if (name == "fidelity") {
     applyFidelity(s, parseFidelity(value, name));
   } else {
@@ -149,6 +152,12 @@ NormalClip parseClip(std::string_view n, std::string_view field) {
   for (NormalClip c : {NormalClip::None, NormalClip::Cap, NormalClip::Force})
     if (n == clipName(c)) return c;
   throw Error(fmt::format("{} must be none, cap or force, got '{}'", field, n));
+}
+
+bool parseFrictionHistory(std::string_view n, std::string_view field) {
+  if (n == "full") return true;
+  if (n == "none") return false;
+  throw Error(fmt::format("{} must be full or none, got '{}'", field, n));
 }
 
 bool parsePrecision(std::string_view n, std::string_view field) {

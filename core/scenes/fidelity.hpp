@@ -42,6 +42,8 @@ NormalClip parseClip(std::string_view n, std::string_view field);
 
 /// "fp32" (false) or "fp64" (true); throws naming `field` and the value.
 bool parsePrecision(std::string_view n, std::string_view field);
+/// "full" (true: each contact keeps its slip) or "none" (false); else an Error naming `field`.
+bool parseFrictionHistory(std::string_view n, std::string_view field);
 
 
 }  // namespace dem

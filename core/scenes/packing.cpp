@@ -36,7 +36,7 @@ name = "packing"
 dimension = {dim}
 dt = {dt}
 until = 0.1
-[grain]
+{history}[grain]
 density = 1000.0
 kn = 5.5e5
 ks = 5.5e5
@@ -76,6 +76,7 @@ jitter = 0.0
                      // Written only when set: the text of the packings without it stays as it was.
                      fmt::arg("rolling", o.rollingFriction > 0.0 ? fmt::format("rolling_friction = {}\n", o.rollingFriction)
                                                                  : std::string()),
+                     fmt::arg("history", o.frictionHistory ? std::string() : "friction_history = \"none\"\n"),
                      fmt::arg("dt", o.dt), fmt::arg("e", o.restitution), fmt::arg("w", width), fmt::arg("h", height),
                      fmt::arg("depth", depth), fmt::arg("r", 0.5 * d),
                      fmt::arg("zwalls", three ? fmt::format(R"([[wall]]

@@ -42,6 +42,9 @@ struct SimulationSpec {
   /// explicit dt grows with the contact time (same steps per contact). 1: as written.
   double softening = 1.0;
   NormalClip clip = NormalClip::None;  ///< what the normal force may do at the end of a contact
+  /// Friction keeps each contact's tangential slip (Eq. 4's spring, "full") or keeps none
+  /// ("none": a viscous stick capped by Coulomb, docs/MODEL.md, History-free friction).
+  bool frictionHistory = true;
   /// m/s: the impact speed at which the Hertz law's contact time and stable step are quoted
   /// (its stiffness grows with the speed).
   double impactSpeed = 1.0;

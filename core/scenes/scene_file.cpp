@@ -661,7 +661,7 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
 
   Fields sim = top.sub("simulation");
   sim.only({"dimension", "dt", "dt_safety", "until", "gravity", "skin", "threads", "softening", "clip", "impact_speed",
-            "fidelity", "precision", "seed", "thickness"});
+            "fidelity", "precision", "seed", "thickness", "friction_history"});
   int dim = sim.integer("dimension", 3);
   if (dim != 2 && dim != 3) sim.fail("dimension", fmt::format("must be 2 or 3, got {}", dim));
   s.simulation.dimension = dim == 2 ? Dimension::Two : Dimension::Three;
@@ -681,6 +681,8 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
   if (sim.has("clip")) s.simulation.clip = parseClip(sim.string("clip", ""), sim.name("clip"));
   s.simulation.impactSpeed = sim.positive("impact_speed", s.simulation.impactSpeed);
   if (sim.has("precision")) s.simulation.fp64 = parsePrecision(sim.string("precision", ""), sim.name("precision"));
+  if (sim.has("friction_history"))
+    s.simulation.frictionHistory = parseFrictionHistory(sim.string("friction_history", ""), sim.name("friction_history"));
   if (s.simulation.threads < 0) sim.fail("threads", fmt::format("must be >= 0, got {}", s.simulation.threads));
   s.simulation.seed = sim.natural("seed", 0);
 

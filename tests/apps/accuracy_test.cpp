@@ -138,6 +138,7 @@ TEST_CASE("dem accuracy on the small dryer: discharge and residence errors, soft
   // Softening 1 is the scene as written: the same steps and the same errors.
   CHECK(numberAfter(one, "\"steps\": ") == numberAfter(base, "\"steps\": "));
   CHECK(numberAfter(one, "\"discharge\": ", one.find("\"errors\"")) == numberAfter(base, "\"discharge\": ", base.find("\"errors\"")));
+  CHECK(numberAfter(one, "\"fifo\": ", one.find("\"errors\"")) == numberAfter(base, "\"fifo\": ", base.find("\"errors\"")));
   // The reference discharged grains by 0.3 s, so the flow's errors are all formed.
   const std::string ref = runLine(r.output, "reference", "");
   REQUIRE(!ref.empty());
@@ -173,8 +174,15 @@ TEST_CASE("dem accuracy on the small dryer: discharge and residence errors, soft
   CHECK(residenceMean <= 0.3);
   CHECK(residenceSpread >= 0.0);
   CHECK(residenceSpread < residenceMean);
+  // Both batches left by 0.3 s, mostly in order (gamma near 1, never below -1), and the halves
+  // fixed at the release (0.2 s) have begun to mix (Lacey between segregated 0 and random 1).
+  const double fifo = numberAfter(ref, "\"fifo\": "), lacey = numberAfter(ref, "\"lacey\": ");
+  CHECK(fifo > 0.3);
+  CHECK(fifo <= 1.0);
+  CHECK(lacey > 0.0);
+  CHECK(lacey < 1.0);
   for (const char* key : {"\"discharge\": ", "\"residence_mean\": ", "\"residence_spread\": ", "\"bed_height\": ",
-                          "\"max_overlap\": ", "\"kinetic_energy\": "}) {
+                          "\"max_overlap\": ", "\"kinetic_energy\": ", "\"fifo\": ", "\"mixing\": "}) {
     INFO(key);
     CHECK(std::isfinite(numberAfter(ten, key, ten.find("\"errors\""))));
     CHECK(numberAfter(ten, key, ten.find("\"errors\"")) >= 0.0);

@@ -210,7 +210,7 @@ TEST_CASE("the --video path picks the container from the path and refuses other 
   CHECK_FALSE(fs::exists(dir + "/out"));
 }
 
-TEST_CASE("dem run --video - streams MPEG-TS on stdout and nothing else; its lines go to stderr", "[cli][video]") {
+TEST_CASE("dem run --video - streams MPEG-TS on stdout and nothing else, its lines go to stderr", "[cli][video]") {
   const std::string dir = dem::test::scratchDir("live-stream");
   const std::string scene = writeScene(dir, "box.toml", kBox);
   const std::string ts = dir + "/stream.ts", log = dir + "/stderr.txt";

@@ -73,7 +73,7 @@ const char* kGravity = "'simulation.gravity=[0,-9.81,0],[0,-5,0]'";
 
 }  // namespace
 
-TEST_CASE("dem run --set gives the run of the edited file; the checkpoint keeps the override", "[cli][set]") {
+TEST_CASE("dem run --set gives the run of the edited file, the checkpoint keeps the override", "[cli][set]") {
   const std::string dir = dem::test::scratchDir("set-run");
   const std::string scene = writeBox(dir);
   std::string edited = kBox;
@@ -285,7 +285,7 @@ TEST_CASE("dem sweep: SIGINT stops the children and keeps only finished rows", "
   CHECK_FALSE(left);
 }
 
-TEST_CASE("dem sweep --emit-array slurm: manifest and script; --point runs one, --collect gathers", "[cli][sweep]") {
+TEST_CASE("dem sweep --emit-array slurm: manifest and script, --point runs one, --collect gathers", "[cli][sweep]") {
   const std::string dir = dem::test::scratchDir("sweep-slurm");
   const std::string scene = writeBox(dir);
   const std::string out = dir + "/sweep";

@@ -115,11 +115,12 @@ TEST_CASE("energy: a rising floor's work is its speed times the impulse it gave"
   CHECK(b.dissipated() < 0.6 * m * V * V);  // at most the impact's 1/2 m V^2 (1 - e^2), and the bounces'
 }
 
-TEST_CASE("energy: the outlet takes away what its grains carried; free fall keeps the account", "[energy]") {
+TEST_CASE("energy: the outlet takes away what its grains carried, free fall keeps the account", "[energy]") {
   // A column of grains falling through an outlet with no contacts: velocity Verlet is exact for
   // a constant force, so the dissipated share stays at rounding while the outlet removes them.
+  // dt = 2e-5 s: under the pairs' stable limit (4.4e-5 s), which holds whether they touch or not.
   World w = make(
-      "[simulation]\ndt = 1e-4\n[grain]\nkn = 5.5e5\nrestitution = 0.5\n"
+      "[simulation]\ndt = 2e-5\n[grain]\nkn = 5.5e5\nrestitution = 0.5\n"
       "[outlet]\ny = 0.0\nremove_below = -0.05\n"
       "[[particle]]\nposition = [0, 0.02, 0]\nradius = 0.005\n"
       "[[particle]]\nposition = [0, 0.05, 0]\nradius = 0.005\n"

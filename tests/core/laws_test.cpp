@@ -162,6 +162,27 @@ TEST_CASE("knobs: clipping the normal force removes the dashpot's pull and raise
   CHECK(eCap == eNone);          // without friction the cap has nothing to cap
 }
 
+TEST_CASE("knobs: friction_history = none drops the slip columns, and needs friction", "[knobs][friction]") {
+  // Two frictional grains within each other's reach: with history the list keeps a slip slot
+  // for their pair, without it none (the physics is tests/core/friction_history_test.cpp).
+  const std::string scene = impactScene(0.005, 0.005, 0.5, 2e-6, "kn = 5.5e5\nrestitution = 0.5\nfriction = 0.5\n");
+  SceneSpec full = parseScene(scene, "impact"), none = full;
+  applyKnob(none, "friction_history", "none");
+  CHECK_FALSE(none.simulation.frictionHistory);
+  World wf(full), wn(none);
+  CHECK_FALSE(wf.effects().has(Effect::HistoryFree));
+  CHECK(wn.effects().has(Effect::HistoryFree));
+  CHECK(wn.effects().has(Effect::Friction));
+  CHECK(wf.historyBytes() > 0);
+  CHECK(wn.historyBytes() == 0);
+  CHECK_THROWS_WITH(applyKnob(none, "friction_history", "partial"),
+                    Catch::Contains("friction_history") && Catch::Contains("full or none") && Catch::Contains("partial"));
+  // A frictionless scene has no history to drop: refused by field, not ignored.
+  SceneSpec smooth = parseScene(impactScene(0.005, 0.005, 0.5, 2e-6, "kn = 5.5e5\nrestitution = 0.5\n"), "impact");
+  applyKnob(smooth, "friction_history", "none");
+  CHECK_THROWS_WITH(World(smooth), Catch::Contains("simulation.friction_history") && Catch::Contains("needs friction"));
+}
+
 TEST_CASE("knobs: law = hertz_mindlin on a linear scene keeps the contact time at the impact speed", "[knobs][hertz]") {
   SceneSpec lin = parseScene(impactScene(0.005, 0.005, 0.5, 0.0, "kn = 5.5e5\n"), "impact");
   lin.simulation.dtSafety = 0.02;

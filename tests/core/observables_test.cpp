@@ -47,13 +47,21 @@ TEST_CASE("accuracy probe: the discharge error is the largest count difference o
   v.discharged = {0, 4, 9};
   ref.bedHeight = 0.2;
   v.bedHeight = 0.21;
+  ref.fifo = 0.9;
+  v.fifo = 0.75;
+  v.lacey = 0.3;  // the reference's is unmeasured (NaN)
   const std::vector<ObservableError> e = flowErrors(v, ref);
-  REQUIRE(e.size() == 6);
+  REQUIRE(e.size() == 8);
   CHECK(e[0].name == "discharge");
   CHECK(e[0].value == Approx(0.2));
   CHECK(std::isnan(e[1].value));  // no exits: no residence time to compare
   CHECK(e[3].name == "bed_height");
   CHECK(e[3].value == Approx(0.05));
+  // The indices are fractions already: their errors are absolute differences.
+  CHECK(e[6].name == "fifo");
+  CHECK(e[6].value == Approx(0.15));
+  CHECK(e[7].name == "mixing");
+  CHECK(std::isnan(e[7].value));
   CHECK(relativeError(0.0, 0.0) == 0.0);
   CHECK(std::isnan(relativeError(1.0, 0.0)));
 }

@@ -32,7 +32,7 @@ radius = {}
 
 }  // namespace
 
-TEST_CASE("a disk has mass rho pi r^2 t and inertia m r^2 / 2; a sphere rho 4/3 pi r^3 and 2/5 m r^2", "[particles]") {
+TEST_CASE("a disk has mass rho pi r^2 t and inertia m r^2 / 2, a sphere rho 4/3 pi r^3 and 2/5 m r^2", "[particles]") {
   constexpr double kPi = std::numbers::pi, rho = 2500.0;
   // The radius as the state holds it (fp32); the kernels hold 1/m and 1/I in fp32 too: compared
   // at fp32's resolution.

@@ -22,11 +22,16 @@ std::string withGrainFriction(std::string text, double mu) {
   return std::regex_replace(text, std::regex(R"(\[grain\]([^\[]*?)friction = 0\.0)"), fmt::format("[grain]$1friction = {}", mu));
 }
 
+// A scene text with friction_history = "none" in its [simulation] table.
+std::string historyFree(const std::string& text) {
+  return std::regex_replace(text, std::regex(R"(\[simulation\])"), "[simulation]\nfriction_history = \"none\"");
+}
+
 bool hasEffect(const World& w, Effect e) { return w.effects().has(e); }
 
 }  // namespace
 
-TEST_CASE("the frictionless dryer allocates no rotation or history columns; the frictional one does", "[effects]") {
+TEST_CASE("the frictionless dryer allocates no rotation or history columns, the frictional one does", "[effects]") {
   std::string text = sourceFile("assets/scenes/dryer_small.toml");
   World plain(parseScene(text, "dryer_small"));
   CHECK_FALSE(hasEffect(plain, Effect::Friction));
@@ -48,13 +53,21 @@ TEST_CASE("the frictionless dryer allocates no rotation or history columns; the 
   // The parts add up to the total; friction adds history and the spin and torque columns, the
   // list and the wall tables are the same size for the same grains.
   StateBytes a = plain.stateParts(), b = rough.stateParts();
-  CHECK(a.particles == plain.particles().bytes());
+  CHECK(a.particles + a.records == plain.particles().bytes());
   CHECK(a.history == 0);
   CHECK(b.history > 0);
   CHECK(b.particles > a.particles);
   CHECK(b.records == a.records);
   CHECK(a.list == b.list);
   CHECK(a.walls == b.walls);
+
+  // History-free friction: the spins and torques stay, the slip columns go.
+  World free(parseScene(historyFree(frictional), "dryer_small+friction, no history"));
+  CHECK(hasEffect(free, Effect::Friction));
+  CHECK(hasEffect(free, Effect::HistoryFree));
+  CHECK(free.particles().hasRotation());
+  CHECK(free.historyBytes() == 0);
+  CHECK(free.stateParts().particles == b.particles);
 }
 
 TEST_CASE("effect names list what will run", "[effects]") {
@@ -64,8 +77,11 @@ TEST_CASE("effect names list what will run", "[effects]") {
 
 TEST_CASE("checkpoint then restart equals an uninterrupted run bit for bit", "[checkpoint]") {
   std::string dir = dem::test::scratchDir("checkpoint");
-  for (double mu : {0.0, 0.4}) {
+  for (int variant = 0; variant < 3; ++variant) {
+    // Frictionless; friction 0.4 with history; friction 0.4 without.
+    const double mu = variant == 0 ? 0.0 : 0.4;
     std::string text = withGrainFriction(sourceFile("assets/scenes/dryer_small.toml"), mu);
+    if (variant == 2) text = historyFree(text);
     // Straight through 0.28 s: two batches, the release at 0.2 s and exits from 0.25 s on.
     World straight(parseScene(text, "dryer_small"));
     straight.advanceTo(0.28);
@@ -75,12 +91,12 @@ TEST_CASE("checkpoint then restart equals an uninterrupted run bit for bit", "[c
     for (double at : {0.13, 0.265}) {
       World first(parseScene(text, "dryer_small"));
       first.advanceTo(at);
-      std::string path = dir + fmt::format("/ckpt_{}.bin", mu);
+      std::string path = dir + fmt::format("/ckpt_{}.bin", variant);
       first.writeCheckpoint(path);
       World resumed = World::readCheckpoint(path);
       CHECK(resumed.stateHash() == first.stateHash());
       resumed.advanceTo(0.28);
-      INFO("friction " << mu << ", checkpoint at " << at << " s");
+      INFO("friction " << mu << (variant == 2 ? " without history" : "") << ", checkpoint at " << at << " s");
       CHECK(resumed.steps() == straight.steps());
       CHECK(resumed.time() == straight.time());
       CHECK(resumed.particles().size() == straight.particles().size());

@@ -119,7 +119,7 @@ TEST_CASE("a short video reopens with the right codec, size, frame count and dur
   CHECK_FALSE(fs::exists(dir / "abandoned.mp4"));
 }
 
-TEST_CASE("Matroska and MPEG-TS follow the extension and decode; a .ts part is playable", "[render][video]") {
+TEST_CASE("Matroska and MPEG-TS follow the extension and decode, a .ts part is playable", "[render][video]") {
   fs::path dir = freshDir("video-containers");
   VideoOptions o;
   o.width = 96;
@@ -187,7 +187,7 @@ TEST_CASE("the recorder writes a video of every frame and a PNG every N-th", "[r
   CHECK_THROWS_WITH(Recorder(bad), Catch::Contains("--every 0"));
 }
 
-TEST_CASE("halves are fixed per id at the moment; age counts from release", "[render][colour]") {
+TEST_CASE("halves are fixed per id at the moment, age counts from release", "[render][colour]") {
   TinyScene scene;
   scene.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 1, 1));
   scene.add(0.2, 0.5, 0.5, 0.01f, 0);  // left
