@@ -332,8 +332,8 @@ void run(const RunOptions& o) {
   std::printf("final: kinetic energy %.4g J, max overlap %.3g m, %zu contacts\n", d.kineticEnergy, d.maxOverlap, d.contacts);
   if (overlapWarnings)
     std::printf("warning: %zu steps had an overlap above 10 %% of a radius (stiffness too low or dt too large?)\n", overlapWarnings);
-  std::printf("wrote %s/series.csv, %d VTK snapshots (%s/snapshot_*.vtp), %s/checkpoint.bin\n", out.c_str(), vtkCount,
-              out.c_str(), out.c_str());
+  std::printf("wrote %s/series.csv, %d VTK snapshots (%s/snapshot_*.%s), %s/checkpoint.bin\n", out.c_str(), vtkCount,
+              out.c_str(), w.distributed() ? "pvtp, a .vtp piece per process" : "vtp", out.c_str());
   if (frames) frames->printOutputs();
   if (measures) printMeasures(*measures, mixing.get(), out, mixingLost);
   // What this run cost, for dem bench demos and scripts: run.json beside series.csv, with the

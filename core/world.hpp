@@ -162,6 +162,13 @@ class World {
   bool distributed() const { return comm_ != nullptr && comm_->size() > 1; }
   /// Processes the grains are split over (1: this one holds them all).
   int ranks() const { return distributed() ? comm_->size() : 1; }
+  /// This process's rank among them (0 when not split).
+  int rank() const { return distributed() ? comm_->rank() : 0; }
+  /// Split over processes, a collective: v[k] becomes the bitwise or of every process's v[k]
+  /// (what output written by each process agrees on); alone, nothing to do.
+  void anyOf(std::uint8_t* v, std::size_t n) const {
+    if (distributed()) comm_->anyOf(v, n);
+  }
   /// Grains in the whole world (particles().size() holds this process's, ghosts included).
   std::size_t grainCount() const { return distributed() ? globalGrains_ : p_.size(); }
   /// This process's own grains: storage indices [first, second) (the rest are ghosts, copies of

@@ -1,6 +1,6 @@
 // Domain decomposition under mpirun: the same state hash on 1, 2 and 3 processes (slabs that
 // move at every build, grains that migrate with their friction history, contacts across the
-// slab boundaries), the same files, restarts on another process count, and the refusals of
+// slab boundaries), the same files (VTK as one piece per process), restarts on another process count, and the refusals of
 // what a split world does not do yet. Skipped, with a message, where the build has no MPI.
 #include <algorithm>
 #include <cstdlib>
@@ -48,6 +48,27 @@ void sameFiles(const std::string& a, const std::string& b, std::initializer_list
     CHECK(!bytes.empty());
     CHECK(bytes == readWholeFileForTest(b + file));
   }
+}
+
+/// Process r's piece of the second snapshot (built up: GCC 12's -Wrestrict misfires on a
+/// literal + std::string chain here).
+std::string pieceName(int r) {
+  std::string name = "snapshot_00001_";
+  name += std::to_string(r);
+  name += ".vtp";
+  return name;
+}
+
+/// The text of each <DataArray Name="..."> of a .vtp file, by name, in file order.
+std::vector<std::pair<std::string, std::string>> vtpArrays(const std::string& text) {
+  std::vector<std::pair<std::string, std::string>> arrays;
+  const std::regex open("<DataArray[^>]*Name=\"([^\"]*)\"[^>]*>\n");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), open); it != std::sregex_iterator(); ++it) {
+    const std::size_t from = static_cast<std::size_t>(it->position() + it->length());
+    const std::size_t to = text.find("        </DataArray>", from);
+    arrays.emplace_back((*it)[1], text.substr(from, to == std::string::npos ? std::string::npos : to - from));
+  }
+  return arrays;
 }
 
 std::string field(const std::string& json, const std::string& key) {
@@ -98,6 +119,25 @@ TEST_CASE("mpi: a split world refuses what it does not do yet, by name, on every
 #endif
 }
 
+TEST_CASE("mpi: a process that cannot write its VTK piece stops every process, and no part stays", "[mpi]") {
+#ifndef DEM_MPIEXEC
+  WARN("skipped: this build has no MPI");
+#else
+  // Rank 1's piece of the first snapshot cannot be put in place (a folder holds its name).
+  const std::string out = scratchDir("mpi_vtk_fail");
+  std::filesystem::create_directories(out + "/snapshot_00000_1.vtp/held");
+  const std::string scene = std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer_small.toml";
+  RunResult r = mpiDem(2, "run " + scene + " --set output.measures=false --until 0.02 --out " + out);
+  INFO(r.output);
+  CHECK(r.exitCode != 0);
+  CHECK(r.output.find("snapshot_00000_1.vtp: cannot rename into place") != std::string::npos);
+  CHECK(r.output.find("snapshot_00000.pvtp: another process could not write its part") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(out + "/snapshot_00000.pvtp"));
+  CHECK_FALSE(std::filesystem::exists(out + "/snapshot_00000_0.vtp"));
+  CHECK_FALSE(std::filesystem::exists(out + "/snapshot_00000_1.vtp.tmp"));
+#endif
+}
+
 TEST_CASE("mpi: dem run on 2 and 3 processes writes one process's files, byte for byte", "[mpi]") {
 #ifndef DEM_MPIEXEC
   WARN("skipped: this build has no MPI");
@@ -114,12 +154,29 @@ TEST_CASE("mpi: dem run on 2 and 3 processes writes one process's files, byte fo
     RunResult split = mpiDem(ranks, "run " + scene + args + out);
     INFO(split.output);
     REQUIRE(split.exitCode == 0);
-    for (const char* file : {"/series.csv", "/checkpoint.bin", "/snapshot_00001.vtp"}) {
-      INFO(file);
-      const std::string a = readWholeFileForTest(dir + "/one" + file), b = readWholeFileForTest(out + file);
-      REQUIRE(!a.empty());
-      CHECK(a == b);
+    sameFiles(dir + "/one", out, {"/series.csv", "/checkpoint.bin"});
+    // VTK: a parallel file naming one piece per process, whose arrays in rank order are one
+    // process's snapshot (each process writes its own grains: no gather).
+    CHECK_FALSE(std::filesystem::exists(out + "/snapshot_00001.vtp"));
+    const std::string manifest = readWholeFileForTest(out + "/snapshot_00001.pvtp");
+    CHECK(manifest.find("<PPolyData") != std::string::npos);
+    std::vector<std::pair<std::string, std::string>> joined;
+    for (int r = 0; r < ranks; ++r) {
+      const std::string piece = pieceName(r);
+      INFO(piece);
+      CHECK(manifest.find("<Piece Source=\"" + piece + "\"/>") != std::string::npos);
+      const auto arrays = vtpArrays(readWholeFileForTest(out + "/" + piece));
+      REQUIRE(arrays.size() == 5);
+      if (joined.empty()) joined.resize(arrays.size());
+      for (std::size_t k = 0; k < arrays.size(); ++k) {
+        joined[k].first = arrays[k].first;
+        joined[k].second += arrays[k].second;
+      }
     }
+    CHECK(manifest.find(pieceName(ranks)) == std::string::npos);
+    const auto whole = vtpArrays(readWholeFileForTest(dir + "/one/snapshot_00001.vtp"));
+    REQUIRE(whole.size() == 5);
+    CHECK(whole == joined);
     CHECK(field(readWholeFileForTest(out + "/run.json"), "ranks") == std::to_string(ranks));
   }
   // The 2-process checkpoint continues on one process as the uninterrupted run does.
