@@ -53,7 +53,7 @@ std::function<render::ViewOptions()> addViewOptions(CLI::App& cmd) {
   cmd.add_option("--view", flags->view, "front (orthographic, paper figures) | orbit (perspective)");
   cmd.add_option("--depth", flags->depth, "exact (ray-cast) | flat (faster, disks at the front point)");
   cmd.add_option("--sphere-path", flags->path, "auto|points|quads");
-  cmd.add_option("--cull", flags->cull, "on|off: drop hidden spheres on the CPU (front view)");
+  cmd.add_option("--cull", flags->cull, "on|off: drop hidden spheres on the CPU (front and orbit views)");
   cmd.add_flag("--no-overlay", flags->noOverlay, "No time or legend");
   cmd.add_option("--panel", flags->panel,
                  "Plot panel, bottom right: none (default) | auto | histogram | discharge | speed (see dem run --help)");

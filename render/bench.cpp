@@ -201,6 +201,7 @@ BenchResult runRenderBench(const BenchOptions& o) {
   r.gl = renderer.glDescription();
   r.depth = o.view.depth == DepthMode::Exact ? "exact" : "flat";
   r.culling = o.view.culling == Culling::On ? "on" : "off";
+  r.view = o.view.view == ViewKind::Orbit ? "orbit" : "front";
   r.aa = o.view.aa;
   return r;
 }
@@ -212,10 +213,10 @@ std::string toJson(const BenchResult& r) {
                 "\"ms_per_frame\": %.2f, \"min_ms_per_frame\": %.2f, \"prep_ms\": %.2f, \"cull_ms\": %.2f, \"draw_ms\": %.2f, "
                 "\"readback_ms\": %.2f, \"overlay_ms\": %.2f, \"encode_ms\": %.2f, \"png_ms\": %.2f, "
                 "\"warmup_ms\": %.1f, \"submitted\": %.0f, \"path\": \"%s\", \"depth\": \"%s\", "
-                "\"culling\": \"%s\", \"aa\": %d, \"codec\": \"%s\", \"gl\": \"%s\"}",
+                "\"culling\": \"%s\", \"view\": \"%s\", \"aa\": %d, \"codec\": \"%s\", \"gl\": \"%s\"}",
                 r.spheres, r.width, r.height, r.frames, r.msPerFrame, r.minMsPerFrame, r.prepMs, r.cullMs, r.drawMs,
                 r.readbackMs, r.overlayMs, r.encodeMs, r.pngMs, r.warmupMs, r.submitted, r.path.c_str(),
-                r.depth.c_str(), r.culling.c_str(), r.aa, r.codec.c_str(), r.gl.c_str());
+                r.depth.c_str(), r.culling.c_str(), r.view.c_str(), r.aa, r.codec.c_str(), r.gl.c_str());
   return buf;
 }
 

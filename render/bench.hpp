@@ -55,7 +55,7 @@ struct BenchResult {
   double prepMs = 0, cullMs = 0, drawMs = 0, readbackMs = 0, overlayMs = 0, encodeMs = 0, pngMs = 0;
   double warmupMs = 0;        // first frame, shader compile included
   double submitted = 0;       // median spheres submitted after culling
-  std::string path, codec, gl, depth, culling;
+  std::string path, codec, gl, depth, culling, view;
   int aa = 1;                 // supersampling factor
 };
 

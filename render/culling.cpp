@@ -85,7 +85,7 @@ void OcclusionCuller::cull(const std::vector<ScreenSphere>& spheres, int width, 
       if (!visible) continue;  // hidden here, or no pixel centre in this band
       flags[q] = 1;
       // Occlude: the disk's pixel centres are at least as near as the centre depth.
-      const float r = s.rpx - kShrink;
+      const float r = s.rocc - kShrink;
       if (r <= 0) continue;
       const int o0 = std::max(rowLo, static_cast<int>(std::ceil(s.sy - r - 0.5f)));
       const int o1 = std::min(rowHi, static_cast<int>(std::floor(s.sy + r - 0.5f)));

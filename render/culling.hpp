@@ -1,16 +1,22 @@
 #pragma once
-/// CPU occlusion culling for the orthographic front view: a sphere whose every pixel is
-/// already covered by a nearer sphere's disk is not submitted. llvmpipe runs vertex work and
-/// binning single-threaded, so past ~100k spheres the frame costs what is submitted.
+/// CPU occlusion culling: a sphere whose every pixel is already covered by a nearer sphere's
+/// disk is not submitted. llvmpipe runs vertex work and binning single-threaded, so past ~100k
+/// spheres the frame costs what is submitted. The front view is orthographic; the orbit view's
+/// perspective is reduced to the same test by screenSpheres (frame_renderer.cpp).
 #include <cstddef>
 #include <cstdint>
 #include <vector>
 
 namespace dem::render {
 
-/// Sphere in screen space: pixel centre, radius in px, and depth (larger = nearer the camera).
+/// Sphere in screen space: the pixel its centre projects to, the radius in px of a disk about it
+/// that covers every pixel it can draw (rpx) and of one it surely covers (rocc; the same disk in
+/// the orthographic view), and a depth (larger = nearer the camera) with the radius in its unit.
+/// Orthographic: depth is the centre's eye z. Perspective: depth is minus the centre's distance
+/// from the eye; along any pixel's ray the sphere's first hit is then within [depth, depth +
+/// radius] of the eye, negated, which is all the test below needs.
 struct ScreenSphere {
-  float sx, sy, rpx, depth, radius;  // px, px, px, m, m
+  float sx, sy, rpx, depth, radius, rocc;  // px, px, px, m, m, px
 };
 
 /// Works on pixel centres, the points the rasterizer samples, nearest spheres first (a counting

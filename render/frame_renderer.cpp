@@ -361,6 +361,45 @@ struct FrameRenderer::Impl {
     return p;
   }
 
+  /// The orbit view's spheres for the culler. A sphere of radius r whose centre is at distance d
+  /// from the eye, at angle theta off the view axis, is seen within the cone of half-angle
+  /// alpha = asin(r / d) about its centre's ray; on the image that cone is an ellipse about the
+  /// projected centre, stretched outwards: no point of it lies further from the centre than
+  /// F (tan(theta + alpha) - tan(theta)), and every point within F sin(alpha) of it is inside
+  /// (F: pixels per unit of tan). The GPU's ray-sphere test runs in fp32, where b^2 - |c|^2 + r^2
+  /// loses about 6e-8 d^2 / r^2 of the silhouette: the disks give way by that much again.
+  void perspectiveSpheres(const Camera& cam, const SphereView& s, std::vector<ScreenSphere>& out) const {
+    const double w = drawn.width, h = drawn.height;
+    const double fx = cam.proj(0, 0) * 0.5 * w, fy = cam.proj(1, 1) * 0.5 * h;  // fy < 0: the flip
+    const double fMax = std::max(std::abs(fx), std::abs(fy)), fMin = std::min(std::abs(fx), std::abs(fy));
+    const Eigen::Matrix4d& v = cam.view;
+    for (std::size_t i = 0; i < s.count; ++i) {
+      const double px = s.x[i] - cam.origin.x(), py = s.y[i] - cam.origin.y(), pz = s.z[i] - cam.origin.z();
+      const double ex = v(0, 0) * px + v(0, 1) * py + v(0, 2) * pz + v(0, 3);
+      const double ey = v(1, 0) * px + v(1, 1) * py + v(1, 2) * pz + v(1, 3);
+      const double ez = -(v(2, 0) * px + v(2, 1) * py + v(2, 2) * pz + v(2, 3));  // along the view, > 0 ahead
+      const double r = static_cast<double>(s.radius[i]);
+      const double lateral = std::hypot(ex, ey), d = std::hypot(lateral, ez);
+      ScreenSphere& o = out[i];
+      // The radius a hair larger (a depth step of the 24-bit buffer is ~1e-7 of the depth
+      // range): a sphere is culled only when it is behind by more than the buffer resolves.
+      o.depth = static_cast<float>(-d);
+      o.radius = static_cast<float>(r + 1e-6 * d);
+      if (!(ez > r) || !(d > r)) {  // at or behind the eye's plane: never culled, never occludes
+        o.sx = static_cast<float>(0.5 * w); o.sy = static_cast<float>(0.5 * h);
+        o.rpx = static_cast<float>(w + h); o.rocc = 0.0f;
+        continue;
+      }
+      o.sx = static_cast<float>(0.5 * w + fx * ex / ez);
+      o.sy = static_cast<float>(0.5 * h + fy * ey / ez);
+      const double alpha = std::asin(r / d), theta = std::atan2(lateral, ez);
+      const double slack = 1.0 + 6e-8 * (d * d) / (r * r);
+      const double outer = theta + alpha < 1.5 ? fMax * (std::tan(theta + alpha) - lateral / ez) : w + h;
+      o.rpx = static_cast<float>(outer * slack + 0.05);
+      o.rocc = static_cast<float>(std::max(0.0, fMin * std::sin(alpha) * (2.0 - slack) - 0.05));
+    }
+  }
+
   const Image& render(const FrameInput& frame, FrameTimings* t) {
     context.makeCurrent();
     FrameTimings local;
@@ -382,15 +421,20 @@ struct FrameRenderer::Impl {
     keep.clear();
     const float ox = static_cast<float>(cam.origin.x()), oy = static_cast<float>(cam.origin.y()),
                 oz = static_cast<float>(cam.origin.z());
-    if (ortho && options.culling == Culling::On) {
+    if (options.culling == Culling::On) {
       auto tc = Clock::now();
       screen.resize(n);
-      const double ppm = cam.pixelsPerMetre;
-      for (std::size_t i = 0; i < n; ++i)
-        screen[i] = {static_cast<float>((s.x[i] - cam.origin.x() - cam.left) * ppm),
-                     static_cast<float>((cam.top - (s.y[i] - cam.origin.y())) * ppm),
-                     static_cast<float>(static_cast<double>(s.radius[i]) * ppm), static_cast<float>(s.z[i] - cam.origin.z()),
-                     s.radius[i]};
+      if (ortho) {
+        const double ppm = cam.pixelsPerMetre;
+        for (std::size_t i = 0; i < n; ++i) {
+          const float rpx = static_cast<float>(static_cast<double>(s.radius[i]) * ppm);
+          screen[i] = {static_cast<float>((s.x[i] - cam.origin.x() - cam.left) * ppm),
+                       static_cast<float>((cam.top - (s.y[i] - cam.origin.y())) * ppm),
+                       rpx, static_cast<float>(s.z[i] - cam.origin.z()), s.radius[i], rpx};
+        }
+      } else {
+        perspectiveSpheres(cam, s, screen);
+      }
       culler.cull(screen, drawn.width, drawn.height, keep);
       local.cullMs = msSince(tc);
     } else {

@@ -32,8 +32,8 @@ enum class DepthMode { Exact, Flat };
 /// sphere fits the largest point size, else Quads.
 enum class SpherePath { Auto, Points, Quads };
 
-/// Whether spheres hidden behind the front layers (front view) or outside the view are dropped
-/// on the CPU before submission. Culled frames are pixel-identical with Exact depth.
+/// Whether spheres hidden behind nearer ones (front and orbit views) or outside the view are
+/// dropped on the CPU before submission. Culled frames are pixel-identical with Exact depth.
 enum class Culling { On, Off };
 
 /// Whether the sim time and the colour legend are drawn.

@@ -191,6 +191,28 @@ TEST_CASE("the orbit view frames the packing in perspective", "[render]") {
   CHECK(diff.empty());
 }
 
+TEST_CASE("culling in the orbit view leaves the frame unchanged and drops the hidden spheres", "[render]") {
+  // A dense packing seen from above and aside: the front layers hide most of the bed.
+  for (const auto& [yaw, pitch] : {std::pair{35.0, 25.0}, std::pair{-60.0, 70.0}}) {
+    SyntheticPacking pack(20000, 10);
+    FrameInput in = pack.frame(0.5, 0.0);
+    ViewOptions v = smallView(480, 360);
+    v.view = ViewKind::Orbit;
+    v.orbitYaw = yaw;
+    v.orbitPitch = pitch;
+    v.culling = Culling::Off;
+    FrameRenderer reference(v);
+    Image ref = reference.render(in);
+    v.culling = Culling::On;
+    FrameRenderer culled(v);
+    FrameTimings t;
+    const Image& image = culled.render(in, &t);
+    INFO("yaw " << yaw << ", pitch " << pitch << ": submitted " << t.submitted << " of " << pack.x.size());
+    CHECK(countDifferent(ref, image) == 0);
+    CHECK(t.submitted < pack.x.size() / 2);
+  }
+}
+
 TEST_CASE("layers and halves frames match their baselines", "[render]") {
   SyntheticPacking pack(3000, 6);
   ViewOptions v;
