@@ -507,6 +507,7 @@ void World::rebuild() {
   }
   watchOutlet();
   needRebuild_ = false;
+  DEM_VALIDATE(layoutSound());
 }
 
 void World::markWallsBuilt() {

@@ -162,6 +162,9 @@ class World {
   bool distributed() const { return comm_ != nullptr && comm_->size() > 1; }
   /// Processes the grains are split over (1: this one holds them all).
   int ranks() const { return distributed() ? comm_->size() : 1; }
+  /// Whether the storage is one a step can run on (layoutError: O(n)); prints the reason to
+  /// stderr when it is not. Checked after every list build in DEM_VALIDATE builds.
+  bool layoutSound();
   /// This process's rank among them (0 when not split).
   int rank() const { return distributed() ? comm_->rank() : 0; }
   /// Split over processes, a collective: v[k] becomes the bitwise or of every process's v[k]
@@ -263,6 +266,10 @@ class World {
   /// Throws unless the restored neighbour list and wall candidates index only live grains and
   /// walls (readCheckpoint); sets the list's total.
   void checkRestoredLayout(const std::string& path);
+  /// Why the storage is not one a step can run on (ids handed out and unique, padding inert,
+  /// the neighbour list's blocks and offsets, the wall candidates; with `history` the slip
+  /// columns' sizes too), or "" (O(n)).
+  std::string layoutError(bool history);
   /// Records where the walls stand at this build (the candidates are measured against it).
   void markWallsBuilt();
   /// Finds the wall candidates of grains [begin, end) at their build positions (the rest get

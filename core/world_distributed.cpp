@@ -314,6 +314,7 @@ void World::rebuildDistributed() {
   replicated_ = false;
   watchOutlet();
   needRebuild_ = false;
+  DEM_VALIDATE(layoutSound());
 }
 
 void World::distribute(const Comm* comm) {

@@ -227,23 +227,51 @@ World World::readCheckpoint(const std::string& path) {
   return w;
 }
 
-void World::checkRestoredLayout(const std::string& path) {
-  // A damaged file must not send the kernels outside the columns: every index is checked.
-  const auto corrupt = [&](const std::string& what) {
-    return Error(fmt::format("{}: checkpoint is corrupt ({})", path, what));
-  };
+std::string World::layoutError(bool history) {
   NeighborList& L = list_;
   const std::size_t n = p_.size();
-  if (!std::isfinite(moved_) || moved_ < 0.0) throw corrupt(fmt::format("displacement bound {}", moved_));
-  if (!p_.frame().wellFormed()) throw corrupt("position frame");
-  // Ids within the ones handed out (outputs index by id), padding lanes inert.
-  for (std::size_t i = 0; i < n; ++i)
-    if (p_.id[i] >= p_.nextId()) throw corrupt(fmt::format("particle id {} of {}", p_.id[i], p_.nextId()));
+  if (!std::isfinite(moved_) || moved_ < 0.0) return fmt::format("displacement bound {}", moved_);
+  if (!p_.frame().wellFormed()) return "position frame";
+  // Ids within the ones handed out (outputs index by id) and each held once, padding lanes inert.
+  std::vector<std::uint8_t> seen(p_.nextId(), 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (p_.id[i] >= p_.nextId()) return fmt::format("particle id {} of {}", p_.id[i], p_.nextId());
+    if (seen[p_.id[i]]++) return fmt::format("particle id {} held twice", p_.id[i]);
+  }
   for (std::size_t i = n; i < p_.paddedSize(); ++i)
-    if (p_.rec[i].radius != 0.0f || p_.rec[i].invMass != 0.0f) throw corrupt("padding records");
+    if (p_.rec[i].radius != 0.0f || p_.rec[i].invMass != 0.0f) return "padding records";
+  const std::string why = L.layoutError(n);
+  if (!why.empty()) return why;
+  if (wallStart_.size() != wallGrain_.size() + 1 || wallStart_[0] != 0 || wallStart_.back() != wallIndex_.size())
+    return "wall candidates";
+  for (std::size_t g = 0; g < wallGrain_.size(); ++g)
+    if (wallStart_[g + 1] <= wallStart_[g] || wallGrain_[g] >= n || (g > 0 && wallGrain_[g] <= wallGrain_[g - 1]))
+      return "wall candidates";
+  for (std::uint16_t wi : wallIndex_)
+    if (wi >= walls_.size()) return "wall candidates";
+  if (history && keepsHistory(effects_)) {
+    const std::size_t slots = L.historySlots(), wslots = wallIndex_.size();
+    if (L.sx.size() != slots || L.sy.size() != slots || L.sz.size() != slots || wsx_.size() != wslots ||
+        wsy_.size() != wslots || wsz_.size() != wslots)
+      return "slip history does not match the neighbour list";
+  }
+  return "";
+}
+
+bool World::layoutSound() {
+  const std::string why = layoutError(true);
+  if (!why.empty()) std::fprintf(stderr, "dem: world layout at step %llu: %s\n", static_cast<unsigned long long>(steps_), why.c_str());
+  return why.empty();
+}
+
+void World::checkRestoredLayout(const std::string& path) {
+  // A damaged file must not send the kernels outside the columns: every index is checked.
+  const std::string why = layoutError(false);
+  if (!why.empty()) throw Error(fmt::format("{}: checkpoint is corrupt ({})", path, why));
   // 1/m and 1/I are derived from the radius, the density and the body (Particles::add), so a
   // restored grain must carry its body's: a 2D checkpoint written while disks had a sphere's
   // mass would otherwise mix those grains with disk coefficients and disk-mass batches.
+  const std::size_t n = p_.size();
   const GrainBody& body = p_.body();
   const double rho = static_cast<double>(static_cast<float>(spec_.grain.density));
   for (std::size_t i = 0; i < n; ++i) {
@@ -256,16 +284,7 @@ void World::checkRestoredLayout(const std::string& path) {
                             p_.hasRotation() ? fmt::format(", 1/I = {} 1/(kg m^2)", static_cast<double>(p_.spin[i].invInertia)) : "",
                             1.0 / m, body.kind == GrainBody::Kind::Disk ? fmt::format("disk {} m thick", body.thickness) : "sphere"));
   }
-  const std::string why = L.layoutError(n);
-  if (!why.empty()) throw corrupt(why);
-  if (wallStart_.size() != wallGrain_.size() + 1 || wallStart_[0] != 0 || wallStart_.back() != wallIndex_.size())
-    throw corrupt("wall candidates");
-  for (std::size_t g = 0; g < wallGrain_.size(); ++g)
-    if (wallStart_[g + 1] <= wallStart_[g] || wallGrain_[g] >= n || (g > 0 && wallGrain_[g] <= wallGrain_[g - 1]))
-      throw corrupt("wall candidates");
-  for (std::uint16_t wi : wallIndex_)
-    if (wi >= walls_.size()) throw corrupt("wall candidates");
-  L.packed = false;
+  list_.packed = false;
 }
 
 }  // namespace dem

@@ -101,6 +101,7 @@ TEST_CASE("checkpoint then restart equals an uninterrupted run bit for bit", "[c
       CHECK(resumed.time() == straight.time());
       CHECK(resumed.particles().size() == straight.particles().size());
       CHECK(resumed.stateHash() == straight.stateHash());
+      CHECK(resumed.layoutSound());
       REQUIRE(resumed.exits().size() == straight.exits().size());
       for (std::size_t k = 0; k < straight.exits().size(); ++k) {
         CHECK(resumed.exits()[k].id == straight.exits()[k].id);
