@@ -483,12 +483,12 @@ inline void addWalls(StepContext& c, std::size_t g, float dt, ForceTotals& acc) 
       rollingTorque<E, R>(w.coeff, fn, R(dt), ri, R(1.0f), R(1.0f), R(p.spin[i].invInertia), rwx, rwy, rwz, tx, ty, tz);
     }
     if constexpr (keepsHistory(E)) { c.wsx[s] = static_cast<float>(sx); c.wsy[s] = static_cast<float>(sy); c.wsz[s] = static_cast<float>(sz); }
-    acc.wallForce[0].add(static_cast<double>(fx - bx));
-    acc.wallForce[1].add(static_cast<double>(fy - by));
-    acc.wallForce[2].add(static_cast<double>(fz - bz));
+    acc.wallForce[0].addChunkTerm(static_cast<double>(fx - bx));
+    acc.wallForce[1].addChunkTerm(static_cast<double>(fy - by));
+    acc.wallForce[2].addChunkTerm(static_cast<double>(fz - bz));
     // The force on the grain times the wall's surface velocity under it: the wall's power.
     if (vwx != 0.0 || vwy != 0.0 || vwz != 0.0)
-      acc.wallPower.add(static_cast<double>(fx - bx) * vwx + static_cast<double>(fy - by) * vwy +
+      acc.wallPower.addChunkTerm(static_cast<double>(fx - bx) * vwx + static_cast<double>(fy - by) * vwy +
                         static_cast<double>(fz - bz) * vwz);
     acc.maxOverlap = std::max(acc.maxOverlap, static_cast<double>(overlap));
     ++acc.wallContacts;

@@ -29,6 +29,16 @@ struct ExactSum {
     accumulate(t == t ? static_cast<Fixed>(t) : 0);
   }
   void add(const ExactSum& o) { accumulate(o.fixed); }
+  /// One term of a force pass's chunk partial (a wall contact's force or power: the hot path),
+  /// clamped to +-2^36 (6.9e10 N) and added without the saturation check, which such a partial
+  /// cannot need: it starts at 0 and takes at most kChunk grains x 2^16 walls = 2^26 terms of at
+  /// most 2^100 units, below 2^127. The check cost 11 % of the dryer's step (1 thread); the
+  /// partials then meet in add(const ExactSum&), which saturates.
+  void addChunkTerm(double v) {
+    constexpr double kMost = 68719476736.0;  // 2^36
+    const double t = std::clamp(v, -kMost, kMost) * 18446744073709551616.0;  // NaN stays NaN
+    fixed += t == t ? static_cast<Fixed>(t) : 0;
+  }
   double value() const { return static_cast<double>(fixed) * 5.42101086242752217e-20; }  // 2^-64
 
  private:
@@ -81,6 +91,7 @@ struct StepContext {
 
 /// Fixed chunk of particles whose partial sums are reduced in order (thread-count independent).
 inline constexpr std::size_t kChunk = 1024;
+static_assert(kChunk <= 1024, "ExactSum::addChunkTerm's bound: 2^10 grains x 2^16 walls a partial");
 /// Chunks of work a thread needs before one more thread pays for its wake-ups.
 inline constexpr std::size_t kChunksPerThread = 3;
 
