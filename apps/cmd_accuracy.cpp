@@ -418,11 +418,7 @@ void accuracy(const AccuracyOptions& o) {
 
   std::vector<Vary> vary;
   for (const std::string& item : o.vary) vary.push_back(parseVary(item));
-  if (vary.empty()) {
-    bool friction = scene.grain.friction > 0.0;
-    for (const Wall& w : scene.walls) friction = friction || w.material.friction > 0.0;
-    vary = defaultVary(kind, friction);
-  }
+  if (vary.empty()) vary = defaultVary(kind, hasFriction(scene));
   // Each value applied to a copy now, so that an unknown knob or a bad value stops the command
   // before the first run.
   struct Variant {

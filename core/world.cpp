@@ -201,10 +201,10 @@ void World::setup() {
     families(1.0, tc1, stable1, false);
     dtGiven *= tc / tc1;
   }
-  bool anyDamping = pp_.muN > 0.0f || pp_.alpha > 0.0f, anyFriction = g.friction > 0.0, anyMoving = false;
+  bool anyDamping = pp_.muN > 0.0f || pp_.alpha > 0.0f, anyMoving = false;
+  const bool anyFriction = hasFriction(spec_);
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     anyDamping = anyDamping || wallCoeff_[w].muN > 0.0f || wallCoeff_[w].alpha > 0.0f;
-    anyFriction = anyFriction || walls_[w].material.friction > 0.0;
     anyMoving = anyMoving || walls_[w].velocity.norm() > 0.0 || walls_[w].angularVelocity.norm() > 0.0;
     // Disks turn about z only: a turn about another axis would take a wall out of their plane.
     const Eigen::Vector3d& om = walls_[w].angularVelocity;
@@ -866,44 +866,39 @@ World::PassTotals World::passTotals() const {
   return t;
 }
 
-void World::grainKinetic(std::size_t i, double& translation, double& rotation) const {
-  const double m = 1.0 / static_cast<double>(p_.rec[i].invMass);
-  translation = 0.5 * m * (p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]);
+void World::grainKinetic(std::size_t i, double& translation, double& rotation, double h) const {
+  const double im = static_cast<double>(p_.rec[i].invMass), m = 1.0 / im;
+  double vx = p_.vx[i], vy = p_.vy[i], vz = p_.vz[i];
+  if (h != 0.0) {  // kicked on by the last forces, as the drift's predicted u
+    const Eigen::Vector3d& g = spec_.simulation.gravity;
+    vx += h * (static_cast<double>(p_.fx[i]) * im + g.x());
+    vy += h * (static_cast<double>(p_.fy[i]) * im + g.y());
+    if (spec_.simulation.dimension != Dimension::Two) vz += h * (static_cast<double>(p_.fz[i]) * im + g.z());
+  }
+  translation = 0.5 * m * (vx * vx + vy * vy + vz * vz);
   rotation = 0.0;
   if (p_.hasRotation()) {
     const SpinRecord& s = p_.spin[i];
-    const double wx = s.wx, wy = s.wy, wz = s.wz;
-    rotation = 0.5 * (wx * wx + wy * wy + wz * wz) / static_cast<double>(s.invInertia);
+    const double ii = static_cast<double>(s.invInertia);
+    double wx = s.wx, wy = s.wy, wz = s.wz;
+    if (h != 0.0) {
+      wx += h * static_cast<double>(p_.tx[i]) * ii;
+      wy += h * static_cast<double>(p_.ty[i]) * ii;
+      wz += h * static_cast<double>(p_.tz[i]) * ii;
+    }
+    rotation = 0.5 * (wx * wx + wy * wy + wz * wz) / ii;
   }
 }
 
-std::pair<double, double> World::grainEnergy(std::size_t i) const {
+std::pair<double, double> World::grainEnergy(std::size_t i, double h) const {
   double translation, rotation;
-  grainKinetic(i, translation, rotation);
+  grainKinetic(i, translation, rotation, h);
   const double m = 1.0 / static_cast<double>(p_.rec[i].invMass);
   const Eigen::Vector3d& g = spec_.simulation.gravity;
   return {translation + rotation, -m * (g.x() * p_.px(i) + g.y() * p_.py(i) + g.z() * p_.pz(i))};
 }
 
-double World::leavingEnergy(std::size_t i) const {
-  if (!midStep_) return total(grainEnergy(i));
-  const double h = 0.5 * timeStep_.dt, im = static_cast<double>(p_.rec[i].invMass), m = 1.0 / im;
-  const Eigen::Vector3d& g = spec_.simulation.gravity;
-  const bool planar = spec_.simulation.dimension == Dimension::Two;
-  const double vx = p_.vx[i] + h * (static_cast<double>(p_.fx[i]) * im + g.x());
-  const double vy = p_.vy[i] + h * (static_cast<double>(p_.fy[i]) * im + g.y());
-  const double vz = planar ? p_.vz[i] : p_.vz[i] + h * (static_cast<double>(p_.fz[i]) * im + g.z());
-  double e = 0.5 * m * (vx * vx + vy * vy + vz * vz) - m * (g.x() * p_.px(i) + g.y() * p_.py(i) + g.z() * p_.pz(i));
-  if (p_.hasRotation()) {
-    const SpinRecord& s = p_.spin[i];
-    const double ii = static_cast<double>(s.invInertia);
-    const double wx = static_cast<double>(s.wx) + h * static_cast<double>(p_.tx[i]) * ii;
-    const double wy = static_cast<double>(s.wy) + h * static_cast<double>(p_.ty[i]) * ii;
-    const double wz = static_cast<double>(s.wz) + h * static_cast<double>(p_.tz[i]) * ii;
-    e += 0.5 * (wx * wx + wy * wy + wz * wz) / ii;
-  }
-  return e;
-}
+double World::leavingEnergy(std::size_t i) const { return total(grainEnergy(i, midStep_ ? 0.5 * timeStep_.dt : 0.0)); }
 
 double World::grainElastic(std::size_t i) const {
   const bool history = keepsHistory(effects_);

@@ -270,6 +270,8 @@ class World {
   /// the neighbour list's blocks and offsets, the wall candidates; with `history` the slip
   /// columns' sizes too), or "" (O(n)).
   std::string layoutError(bool history);
+  /// Whether all six slip columns have one entry per list slot and per wall candidate.
+  bool historySized() const;
   /// Records where the walls stand at this build (the candidates are measured against it).
   void markWallsBuilt();
   /// Finds the wall candidates of grains [begin, end) at their build positions (the rest get
@@ -329,10 +331,11 @@ class World {
   // springs of the grains placed at the start (this process's own grains), the energy of the
   // grains placed (every process places the same: not summed) and of those the outlet removed.
   ExactSum wallPowerSum_, placedElastic_, inserted_, removed_;
-  /// Grain i's translational and rotational kinetic energy, J (rotation 0 without spins).
-  void grainKinetic(std::size_t i, double& translation, double& rotation) const;
+  /// Grain i's translational and rotational kinetic energy, J (rotation 0 without spins); with
+  /// h != 0, of its velocities kicked on by h seconds of the last forces (leavingEnergy).
+  void grainKinetic(std::size_t i, double& translation, double& rotation, double h = 0.0) const;
   /// Grain i's kinetic (translation + rotation) and potential energy, J.
-  std::pair<double, double> grainEnergy(std::size_t i) const;
+  std::pair<double, double> grainEnergy(std::size_t i, double h = 0.0) const;
   static double total(std::pair<double, double> e) { return e.first + e.second; }
   /// The energy grain i takes with it when the outlet removes it at a rebuild, J. A step's
   /// rebuild falls between its drift and its force pass (midStep_), where v and w are

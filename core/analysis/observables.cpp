@@ -155,12 +155,7 @@ FlowObservables FlowProbe::finish(const World& w) {
   obs_.discharged = dischargeCurve(w.exits(), obs_.times);
   obs_.residence = residenceTimes(w.exits(), emitters_);
   obs_.grains = w.particles().size();
-  std::vector<double> fills, exits;
-  for (const ExitRecord& e : w.exits()) {
-    const double f = fillTime(emitters_, e.tag);
-    if (!std::isnan(f)) { fills.push_back(f); exits.push_back(e.time); }
-  }
-  obs_.fifo = fifoIndex(fills, exits).gamma;
+  obs_.fifo = measureDischarge(w, output_.jamWindow).fifo.gamma;  // as dem run's measures
   if (mixing_) {
     mixing_->finish(w);
     if (mixing_->labelled() && !mixing_->samples().empty()) obs_.lacey = mixing_->samples().back().all.index;

@@ -216,10 +216,7 @@ World World::readCheckpoint(const std::string& path) {
   r.vec(w.list_.sx); r.vec(w.list_.sy); r.vec(w.list_.sz);
   r.vec(w.wsx_); r.vec(w.wsy_); r.vec(w.wsz_);
   // All six slip columns: a damaged file may keep one the right length and cut another.
-  const std::size_t slots = w.list_.historySlots(), wslots = w.wallIndex_.size();
-  const bool historyFits = w.list_.sx.size() == slots && w.list_.sy.size() == slots && w.list_.sz.size() == slots &&
-                           w.wsx_.size() == wslots && w.wsy_.size() == wslots && w.wsz_.size() == wslots;
-  if (keepsHistory(w.effects_) && !historyFits)
+  if (keepsHistory(w.effects_) && !w.historySized())
     throw Error(fmt::format("{}: checkpoint history does not match the rebuilt neighbour list", path));
   r.pod(w.lastMaxOverlap_); r.pod(w.lastContacts_); r.pod(w.lastWallContacts_); r.pod(w.lastWallForce_);
   r.pod(w.wallPowerSum_.fixed); r.pod(w.placedElastic_.fixed); r.pod(w.inserted_.fixed); r.pod(w.removed_.fixed);
@@ -249,13 +246,14 @@ std::string World::layoutError(bool history) {
       return "wall candidates";
   for (std::uint16_t wi : wallIndex_)
     if (wi >= walls_.size()) return "wall candidates";
-  if (history && keepsHistory(effects_)) {
-    const std::size_t slots = L.historySlots(), wslots = wallIndex_.size();
-    if (L.sx.size() != slots || L.sy.size() != slots || L.sz.size() != slots || wsx_.size() != wslots ||
-        wsy_.size() != wslots || wsz_.size() != wslots)
-      return "slip history does not match the neighbour list";
-  }
+  if (history && keepsHistory(effects_) && !historySized()) return "slip history does not match the neighbour list";
   return "";
+}
+
+bool World::historySized() const {
+  const std::size_t slots = list_.historySlots(), wslots = wallIndex_.size();
+  return list_.sx.size() == slots && list_.sy.size() == slots && list_.sz.size() == slots && wsx_.size() == wslots &&
+         wsy_.size() == wslots && wsz_.size() == wslots;
 }
 
 bool World::layoutSound() {

@@ -98,11 +98,6 @@ void agreeOnFailure(const World& world, const std::string& error, const std::str
 
 }  // namespace
 
-std::string parallelVtkPiece(const std::string& path, int rank) {
-  const std::string stem = path.size() > 5 && path.substr(path.size() - 5) == ".pvtp" ? path.substr(0, path.size() - 5) : path;
-  return fmt::format("{}_{}.vtp", stem, rank);
-}
-
 void writeVtp(const World& world, const std::string& path) {
   if (!world.distributed()) {
     writePiece(world.particles(), 0, world.particles().size(), path);
@@ -111,9 +106,12 @@ void writeVtp(const World& world, const std::string& path) {
   // Split over processes: each writes its own grains as a piece beside the parallel file,
   // which rank 0 writes once every piece is in place (no gather: each process holds only its
   // share). The pieces in rank order hold the grains in one process's storage order.
-  const std::string manifest = path.size() > 4 && path.substr(path.size() - 4) == ".vtp" ? path.substr(0, path.size() - 4) + ".pvtp" : path;
+  // snapshot_00001.vtp -> snapshot_00001.pvtp naming snapshot_00001_0.vtp, _1.vtp, ...
+  const std::string stem = path.size() > 4 && path.substr(path.size() - 4) == ".vtp" ? path.substr(0, path.size() - 4) : path;
+  const std::string manifest = stem + ".pvtp";
+  const auto pieceOf = [&stem](int rank) { return fmt::format("{}_{}.vtp", stem, rank); };
   const auto [first, last] = world.ownRange();
-  const std::string piece = parallelVtkPiece(manifest, world.rank());
+  const std::string piece = pieceOf(world.rank());
   std::string error;
   try {
     writePiece(world.particles(), first, last, piece);
@@ -125,7 +123,7 @@ void writeVtp(const World& world, const std::string& path) {
   if (world.rank() == 0) {
     std::vector<std::string> pieces;
     for (int r = 0; r < world.ranks(); ++r)
-      pieces.push_back(std::filesystem::path(parallelVtkPiece(manifest, r)).filename().string());
+      pieces.push_back(std::filesystem::path(pieceOf(r)).filename().string());
     try {
       writeManifest(manifest, pieces);
     } catch (const Error& e) {

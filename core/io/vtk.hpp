@@ -8,13 +8,11 @@
 namespace dem {
 
 /// Writes the grains as a .vtp file (points with radius, tag, id, velocity), atomically. Split
-/// over processes, a collective: each process writes its own grains as a piece
-/// (parallelVtkPiece), and rank 0 the parallel file that names them, `path` with .pvtp for
-/// .vtp (ParaView opens it as one data set). A failure on any process is an Error on all.
+/// over processes, a collective: each process writes its own grains as a piece (rank r of
+/// snapshot_00001.vtp: snapshot_00001_r.vtp), and rank 0 the parallel file that names them,
+/// `path` with .pvtp for .vtp (ParaView opens it as one data set). A failure on any process is
+/// an Error on all.
 void writeVtp(const World& world, const std::string& path);
-/// The piece of process `rank` beside the parallel file `path`: snapshot_00001.pvtp ->
-/// snapshot_00001_0.vtp, _1.vtp, ...
-std::string parallelVtkPiece(const std::string& path, int rank);
 
 /// series.csv: one row per call, flushed, so an interrupted run keeps what it wrote.
 class SeriesWriter {

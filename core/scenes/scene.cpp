@@ -77,6 +77,13 @@ double largestRadius(const SceneSpec& s) {
   return r;
 }
 
+bool hasFriction(const SceneSpec& s) {
+  if (s.grain.friction > 0.0) return true;
+  for (const Wall& w : s.walls)
+    if (w.material.friction > 0.0) return true;
+  return false;
+}
+
 double smallestRadius(const SceneSpec& s) {
   double r = std::numeric_limits<double>::infinity();
   for (const EmitterSpec& e : s.emitters) r = std::min(r, smallestRadius(e));

@@ -181,6 +181,9 @@ struct SceneSpec;
 /// +inf when it places none.
 double largestRadius(const SceneSpec& s);
 double smallestRadius(const SceneSpec& s);
+/// Whether a scene has friction anywhere (grain.friction or a wall's friction > 0): the
+/// Friction effect, its spins and (unless friction_history = "none") its slip.
+bool hasFriction(const SceneSpec& s);
 
 /// A whole scene.
 struct SceneSpec {
