@@ -230,11 +230,14 @@ std::string World::layoutError(bool history) {
   if (!std::isfinite(moved_) || moved_ < 0.0) return fmt::format("displacement bound {}", moved_);
   if (!p_.frame().wellFormed()) return "position frame";
   // Ids within the ones handed out (outputs index by id) and each held once, padding lanes inert.
-  std::vector<std::uint8_t> seen(p_.nextId(), 0);
-  for (std::size_t i = 0; i < n; ++i) {
+  // Held once by sorting the ids the file holds, not by a flag per id handed out: a damaged
+  // file's count of ids handed out may be 4e9 (an allocation the fuzzer found).
+  for (std::size_t i = 0; i < n; ++i)
     if (p_.id[i] >= p_.nextId()) return fmt::format("particle id {} of {}", p_.id[i], p_.nextId());
-    if (seen[p_.id[i]]++) return fmt::format("particle id {} held twice", p_.id[i]);
-  }
+  std::vector<std::uint32_t> ids(p_.id.begin(), p_.id.begin() + static_cast<std::ptrdiff_t>(n));
+  std::sort(ids.begin(), ids.end());
+  if (const auto twice = std::adjacent_find(ids.begin(), ids.end()); twice != ids.end())
+    return fmt::format("particle id {} held twice", *twice);
   for (std::size_t i = n; i < p_.paddedSize(); ++i)
     if (p_.rec[i].radius != 0.0f || p_.rec[i].invMass != 0.0f) return "padding records";
   const std::string why = L.layoutError(n);

@@ -117,6 +117,13 @@ TEST_CASE("fuzz regression: a checkpoint whose wall slip columns are cut is refu
   refusesCorpusInput("cut_wall_slip.bin", "history does not match");
 }
 
+TEST_CASE("fuzz regression: a checkpoint that claims 4e9 ids handed out is refused without a flag per id", "[fuzz]") {
+  // Found reading a damaged checkpoint: the check that each id is held once allocated a flag
+  // for every id handed out (4 GiB here) before the layout was found corrupt. The fuzz run
+  // replays the input first, under its 2 GiB limit.
+  refusesCorpusInput("huge_id_count.bin", "checkpoint is corrupt (neighbour blocks)");
+}
+
 TEST_CASE("fuzz regression: a checkpoint whose emitter placed a negative count of batches is refused", "[fuzz]") {
   // Found stepping a restored world: the next batch's tag came out below the 16-bit range and
   // Particles::add's assertion fired.
