@@ -554,7 +554,8 @@ double World::findWallCandidates(std::size_t begin, std::size_t end) {
       if (!wallBins_.boxless(w) &&
           boxGap(k, x, y, z, depth) > reach * (1.0 + 1e-9) + 1e-12 * (1.0 + std::abs(x) + std::abs(y) + std::abs(z)))
         continue;
-      if (surfaceDistance(k, x, y, z, depth).dist < reach)
+      // The cutoff changes no candidate: where the distance is reach or more, so is the bound.
+      if (surfaceDistance(k, x, y, z, depth, reach).dist < reach)
         wallIndex_.push_back(static_cast<std::uint16_t>(w));
     }
     if (wallIndex_.size() > had) {
@@ -768,6 +769,9 @@ Eigen::AlignedBox3d World::bounds() const {
       }
     } else if (const auto* pl = std::get_if<Plane>(&w.shape)) {
       box.extend(pl->point);
+    } else if (const auto* me = std::get_if<Mesh>(&w.shape)) {
+      for (std::uint32_t f : me->faces)
+        for (std::uint32_t v : me->mesh->faces[f]) box.extend(me->mesh->vertices[v]);
     }
   }
   if (spec_.outlet.enabled) box.extend(Eigen::Vector3d(box.min().x(), spec_.outlet.y, box.min().z()));

@@ -100,6 +100,8 @@ double Colourer::ageMax(const FrameInput& frame) const {
 void Colourer::colour(const FrameInput& frame, std::span<std::uint32_t> out) {
   const SphereView& s = frame.spheres;
   DEM_ASSERT(out.size() >= s.count);
+  // No grains (a silo drained empty): nothing to colour, and the columns may be null.
+  if (s.count == 0) return;
   switch (options_.colour) {
     case ColourScheme::Layers: {
       require(s.tag, "tag", options_.colour);

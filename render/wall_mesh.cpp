@@ -170,6 +170,15 @@ void appendWallMeshes(const std::vector<const Wall*>& walls, const Eigen::Aligne
               cap.push_back(a + shape.radius * (std::cos(t) * e1 + std::sin(t) * e2));
             }
             extrude(out, cap, axis, kObstacle);
+          } else if constexpr (std::is_same_v<T, Mesh>) {
+            // The faces as they are, wound towards the grains (so a container's near side is
+            // culled and its far side shows behind what it holds).
+            const TriangleMesh& m = *shape.mesh;
+            for (std::uint32_t f : shape.faces) {
+              const auto& v = m.faces[f];
+              tri(out, place(m.vertices[v[0]]) - origin, place(m.vertices[v[1]]) - origin, place(m.vertices[v[2]]) - origin,
+                  turn(m.faceNormal[f]), kObstacle);
+            }
           }
         },
         wall->shape);

@@ -2,7 +2,9 @@
 /// Wall and obstacle shapes: plain data, set up once from a scene (Eigen is fine here,
 /// never in kernels). Coordinates: y is up (gravity -y), x across the width, z the depth.
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <variant>
@@ -10,6 +12,8 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+
+#include "core/geometry/triangle_mesh.hpp"
 
 namespace dem {
 
@@ -41,8 +45,15 @@ struct Cylinder {
   bool inside = false;         // hollow: grains inside, the shell around them
 };
 
+/// A part of a triangle mesh (an STL wall): the faces of `mesh` it holds, one part between
+/// creases (meshParts). The mesh is shared by its parts and never changes once read.
+struct Mesh {
+  std::shared_ptr<const TriangleMesh> mesh;
+  std::vector<std::uint32_t> faces;  // ascending indices into mesh->faces
+};
+
 /// Any wall or obstacle shape.
-using Shape = std::variant<Plane, Prism, Cylinder>;
+using Shape = std::variant<Plane, Prism, Cylinder, Mesh>;
 
 /// Contact coefficients of a wall against particles (paper Table 1: k_nw, k_sw).
 struct WallMaterial {
@@ -73,11 +84,17 @@ struct Wall {
 };
 
 /// The point wall w turns about, at rest: its pivot if given, else a cylinder's axis midpoint,
-/// a prism polygon's centroid at mid-depth (z = 0 when the depth is unbounded), a plane's point.
+/// a prism polygon's centroid at mid-depth (z = 0 when the depth is unbounded), a plane's point,
+/// the centre of a mesh's box (its whole mesh's, so that every part turns about one point).
 inline Eigen::Vector3d wallPivot(const Wall& w) {
   if (w.pivot) return *w.pivot;
   if (const auto* cy = std::get_if<Cylinder>(&w.shape)) return 0.5 * (cy->a + cy->b);
   if (const auto* pl = std::get_if<Plane>(&w.shape)) return pl->point;
+  if (const auto* me = std::get_if<Mesh>(&w.shape)) {
+    Eigen::AlignedBox3d box;
+    for (const Eigen::Vector3d& v : me->mesh->vertices) box.extend(v);
+    return box.isEmpty() ? Eigen::Vector3d(Eigen::Vector3d::Zero()) : Eigen::Vector3d(box.center());
+  }
   const Prism& pr = std::get<Prism>(w.shape);
   double area = 0.0, cx = 0.0, cy = 0.0;
   const std::size_t m = pr.polygon.size();

@@ -232,6 +232,11 @@ WallKernel makeWallKernel(const Wall& wall, const ContactCoefficients& coeff) {
     w.lo[1] = *std::min_element(w.vy.begin(), w.vy.end()); w.hi[1] = *std::max_element(w.vy.begin(), w.vy.end());
     w.lo[2] = w.z0; w.hi[2] = w.z1;
     w.depthFree = true;
+  } else if (const auto* me = std::get_if<Mesh>(&wall.shape)) {
+    w.kind = WallKernel::Kind::Mesh;
+    if (!me->mesh || me->faces.empty()) throw Error(fmt::format("wall '{}': a mesh part needs at least one face", wall.name));
+    w.mesh = std::make_shared<const MeshSurface>(*me);
+    for (int a = 0; a < 3; ++a) { w.lo[a] = w.mesh->lo()[a]; w.hi[a] = w.mesh->hi()[a]; }
   } else {
     const auto& cy = std::get<Cylinder>(wall.shape);
     w.kind = WallKernel::Kind::Cylinder;
@@ -282,6 +287,8 @@ SurfaceDistance solidDistance(const WallKernel& w, double cx, double cy, double 
     case WallKernel::Kind::Plane: return planeDistance(w, cx, cy, cz);
     case WallKernel::Kind::Prism: return prismDistance(w, cx, cy, cz, depth, cutoff);
     case WallKernel::Kind::Cylinder: return cylinderDistance(w, cx, cy, cz, depth);
+    // A mesh is a surface in 3D: 2D disks meet its section through their plane.
+    case WallKernel::Kind::Mesh: return w.mesh->distance(cx, cy, cz, cutoff);
   }
   return {std::numeric_limits<double>::infinity(), 0, 1, 0};
 }

@@ -5,26 +5,22 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "core/contact/coefficients.hpp"
+#include "core/geometry/mesh_surface.hpp"
 #include "core/geometry/shapes.hpp"
+#include "core/geometry/surface_distance.hpp"
 
 namespace dem {
-
-/// Signed distance from a point to a shape and the unit normal pointing from the surface
-/// towards the point. dist < 0: the point is inside the solid, -dist deep.
-struct SurfaceDistance {
-  double dist;
-  double nx, ny, nz;
-};
 
 /// Whether shapes extend through z (2D disks ignore the depth of prisms and cylinders' caps).
 enum class DepthMode : std::uint8_t { Use, Ignore };
 
 /// One wall in kernel form.
 struct WallKernel {
-  enum class Kind : std::uint8_t { Plane, Prism, Cylinder };
+  enum class Kind : std::uint8_t { Plane, Prism, Cylinder, Mesh };
   Kind kind = Kind::Plane;
   bool active = true;
   // Plane: p (point), n (normal), u, v (in-plane axes), hu, hv (half sizes).
@@ -34,6 +30,8 @@ struct WallKernel {
   // Prism: polygon vertices (x, y pairs) and outward edge normals with offsets; z range.
   std::vector<double> vx, vy, enx, eny, eoff;
   double z0 = 0, z1 = 0;
+  // Mesh: a part's triangles and their grid, shared by the copies of the kernel.
+  std::shared_ptr<const MeshSurface> mesh;
   // Axis-aligned box around the solid at rest (infinite where it is unbounded; for a turning
   // wall around every orientation): what boxGap measures against. In DepthMode::Ignore (2D)
   // prisms and cylinders lose their depth: a prism's xy box still bounds it, a cylinder's only
@@ -76,14 +74,15 @@ void setWallAngle(WallKernel& w, double angle);
 /// frame about the pivot, the normal turned back.
 SurfaceDistance turnedDistance(const WallKernel& w, double cx, double cy, double cz, DepthMode depth, double cutoff);
 
-/// Distance from point c (in the wall's rest frame) to a bounded plane, a prism or a cylinder:
-/// the out-of-line part of surfaceDistance.
+/// Distance from point c (in the wall's rest frame) to a bounded plane, a prism, a cylinder or a
+/// mesh part: the out-of-line part of surfaceDistance.
 SurfaceDistance solidDistance(const WallKernel& w, double cx, double cy, double cz, DepthMode depth, double cutoff);
 
 /// Distance from point c to the wall's surface at its current displacement. Where the exact
-/// distance is cutoff (> 0) or more, a prism may return sooner with a lower bound that is still at
-/// least cutoff (the step's wall contacts pass the radius: a grain within the skin of a pipe
-/// but not touching it skips the nearest-edge search). Inline for unbounded planes (the
+/// distance is cutoff (> 0) or more, a prism or a mesh may return sooner with a lower bound that
+/// is still at least cutoff (the step's wall contacts pass the radius: a grain within the skin of
+/// a pipe but not touching it skips the nearest-edge search; a mesh reads the triangles of one
+/// cell). A mesh sees a point behind its surface only within the cutoff: deeper, the bound. Inline for unbounded planes (the
 /// dryer's side walls: most of a step's wall candidates), where the call cost more than the
 /// three products.
 inline SurfaceDistance surfaceDistance(const WallKernel& w, double cx, double cy, double cz, DepthMode depth,

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <initializer_list>
 #include <limits>
@@ -15,6 +16,7 @@
 #include <toml++/toml.h>
 
 #include "core/error.hpp"
+#include "core/geometry/triangle_mesh.hpp"
 #include "core/scenes/fidelity.hpp"
 
 namespace dem {
@@ -219,8 +221,9 @@ void parseWall(const Fields& f, const WallDefaults& defaults, std::vector<Wall>&
   // (wallPivot), resolved where the wall is built.
   w.angularVelocity = f.vec3("angular_velocity", Eigen::Vector3d::Zero());
   if (f.has("pivot")) w.pivot = f.vec3("pivot");
-  if (f.has("inside") && type != "cylinder")
-    f.fail("inside", fmt::format("applies to cylinders only (a hollow drum's shell), not to a {}", type.empty() ? "wall without type" : type));
+  if (f.has("inside") && type != "cylinder" && type != "mesh")
+    f.fail("inside", fmt::format("applies to cylinders and meshes only (grains inside the shape), not to a {}",
+                                 type.empty() ? "wall without type" : type));
   const std::initializer_list<std::string_view> kCommon = {"type", "name", "kn", "ks", "damping", "restitution", "friction",
                                                            "velocity", "angular_velocity", "pivot", "model", "young_modulus",
                                                            "poisson_ratio", "rolling_friction"};
@@ -276,6 +279,26 @@ void parseWall(const Fields& f, const WallDefaults& defaults, std::vector<Wall>&
     c.inside = f.boolean("inside", false);
     w.shape = c;
     walls.push_back(w);
+  } else if (type == "mesh") {
+    // An STL surface (parseScene made `file` absolute), split at its sharp concave creases into
+    // parts that share the wall's name and fields (docs/MODEL.md, "Mesh walls").
+    allow({"file", "scale", "offset", "inside", "crease_angle"});
+    const std::string file = f.string("file", "");
+    if (file.empty()) f.fail("file", "is required (an ASCII or binary STL file)");
+    const double scale = f.positive("scale", 1.0);
+    const Eigen::Vector3d offset = f.vec3("offset", Eigen::Vector3d::Zero());
+    const double crease = f.number("crease_angle", 30.0);
+    if (!(crease >= 0.0 && crease <= 180.0)) f.fail("crease_angle", fmt::format("must be in [0, 180] degrees, got {}", crease));
+    std::shared_ptr<const TriangleMesh> mesh;
+    try {
+      mesh = std::make_shared<const TriangleMesh>(readStl(file, scale, offset, f.boolean("inside", false)));
+    } catch (const Error& e) {
+      f.fail("file", e.what());
+    }
+    for (std::vector<std::uint32_t>& part : meshParts(*mesh, crease * std::numbers::pi / 180.0)) {
+      w.shape = Mesh{mesh, std::move(part)};
+      walls.push_back(w);
+    }
   } else if (type == "lozenge_array") {
     // Staggered rows of lozenge pipes. Diagonal neighbours face each other across the gap L:
     // horizontal pitch p = 2a + sqrt(2) L, row spacing p / 2, odd rows shifted by p / 2.
@@ -658,6 +681,24 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
   SceneSpec s;
   s.source = text;
   s.name = top.string("name", "scene");
+  // A mesh wall's relative `file` is relative to the scene file. The source a checkpoint keeps
+  // names it by its absolute path, so a restart finds it from anywhere.
+  if (toml::array* ws = root.get_as<toml::array>("wall")) {
+    std::error_code ec;
+    const bool fromFile = std::filesystem::is_regular_file(origin, ec);
+    const std::filesystem::path base = fromFile ? std::filesystem::absolute(origin, ec).parent_path() : std::filesystem::path();
+    bool changed = false;
+    for (std::size_t k = 0; k < ws->size(); ++k) {
+      toml::table* t = (*ws)[k].as_table();
+      if (!t || (*t)["type"].value_or(std::string()) != "mesh") continue;
+      const std::optional<std::string> file = (*t)["file"].value<std::string>();
+      if (!file || file->empty() || std::filesystem::path(*file).is_absolute()) continue;
+      const std::filesystem::path full = (base.empty() ? std::filesystem::absolute(*file, ec) : base / *file).lexically_normal();
+      t->insert_or_assign("file", full.string());
+      changed = true;
+    }
+    if (changed) s.source = TomlWriter().text(root);
+  }
 
   Fields sim = top.sub("simulation");
   sim.only({"dimension", "dt", "dt_safety", "until", "gravity", "skin", "threads", "softening", "clip", "impact_speed",

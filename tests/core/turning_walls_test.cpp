@@ -350,7 +350,7 @@ type = "plane"
 point = [0, 0, 0]
 normal = [0, 1, 0]
 )";
-  CHECK_THROWS_WITH(parseScene(plane + "inside = true\n", "p"), Catch::Contains("wall[0].inside") && Catch::Contains("cylinders only"));
+  CHECK_THROWS_WITH(parseScene(plane + "inside = true\n", "p"), Catch::Contains("wall[0].inside") && Catch::Contains("cylinders and meshes only"));
   CHECK_THROWS_WITH(parseScene(plane + "angular_velocity = [0, nan, 0]\n", "p"),
                     Catch::Contains("wall[0].angular_velocity") && Catch::Contains("finite"));
   CHECK_THROWS_WITH(parseScene(plane + "angular_velocity = [0, 1]\n", "p"), Catch::Contains("wall[0].angular_velocity"));
