@@ -235,7 +235,7 @@ void World::setup() {
                               "have no spin", k, q.wx, q.wy, q.wz));
   }
   release_ = Release(spec_.release, walls_);
-  if (walls_.size() > 65535) throw Error(fmt::format("scene has {} walls; at most 65535", walls_.size()));
+  if (walls_.size() > 65535) throw Error(fmt::format("scene has {} walls (each part of a mesh wall counts); at most 65535", walls_.size()));
 
   double dt = dtGiven > 0.0 ? dtGiven : sim.dtSafety * tc;
   if (sim.dtCeiling > 0.0) dt = std::min(dt, sim.dtCeiling);
