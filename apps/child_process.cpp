@@ -42,7 +42,9 @@ pid_t spawnSelf(const std::vector<std::string>& args, const std::string& log, co
   const int rc = posix_spawn(&pid, "/proc/self/exe", &actions, &attr, argv.data(), environ);
   posix_spawnattr_destroy(&attr);
   posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) throw Error(fmt::format("{}: cannot start {}: {}", what, args.size() > 1 ? "dem " + args[1] : "dem", std::strerror(rc)));
+  if (rc != 0)
+    throw Error(
+        fmt::format("{}: cannot start {}: {}", what, args.size() > 1 ? "dem " + args[1] : "dem", std::strerror(rc)));
   return pid;
 }
 

@@ -56,9 +56,9 @@ struct Vary {
 /// flows leave it out of the default set (the dryer's would take about three minutes);
 /// `--vary precision=fp64` asks for it. A scene with friction also runs without its history.
 std::vector<Vary> defaultVary(ProbeKind kind, bool friction) {
-  std::vector<Vary> v = {{"softening", {"10", "100", "1000"}}, {"dt_safety", {"0.1", "0.2"}},
-                         {"skin", {"0.2", "1.6"}},             {"clip", {"cap", "force"}},
-                         {"law", {"hertz_mindlin"}},            {"fidelity", {"fast", "interactive"}}};
+  std::vector<Vary> v = {
+      {"softening", {"10", "100", "1000"}}, {"dt_safety", {"0.1", "0.2"}}, {"skin", {"0.2", "1.6"}},
+      {"clip", {"cap", "force"}},           {"law", {"hertz_mindlin"}},    {"fidelity", {"fast", "interactive"}}};
   if (kind == ProbeKind::Impact) {
     v[1].values.insert(v[1].values.begin(), "0.05");
     v.push_back({"precision", {"fp64"}});
@@ -74,9 +74,9 @@ struct RunResult {
   double dt = kNaN;         // s
   std::uint64_t steps = 0;
   std::uint64_t rebuilds = 0;
-  double wall = 0.0;        // s, inside World::step() only
+  double wall = 0.0;  // s, inside World::step() only
   double particleSteps = 0.0;
-  double speedup = kNaN;    // wall time of the scene as written / this run's
+  double speedup = kNaN;  // wall time of the scene as written / this run's
   FlowObservables flow;
   ImpactObservables impact;
   std::vector<ObservableError> errors;  // against the reference
@@ -114,7 +114,8 @@ void simulate(World& w, ProbeKind kind, double until, RunResult& r, const std::s
   std::optional<ImpactProbe> impact;
   if (kind == ProbeKind::Flow) {
     // Samples at the scene's series interval, at least ten over the run.
-    const double every = std::min(w.spec().output.seriesEvery > 0.0 ? w.spec().output.seriesEvery : until, until / 10.0);
+    const double every =
+        std::min(w.spec().output.seriesEvery > 0.0 ? w.spec().output.seriesEvery : until, until / 10.0);
     flow.emplace(w.spec(), every);
     flow->sample(w);
   } else {
@@ -136,8 +137,10 @@ void simulate(World& w, ProbeKind kind, double until, RunResult& r, const std::s
   r.steps = w.steps() - steps0;
   r.rebuilds = w.rebuilds() - rebuilds0;
   if (!r.error.empty()) return;
-  if (flow) r.flow = flow->finish(w);
-  else r.impact = impact->finish(w);
+  if (flow)
+    r.flow = flow->finish(w);
+  else
+    r.impact = impact->finish(w);
 }
 
 // ---- Output -------------------------------------------------------------------------------
@@ -156,34 +159,37 @@ std::string jsonObservables(const RunResult& r, ProbeKind kind) {
     for (std::size_t k = 0; k < f.discharged.size(); ++k) curve += fmt::format("{}{}", k ? ", " : "", f.discharged[k]);
     for (std::size_t k = 0; k < f.residence.batches.size(); ++k) {
       const ResidenceStats& b = f.residence.batches[k];
-      batches += fmt::format("{}{{\"tag\": {}, \"count\": {}, \"mean\": {}, \"stddev\": {}}}", k ? ", " : "", b.tag, b.count,
-                             jsonNumber(b.mean), jsonNumber(b.stddev));
+      batches += fmt::format("{}{{\"tag\": {}, \"count\": {}, \"mean\": {}, \"stddev\": {}}}", k ? ", " : "", b.tag,
+                             b.count, jsonNumber(b.mean), jsonNumber(b.stddev));
     }
-    return fmt::format("{{\"grains\": {}, \"discharged\": {}, \"discharge_curve\": [{}], \"residence_count\": {}, "
-                       "\"residence_mean\": {}, \"residence_spread\": {}, \"batches\": [{}], \"bed_height\": {}, "
-                       "\"max_overlap\": {}, \"kinetic_energy\": {}, \"fifo\": {}, \"lacey\": {}}}",
-                       f.grains, f.discharged.empty() ? 0 : f.discharged.back(), curve, f.residence.all.count,
-                       jsonNumber(f.residence.all.count ? f.residence.all.mean : kNaN),
-                       jsonNumber(f.residence.all.count ? f.residence.all.stddev : kNaN), batches, jsonNumber(f.bedHeight),
-                       jsonNumber(f.maxOverlap), jsonNumber(f.kineticEnergy), jsonNumber(f.fifo), jsonNumber(f.lacey));
+    return fmt::format(
+        "{{\"grains\": {}, \"discharged\": {}, \"discharge_curve\": [{}], \"residence_count\": {}, "
+        "\"residence_mean\": {}, \"residence_spread\": {}, \"batches\": [{}], \"bed_height\": {}, "
+        "\"max_overlap\": {}, \"kinetic_energy\": {}, \"fifo\": {}, \"lacey\": {}}}",
+        f.grains, f.discharged.empty() ? 0 : f.discharged.back(), curve, f.residence.all.count,
+        jsonNumber(f.residence.all.count ? f.residence.all.mean : kNaN),
+        jsonNumber(f.residence.all.count ? f.residence.all.stddev : kNaN), batches, jsonNumber(f.bedHeight),
+        jsonNumber(f.maxOverlap), jsonNumber(f.kineticEnergy), jsonNumber(f.fifo), jsonNumber(f.lacey));
   }
   const ImpactObservables& m = r.impact;
-  return fmt::format("{{\"target\": {}, \"law\": \"{}\", \"impact_speed\": {}, \"rebound_speed\": {}, \"restitution\": {}, "
-                     "\"contact_time\": {}, \"peak_overlap\": {}, \"asked_restitution\": {}, \"closed_contact_time\": {}, "
-                     "\"closed_peak_overlap\": {}, \"note\": {}}}",
-                     m.wall ? jsonString("wall " + m.wallName) : std::string("\"grain\""), lawName(m.law),
-                     jsonNumber(m.impactSpeed), jsonNumber(m.reboundSpeed), jsonNumber(m.restitution),
-                     jsonNumber(m.contactTime), jsonNumber(m.peakOverlap), jsonNumber(m.askedRestitution),
-                     jsonNumber(m.closedContactTime), jsonNumber(m.closedPeakOverlap), jsonString(m.note));
+  return fmt::format(
+      "{{\"target\": {}, \"law\": \"{}\", \"impact_speed\": {}, \"rebound_speed\": {}, \"restitution\": {}, "
+      "\"contact_time\": {}, \"peak_overlap\": {}, \"asked_restitution\": {}, \"closed_contact_time\": {}, "
+      "\"closed_peak_overlap\": {}, \"note\": {}}}",
+      m.wall ? jsonString("wall " + m.wallName) : std::string("\"grain\""), lawName(m.law), jsonNumber(m.impactSpeed),
+      jsonNumber(m.reboundSpeed), jsonNumber(m.restitution), jsonNumber(m.contactTime), jsonNumber(m.peakOverlap),
+      jsonNumber(m.askedRestitution), jsonNumber(m.closedContactTime), jsonNumber(m.closedPeakOverlap),
+      jsonString(m.note));
 }
 
 /// A run as JSON: its cost, and, unless it failed, its observables and errors (the reference
 /// has none against itself, so it has no "errors" key).
 std::string jsonRun(const RunResult& r, ProbeKind kind) {
-  std::string s = fmt::format("{{\"knob\": {}, \"value\": {}, \"dt\": {}, \"steps\": {}, \"rebuilds\": {}, \"wall_s\": {}, "
-                              "\"particle_steps_per_s\": {}, \"speedup\": {}",
-                              jsonString(r.knob), jsonString(r.value), jsonNumber(r.dt), r.steps, r.rebuilds,
-                              jsonNumber(r.wall), jsonNumber(r.pps()), jsonNumber(r.speedup));
+  std::string s = fmt::format(
+      "{{\"knob\": {}, \"value\": {}, \"dt\": {}, \"steps\": {}, \"rebuilds\": {}, \"wall_s\": {}, "
+      "\"particle_steps_per_s\": {}, \"speedup\": {}",
+      jsonString(r.knob), jsonString(r.value), jsonNumber(r.dt), r.steps, r.rebuilds, jsonNumber(r.wall),
+      jsonNumber(r.pps()), jsonNumber(r.speedup));
   if (!r.error.empty()) return s + ", \"error\": " + jsonString(r.error) + "}";
   s += ", \"observables\": " + jsonObservables(r, kind);
   if (!r.errors.empty()) s += ", \"errors\": " + jsonErrors(r.errors);
@@ -243,29 +249,35 @@ double errorOf(const RunResult& r, const ErrorColumn& c) {
 
 void printTable(const std::string& scene, ProbeKind kind, double until, int threads, const RunResult& ref,
                 const std::vector<const RunResult*>& runs) {
-  std::printf("dem accuracy: %s (%s), %.4g s simulated, up to %d threads; errors against the reference (fidelity = reference)\n",
-              scene.c_str(), probeKindName(kind), until, threads);
+  std::printf(
+      "dem accuracy: %s (%s), %.4g s simulated, up to %d threads; errors against the reference (fidelity = "
+      "reference)\n",
+      scene.c_str(), probeKindName(kind), until, threads);
   if (kind == ProbeKind::Flow) {
     const FlowObservables& f = ref.flow;
-    std::printf("reference: %zu grains discharged by %.4g s, residence %.4g s (sd %.3g s) over %zu grains, bed height %.4g m "
-                "above y = %g, largest overlap %.3g m, kinetic energy %.4g J, FIFO index %.3g, Lacey %.3g\n",
-                f.discharged.empty() ? 0 : f.discharged.back(), until, f.residence.all.mean, f.residence.all.stddev,
-                f.residence.all.count, f.bedHeight, f.datum, f.maxOverlap, f.kineticEnergy, f.fifo, f.lacey);
-    std::printf("discharge: max over the %.3g s samples of |N(t) - N_ref(t)| / N_ref(end); residence (pooled over batches), "
-                "bed height (95th percentile of y, at the end), largest overlap, kinetic energy (at the end): relative; "
-                "fifo (gamma) and mixing (Lacey at the end): absolute differences\n",
-                f.every);
+    std::printf(
+        "reference: %zu grains discharged by %.4g s, residence %.4g s (sd %.3g s) over %zu grains, bed height %.4g m "
+        "above y = %g, largest overlap %.3g m, kinetic energy %.4g J, FIFO index %.3g, Lacey %.3g\n",
+        f.discharged.empty() ? 0 : f.discharged.back(), until, f.residence.all.mean, f.residence.all.stddev,
+        f.residence.all.count, f.bedHeight, f.datum, f.maxOverlap, f.kineticEnergy, f.fifo, f.lacey);
+    std::printf(
+        "discharge: max over the %.3g s samples of |N(t) - N_ref(t)| / N_ref(end); residence (pooled over batches), "
+        "bed height (95th percentile of y, at the end), largest overlap, kinetic energy (at the end): relative; "
+        "fifo (gamma) and mixing (Lacey at the end): absolute differences\n",
+        f.every);
   } else {
     const ImpactObservables& m = ref.impact;
-    std::printf("reference (%s law, against %s): e = %.5g (asked %.5g), t_c = %.5g s (closed form %.5g s), peak overlap %.5g m "
-                "(closed form %.5g m) at %.4g m/s%s%s\n",
-                lawName(m.law), m.wall ? ("wall " + m.wallName).c_str() : "a grain", m.restitution, m.askedRestitution,
-                m.contactTime, m.closedContactTime, m.peakOverlap, m.closedPeakOverlap, m.impactSpeed,
-                m.note.empty() ? "" : "; ", m.note.c_str());
+    std::printf(
+        "reference (%s law, against %s): e = %.5g (asked %.5g), t_c = %.5g s (closed form %.5g s), peak overlap %.5g m "
+        "(closed form %.5g m) at %.4g m/s%s%s\n",
+        lawName(m.law), m.wall ? ("wall " + m.wallName).c_str() : "a grain", m.restitution, m.askedRestitution,
+        m.contactTime, m.closedContactTime, m.peakOverlap, m.closedPeakOverlap, m.impactSpeed,
+        m.note.empty() ? "" : "; ", m.note.c_str());
     std::printf("errors relative to the reference run (e, t_c, peak) and to the closed forms (/closed)\n");
   }
   const std::vector<ErrorColumn> cols = errorColumns(kind);
-  std::printf("\n%-16s %-13s %10s %9s %8s %10s %8s", "knob", "value", "dt s", "steps", "wall s", "p-steps/s", "speed-up");
+  std::printf("\n%-16s %-13s %10s %9s %8s %10s %8s", "knob", "value", "dt s", "steps", "wall s", "p-steps/s",
+              "speed-up");
   for (const ErrorColumn& c : cols) std::printf(" %11s", header(c).c_str());
   std::printf("\n");
   for (const RunResult* r : runs) {
@@ -302,9 +314,10 @@ void writeCsv(const std::string& path, ProbeKind kind, const std::vector<const R
   for (const ErrorColumn& c : cols) std::fprintf(f, ",%s%s", c.closed ? "closed_" : "", c.name.c_str());
   std::fprintf(f, ",error\n");
   for (const RunResult* r : runs) {
-    std::fprintf(f, "%s,%s,%s,%llu,%llu,%s,%s,%s", csvField(r->knob).c_str(), csvField(r->value).c_str(), csvNumber(r->dt).c_str(),
-                 static_cast<unsigned long long>(r->steps), static_cast<unsigned long long>(r->rebuilds), csvNumber(r->wall).c_str(),
-                 csvNumber(r->pps()).c_str(), csvNumber(r->speedup).c_str());
+    std::fprintf(f, "%s,%s,%s,%llu,%llu,%s,%s,%s", csvField(r->knob).c_str(), csvField(r->value).c_str(),
+                 csvNumber(r->dt).c_str(), static_cast<unsigned long long>(r->steps),
+                 static_cast<unsigned long long>(r->rebuilds), csvNumber(r->wall).c_str(), csvNumber(r->pps()).c_str(),
+                 csvNumber(r->speedup).c_str());
     for (const ErrorColumn& c : cols) std::fprintf(f, ",%s", r->error.empty() ? csvNumber(errorOf(*r, c)).c_str() : "");
     std::fprintf(f, ",%s\n", csvField(r->error).c_str());
   }
@@ -319,8 +332,10 @@ void writePlot(const std::string& path, const std::string& scene, ProbeKind kind
   // The main error: a flow's first (discharge), an impact's first against the closed forms
   // (restitution against the asked value).
   const std::vector<ErrorColumn> cols = errorColumns(kind);
-  const auto found = std::find_if(cols.begin(), cols.end(), [&](const ErrorColumn& c) { return c.closed == (kind == ProbeKind::Impact); });
-  if (found == cols.end()) throw Error(fmt::format("--plot {}: the {} observables have no error to draw", path, probeKindName(kind)));
+  const auto found = std::find_if(cols.begin(), cols.end(),
+                                  [&](const ErrorColumn& c) { return c.closed == (kind == ProbeKind::Impact); });
+  if (found == cols.end())
+    throw Error(fmt::format("--plot {}: the {} observables have no error to draw", path, probeKindName(kind)));
   const ErrorColumn mainError = *found;
   struct Point {
     double wall, error;
@@ -362,8 +377,8 @@ void writePlot(const std::string& path, const std::string& scene, ProbeKind kind
   std::vector<std::string> labels(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
     std::size_t j = 0;
-    while (j < i && !(labels[j].size() && points[j].error == points[i].error && points[i].wall < 1.25 * points[j].wall &&
-                      points[j].wall < 1.25 * points[i].wall))
+    while (j < i && !(labels[j].size() && points[j].error == points[i].error &&
+                      points[i].wall < 1.25 * points[j].wall && points[j].wall < 1.25 * points[i].wall))
       ++j;
     labels[j] += (labels[j].empty() ? "" : ", ") + points[i].label;
   }
@@ -373,8 +388,8 @@ void writePlot(const std::string& path, const std::string& scene, ProbeKind kind
   for (const Point& p : front) frontData += fmt::format("{:.6g} {:.6g}\n", p.wall, p.error);
   scratch.write("points.dat", data);
   scratch.write("front.dat", frontData);
-  const std::string ylabel =
-      kind == ProbeKind::Flow ? "discharge error: max_t |N(t) - N_ref(t)| / N_ref(end)" : "restitution error against the asked value";
+  const std::string ylabel = kind == ProbeKind::Flow ? "discharge error: max_t |N(t) - N_ref(t)| / N_ref(end)"
+                                                     : "restitution error against the asked value";
   const std::string script = fmt::format(
       "set terminal pngcairo size 1100,750 noenhanced font 'sans,10'\n"
       "set output {}\n"
@@ -388,7 +403,8 @@ void writePlot(const std::string& path, const std::string& scene, ProbeKind kind
       "set key top right\n"
       "plot {} using 1:2 with points pt 7 ps 1.3 lc rgb '#1f77b4' title 'runs', \\\n"
       "     {} using 1:2:3 with labels left offset char 0.8,0.5 font ',8' notitle, \\\n"
-      "     {} using 1:2 with linespoints lw 2 pt 6 ps 2.2 lc rgb '#d62728' title 'Pareto front (not beaten on both)'\n",
+      "     {} using 1:2 with linespoints lw 2 pt 6 ps 2.2 lc rgb '#d62728' title 'Pareto front (not beaten on "
+      "both)'\n",
       gnuplotQuoted(path),
       gnuplotQuoted(fmt::format("dem accuracy: {} ({}), {:.4g} s simulated", scene, probeKindName(kind), until)),
       xlo / 2.0, xhi * 4.0, ylo / 3.0, yhi * 3.0,
@@ -404,7 +420,8 @@ void accuracy(const AccuracyOptions& o) {
   if (o.until && !(*o.until > 0.0 && std::isfinite(*o.until)))
     throw UsageError(fmt::format("--until must be > 0 s, got {}", *o.until));
   if (!o.plot.empty()) {
-    if (o.plot.size() < 5 || o.plot.substr(o.plot.size() - 4) != ".png") throw UsageError(fmt::format("--plot {}: must name a .png file", o.plot));
+    if (o.plot.size() < 5 || o.plot.substr(o.plot.size() - 4) != ".png")
+      throw UsageError(fmt::format("--plot {}: must name a .png file", o.plot));
     if (!onPath("gnuplot")) throw Error("--plot needs gnuplot, which is not on PATH (Debian package gnuplot-nox)");
     checkOutputFile(o.plot, "--plot");
   }
@@ -431,9 +448,7 @@ void accuracy(const AccuracyOptions& o) {
       Variant var{v.knob, value, scene};
       try {
         applyKnob(var.spec, v.knob, value);
-      } catch (const Error& e) {
-        throw UsageError(fmt::format("--vary {}={}: {}", v.knob, value, e.what()));
-      }
+      } catch (const Error& e) { throw UsageError(fmt::format("--vary {}={}: {}", v.knob, value, e.what())); }
       variants.push_back(std::move(var));
     }
   }
@@ -527,23 +542,27 @@ void addAccuracyCommands(CLI::App& app) {
       "Binary impacts (one grain and plane walls, or two grains, no emitters): restitution, contact time and peak "
       "overlap, relative to the reference run and to the closed forms (linear law; undamped Hertz; damped Hertz: "
       "restitution only).\n"
-      "Knobs:" + knobs);
+      "Knobs:" +
+          knobs);
   a->add_option("scene", o->scene, "Scene file (TOML)")->required();
   std::string defaults;
   for (const Vary& v : defaultVary(ProbeKind::Impact, true)) {
     defaults += " " + v.knob + "=";
     for (std::size_t k = 0; k < v.values.size(); ++k) defaults += (k ? "," : "") + v.values[k];
   }
-  a->add_option("--vary", o->vary, "KNOB=V1,V2,...: run each value (repeatable); default" + defaults +
-                                   " (flows: without dt_safety=0.05 and precision; friction_history only where the scene has friction)")
+  a->add_option(
+       "--vary", o->vary,
+       "KNOB=V1,V2,...: run each value (repeatable); default" + defaults +
+           " (flows: without dt_safety=0.05 and precision; friction_history only where the scene has friction)")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   a->add_option("--until", o->until, "Simulated time of every run, s (default: simulation.until)");
   a->add_option("--threads", o->threads, "Threads (0: all cores; default: the scene's)")->check(CLI::NonNegativeNumber);
   a->add_flag("--json", o->json, "Print one JSON object instead of the table");
   a->add_option("--csv", o->csv, "Also write the rows (reference and as written first) to this CSV file");
-  a->add_option("--plot", o->plot, "Also draw the main error (discharge; impacts: restitution against the asked value) "
-                                   "against wall time with the Pareto front, to this PNG (needs gnuplot)");
+  a->add_option("--plot", o->plot,
+                "Also draw the main error (discharge; impacts: restitution against the asked value) "
+                "against wall time with the Pareto front, to this PNG (needs gnuplot)");
   a->callback([o]() { accuracy(*o); });
 }
 

@@ -36,8 +36,8 @@ struct BenchOptions {
   bool json = false;
   std::string expectHash;
   std::string sizes = "10000,100000,1000000";
-  std::string cache;        // folder for settled checkpoints (reused across runs)
-  std::string lammpsData;   // write the settled packing as a LAMMPS data file
+  std::string cache;       // folder for settled checkpoints (reused across runs)
+  std::string lammpsData;  // write the settled packing as a LAMMPS data file
 };
 
 KernelKind parseKernel(const std::string& k) {
@@ -77,9 +77,10 @@ struct PackResult {
 
 /// bytes_per_particle by part, as a JSON object (per own grain, one decimal).
 std::string partsJson(const StateBytes& b, double n) {
-  return fmt::format("{{\"particles\": {:.1f}, \"records\": {:.1f}, \"neighbor_list\": {:.1f}, \"history\": {:.1f}, "
-                     "\"walls\": {:.1f}}}",
-                     b.particles / n, b.records / n, b.list / n, b.history / n, b.walls / n);
+  return fmt::format(
+      "{{\"particles\": {:.1f}, \"records\": {:.1f}, \"neighbor_list\": {:.1f}, \"history\": {:.1f}, "
+      "\"walls\": {:.1f}}}",
+      b.particles / n, b.records / n, b.list / n, b.history / n, b.walls / n);
 }
 
 /// The settled packing's positions as a LAMMPS atom_style sphere data file (same box, same
@@ -91,7 +92,8 @@ void writeLammpsData(const World& w, const std::string& path) {
   Eigen::AlignedBox3d box = w.bounds();
   double top = box.min().y();
   for (std::size_t i = 0; i < p.size(); ++i) top = std::max(top, p.py(i) + 2.0 * static_cast<double>(p.rec[i].radius));
-  std::fprintf(f, "dem settled packing, %zu grains, t = %.6g s\n\n%zu atoms\n1 atom types\n\n", p.size(), w.time(), p.size());
+  std::fprintf(f, "dem settled packing, %zu grains, t = %.6g s\n\n%zu atoms\n1 atom types\n\n", p.size(), w.time(),
+               p.size());
   std::fprintf(f, "%.17g %.17g xlo xhi\n%.17g %.17g ylo yhi\n%.17g %.17g zlo zhi\n\nAtoms # sphere\n\n", box.min().x(),
                box.max().x(), box.min().y(), top, box.min().z(), box.max().z());
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -110,12 +112,13 @@ void writeLammpsData(const World& w, const std::string& path) {
 World settledPack(const BenchOptions& o, std::size_t n, double& settleWall) {
   std::string file;
   if (!o.cache.empty() && processCount() > 1)
-    throw UsageError(fmt::format("--cache: a packing split over {} processes is not checkpointed yet; leave --cache out",
-                                 processCount()));
+    throw UsageError(fmt::format(
+        "--cache: a packing split over {} processes is not checkpointed yet; leave --cache out", processCount()));
   if (!o.cache.empty()) {
     std::filesystem::create_directories(o.cache);
-    file = o.rollingFriction > 0.0 ? fmt::format("{}/pack_n{}_mu{}_mr{}_t{}", o.cache, n, o.friction, o.rollingFriction, o.settle)
-                                   : fmt::format("{}/pack_n{}_mu{}_t{}", o.cache, n, o.friction, o.settle);
+    file = o.rollingFriction > 0.0
+               ? fmt::format("{}/pack_n{}_mu{}_mr{}_t{}", o.cache, n, o.friction, o.rollingFriction, o.settle)
+               : fmt::format("{}/pack_n{}_mu{}_t{}", o.cache, n, o.friction, o.settle);
     file += o.frictionHistory == "none" ? "_nohistory.ckpt" : ".ckpt";
     if (std::filesystem::exists(file)) {
       try {
@@ -187,29 +190,40 @@ void benchPack(const BenchOptions& o) {
   PackResult r = runPack(o, o.n);
   if (!leadProcess()) return;
   if (o.json) {
-    std::printf("{\"bench\": \"pack\", \"particles\": %zu, \"steps\": %d, \"repeat\": %d, \"ranks\": %d, \"imbalance\": %.3f, \"ghosts\": %zu, \"threads\": %d, \"threads_used\": %d, \"kernel\": \"%s\", "
-                "\"arch\": \"%s\", \"friction\": %g, \"rolling_friction\": %g, \"friction_history\": \"%s\", \"dt\": %g, \"particle_steps_per_s\": %.6g, \"ns_per_contact\": %.4g, "
-                "\"contacts_per_particle\": %.3f, \"bytes_per_particle\": %.1f, \"bytes_by_part\": %s, \"peak_rss_per_particle\": %.1f, \"startup_rss_mb\": %.1f, "
-                "\"rebuilds\": %llu, \"settle_s\": %g, \"settle_wall_s\": %.2f, \"state_hash\": \"%s\"}\n",
-                r.particles, o.steps, o.repeat, r.ranks, r.imbalance, r.ghosts, r.threads, r.threadsUsed, o.kernel.c_str(), archName(), o.friction, o.rollingFriction, o.frictionHistory.c_str(), r.dt, r.pps,
-                r.nsPerContact, r.contactsPerParticle, r.bytesPerParticle, partsJson(r.parts, static_cast<double>(r.own)).c_str(),
-                r.rssPerParticle, startupRssBytes() / 1048576.0, static_cast<unsigned long long>(r.rebuilds), o.settle, r.settleWall, r.hash.c_str());
+    std::printf(
+        "{\"bench\": \"pack\", \"particles\": %zu, \"steps\": %d, \"repeat\": %d, \"ranks\": %d, \"imbalance\": %.3f, "
+        "\"ghosts\": %zu, \"threads\": %d, \"threads_used\": %d, \"kernel\": \"%s\", "
+        "\"arch\": \"%s\", \"friction\": %g, \"rolling_friction\": %g, \"friction_history\": \"%s\", \"dt\": %g, "
+        "\"particle_steps_per_s\": %.6g, \"ns_per_contact\": %.4g, "
+        "\"contacts_per_particle\": %.3f, \"bytes_per_particle\": %.1f, \"bytes_by_part\": %s, "
+        "\"peak_rss_per_particle\": %.1f, \"startup_rss_mb\": %.1f, "
+        "\"rebuilds\": %llu, \"settle_s\": %g, \"settle_wall_s\": %.2f, \"state_hash\": \"%s\"}\n",
+        r.particles, o.steps, o.repeat, r.ranks, r.imbalance, r.ghosts, r.threads, r.threadsUsed, o.kernel.c_str(),
+        archName(), o.friction, o.rollingFriction, o.frictionHistory.c_str(), r.dt, r.pps, r.nsPerContact,
+        r.contactsPerParticle, r.bytesPerParticle, partsJson(r.parts, static_cast<double>(r.own)).c_str(),
+        r.rssPerParticle, startupRssBytes() / 1048576.0, static_cast<unsigned long long>(r.rebuilds), o.settle,
+        r.settleWall, r.hash.c_str());
   } else {
     std::printf("build: kernel %s, arch %s, %d threads (%d used at this size)", o.kernel.c_str(), archName(), r.threads,
                 r.threadsUsed);
     if (r.ranks > 1)
-      std::printf(" on each of %d processes (largest share %.3f of the mean; %zu ghosts on rank 0)", r.ranks, r.imbalance,
-                  r.ghosts);
+      std::printf(" on each of %d processes (largest share %.3f of the mean; %zu ghosts on rank 0)", r.ranks,
+                  r.imbalance, r.ghosts);
     std::printf("\n");
-    std::printf("pack: %zu grains, friction %g, rolling friction %g, friction history %s, %d steps x %d repeats (min), "
-                "dt %g s\n", r.particles, o.friction, o.rollingFriction, o.frictionHistory.c_str(), o.steps, o.repeat, r.dt);
-    std::printf("  %.4g particle-steps/s, %.3g ns per contact, %.2f contacts per particle, %.0f bytes per particle "
-                "(peak RSS %.0f, of which %.0f MB at start-up)\n",
-                r.pps, r.nsPerContact, r.contactsPerParticle, r.bytesPerParticle, r.rssPerParticle,
-                startupRssBytes() / 1048576.0);
+    std::printf(
+        "pack: %zu grains, friction %g, rolling friction %g, friction history %s, %d steps x %d repeats (min), "
+        "dt %g s\n",
+        r.particles, o.friction, o.rollingFriction, o.frictionHistory.c_str(), o.steps, o.repeat, r.dt);
+    std::printf(
+        "  %.4g particle-steps/s, %.3g ns per contact, %.2f contacts per particle, %.0f bytes per particle "
+        "(peak RSS %.0f, of which %.0f MB at start-up)\n",
+        r.pps, r.nsPerContact, r.contactsPerParticle, r.bytesPerParticle, r.rssPerParticle,
+        startupRssBytes() / 1048576.0);
     const double np = static_cast<double>(r.particles);
-    std::printf("  bytes per particle by part: particles %.1f, records %.1f, neighbour list %.1f, slip history %.1f, walls %.1f\n",
-                r.parts.particles / np, r.parts.records / np, r.parts.list / np, r.parts.history / np, r.parts.walls / np);
+    std::printf(
+        "  bytes per particle by part: particles %.1f, records %.1f, neighbour list %.1f, slip history %.1f, walls "
+        "%.1f\n",
+        r.parts.particles / np, r.parts.records / np, r.parts.list / np, r.parts.history / np, r.parts.walls / np);
     std::printf("  state_hash %s\n", r.hash.c_str());
   }
   if (!o.expectHash.empty() && o.expectHash != r.hash)
@@ -224,19 +238,21 @@ void benchScaling(const BenchOptions& o) {
   for (std::string item; std::getline(ss, item, ',');) {
     char* end = nullptr;
     unsigned long long v = std::strtoull(item.c_str(), &end, 10);
-    if (item.empty() || *end != '\0' || v == 0) throw Error(fmt::format("--sizes: '{}' is not a positive integer", item));
+    if (item.empty() || *end != '\0' || v == 0)
+      throw Error(fmt::format("--sizes: '{}' is not a positive integer", item));
     sizes.push_back(static_cast<std::size_t>(v));
   }
   std::printf("build: kernel %s, arch %s, %d threads, friction %g, settle %g s, %d steps x %d repeats (min)\n",
               o.kernel.c_str(), archName(), o.threads, o.friction, o.settle, o.steps, o.repeat);
-  std::printf("start-up RSS %.1f MB (the binary and its libraries; included in peakRSS B/p)\n", startupRssBytes() / 1048576.0);
+  std::printf("start-up RSS %.1f MB (the binary and its libraries; included in peakRSS B/p)\n",
+              startupRssBytes() / 1048576.0);
   std::printf("%10s %16s %12s %12s %14s %12s %10s %8s\n", "particles", "particle-steps/s", "ns/p-step", "contacts/p",
               "state B/p", "peakRSS B/p", "rebuilds", "threads");
   for (std::size_t n : sizes) {
     PackResult r = runPack(o, n);
     std::printf("%10zu %16.4g %12.2f %12.2f %14.1f %12.1f %10llu %8d\n", r.particles, r.pps, 1e9 / r.pps,
-                r.contactsPerParticle, r.bytesPerParticle, r.rssPerParticle, static_cast<unsigned long long>(r.rebuilds),
-                r.threadsUsed);
+                r.contactsPerParticle, r.bytesPerParticle, r.rssPerParticle,
+                static_cast<unsigned long long>(r.rebuilds), r.threadsUsed);
     std::fflush(stdout);
   }
 }
@@ -246,14 +262,18 @@ void addCommon(CLI::App* p, const std::shared_ptr<BenchOptions>& o) {
   p->add_option("--steps", o->steps, "Timed steps per repeat")->check(CLI::PositiveNumber);
   p->add_option("--repeat", o->repeat, "Repeats (the minimum is reported)")->check(CLI::PositiveNumber);
   p->add_option("--settle", o->settle, "Simulated settling time before timing, s")->check(CLI::NonNegativeNumber);
-  p->add_option("--friction", o->friction, "Coulomb friction (> 0 runs the history kernel)")->check(CLI::NonNegativeNumber);
-  p->add_option("--rolling-friction", o->rollingFriction, "Rolling friction mu_r, grains and walls (> 0 runs the rolling-resistance kernel; needs --friction > 0)")
+  p->add_option("--friction", o->friction, "Coulomb friction (> 0 runs the history kernel)")
+      ->check(CLI::NonNegativeNumber);
+  p->add_option(
+       "--rolling-friction", o->rollingFriction,
+       "Rolling friction mu_r, grains and walls (> 0 runs the rolling-resistance kernel; needs --friction > 0)")
       ->check(CLI::NonNegativeNumber);
   p->add_option("--friction-history", o->frictionHistory,
                 "Tangential slip per contact: full (default) or none (a capped viscous stick; needs --friction > 0)")
       ->check(CLI::IsMember({"full", "none"}));
   p->add_option("--cache", o->cache, "Folder for settled checkpoints, reused when present");
-  p->add_option("--kernel", o->kernel, "Force kernel: simd (default), scalar (the reference) or fp64 (the scalar kernel in double)")
+  p->add_option("--kernel", o->kernel,
+                "Force kernel: simd (default), scalar (the reference) or fp64 (the scalar kernel in double)")
       ->check(CLI::IsMember({"simd", "scalar", "fp64"}));
 }
 

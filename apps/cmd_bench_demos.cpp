@@ -58,7 +58,8 @@ std::vector<Demo> findDemos(const DemosOptions& o) {
     if (e.path().extension() == ".toml") demos.push_back({e.path().stem().string(), e.path().string(), {}});
   std::sort(demos.begin(), demos.end(), [](const Demo& a, const Demo& b) { return a.name < b.name; });
   const fs::path dryer = fs::path(o.scenes).parent_path() / "dryer.toml";
-  if (fs::exists(dryer, ec)) demos.push_back({"dryer_interactive", dryer.string(), {"simulation.fidelity=interactive"}});
+  if (fs::exists(dryer, ec))
+    demos.push_back({"dryer_interactive", dryer.string(), {"simulation.fidelity=interactive"}});
   if (!o.only.empty()) {
     std::vector<Demo> chosen;
     for (const std::string& n : o.only) {
@@ -82,7 +83,8 @@ std::string lastLine(const std::string& path) {
   std::size_t end = text.find_last_not_of("\n");
   if (end == std::string::npos) return "(no output)";
   std::size_t start = text.rfind('\n', end);
-  return text.substr(start == std::string::npos ? 0 : start + 1, end - (start == std::string::npos ? 0 : start + 1) + 1);
+  return text.substr(start == std::string::npos ? 0 : start + 1,
+                     end - (start == std::string::npos ? 0 : start + 1) + 1);
 }
 
 double number(const std::map<std::string, std::string>& m, const char* key) {
@@ -100,14 +102,15 @@ void benchDemos(const DemosOptions& o) {
     // An earlier bench's run (it holds a run.json) is replaced; any other folder of that name
     // under --out is the user's and is left alone.
     if (fs::exists(runDir, ec) && !fs::is_empty(runDir, ec) && !fs::exists(runDir + "/run.json", ec))
-      throw Error(fmt::format("--out {}: {} exists and is not a demo's run (no run.json); choose another --out", o.out, runDir));
+      throw Error(fmt::format("--out {}: {} exists and is not a demo's run (no run.json); choose another --out", o.out,
+                              runDir));
     fs::remove_all(runDir, ec);
     fs::remove(log, ec);
     std::vector<std::string> args = {"dem", "run", d.scene, "--out", runDir};
     // Frames 1/fps of simulated time apart: the video plays in real time, as a live view shows it.
     if (!o.noVideo)
-      args.insert(args.end(), {"--video", o.out + "/" + d.name + ".mp4", "--size", o.size, "--fps", std::to_string(o.fps),
-                               "--frame-interval", fmt::format("{:.17g}", 1.0 / o.fps)});
+      args.insert(args.end(), {"--video", o.out + "/" + d.name + ".mp4", "--size", o.size, "--fps",
+                               std::to_string(o.fps), "--frame-interval", fmt::format("{:.17g}", 1.0 / o.fps)});
     if (o.until) args.insert(args.end(), {"--until", fmt::format("{}", *o.until)});
     if (o.threads >= 0) args.insert(args.end(), {"--threads", std::to_string(o.threads)});
     for (const std::string& s : d.sets) args.insert(args.end(), {"--set", s});
@@ -129,24 +132,27 @@ void benchDemos(const DemosOptions& o) {
     for (const auto& r : results) {
       const double wall = number(r, "wall_s");
       auto share = [&](const char* k) { return jsonNumber(number(r, k) / wall, 4); };
-      rows += fmt::format("{}\n  {{\"name\": {}, \"grains\": {}, \"dimension\": {}, \"simulated_s\": {}, \"wall_s\": {}, "
-                          "\"steps_per_s\": {}, \"particle_steps_per_s\": {}, \"realtime_factor\": {}, \"sim_share\": {}, "
-                          "\"draw_share\": {}, \"encode_share\": {}, \"threads\": {}}}",
-                          rows.empty() ? "" : ",", jsonString(r.at("name")), r.at("grains"), r.at("dimension"),
-                          r.at("simulated_s"), r.at("wall_s"), r.at("steps_per_s"), r.at("particle_steps_per_s"),
-                          r.at("realtime_factor"), share("sim_s"), share("draw_s"), share("encode_s"), r.at("threads"));
+      rows += fmt::format(
+          "{}\n  {{\"name\": {}, \"grains\": {}, \"dimension\": {}, \"simulated_s\": {}, \"wall_s\": {}, "
+          "\"steps_per_s\": {}, \"particle_steps_per_s\": {}, \"realtime_factor\": {}, \"sim_share\": {}, "
+          "\"draw_share\": {}, \"encode_share\": {}, \"threads\": {}}}",
+          rows.empty() ? "" : ",", jsonString(r.at("name")), r.at("grains"), r.at("dimension"), r.at("simulated_s"),
+          r.at("wall_s"), r.at("steps_per_s"), r.at("particle_steps_per_s"), r.at("realtime_factor"), share("sim_s"),
+          share("draw_s"), share("encode_s"), r.at("threads"));
     }
     std::printf("{\"size\": %s, \"fps\": %d, \"video\": %s, \"demos\": [%s]}\n",
-                jsonString(o.noVideo ? std::string() : o.size).c_str(), o.fps, o.noVideo ? "false" : "true", rows.c_str());
+                jsonString(o.noVideo ? std::string() : o.size).c_str(), o.fps, o.noVideo ? "false" : "true",
+                rows.c_str());
     return;
   }
   std::printf("\n%-20s %3s %7s %7s %7s %9s %10s %6s %6s %7s\n", "demo", "dim", "grains", "sim s", "wall s", "steps/s",
               "real time", "sim %", "draw %", "encode %");
   for (const auto& r : results) {
     const double wall = number(r, "wall_s");
-    std::printf("%-20s %3s %7s %7.2f %7.2f %9.0f %9.2fx %6.0f %6.0f %7.0f\n", r.at("name").c_str(), r.at("dimension").c_str(),
-                r.at("grains").c_str(), number(r, "simulated_s"), wall, number(r, "steps_per_s"), number(r, "realtime_factor"),
-                100.0 * number(r, "sim_s") / wall, 100.0 * number(r, "draw_s") / wall, 100.0 * number(r, "encode_s") / wall);
+    std::printf("%-20s %3s %7s %7.2f %7.2f %9.0f %9.2fx %6.0f %6.0f %7.0f\n", r.at("name").c_str(),
+                r.at("dimension").c_str(), r.at("grains").c_str(), number(r, "simulated_s"), wall,
+                number(r, "steps_per_s"), number(r, "realtime_factor"), 100.0 * number(r, "sim_s") / wall,
+                100.0 * number(r, "draw_s") / wall, 100.0 * number(r, "encode_s") / wall);
   }
   std::printf("real time: simulated seconds per wall second, pictures and encoding included%s; outputs in %s\n",
               o.noVideo ? " (no video)" : fmt::format(" ({} at {} fps)", o.size, o.fps).c_str(), o.out.c_str());
@@ -156,10 +162,13 @@ void benchDemos(const DemosOptions& o) {
 
 void addBenchDemosCommand(CLI::App& bench) {
   auto o = std::make_shared<DemosOptions>();
-  CLI::App* d = bench.add_subcommand("demos", "Each teaching demo with video: grains, steps/s, real-time factor, shares");
-  d->add_option("--scenes", o->scenes, "Folder of demo scenes (default assets/scenes/demos; the dryer beside it runs too)");
+  CLI::App* d =
+      bench.add_subcommand("demos", "Each teaching demo with video: grains, steps/s, real-time factor, shares");
+  d->add_option("--scenes", o->scenes,
+                "Folder of demo scenes (default assets/scenes/demos; the dryer beside it runs too)");
   d->add_option("--out", o->out, "Output folder for the runs and videos (default out/bench_demos)");
-  d->add_option("--until", o->until, "End time of every demo, s (default: each scene's own)")->check(CLI::PositiveNumber);
+  d->add_option("--until", o->until, "End time of every demo, s (default: each scene's own)")
+      ->check(CLI::PositiveNumber);
   d->add_option("--size", o->size, "Video frame size WxH (default 1280x720)");
   d->add_option("--fps", o->fps, "Video frames per second (default 30)")->check(CLI::PositiveNumber);
   d->add_option("--threads", o->threads, "Threads of each run (default: the scene's)")->check(CLI::NonNegativeNumber);

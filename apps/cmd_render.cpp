@@ -30,8 +30,7 @@ struct ViewFlags {
 };
 
 template <class E>
-E pick(const std::string& option, const std::string& value,
-       std::initializer_list<std::pair<const char*, E>> choices) {
+E pick(const std::string& option, const std::string& value, std::initializer_list<std::pair<const char*, E>> choices) {
   std::string names;
   for (const auto& [name, e] : choices) {
     if (value == name) return e;
@@ -55,20 +54,28 @@ std::function<render::ViewOptions()> addViewOptions(CLI::App& cmd) {
   cmd.add_option("--sphere-path", flags->path, "auto|points|quads");
   cmd.add_option("--cull", flags->cull, "on|off: drop hidden spheres on the CPU (front and orbit views)");
   cmd.add_flag("--no-overlay", flags->noOverlay, "No time or legend");
-  cmd.add_option("--panel", flags->panel,
-                 "Plot panel, bottom right: none (default) | auto | histogram | discharge | speed (see dem run --help)");
-  cmd.add_option("--aa", flags->aa, "Anti-aliasing: draw N times the size, average N x N blocks down (1 default, 2 or 4)");
+  cmd.add_option(
+      "--panel", flags->panel,
+      "Plot panel, bottom right: none (default) | auto | histogram | discharge | speed (see dem run --help)");
+  cmd.add_option("--aa", flags->aa,
+                 "Anti-aliasing: draw N times the size, average N x N blocks down (1 default, 2 or 4)");
   return [flags]() {
     render::ViewOptions v;
     render::parseSize(flags->size, v.width, v.height, "--size");
     v.colour = render::parseColourScheme(flags->colour, "--color");
-    v.palette = pick<render::Palette>("--palette", flags->palette,
-                                      {{"standard", render::Palette::Standard}, {"colorblind", render::Palette::ColourBlind}});
-    v.view = pick<render::ViewKind>("--view", flags->view, {{"front", render::ViewKind::Front}, {"orbit", render::ViewKind::Orbit}});
-    v.depth = pick<render::DepthMode>("--depth", flags->depth, {{"exact", render::DepthMode::Exact}, {"flat", render::DepthMode::Flat}});
+    v.palette =
+        pick<render::Palette>("--palette", flags->palette,
+                              {{"standard", render::Palette::Standard}, {"colorblind", render::Palette::ColourBlind}});
+    v.view = pick<render::ViewKind>("--view", flags->view,
+                                    {{"front", render::ViewKind::Front}, {"orbit", render::ViewKind::Orbit}});
+    v.depth = pick<render::DepthMode>("--depth", flags->depth,
+                                      {{"exact", render::DepthMode::Exact}, {"flat", render::DepthMode::Flat}});
     v.path = pick<render::SpherePath>("--sphere-path", flags->path,
-                                      {{"auto", render::SpherePath::Auto}, {"points", render::SpherePath::Points}, {"quads", render::SpherePath::Quads}});
-    v.culling = pick<render::Culling>("--cull", flags->cull, {{"on", render::Culling::On}, {"off", render::Culling::Off}});
+                                      {{"auto", render::SpherePath::Auto},
+                                       {"points", render::SpherePath::Points},
+                                       {"quads", render::SpherePath::Quads}});
+    v.culling =
+        pick<render::Culling>("--cull", flags->cull, {{"on", render::Culling::On}, {"off", render::Culling::Off}});
     v.overlay = flags->noOverlay ? render::Overlay::Off : render::Overlay::On;
     if (flags->halvesAt >= 0) v.halvesTime = flags->halvesAt;
     v.panel = render::parsePanelKind(flags->panel, "--panel");

@@ -80,9 +80,7 @@ std::string htmlEscaped(const std::string& s) {
 /// The page as it is assembled: Markdown and HTML side by side.
 class Page {
  public:
-  Page(const fs::path& dir, std::string title) : dir_(dir), title_(std::move(title)) {
-    md_ = "# " + title_ + "\n\n";
-  }
+  Page(const fs::path& dir, std::string title) : dir_(dir), title_(std::move(title)) { md_ = "# " + title_ + "\n\n"; }
   void heading(const std::string& h) {
     md_ += "## " + h + "\n\n";
     html_ += "<h2>" + htmlEscaped(h) + "</h2>\n";
@@ -117,8 +115,8 @@ class Page {
   void image(const fs::path& file, const std::string& caption) {
     const std::string rel = fs::relative(file, dir_).string();
     md_ += "![" + caption + "](" + rel + ")\n\n";
-    html_ += "<figure><img src=\"data:image/png;base64," + base64(readWholeFile(file.string())) + "\" alt=\"" + htmlEscaped(caption) +
-             "\"><figcaption>" + htmlEscaped(caption) + "</figcaption></figure>\n";
+    html_ += "<figure><img src=\"data:image/png;base64," + base64(readWholeFile(file.string())) + "\" alt=\"" +
+             htmlEscaped(caption) + "\"><figcaption>" + htmlEscaped(caption) + "</figcaption></figure>\n";
   }
   void video(const fs::path& file) {
     const std::string rel = fs::relative(file, dir_).string();
@@ -141,9 +139,11 @@ class Page {
 
 /// Draws `plot` (gnuplot commands after the terminal and output lines) into the PNG `file`.
 void draw(const ScratchDir& scratch, const fs::path& file, const std::string& plot) {
-  const std::string script = fmt::format("set terminal pngcairo size 900,560 noenhanced font 'sans,10'\nset output {}\nset grid\n{}\n",
-                                         gnuplotQuoted(file.string()), plot);
-  runGnuplot(scratch.write(file.stem().string() + ".gp", script), fmt::format("dem report: {}", file.filename().string()));
+  const std::string script =
+      fmt::format("set terminal pngcairo size 900,560 noenhanced font 'sans,10'\nset output {}\nset grid\n{}\n",
+                  gnuplotQuoted(file.string()), plot);
+  runGnuplot(scratch.write(file.stem().string() + ".gp", script),
+             fmt::format("dem report: {}", file.filename().string()));
 }
 
 std::string fmtCell(const std::string& v) {
@@ -176,7 +176,8 @@ void runReport(const fs::path& dir, const fs::path& plots, Page& page, const Scr
   }
   if (fs::exists(dir / "series.csv")) {
     draw(scratch, plots / "discharge.png",
-         fmt::format("set datafile separator ','\nset key autotitle columnhead\nset xlabel 'time, s'\nset ylabel 'grains discharged'\n"
+         fmt::format("set datafile separator ','\nset key autotitle columnhead\nset xlabel 'time, s'\nset ylabel "
+                     "'grains discharged'\n"
                      "plot {} using 'time_s':'discharged' with lines lw 2 title 'discharged'",
                      gnuplotQuoted((dir / "series.csv").string())));
     page.heading("Discharge");
@@ -199,7 +200,8 @@ void runReport(const fs::path& dir, const fs::path& plots, Page& page, const Scr
       const std::string file = scratch.write("residence.dat", data);
       std::string plot = "set xlabel 'residence time (exit - fill), s'\nset ylabel 'grains per bin'\nplot ";
       for (std::size_t k = 0; k < tags.size(); ++k)
-        plot += fmt::format("{}{} index {} using 1:2 with histeps lw 2 title 'batch {}'", k ? ", " : "", gnuplotQuoted(file), k, tags[k]);
+        plot += fmt::format("{}{} index {} using 1:2 with histeps lw 2 title 'batch {}'", k ? ", " : "",
+                            gnuplotQuoted(file), k, tags[k]);
       draw(scratch, plots / "residence.png", plot);
       page.heading("Residence time");
       page.image(plots / "residence.png", "Residence-time distribution per fill batch (residence.csv)");
@@ -207,12 +209,14 @@ void runReport(const fs::path& dir, const fs::path& plots, Page& page, const Scr
   }
   if (fs::exists(dir / "mixing.csv") && readCsv(dir / "mixing.csv").rows.size() > 0) {
     draw(scratch, plots / "mixing.png",
-         fmt::format("set datafile separator ','\nset xlabel 'time, s'\nset ylabel 'Lacey index (0 segregated, 1 random)'\n"
-                     "set yrange [-0.05:1.05]\nplot {} using 1:2 with linespoints lw 2 pt 7 title 'whole bed'",
-                     gnuplotQuoted((dir / "mixing.csv").string())));
+         fmt::format(
+             "set datafile separator ','\nset xlabel 'time, s'\nset ylabel 'Lacey index (0 segregated, 1 random)'\n"
+             "set yrange [-0.05:1.05]\nplot {} using 1:2 with linespoints lw 2 pt 7 title 'whole bed'",
+             gnuplotQuoted((dir / "mixing.csv").string())));
     page.heading("Mixing");
-    page.paragraph("Each grain is labelled by the half it was in at the release (Fig. 4), or by its size where the scene "
-                   "sets output.mixing_by = \"size\"; Lacey's index over square cells.");
+    page.paragraph(
+        "Each grain is labelled by the half it was in at the release (Fig. 4), or by its size where the scene "
+        "sets output.mixing_by = \"size\"; Lacey's index over square cells.");
     page.image(plots / "mixing.png", "Lacey's mixing index of the labels against time (mixing.csv)");
     const Table rows = readCsv(dir / "mixing_rows.csv");
     if (!rows.rows.empty()) {
@@ -235,14 +239,16 @@ void runReport(const fs::path& dir, const fs::path& plots, Page& page, const Scr
   for (const fs::directory_entry& e : fs::recursive_directory_iterator(dir)) {
     if (!e.is_regular_file() || e.path().parent_path() == plots) continue;
     const std::string name = e.path().filename().string();
-    if (e.path().extension() == ".png" && (name.rfind("fig3_", 0) == 0 || name.rfind("fig4_", 0) == 0)) figures.push_back(e.path());
+    if (e.path().extension() == ".png" && (name.rfind("fig3_", 0) == 0 || name.rfind("fig4_", 0) == 0))
+      figures.push_back(e.path());
     if (e.path().extension() == ".mp4") videos.push_back(e.path());
   }
   std::sort(figures.begin(), figures.end());
   if (!figures.empty() || !videos.empty()) page.heading("Figures");
   for (const fs::path& f : figures)
-    page.image(f, f.filename().string().rfind("fig3_", 0) == 0 ? "Fig. 3 style: fill batches as colour layers (" + f.filename().string() + ")"
-                                                                 : "Fig. 4 style: left/right halves (" + f.filename().string() + ")");
+    page.image(f, f.filename().string().rfind("fig3_", 0) == 0
+                      ? "Fig. 3 style: fill batches as colour layers (" + f.filename().string() + ")"
+                      : "Fig. 4 style: left/right halves (" + f.filename().string() + ")");
   for (const fs::path& v : videos) page.video(v);
 }
 
@@ -260,7 +266,8 @@ void sweepReport(const fs::path& dir, const fs::path& plots, Page& page, const S
   const Table t = readCsv(dir / "sweep.csv");
   const std::vector<std::string> axes = sweepAxes(t);
   const int status = t.column("status"), blocked = t.column("blocked"), flow = t.column("flow_rate_grains_per_s");
-  if (axes.empty() || status < 0) throw Error(fmt::format("dem report {}: sweep.csv has no swept fields or no status column", dir.string()));
+  if (axes.empty() || status < 0)
+    throw Error(fmt::format("dem report {}: sweep.csv has no swept fields or no status column", dir.string()));
   // Mean over seeds: one group per combination of the axes' values.
   struct Group {
     std::vector<std::string> key;
@@ -282,8 +289,8 @@ void sweepReport(const fs::path& dir, const fs::path& plots, Page& page, const S
     if (std::isfinite(f)) g.flow += f, ++g.flowRuns;
   }
   page.heading("Sweep");
-  page.paragraph(fmt::format("{} runs over {} settings of {}; each row the mean over its seeds.", t.rows.size(), groups.size(),
-                             fmt::join(axes, ", ")));
+  page.paragraph(fmt::format("{} runs over {} settings of {}; each row the mean over its seeds.", t.rows.size(),
+                             groups.size(), fmt::join(axes, ", ")));
   std::vector<std::vector<std::string>> rows;
   std::vector<std::string> head(axes);
   for (const char* h : {"runs", "ok", "blocked fraction", "flow rate, grains/s"}) head.push_back(h);
@@ -308,7 +315,8 @@ void sweepReport(const fs::path& dir, const fs::path& plots, Page& page, const S
     AxisPlaces a;
     std::set<std::string> values;
     for (const auto& [key, g] : groups) values.insert(key[axis]);
-    const bool numbers = std::all_of(values.begin(), values.end(), [](const std::string& v) { return std::isfinite(Table::number(v)); });
+    const bool numbers =
+        std::all_of(values.begin(), values.end(), [](const std::string& v) { return std::isfinite(Table::number(v)); });
     int k = 0;
     for (const std::string& v : values) {
       a.at[v] = numbers ? v : std::to_string(k);
@@ -328,26 +336,33 @@ void sweepReport(const fs::path& dir, const fs::path& plots, Page& page, const S
   std::map<std::vector<std::string>, std::map<std::string, std::string>> flowData;  // [rest][second axis value]
   for (const auto& [key, g] : groups) {
     if (!g.ok) continue;
-    std::vector<std::string> rest(key.begin() + std::min<std::ptrdiff_t>(2, static_cast<std::ptrdiff_t>(key.size())), key.end());
-    const std::string x = across.at.at(key[0]), y = key.size() > 1 ? up.at.at(key[1]) : fmt::format("{}", g.blocked / g.ok);
+    std::vector<std::string> rest(key.begin() + std::min<std::ptrdiff_t>(2, static_cast<std::ptrdiff_t>(key.size())),
+                                  key.end());
+    const std::string x = across.at.at(key[0]),
+                      y = key.size() > 1 ? up.at.at(key[1]) : fmt::format("{}", g.blocked / g.ok);
     blockData[rest] += fmt::format("{} {} {}\n", x, y, g.blocked / g.ok);
     if (g.flowRuns) flowData[rest][key.size() > 1 ? key[1] : "all"] += fmt::format("{} {}\n", x, g.flow / g.flowRuns);
   }
   int panel = 0;
   for (const auto& [rest, data] : blockData) {
     std::string title = axes.size() > 2 ? "" : "all";
-    for (std::size_t k = 0; k < rest.size(); ++k) title += fmt::format("{}{} = {}", k ? ", " : "", axes[k + 2], rest[k]);
+    for (std::size_t k = 0; k < rest.size(); ++k)
+      title += fmt::format("{}{} = {}", k ? ", " : "", axes[k + 2], rest[k]);
     const fs::path png = plots / fmt::format("blockage_{}.png", panel);
     const std::string file = scratch.write(fmt::format("block_{}.dat", panel), data);
     if (axes.size() > 1)
       draw(scratch, png,
-           fmt::format("{}set xlabel {}\nset ylabel {}\nset cblabel 'blocked fraction'\nset cbrange [0:1]\nset palette defined (0 '#2c7bb6', 0.5 '#ffffbf', 1 '#d7191c')\n"
+           fmt::format("{}set xlabel {}\nset ylabel {}\nset cblabel 'blocked fraction'\nset cbrange [0:1]\nset palette "
+                       "defined (0 '#2c7bb6', 0.5 '#ffffbf', 1 '#d7191c')\n"
                        "set offsets graph 0.08, graph 0.08, graph 0.08, graph 0.08\nset title {}\n"
-                       "plot {} using 1:2:3 with points pt 5 ps 4 palette notitle, '' using 1:2:(sprintf('%.2f',$3)) with labels offset 0,1.6 notitle",
-                       tics, gnuplotQuoted(axes[0]), gnuplotQuoted(axes[1]), gnuplotQuoted("blockage: " + title), gnuplotQuoted(file)));
+                       "plot {} using 1:2:3 with points pt 5 ps 4 palette notitle, '' using 1:2:(sprintf('%.2f',$3)) "
+                       "with labels offset 0,1.6 notitle",
+                       tics, gnuplotQuoted(axes[0]), gnuplotQuoted(axes[1]), gnuplotQuoted("blockage: " + title),
+                       gnuplotQuoted(file)));
     else
       draw(scratch, png,
-           fmt::format("{}set xlabel {}\nset ylabel 'blocked fraction'\nset yrange [-0.05:1.05]\nset title {}\nplot {} using 1:3 with linespoints lw 2 pt 7 notitle",
+           fmt::format("{}set xlabel {}\nset ylabel 'blocked fraction'\nset yrange [-0.05:1.05]\nset title {}\nplot {} "
+                       "using 1:3 with linespoints lw 2 pt 7 notitle",
                        tics, gnuplotQuoted(axes[0]), gnuplotQuoted("blockage: " + title), gnuplotQuoted(file)));
     page.image(png, "Blocked fraction of the seeds (" + title + ")");
     if (flowData.count(rest)) {
@@ -358,14 +373,17 @@ void sweepReport(const fs::path& dir, const fs::path& plots, Page& page, const S
       const std::string ffile = scratch.write(fmt::format("flow_{}.dat", panel), blocks);
       block = 0;
       for (const auto& [value, lines] : flowData[rest]) {
-        plot += fmt::format("{}{} index {} using 1:2 with linespoints lw 2 pt 7 title {}", block ? ", " : "", gnuplotQuoted(ffile), block,
+        plot += fmt::format("{}{} index {} using 1:2 with linespoints lw 2 pt 7 title {}", block ? ", " : "",
+                            gnuplotQuoted(ffile), block,
                             gnuplotQuoted(axes.size() > 1 ? axes[1] + " = " + value : std::string("all runs")));
         ++block;
       }
       const fs::path fpng = plots / fmt::format("flow_{}.png", panel);
-      draw(scratch, fpng, fmt::format("{}set xlabel {}\nset ylabel 'flow rate, grains/s'\nset offsets graph 0.05, graph 0.05, 0, 0\n"
-                                      "set title {}\nplot {}", across.tics.empty() ? "" : "set xtics (" + across.tics + ")\n",
-                                      gnuplotQuoted(axes[0]), gnuplotQuoted("flow rate: " + title), plot));
+      draw(scratch, fpng,
+           fmt::format("{}set xlabel {}\nset ylabel 'flow rate, grains/s'\nset offsets graph 0.05, graph 0.05, 0, 0\n"
+                       "set title {}\nplot {}",
+                       across.tics.empty() ? "" : "set xtics (" + across.tics + ")\n", gnuplotQuoted(axes[0]),
+                       gnuplotQuoted("flow rate: " + title), plot));
       page.image(fpng, "Flow rate against " + axes[0] + " (" + title + ")");
     }
     ++panel;
@@ -377,7 +395,9 @@ void report(const std::string& dirName) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw Error(fmt::format("dem report {}: not a folder", dirName));
   const bool sweep = fs::exists(dir / "sweep.csv"), run = fs::exists(dir / "series.csv");
-  if (!sweep && !run) throw Error(fmt::format("dem report {}: neither series.csv (a dem run folder) nor sweep.csv (a dem sweep folder) is there", dirName));
+  if (!sweep && !run)
+    throw Error(fmt::format(
+        "dem report {}: neither series.csv (a dem run folder) nor sweep.csv (a dem sweep folder) is there", dirName));
   if (!onPath("gnuplot")) throw Error("dem report needs gnuplot, which is not on PATH (Debian package gnuplot-nox)");
   if (!folderWritable(dir)) throw Error(fmt::format("dem report {}: folder is not writable", dirName));
   const fs::path plots = dir / "report";
@@ -385,19 +405,22 @@ void report(const std::string& dirName) {
   if (ec) throw Error(fmt::format("dem report {}: cannot make {}: {}", dirName, plots.string(), ec.message()));
   const ScratchDir scratch("dem-report", "dem report " + dirName);
   Page page(dir, "dem report: " + fs::absolute(dir).lexically_normal().filename().string());
-  if (sweep) sweepReport(dir, plots, page, scratch);
-  else runReport(dir, plots, page, scratch);
+  if (sweep)
+    sweepReport(dir, plots, page, scratch);
+  else
+    runReport(dir, plots, page, scratch);
   writeFileAtomically((dir / "report.md").string(), page.markdown());
   writeFileAtomically((dir / "report.html").string(), page.html());
-  std::printf("wrote %s/report.html (self-contained), %s/report.md and its plots in %s/\n", dirName.c_str(), dirName.c_str(),
-              plots.string().c_str());
+  std::printf("wrote %s/report.html (self-contained), %s/report.md and its plots in %s/\n", dirName.c_str(),
+              dirName.c_str(), plots.string().c_str());
 }
 
 }  // namespace
 
 void addReportCommands(CLI::App& app) {
   auto dir = std::make_shared<std::string>();
-  CLI::App* r = app.add_subcommand("report", "HTML and Markdown report of a run or sweep folder: measures, plots (gnuplot), figures");
+  CLI::App* r = app.add_subcommand(
+      "report", "HTML and Markdown report of a run or sweep folder: measures, plots (gnuplot), figures");
   r->add_option("dir", *dir, "A dem run --out folder or a dem sweep --out folder")->required();
   r->callback([dir]() { report(*dir); });
 }

@@ -65,9 +65,7 @@ std::vector<FieldOverride> fieldOverrides(const std::vector<std::string>& sets) 
   for (const std::string& s : sets) {
     try {
       out.push_back(parseFieldOverride(s));
-    } catch (const Error& e) {
-      throw UsageError(e.what());
-    }
+    } catch (const Error& e) { throw UsageError(e.what()); }
   }
   return out;
 }
@@ -81,13 +79,14 @@ void applyOverrides(SceneSpec& s, const RunOptions& o) {
 /// "; N at the <when> G grains (...)" when a small scene uses fewer threads than it may, else "".
 std::string threadsNote(const World& w, const char* when) {
   if (w.threadsUsed() >= w.threads() || w.particles().size() == 0) return {};
-  return fmt::format("; {} at the {} {} grains (one thread per {} chunks of {})", w.threadsUsed(), when, w.particles().size(),
-                     kChunksPerThread, kChunk);
+  return fmt::format("; {} at the {} {} grains (one thread per {} chunks of {})", w.threadsUsed(), when,
+                     w.particles().size(), kChunksPerThread, kChunk);
 }
 
 /// Refuses a --dt or --until that is not a positive finite number (zero and negatives too).
 void checkTimeOptions(const RunOptions& o) {
-  if (o.dt && (!(*o.dt > 0.0) || !std::isfinite(*o.dt))) throw Error(fmt::format("--dt must be a positive number of seconds, got {}", *o.dt));
+  if (o.dt && (!(*o.dt > 0.0) || !std::isfinite(*o.dt)))
+    throw Error(fmt::format("--dt must be a positive number of seconds, got {}", *o.dt));
   if (o.until && (!(*o.until > 0.0) || !std::isfinite(*o.until)))
     throw Error(fmt::format("--until must be a positive number of seconds, got {}", *o.until));
 }
@@ -96,20 +95,29 @@ void checkTimeOptions(const RunOptions& o) {
 void printMeasures(const DischargeMeasures& m, const MixingProbe* mixing, const std::string& out, bool mixingLost) {
   std::printf("measures: %zu of %zu grains discharged", m.exited, m.placed);
   if (std::isfinite(m.flowRate)) std::printf(", %.4g grains/s (%.4g kg/s)", m.flowRate, m.massFlowRate);
-  if (m.residence.all.count > 0) std::printf(", residence %.4g s +- %.3g s", m.residence.all.mean, m.residence.all.stddev);
+  if (m.residence.all.count > 0)
+    std::printf(", residence %.4g s +- %.3g s", m.residence.all.mean, m.residence.all.stddev);
   if (std::isfinite(m.fifo.gamma))
-    std::printf(", FIFO index %.3f (%.2f %% of cross-batch pairs out of order)", m.fifo.gamma, 100.0 * m.fifo.outOfOrder);
+    std::printf(", FIFO index %.3f (%.2f %% of cross-batch pairs out of order)", m.fifo.gamma,
+                100.0 * m.fifo.outOfOrder);
   if (mixing && !mixing->samples().empty() && std::isfinite(mixing->samples().back().all.index))
     std::printf(", Lacey %.3f at the end", mixing->samples().back().all.index);
   std::printf("\n");
-  if (mixingLost) std::printf("note: mixing.csv is not continued past the release on a restart (the halves fixed at the release are not in the checkpoint)\n");
+  if (mixingLost)
+    std::printf(
+        "note: mixing.csv is not continued past the release on a restart (the halves fixed at the release are not in "
+        "the checkpoint)\n");
   if (m.blocked)
-    std::printf("blocked: no grain left after t = %.4g s (window %.3g s) with %zu grains above the outlet; the lowest at x = %.4g m, "
-                "y = %.4g m, by wall '%s'\n", m.stalls.back().start, m.jamWindow, m.above, m.heldX, m.heldY, m.heldWall.c_str());
+    std::printf(
+        "blocked: no grain left after t = %.4g s (window %.3g s) with %zu grains above the outlet; the lowest at x = "
+        "%.4g m, "
+        "y = %.4g m, by wall '%s'\n",
+        m.stalls.back().start, m.jamWindow, m.above, m.heldX, m.heldY, m.heldWall.c_str());
   else if (!m.stalls.empty())
-    std::printf("stalls: %zu stretches of %.3g s or more without an exit (the first from t = %.4g s)\n", m.stalls.size(), m.jamWindow,
-                m.stalls.front().start);
-  std::printf("wrote %s/exits.csv, residence.csv,%s measures.json\n", out.c_str(), mixing ? " mixing.csv, mixing_rows.csv," : "");
+    std::printf("stalls: %zu stretches of %.3g s or more without an exit (the first from t = %.4g s)\n",
+                m.stalls.size(), m.jamWindow, m.stalls.front().start);
+  std::printf("wrote %s/exits.csv, residence.csv,%s measures.json\n", out.c_str(),
+              mixing ? " mixing.csv, mixing_rows.csv," : "");
 }
 
 void run(const RunOptions& o) {
@@ -132,7 +140,9 @@ void run(const RunOptions& o) {
     // Every process read the same file; each keeps its share (the run goes on bit for bit).
     world->distribute(processComm());
     if (o.dt) throw Error("--dt cannot change on --restart (the run would not continue bit for bit)");
-    if (!o.sets.empty()) throw Error(fmt::format("--set {}: fields cannot change on --restart (the checkpoint holds its scene)", o.sets.front()));
+    if (!o.sets.empty())
+      throw Error(
+          fmt::format("--set {}: fields cannot change on --restart (the checkpoint holds its scene)", o.sets.front()));
     until = o.until ? *o.until : world->spec().simulation.until;
     if (o.threads >= 0) world->setThreads(o.threads);
     world->checkRunTo(until, "--until");
@@ -170,7 +180,8 @@ void run(const RunOptions& o) {
   // memory, so they continue.
   const OutputSpec& os = w.spec().output;
   std::unique_ptr<MixingProbe> mixing;
-  const bool mixingLost = os.measures && restarted && os.mixingBy == OutputSpec::MixingLabel::Halves && w.time() > w.releaseTime();
+  const bool mixingLost =
+      os.measures && restarted && os.mixingBy == OutputSpec::MixingLabel::Halves && w.time() > w.releaseTime();
   if (os.measures && !mixingLost) mixing = std::make_unique<MixingProbe>(w, os.mixingEvery, os.mixingCell, os.mixingBy);
   std::error_code ec;
   const bool fresh = !std::filesystem::exists(out, ec);
@@ -194,8 +205,10 @@ void run(const RunOptions& o) {
   auto sampleSplit = [&](StepStatus st) {
     if (!mixing || !w.distributed() || !mixing->due(w)) return;
     const std::optional<World> whole = w.gathered();
-    if (whole) mixing->afterStep(*whole, st);
-    else mixing->skip(w);
+    if (whole)
+      mixing->afterStep(*whole, st);
+    else
+      mixing->skip(w);
   };
   // Every process takes the rows' reductions; rank 0 writes them.
   SeriesWriter series(lead ? out + "/series.csv" : "", restarted);
@@ -209,7 +222,10 @@ void run(const RunOptions& o) {
     double t = w.time();
     if (double k = due(os.seriesEvery, t); k > lastSeries) {
       const std::optional<std::string> warning = energy.observe(t, series.row(w));
-      if (warning && lead) { std::printf("warning: %s\n", warning->c_str()); std::fflush(stdout); }
+      if (warning && lead) {
+        std::printf("warning: %s\n", warning->c_str());
+        std::fflush(stdout);
+      }
       lastSeries = k;
     }
     if (double k = due(os.vtkEvery, t); os.vtkEvery > 0.0 && k > lastVtk) {
@@ -250,7 +266,8 @@ void run(const RunOptions& o) {
   // not be written as a result with exit code 0: checked where the series is written.
   auto checkFinite = [&]() {
     if (!std::isfinite(w.diagnostics().kineticEnergy))
-      throw Error(fmt::format("kinetic energy became non-finite at t = {:.6g} s (step {}): {}", w.time(), w.steps(), w.nonFiniteReport()));
+      throw Error(fmt::format("kinetic energy became non-finite at t = {:.6g} s (step {}): {}", w.time(), w.steps(),
+                              w.nonFiniteReport()));
   };
   checkFinite();
   emit();
@@ -281,8 +298,9 @@ void run(const RunOptions& o) {
     try {
       std::rethrow_exception(framesError);
     } catch (const Error& e) {
-      throw Error(fmt::format("{} (at t = {:.4f} s; the checkpoint is written: continue with dem run --restart {}/checkpoint.bin)",
-                              e.what(), w.time(), out));
+      throw Error(fmt::format(
+          "{} (at t = {:.4f} s; the checkpoint is written: continue with dem run --restart {}/checkpoint.bin)",
+          e.what(), w.time(), out));
     }
   }
   if (!timed.failure.empty()) throw Error(timed.failure);
@@ -317,21 +335,27 @@ void run(const RunOptions& o) {
   double wall = nowSeconds() - t0;
   std::uint64_t steps = w.steps() - steps0;
   Diagnostics d = w.diagnostics();
-  std::printf("scene %s: t = %.4f s, %llu steps (dt = %.3g s, %llu neighbour-list builds), %zu grains, %zu discharged\n",
-              w.spec().name.c_str(), w.time(), static_cast<unsigned long long>(steps), w.timeStep().dt,
-              static_cast<unsigned long long>(w.rebuilds() - rebuilds0), w.grainCount(), d.discharged);
-  std::printf("speed: %.0f steps/s, %.3g particle-steps/s on %d threads (%s kernels)%s", steps / std::max(simWall, 1e-9),
-              particleSteps / std::max(simWall, 1e-9), w.threads(), archName(), threadsNote(w, "final").c_str());
-  if (w.distributed()) std::printf(" on each of %d processes (largest share %.3f of the mean)", w.ranks(), w.imbalance());
+  std::printf(
+      "scene %s: t = %.4f s, %llu steps (dt = %.3g s, %llu neighbour-list builds), %zu grains, %zu discharged\n",
+      w.spec().name.c_str(), w.time(), static_cast<unsigned long long>(steps), w.timeStep().dt,
+      static_cast<unsigned long long>(w.rebuilds() - rebuilds0), w.grainCount(), d.discharged);
+  std::printf("speed: %.0f steps/s, %.3g particle-steps/s on %d threads (%s kernels)%s",
+              steps / std::max(simWall, 1e-9), particleSteps / std::max(simWall, 1e-9), w.threads(), archName(),
+              threadsNote(w, "final").c_str());
+  if (w.distributed())
+    std::printf(" on each of %d processes (largest share %.3f of the mean)", w.ranks(), w.imbalance());
   std::printf("\n");
   std::printf("wall time %.1f s: simulation %.0f %%", wall, 100.0 * simWall / std::max(wall, 1e-9));
   if (frames) frames->printShares(wall);
   if (o.realtime) std::printf(", waiting for the clock %.0f %%", 100.0 * waited / std::max(wall, 1e-9));
-  std::printf(", output %.0f %%\n", 100.0 * (wall - simWall - waited - (frames ? frames->seconds() : 0.0)) / std::max(wall, 1e-9));
+  std::printf(", output %.0f %%\n",
+              100.0 * (wall - simWall - waited - (frames ? frames->seconds() : 0.0)) / std::max(wall, 1e-9));
   std::printf("%s\n", realTimeReport(simulated, loopWall, o.realtime ? Pacing::RealTime : Pacing::Free).c_str());
-  std::printf("final: kinetic energy %.4g J, max overlap %.3g m, %zu contacts\n", d.kineticEnergy, d.maxOverlap, d.contacts);
+  std::printf("final: kinetic energy %.4g J, max overlap %.3g m, %zu contacts\n", d.kineticEnergy, d.maxOverlap,
+              d.contacts);
   if (overlapWarnings)
-    std::printf("warning: %zu steps had an overlap above 10 %% of a radius (stiffness too low or dt too large?)\n", overlapWarnings);
+    std::printf("warning: %zu steps had an overlap above 10 %% of a radius (stiffness too low or dt too large?)\n",
+                overlapWarnings);
   std::printf("wrote %s/series.csv, %d VTK snapshots (%s/snapshot_*.%s), %s/checkpoint.bin\n", out.c_str(), vtkCount,
               out.c_str(), w.distributed() ? "pvtp, a .vtp piece per process" : "vtp", out.c_str());
   if (frames) frames->printOutputs();
@@ -341,18 +365,20 @@ void run(const RunOptions& o) {
   auto n = [](double v) { return jsonNumber(v, 6); };
   const std::uint64_t hash = w.stateHash();
   if (lead)
-  writeFileAtomically(
-      out + "/run.json",
-      fmt::format("{{\"scene\": {}, \"dimension\": {}, \"grains\": {}, \"time_s\": {}, \"simulated_s\": {}, \"steps\": {}, "
-                  "\"dt_s\": {}, \"threads\": {}, \"wall_s\": {}, \"sim_s\": {}, \"draw_s\": {}, \"encode_s\": {}, "
-                  "\"wait_s\": {}, \"steps_per_s\": {}, \"particle_steps_per_s\": {}, \"realtime_factor\": {}, "
-                  "\"paced\": {}, \"interrupted\": {}, \"ranks\": {}, \"energy_created_share\": {}, \"state_hash\": \"{:016x}\"}}\n",
-                  jsonString(w.spec().name), static_cast<int>(w.spec().simulation.dimension), w.grainCount(), n(w.time()),
-                  n(simulated), steps, n(w.timeStep().dt), w.threads(), n(loopWall), n(simWall),
-                  n(frames ? frames->drawSeconds() : 0.0), n(frames ? frames->encodeSeconds() : 0.0), n(waited),
-                  n(steps / std::max(simWall, 1e-9)), n(particleSteps / std::max(simWall, 1e-9)),
-                  n(simulated / std::max(loopWall, 1e-9)), o.realtime ? "true" : "false", timed.stopSignal ? "true" : "false",
-                  w.ranks(), n(energy.createdShare()), hash));
+    writeFileAtomically(
+        out + "/run.json",
+        fmt::format(
+            "{{\"scene\": {}, \"dimension\": {}, \"grains\": {}, \"time_s\": {}, \"simulated_s\": {}, \"steps\": {}, "
+            "\"dt_s\": {}, \"threads\": {}, \"wall_s\": {}, \"sim_s\": {}, \"draw_s\": {}, \"encode_s\": {}, "
+            "\"wait_s\": {}, \"steps_per_s\": {}, \"particle_steps_per_s\": {}, \"realtime_factor\": {}, "
+            "\"paced\": {}, \"interrupted\": {}, \"ranks\": {}, \"energy_created_share\": {}, \"state_hash\": "
+            "\"{:016x}\"}}\n",
+            jsonString(w.spec().name), static_cast<int>(w.spec().simulation.dimension), w.grainCount(), n(w.time()),
+            n(simulated), steps, n(w.timeStep().dt), w.threads(), n(loopWall), n(simWall),
+            n(frames ? frames->drawSeconds() : 0.0), n(frames ? frames->encodeSeconds() : 0.0), n(waited),
+            n(steps / std::max(simWall, 1e-9)), n(particleSteps / std::max(simWall, 1e-9)),
+            n(simulated / std::max(loopWall, 1e-9)), o.realtime ? "true" : "false", timed.stopSignal ? "true" : "false",
+            w.ranks(), n(energy.createdShare()), hash));
   if (timed.stopSignal) {
     // Everything above went to its files as at a normal end; the one line comes last.
     std::fflush(stdout);
@@ -367,7 +393,8 @@ void info(const std::string& path, const std::vector<std::string>& sets, bool js
   World w(spec);
   const TimeStepInfo& ts = w.timeStep();
   std::size_t planned = w.plannedParticles();
-  double perParticle = w.particles().size() ? static_cast<double>(w.stateBytes()) / static_cast<double>(w.particles().size()) : 0.0;
+  double perParticle =
+      w.particles().size() ? static_cast<double>(w.stateBytes()) / static_cast<double>(w.particles().size()) : 0.0;
   auto names = effectNames(w.effects());
   // The lightest and heaviest grains, as the set-up derived their masses (disks in 2D).
   const GrainBody body = grainBody(spec.simulation);
@@ -376,17 +403,21 @@ void info(const std::string& path, const std::vector<std::string>& sets, bool js
   if (json) {
     std::string list;
     for (std::size_t k = 0; k < names.size(); ++k) list += fmt::format("{}\"{}\"", k ? ", " : "", names[k]);
-    std::printf("{\"scene\": %s, \"particles\": %zu, \"effects\": [%s], \"dt\": %.6g, \"dt_stable\": %s, \"dt_damped\": %s, \"dt_packed\": %s, "
-                "\"contact_time\": %s, \"walls\": %zu, \"dimension\": %d, \"arch\": \"%s\", \"threads\": %d, "
-                "\"bytes_per_particle\": %.1f, \"memory_bytes\": %.0f, \"rotation_columns\": %s, \"law\": \"%s\", "
-                "\"fidelity\": \"%s\", \"softening\": %g, \"grain_body\": \"%s\", \"thickness\": %s, "
-                "\"grain_mass_min\": %s, \"grain_mass_max\": %s}\n",
-                jsonString(spec.name).c_str(), planned, list.c_str(), ts.dt, jsonNumber(ts.dtStable).c_str(), jsonNumber(ts.dtDamped).c_str(), jsonNumber(ts.dtPacked).c_str(), jsonNumber(ts.contactTime).c_str(), w.walls().size(),
-                static_cast<int>(spec.simulation.dimension), archName(), w.threads(), perParticle, perParticle * planned,
-                w.particles().hasRotation() ? "true" : "false", lawName(w.pairLaw()), fidelityName(spec.simulation.fidelity),
-                spec.simulation.softening, body.kind == GrainBody::Kind::Disk ? "disk" : "sphere",
-                body.kind == GrainBody::Kind::Disk ? jsonNumber(body.thickness).c_str() : "null", jsonNumber(mMin).c_str(),
-                jsonNumber(mMax).c_str());
+    std::printf(
+        "{\"scene\": %s, \"particles\": %zu, \"effects\": [%s], \"dt\": %.6g, \"dt_stable\": %s, \"dt_damped\": %s, "
+        "\"dt_packed\": %s, "
+        "\"contact_time\": %s, \"walls\": %zu, \"dimension\": %d, \"arch\": \"%s\", \"threads\": %d, "
+        "\"bytes_per_particle\": %.1f, \"memory_bytes\": %.0f, \"rotation_columns\": %s, \"law\": \"%s\", "
+        "\"fidelity\": \"%s\", \"softening\": %g, \"grain_body\": \"%s\", \"thickness\": %s, "
+        "\"grain_mass_min\": %s, \"grain_mass_max\": %s}\n",
+        jsonString(spec.name).c_str(), planned, list.c_str(), ts.dt, jsonNumber(ts.dtStable).c_str(),
+        jsonNumber(ts.dtDamped).c_str(), jsonNumber(ts.dtPacked).c_str(), jsonNumber(ts.contactTime).c_str(),
+        w.walls().size(), static_cast<int>(spec.simulation.dimension), archName(), w.threads(), perParticle,
+        perParticle * planned, w.particles().hasRotation() ? "true" : "false", lawName(w.pairLaw()),
+        fidelityName(spec.simulation.fidelity), spec.simulation.softening,
+        body.kind == GrainBody::Kind::Disk ? "disk" : "sphere",
+        body.kind == GrainBody::Kind::Disk ? jsonNumber(body.thickness).c_str() : "null", jsonNumber(mMin).c_str(),
+        jsonNumber(mMax).c_str());
     return;
   }
   std::string list;
@@ -406,11 +437,13 @@ void info(const std::string& path, const std::vector<std::string>& sets, bool js
       if (!n || n->mesh != m->mesh) break;
       ++parts;
     }
-    std::printf("mesh         '%s': %s, %zu triangles, %zu vertices, %zu part%s\n", w.walls()[k].name.c_str(), m->mesh->file.c_str(),
-                m->mesh->faces.size(), m->mesh->vertices.size(), parts, parts == 1 ? "" : "s (split at concave creases)");
+    std::printf("mesh         '%s': %s, %zu triangles, %zu vertices, %zu part%s\n", w.walls()[k].name.c_str(),
+                m->mesh->file.c_str(), m->mesh->faces.size(), m->mesh->vertices.size(), parts,
+                parts == 1 ? "" : "s (split at concave creases)");
   }
   std::printf("effects      %s\n", list.empty() ? "(none)" : list.c_str());
-  const std::string shape = body.kind == GrainBody::Kind::Disk ? fmt::format("disks {:g} m thick", body.thickness) : "spheres";
+  const std::string shape =
+      body.kind == GrainBody::Kind::Disk ? fmt::format("disks {:g} m thick", body.thickness) : "spheres";
   if (rMin == rMax)
     std::printf("grains       %s, r %.4g m: mass %.4g kg, inertia %.4g kg m^2\n", shape.c_str(), rMin, mMin,
                 body.inertia(mMin, rMin));
@@ -421,10 +454,11 @@ void info(const std::string& path, const std::vector<std::string>& sets, bool js
               lawName(w.pairLaw()), fidelityName(sim.fidelity), sim.softening, clipName(sim.clip),
               sim.frictionHistory ? "full" : "none");
   std::printf("contact time %.4g s (shortest family)\n", ts.contactTime);
-  std::printf("dt           %.4g s (stable limit %.4g s of %s, %.1f steps per contact)\n", ts.dt, ts.dtStable, ts.stableBy.c_str(),
-              ts.contactTime / ts.dt);
-  std::printf("limits       with damping %.4g s; packed-bed guideline %.4g s (%.2f sqrt(m/k), O'Sullivan & Bray 2004)\n",
-              ts.dtDamped, ts.dtPacked, kPackedStepFactor);
+  std::printf("dt           %.4g s (stable limit %.4g s of %s, %.1f steps per contact)\n", ts.dt, ts.dtStable,
+              ts.stableBy.c_str(), ts.contactTime / ts.dt);
+  std::printf(
+      "limits       with damping %.4g s; packed-bed guideline %.4g s (%.2f sqrt(m/k), O'Sullivan & Bray 2004)\n",
+      ts.dtDamped, ts.dtPacked, kPackedStepFactor);
   for (const std::string& warning : w.warnings()) std::printf("warning      %s\n", warning.c_str());
   std::printf("memory       ~%.0f bytes per particle, ~%.1f MB in all\n", perParticle, perParticle * planned / 1e6);
   std::printf("kernels      %s, %d threads%s\n", archName(), w.threads(), threadsNote(w, "first").c_str());

@@ -34,7 +34,6 @@
 #include "core/scenes/sweep.hpp"
 #include "run_loop.hpp"
 
-
 namespace dem::app {
 
 namespace {
@@ -135,7 +134,8 @@ void writeWhole(const std::string& path, const std::string& text) {
 }
 
 void checkPositive(const std::optional<double>& v, const char* option) {
-  if (v && (!(*v > 0.0) || !std::isfinite(*v))) throw UsageError(fmt::format("{} must be a positive number of seconds, got {}", option, *v));
+  if (v && (!(*v > 0.0) || !std::isfinite(*v)))
+    throw UsageError(fmt::format("{} must be a positive number of seconds, got {}", option, *v));
 }
 
 // Every check before anything is written: the options, the axes and each point's scene.
@@ -145,17 +145,18 @@ Sweep prepare(const SweepOptions& o) {
   if (o.out.empty()) throw UsageError("dem sweep: --out DIR is required (the runs and sweep.csv go there)");
   if (o.jobs < 0) throw UsageError(fmt::format("--jobs must be >= 0 (0: one per core), got {}", o.jobs));
   if (o.seeds < 0) throw UsageError(fmt::format("--seeds must be >= 0, got {}", o.seeds));
-  if (o.threads && *o.threads < 0) throw UsageError(fmt::format("--threads must be >= 0 (0: all cores), got {}", *o.threads));
+  if (o.threads && *o.threads < 0)
+    throw UsageError(fmt::format("--threads must be >= 0 (0: all cores), got {}", *o.threads));
   checkPositive(o.until, "--until");
   checkPositive(o.dt, "--dt");
-  if (!o.emitArray.empty() && o.emitArray != "slurm") throw UsageError(fmt::format("--emit-array must be slurm, got '{}'", o.emitArray));
-  if (!o.emitArray.empty() && o.point) throw UsageError("--point runs one task of an array: it cannot be given with --emit-array");
+  if (!o.emitArray.empty() && o.emitArray != "slurm")
+    throw UsageError(fmt::format("--emit-array must be slurm, got '{}'", o.emitArray));
+  if (!o.emitArray.empty() && o.point)
+    throw UsageError("--point runs one task of an array: it cannot be given with --emit-array");
   if (!o.fidelity.empty()) {
     try {
       parseFidelity(o.fidelity, "--fidelity");
-    } catch (const Error& e) {
-      throw UsageError(e.what());
-    }
+    } catch (const Error& e) { throw UsageError(e.what()); }
   }
 
   std::vector<SweepAxis> axes;
@@ -163,36 +164,39 @@ Sweep prepare(const SweepOptions& o) {
     for (const std::string& s : o.sets) axes.push_back(parseSweepAxis(s));
     if (o.seeds > 0) {
       for (const SweepAxis& a : axes)
-        if (a.key == "simulation.seed") throw Error(fmt::format("--seeds {}: --set {}=... sets the seed too", o.seeds, a.key));
+        if (a.key == "simulation.seed")
+          throw Error(fmt::format("--seeds {}: --set {}=... sets the seed too", o.seeds, a.key));
       axes.push_back(seedAxis(o.seeds));
     }
     for (const SweepAxis& a : axes)
       if (!o.fidelity.empty() && a.key == "simulation.fidelity")
         throw Error(fmt::format("--fidelity {}: --set {}=... sets the fidelity too", o.fidelity, a.key));
-  } catch (const UsageError&) {
-    throw;
-  } catch (const Error& e) {
+  } catch (const UsageError&) { throw; } catch (const Error& e) {
     throw UsageError(e.what());
   }
   Sweep s{[&] {
-             try {
-               return SweepPlan(std::move(axes));
-             } catch (const Error& e) {
-               throw UsageError(e.what());
-             }
-           }(),
-           {}, {}, {}, 1};
+            try {
+              return SweepPlan(std::move(axes));
+            } catch (const Error& e) { throw UsageError(e.what()); }
+          }(),
+          {},
+          {},
+          {},
+          1};
   s.columns = s.plan.columns();
   if (!o.fidelity.empty()) s.fixed.push_back({"simulation.fidelity", o.fidelity});
   if (o.point && (*o.point < 0 || static_cast<std::size_t>(*o.point) >= s.plan.size()))
-    throw UsageError(fmt::format("--point {}: the sweep has {} (0..{})", *o.point, pointCount(s.plan.size()), s.plan.size() - 1));
+    throw UsageError(
+        fmt::format("--point {}: the sweep has {} (0..{})", *o.point, pointCount(s.plan.size()), s.plan.size() - 1));
 
   s.jobs = o.jobs > 0 ? static_cast<std::size_t>(o.jobs) : std::max(1u, std::thread::hardware_concurrency());
   if (o.until) s.runArgs.insert(s.runArgs.end(), {"--until", fmt::format("{}", *o.until)});
   if (o.dt) s.runArgs.insert(s.runArgs.end(), {"--dt", fmt::format("{}", *o.dt)});
   // Children share the cores: one thread each when several run at once, unless told.
-  if (o.threads) s.runArgs.insert(s.runArgs.end(), {"--threads", std::to_string(*o.threads)});
-  else if (s.jobs > 1 && !o.point && o.emitArray.empty()) s.runArgs.insert(s.runArgs.end(), {"--threads", "1"});
+  if (o.threads)
+    s.runArgs.insert(s.runArgs.end(), {"--threads", std::to_string(*o.threads)});
+  else if (s.jobs > 1 && !o.point && o.emitArray.empty())
+    s.runArgs.insert(s.runArgs.end(), {"--threads", "1"});
 
   // Each point's scene parses (fields, types, values): a typo fails here, not in run 37.
   const std::string text = readSceneText(o.scene);
@@ -201,11 +205,10 @@ Sweep prepare(const SweepOptions& o) {
     for (const FieldOverride& f : s.plan.overrides(k)) all.push_back(f);
     try {
       parseScene(text, o.scene, all);
-    } catch (const Error& e) {
-      throw Error(fmt::format("point {} ({}): {}", k, s.plan.label(k), e.what()));
-    }
+    } catch (const Error& e) { throw Error(fmt::format("point {} ({}): {}", k, s.plan.label(k), e.what())); }
   };
-  if (o.point) check(static_cast<std::size_t>(*o.point));
+  if (o.point)
+    check(static_cast<std::size_t>(*o.point));
   else
     for (std::size_t k = 0; k < s.plan.size(); ++k) check(k);
   return s;
@@ -229,13 +232,15 @@ Table readTable(const std::string& path, const Sweep& s) {
   if (all.empty()) return t;
   const std::vector<std::string> header = csvSplit(all.front());
   if (header != s.columns)
-    throw Error(fmt::format("{}: its columns ({}) are not this sweep's ({}): use the --set list it was made with, or another --out",
-                            path, joined(header, ","), joined(s.columns, ",")));
+    throw Error(fmt::format(
+        "{}: its columns ({}) are not this sweep's ({}): use the --set list it was made with, or another --out", path,
+        joined(header, ","), joined(s.columns, ",")));
   t.clean = text.back() == '\n';
   const std::size_t statusColumn = s.plan.axes().size();
   for (std::size_t k = 1; k < all.size(); ++k) {
     const std::vector<std::string> cells = csvSplit(all[k]);
-    if (cells.size() != s.columns.size() || cells[statusColumn] != "ok" || (k + 1 == all.size() && text.back() != '\n')) {
+    if (cells.size() != s.columns.size() || cells[statusColumn] != "ok" ||
+        (k + 1 == all.size() && text.back() != '\n')) {
       t.clean = false;
       continue;
     }
@@ -268,15 +273,16 @@ void writeSweepJson(const std::string& out, const std::string& scene, const Swee
   for (const SweepAxis& a : s.plan.axes()) {
     std::vector<std::string> values;
     for (const std::string& v : a.values) values.push_back(jsonString(v));
-    axes += fmt::format("{}\n  {{\"key\": {}, \"column\": {}, \"values\": [{}]}}", axes.empty() ? "" : ",", jsonString(a.key),
-                        jsonString(a.column), joined(values, ", "));
+    axes += fmt::format("{}\n  {{\"key\": {}, \"column\": {}, \"values\": [{}]}}", axes.empty() ? "" : ",",
+                        jsonString(a.key), jsonString(a.column), joined(values, ", "));
   }
-  writeWhole(path, fmt::format("{{\"command\": [{}],\n \"scene\": {},\n \"points\": {},\n \"axes\": [{}]}}\n", joined(cmd, ", "),
-                               jsonString(scene), s.plan.size(), axes));
+  writeWhole(path, fmt::format("{{\"command\": [{}],\n \"scene\": {},\n \"points\": {},\n \"axes\": [{}]}}\n",
+                               joined(cmd, ", "), jsonString(scene), s.plan.size(), axes));
 }
 
 // The child's command: `dem run SCENE --out RUN` with the sweep's options and the point's fields.
-std::vector<std::string> childArgs(const SweepOptions& o, const Sweep& s, std::size_t index, const std::string& runDir) {
+std::vector<std::string> childArgs(const SweepOptions& o, const Sweep& s, std::size_t index,
+                                   const std::string& runDir) {
   std::vector<std::string> args = {"dem", "run", o.scene, "--out", runDir};
   args.insert(args.end(), s.runArgs.begin(), s.runArgs.end());
   for (const FieldOverride& f : s.fixed) args.insert(args.end(), {"--set", overrideText(f)});
@@ -297,7 +303,8 @@ pid_t launch(const SweepOptions& o, const Sweep& s, std::size_t index, Child& ch
   child.runDir = o.out + "/runs/" + runName(index);
   std::error_code ec;
   fs::remove_all(child.runDir, ec);
-  if (!fs::create_directories(child.runDir, ec)) throw Error(fmt::format("{}: cannot create folder: {}", child.runDir, ec.message()));
+  if (!fs::create_directories(child.runDir, ec))
+    throw Error(fmt::format("{}: cannot create folder: {}", child.runDir, ec.message()));
   const std::vector<std::string> args = childArgs(o, s, index, child.runDir);
   const std::string log = child.runDir + "/log.txt";
   std::ofstream(log) << joined(args, " ") << "\n";
@@ -309,18 +316,19 @@ pid_t launch(const SweepOptions& o, const Sweep& s, std::size_t index, Child& ch
 // A finished point's row: its values, the status, the measures of its measures.json, wall_s.
 std::vector<std::string> rowOf(const Sweep& s, const Child& c, int status, double wall, std::string& note) {
   std::vector<std::string> cells = s.plan.values(c.index);
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) cells.emplace_back("ok");
-  else if (WIFEXITED(status)) cells.push_back(fmt::format("failed: exit {}", WEXITSTATUS(status)));
-  else cells.push_back(fmt::format("failed: signal {}", WIFSIGNALED(status) ? WTERMSIG(status) : 0));
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0)
+    cells.emplace_back("ok");
+  else if (WIFEXITED(status))
+    cells.push_back(fmt::format("failed: exit {}", WEXITSTATUS(status)));
+  else
+    cells.push_back(fmt::format("failed: signal {}", WIFSIGNALED(status) ? WTERMSIG(status) : 0));
   std::map<std::string, std::string> measures;
   const std::string path = c.runDir + "/measures.json";
   std::error_code ec;
   if (fs::exists(path, ec)) {
     try {
       measures = flatJsonNumbers(readWholeFile(path), path);
-    } catch (const Error& e) {
-      note = fmt::format(" (measures left empty: {})", e.what());
-    }
+    } catch (const Error& e) { note = fmt::format(" (measures left empty: {})", e.what()); }
   }
   for (const char* m : kSweepMeasures) {
     auto it = measures.find(m);
@@ -367,8 +375,8 @@ void runAll(const SweepOptions& o, const Sweep& s) {
   std::vector<std::string> shape;
   for (const SweepAxis& a : s.plan.axes()) shape.push_back(fmt::format("{} ({})", a.column, a.values.size()));
   const std::string pace = todo.empty() ? "" : fmt::format(", {} at a time", std::min(s.jobs, todo.size()));
-  std::printf("sweep: %s over %s; %zu done before, %zu to run%s\n", pointCount(s.plan.size()).c_str(), joined(shape, " x ").c_str(),
-              before, todo.size(), pace.c_str());
+  std::printf("sweep: %s over %s; %zu done before, %zu to run%s\n", pointCount(s.plan.size()).c_str(),
+              joined(shape, " x ").c_str(), before, todo.size(), pace.c_str());
   std::fflush(stdout);
 
   Signals signals;
@@ -392,7 +400,8 @@ void runAll(const SweepOptions& o, const Sweep& s) {
       if (firstFailure.empty()) firstFailure = c.runDir + "/log.txt";
       note += fmt::format(" (see {}/log.txt)", c.runDir);
     }
-    std::printf("[%zu/%zu] %s: %s, %.1f s%s\n", finished, s.plan.size(), s.plan.label(c.index).c_str(), st.c_str(), wall, note.c_str());
+    std::printf("[%zu/%zu] %s: %s, %.1f s%s\n", finished, s.plan.size(), s.plan.label(c.index).c_str(), st.c_str(),
+                wall, note.c_str());
     std::fflush(stdout);
   };
   try {
@@ -414,7 +423,8 @@ void runAll(const SweepOptions& o, const Sweep& s) {
         // to its end is a finished point even if the stop came meanwhile.
         const bool exitedOk = WIFEXITED(status) && WEXITSTATUS(status) == 0;
         if (WIFSIGNALED(status) && (WTERMSIG(status) == SIGINT || WTERMSIG(status) == SIGTERM)) stop = true;
-        if (WIFEXITED(status) && (WEXITSTATUS(status) == 128 + SIGINT || WEXITSTATUS(status) == 128 + SIGTERM)) stop = true;
+        if (WIFEXITED(status) && (WEXITSTATUS(status) == 128 + SIGINT || WEXITSTATUS(status) == 128 + SIGTERM))
+          stop = true;
         if (!stop || exitedOk) finish(c, status);
       }
       if (stop || (running.empty() && next == todo.size())) break;
@@ -432,18 +442,22 @@ void runAll(const SweepOptions& o, const Sweep& s) {
     std::size_t stopped = 0;
     for (const auto& [pid, c] : running) {
       const int status = waitFor(pid);
-      if (WIFEXITED(status) && WEXITSTATUS(status) == 0) finish(c, status);
-      else ++stopped;
+      if (WIFEXITED(status) && WEXITSTATUS(status) == 0)
+        finish(c, status);
+      else
+        ++stopped;
     }
-    throw Interrupted(fmt::format("sweep interrupted: {} of {} finished, {} stopped, {} not started; {} holds the finished "
-                                  "rows (the same command goes on)",
-                                  finished, pointCount(s.plan.size()), stopped, todo.size() - next, csvPath));
+    throw Interrupted(
+        fmt::format("sweep interrupted: {} of {} finished, {} stopped, {} not started; {} holds the finished "
+                    "rows (the same command goes on)",
+                    finished, pointCount(s.plan.size()), stopped, todo.size() - next, csvPath));
   }
-  std::printf("sweep: %s: %zu ok, %zu failed; %zu run now in %.1f s, %zu done before; wrote %s\n", pointCount(s.plan.size()).c_str(),
-              before + ok, failed, ok + failed, nowSeconds() - t0, before, csvPath.c_str());
+  std::printf("sweep: %s: %zu ok, %zu failed; %zu run now in %.1f s, %zu done before; wrote %s\n",
+              pointCount(s.plan.size()).c_str(), before + ok, failed, ok + failed, nowSeconds() - t0, before,
+              csvPath.c_str());
   if (failed)
-    throw Error(fmt::format("sweep: {} of {} failed (first: {}); the same command runs them again", failed, pointCount(s.plan.size()),
-                            firstFailure));
+    throw Error(fmt::format("sweep: {} of {} failed (first: {}); the same command runs them again", failed,
+                            pointCount(s.plan.size()), firstFailure));
 }
 
 // `--point I`: one point, its row in DIR/rows/I.csv (header and row), as a Slurm task runs it.
@@ -455,7 +469,8 @@ void runPoint(const SweepOptions& o, const Sweep& s) {
     const std::vector<std::string> l = lines(readWholeFile(rowPath));
     if (l.size() == 2 && csvSplit(l[0]) == s.columns && csvSplit(l[1]).size() == s.columns.size() &&
         csvSplit(l[1])[s.plan.axes().size()] == "ok") {
-      std::printf("[point %zu of %zu] %s: already done (%s)\n", index, s.plan.size(), s.plan.label(index).c_str(), rowPath.c_str());
+      std::printf("[point %zu of %zu] %s: already done (%s)\n", index, s.plan.size(), s.plan.label(index).c_str(),
+                  rowPath.c_str());
       return;
     }
   }
@@ -477,8 +492,8 @@ void runPoint(const SweepOptions& o, const Sweep& s) {
   const std::vector<std::string> cells = rowOf(s, c, status, wall, note);
   writeWhole(rowPath, csvRow(s.columns) + "\n" + csvRow(cells) + "\n");
   const std::string& st = cells[s.plan.axes().size()];
-  std::printf("[point %zu of %zu] %s: %s, %.1f s%s; wrote %s\n", index, s.plan.size(), s.plan.label(index).c_str(), st.c_str(), wall,
-              note.c_str(), rowPath.c_str());
+  std::printf("[point %zu of %zu] %s: %s, %.1f s%s; wrote %s\n", index, s.plan.size(), s.plan.label(index).c_str(),
+              st.c_str(), wall, note.c_str(), rowPath.c_str());
   if (st != "ok") throw Error(fmt::format("sweep point {}: {} (see {}/log.txt)", index, st, c.runDir));
 }
 
@@ -496,7 +511,8 @@ void emitSlurm(const SweepOptions& o, const Sweep& s) {
   std::string manifest = "index";
   for (const SweepAxis& a : s.plan.axes()) manifest += "\t" + a.column;
   manifest += "\n";
-  for (std::size_t k = 0; k < s.plan.size(); ++k) manifest += std::to_string(k) + "\t" + joined(s.plan.values(k), "\t") + "\n";
+  for (std::size_t k = 0; k < s.plan.size(); ++k)
+    manifest += std::to_string(k) + "\t" + joined(s.plan.values(k), "\t") + "\n";
   writeWhole(o.out + "/manifest.tsv", manifest);
 
   // Absolute paths: the tasks run wherever Slurm starts them.
@@ -523,28 +539,36 @@ void emitSlurm(const SweepOptions& o, const Sweep& s) {
   if (o.threads && *o.threads > 0) script += fmt::format("#SBATCH --cpus-per-task={}\n", *o.threads);
   script += "exec " + line + "--point \"$SLURM_ARRAY_TASK_ID\"\n";
   writeWhole(o.out + "/sweep.sbatch", script);
-  std::printf("wrote %s/sweep.sbatch (array 0-%zu) and %s/manifest.tsv: sbatch %s/sweep.sbatch, then dem sweep --collect %s\n",
-              o.out.c_str(), s.plan.size() - 1, o.out.c_str(), o.out.c_str(), o.out.c_str());
+  std::printf(
+      "wrote %s/sweep.sbatch (array 0-%zu) and %s/manifest.tsv: sbatch %s/sweep.sbatch, then dem sweep --collect %s\n",
+      o.out.c_str(), s.plan.size() - 1, o.out.c_str(), o.out.c_str(), o.out.c_str());
 }
 
 // `--collect DIR`: DIR/rows/*.csv, in point order, into DIR/sweep.csv.
 void collect(const std::string& dir) {
   const fs::path rowsDir = fs::path(dir) / "rows";
   std::error_code ec;
-  if (!fs::is_directory(rowsDir, ec)) throw Error(fmt::format("--collect {}: no folder {} (the array's tasks write their rows there)", dir, rowsDir.string()));
+  if (!fs::is_directory(rowsDir, ec))
+    throw Error(
+        fmt::format("--collect {}: no folder {} (the array's tasks write their rows there)", dir, rowsDir.string()));
   std::map<std::size_t, std::string> rows;  // point index -> row
   std::vector<std::string> header;
   std::string headerFile;
   for (const fs::directory_entry& e : fs::directory_iterator(rowsDir, ec)) {
     const std::string stem = e.path().stem().string();
-    if (e.path().extension() != ".csv" || stem.empty() || stem.size() > 9 || !std::all_of(stem.begin(), stem.end(), [](char ch) { return ch >= '0' && ch <= '9'; })) continue;
+    if (e.path().extension() != ".csv" || stem.empty() || stem.size() > 9 ||
+        !std::all_of(stem.begin(), stem.end(), [](char ch) { return ch >= '0' && ch <= '9'; }))
+      continue;
     const std::vector<std::string> l = lines(readWholeFile(e.path().string()));
-    if (l.size() != 2) throw Error(fmt::format("--collect {}: {} holds {} lines, not a header and a row", dir, e.path().string(), l.size()));
+    if (l.size() != 2)
+      throw Error(
+          fmt::format("--collect {}: {} holds {} lines, not a header and a row", dir, e.path().string(), l.size()));
     const std::vector<std::string> h = csvSplit(l[0]);
-    if (header.empty()) header = h, headerFile = e.path().string();
+    if (header.empty())
+      header = h, headerFile = e.path().string();
     else if (h != header)
-      throw Error(fmt::format("--collect {}: {} has other columns than {} ({} vs {})", dir, e.path().string(), headerFile,
-                              joined(h, ","), joined(header, ",")));
+      throw Error(fmt::format("--collect {}: {} has other columns than {} ({} vs {})", dir, e.path().string(),
+                              headerFile, joined(h, ","), joined(header, ",")));
     rows[std::stoul(stem)] = l[1];
   }
   if (rows.empty()) throw Error(fmt::format("--collect {}: {} holds no rows (I.csv)", dir, rowsDir.string()));
@@ -552,8 +576,8 @@ void collect(const std::string& dir) {
   if (fs::exists(csvPath, ec)) {
     const std::vector<std::string> l = lines(readWholeFile(csvPath));
     if (!l.empty() && csvSplit(l[0]) != header)
-      throw Error(fmt::format("--collect {}: {} has other columns ({}) than the rows ({})", dir, csvPath, joined(csvSplit(l[0]), ","),
-                              joined(header, ",")));
+      throw Error(fmt::format("--collect {}: {} has other columns ({}) than the rows ({})", dir, csvPath,
+                              joined(csvSplit(l[0]), ","), joined(header, ",")));
   }
   const std::size_t status = std::find(header.begin(), header.end(), "status") - header.begin();
   std::string text = csvRow(header) + "\n";
@@ -574,20 +598,24 @@ void collect(const std::string& dir) {
     if (absent > 10) missing += ", ...";
   }
   const std::string gaps = absent ? fmt::format("; no row yet for {}: {}", pointCount(absent), missing) : "";
-  std::printf("collected %zu rows (%zu ok, %zu failed) of %s into %s%s\n", rows.size(), ok, rows.size() - ok, pointCount(points).c_str(),
-              csvPath.c_str(), gaps.c_str());
+  std::printf("collected %zu rows (%zu ok, %zu failed) of %s into %s%s\n", rows.size(), ok, rows.size() - ok,
+              pointCount(points).c_str(), csvPath.c_str(), gaps.c_str());
 }
 
 void sweep(const SweepOptions& o) {
   if (!o.collect.empty()) {
-    if (!o.scene.empty() || !o.sets.empty()) throw UsageError("--collect DIR takes no SCENE or --set: it gathers DIR/rows/*.csv");
+    if (!o.scene.empty() || !o.sets.empty())
+      throw UsageError("--collect DIR takes no SCENE or --set: it gathers DIR/rows/*.csv");
     collect(o.collect);
     return;
   }
   const Sweep s = prepare(o);
-  if (!o.emitArray.empty()) emitSlurm(o, s);
-  else if (o.point) runPoint(o, s);
-  else runAll(o, s);
+  if (!o.emitArray.empty())
+    emitSlurm(o, s);
+  else if (o.point)
+    runPoint(o, s);
+  else
+    runAll(o, s);
 }
 
 }  // namespace
@@ -597,11 +625,13 @@ void addSweepCommands(CLI::App& app) {
   CLI::App* c = app.add_subcommand(
       "sweep",
       "Run a scene over the product of field values, each point a `dem run` in DIR/runs/NNNN, one row per point in "
-      "DIR/sweep.csv (the fields, status, measures of measures.json, wall_s). Points with an ok row are not run again.");
+      "DIR/sweep.csv (the fields, status, measures of measures.json, wall_s). Points with an ok row are not run "
+      "again.");
   c->add_option("scene", o->scene, "Scene file (TOML)");
-  c->add_option("--set", o->sets,
-                "KEY=V1,V2,...: sweep a scene field (repeatable; keys as dem run --set; values split at commas outside [] and "
-                "quotes, so simulation.gravity=[0,-9.81,0],[0,-5,0] is two)")
+  c->add_option(
+       "--set", o->sets,
+       "KEY=V1,V2,...: sweep a scene field (repeatable; keys as dem run --set; values split at commas outside [] and "
+       "quotes, so simulation.gravity=[0,-9.81,0],[0,-5,0] is two)")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   c->add_option("--seeds", o->seeds, "Add simulation.seed = 0..N-1 as one more axis (column seed)");
@@ -611,7 +641,8 @@ void addSweepCommands(CLI::App& app) {
   c->add_option("--dt", o->dt, "Time step of every run, s");
   c->add_option("--threads", o->threads, "Threads of each run (default: 1 when --jobs > 1, else the scene's)");
   c->add_option("--fidelity", o->fidelity, "simulation.fidelity of every run (reference, paper, fast, interactive)");
-  c->add_option("--emit-array", o->emitArray, "slurm: write DIR/sweep.sbatch (a job array, a task per point) and DIR/manifest.tsv; run nothing");
+  c->add_option("--emit-array", o->emitArray,
+                "slurm: write DIR/sweep.sbatch (a job array, a task per point) and DIR/manifest.tsv; run nothing");
   c->add_option("--point", o->point, "Run only point I (an array task) and write its row to DIR/rows/I.csv");
   c->add_option("--collect", o->collect, "Gather DIR/rows/*.csv into DIR/sweep.csv (after a job array)");
   c->callback([o]() { sweep(*o); });

@@ -24,7 +24,8 @@ class UsageError : public Error {
 /// with `exitCode` (kExitInterrupted unless given: 128 + the signal).
 class Interrupted : public Error {
  public:
-  explicit Interrupted(const std::string& message, int exitCode = kExitInterrupted) : Error(message), exitCode_(exitCode) {}
+  explicit Interrupted(const std::string& message, int exitCode = kExitInterrupted)
+      : Error(message), exitCode_(exitCode) {}
   int exitCode() const { return exitCode_; }
 
  private:

@@ -119,9 +119,7 @@ class FrameWorker {
       // error_ first: after fail() finishing_ may still be written by finish(); without an
       // error the loop left under the lock, having seen closing_ (and finishing_) set.
       if (!error_ && finishing_) recorder_->finish();
-    } catch (...) {
-      fail();
-    }
+    } catch (...) { fail(); }
     stats_ = recorder_->stats();
     recorder_.reset();  // not finished: the partial video is removed
   }
@@ -222,8 +220,10 @@ class RecorderHooks final : public FrameHooks {
   void printOutputs() const override {
     if (recorder_) {
       const render::RecorderStats& st = recorder_->stats();
-      if (o_.video == "-") std::printf("wrote MPEG-TS to standard output (%ld frames, %s)\n", st.frames, st.codec.c_str());
-      else if (!o_.video.empty()) std::printf("wrote %s (%ld frames, %s)\n", o_.video.c_str(), st.frames, st.codec.c_str());
+      if (o_.video == "-")
+        std::printf("wrote MPEG-TS to standard output (%ld frames, %s)\n", st.frames, st.codec.c_str());
+      else if (!o_.video.empty())
+        std::printf("wrote %s (%ld frames, %s)\n", o_.video.c_str(), st.frames, st.codec.c_str());
       if (!o_.framesDir.empty()) std::printf("wrote %ld PNG frames in %s\n", st.pngFrames, o_.framesDir.c_str());
     }
     for (const std::string& f : figures_) std::printf("wrote %s\n", f.c_str());

@@ -13,18 +13,18 @@ namespace dem::app {
 
 /// Picture and video options of `dem run`.
 struct FrameOptions {
-  std::string video;       ///< .mp4, .mkv or .ts path, or "-" (MPEG-TS on stdout); empty: no video
-  int videoFd = 1;         ///< where "-" writes: dem run moves its own text off stdout first
-  std::string framesDir;   ///< PNG frames folder; empty: none
-  int every = 1;           ///< PNG: every Nth video frame
+  std::string video;      ///< .mp4, .mkv or .ts path, or "-" (MPEG-TS on stdout); empty: no video
+  int videoFd = 1;        ///< where "-" writes: dem run moves its own text off stdout first
+  std::string framesDir;  ///< PNG frames folder; empty: none
+  int every = 1;          ///< PNG: every Nth video frame
   int fps = 30;
-  std::string size = "auto";  ///< WxH, or auto: the scene's aspect within 1280x720 (resolveFrameSize)
+  std::string size = "auto";   ///< WxH, or auto: the scene's aspect within 1280x720 (resolveFrameSize)
   std::string color = "auto";  ///< a scheme, or auto: size where the scene measures mixing by size, else layers
   double frameInterval = 0.0;  ///< s of simulated time per frame; 0: the whole run in ~10 s of video
   bool colorBlind = false;
   std::string palette = "standard";  ///< standard|colorblind (same as dem render's --palette)
   std::string view = "front";
-  std::string figuresDir;  ///< Fig. 3/4 style PNGs; empty: none
+  std::string figuresDir;           ///< Fig. 3/4 style PNGs; empty: none
   std::string preset = "veryfast";  ///< x264 preset
   int crf = 23;                     ///< x264 constant rate factor (lower: better, bigger)
   std::string panel = "auto";       ///< plot panel: none|auto|histogram|discharge|speed
@@ -38,14 +38,18 @@ struct FrameOptions {
 /// to rank 0 on it (makeFrameHooks).
 struct FrameSchedule {
   FrameSchedule(const FrameOptions& o, const World& w, double until);
-  bool frames = false;              ///< video or PNG frames asked for
+  bool frames = false;  ///< video or PNG frames asked for
   double interval = 0.0, next = 0.0;
   std::vector<double> figureTimes;  ///< empty: no figures
   std::size_t nextFigure = 0;
   /// Whether a frame (a figure) is due at time t, half a step early; takeFrame() moves past it.
   bool frameDue(double t, double half) const { return frames && t + half >= next; }
-  void takeFrame(double t, double half) { while (next <= t + half) next += interval; }
-  bool figureDue(double t, double half) const { return nextFigure < figureTimes.size() && t + half >= figureTimes[nextFigure]; }
+  void takeFrame(double t, double half) {
+    while (next <= t + half) next += interval;
+  }
+  bool figureDue(double t, double half) const {
+    return nextFigure < figureTimes.size() && t + half >= figureTimes[nextFigure];
+  }
 };
 
 /// Receives the world after each step and decides itself when a frame is due.

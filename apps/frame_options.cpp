@@ -23,8 +23,10 @@ render::ViewOptions viewOf(const FrameOptions& o) {
     throw Error(fmt::format("--palette must be standard or colorblind, got '{}'", o.palette));
   bool colourBlind = o.colorBlind || o.palette == "colorblind";
   v.palette = colourBlind ? render::Palette::ColourBlind : render::Palette::Standard;
-  if (o.view == "orbit") v.view = render::ViewKind::Orbit;
-  else if (o.view != "front") throw Error(fmt::format("--view must be front or orbit, got '{}'", o.view));
+  if (o.view == "orbit")
+    v.view = render::ViewKind::Orbit;
+  else if (o.view != "front")
+    throw Error(fmt::format("--view must be front or orbit, got '{}'", o.view));
   v.panel = render::parsePanelKind(o.panel, "--panel");
   v.aa = render::checkAa(o.aa, "--aa");
   return v;
@@ -46,30 +48,34 @@ void resolveColour(FrameOptions& o, const World& world) {
 }
 
 void addFrameOptions(CLI::App& run, FrameOptions& o) {
-  run.add_option("--video", o.video,
-                 "Write an H.264 video of the run, streamed as it runs: PATH.mp4, .mkv or .ts (the container follows the "
-                 "extension), or - for MPEG-TS on standard output (dem run ... --video - | ffplay -); the run's own lines "
-                 "then go to stderr");
+  run.add_option(
+      "--video", o.video,
+      "Write an H.264 video of the run, streamed as it runs: PATH.mp4, .mkv or .ts (the container follows the "
+      "extension), or - for MPEG-TS on standard output (dem run ... --video - | ffplay -); the run's own lines "
+      "then go to stderr");
   run.add_option("--frames", o.framesDir, "Write PNG frames into this folder");
   run.add_option("--every", o.every, "PNG frames: keep every Nth video frame");
   run.add_option("--fps", o.fps, "Video frames per second");
-  run.add_option("--size", o.size,
-                 "Frame size WxH (even numbers), or auto (default): the scene's aspect within 1280x720, so a tall scene "
-                 "fills the height (front view; orbit: 1280x720)");
+  run.add_option(
+      "--size", o.size,
+      "Frame size WxH (even numbers), or auto (default): the scene's aspect within 1280x720, so a tall scene "
+      "fills the height (front view; orbit: 1280x720)");
   run.add_option("--color", o.color,
                  "Colour scheme: layers|halves|speed|age|size, or auto (default): size where the scene sets "
                  "output.mixing_by = \"size\", else layers");
   run.add_flag("--colorblind", o.colorBlind, "Colour-blind safe palette (Okabe-Ito, viridis)");
   run.add_option("--palette", o.palette, "standard|colorblind (as dem render; --colorblind is the same)");
   run.add_option("--view", o.view, "Camera: front (orthographic, the paper's view) or orbit");
-  run.add_option("--frame-interval", o.frameInterval,
-                 "Simulated seconds between frames (0: ~10 s of video; with --realtime, 1/fps: the video plays in real time)");
+  run.add_option(
+      "--frame-interval", o.frameInterval,
+      "Simulated seconds between frames (0: ~10 s of video; with --realtime, 1/fps: the video plays in real time)");
   run.add_option("--preset", o.preset, "x264 preset (ultrafast .. veryslow; default veryfast)");
   run.add_option("--crf", o.crf, "x264 quality, 0..51 (lower: better and bigger; default 23)");
-  run.add_option("--panel", o.panel,
-                 "Plot panel at the bottom right of the video and PNG frames: none, auto (default: histogram when the "
-                 "scene has [output] histogram, else discharge when it has an outlet, else none), histogram (grains per "
-                 "x-bin against the binomial), discharge (grains out against time) or speed (mean speed against time)");
+  run.add_option(
+      "--panel", o.panel,
+      "Plot panel at the bottom right of the video and PNG frames: none, auto (default: histogram when the "
+      "scene has [output] histogram, else discharge when it has an outlet, else none), histogram (grains per "
+      "x-bin against the binomial), discharge (grains out against time) or speed (mean speed against time)");
   run.add_option("--aa", o.aa,
                  "Anti-aliasing: draw at N times the size and average N x N blocks down (1 default, 2 or 4; 2 costs "
                  "about 4x the drawing)");
@@ -82,7 +88,7 @@ void validateFrameOptions(const FrameOptions& o, const std::string& outDir) {
   if (o.every < 1) throw Error(fmt::format("--every must be >= 1, got {}", o.every));
   if (!(o.frameInterval >= 0.0)) throw Error(fmt::format("--frame-interval must be >= 0, got {}", o.frameInterval));
   if (o.crf < 0 || o.crf > 51) throw Error(fmt::format("--crf must be in 0..51, got {}", o.crf));
-  static const char* const kPresets[] = {"ultrafast", "superfast", "veryfast", "faster", "fast",
+  static const char* const kPresets[] = {"ultrafast", "superfast", "veryfast", "faster",   "fast",
                                          "medium",    "slow",      "slower",   "veryslow", "placebo"};
   if (std::find(std::begin(kPresets), std::end(kPresets), o.preset) == std::end(kPresets))
     throw Error(fmt::format("--preset must be an x264 preset (ultrafast .. veryslow, placebo), got '{}'", o.preset));
@@ -118,8 +124,10 @@ FrameSchedule::FrameSchedule(const FrameOptions& o, const World& w, double until
   next = w.time();
   if (!o.figuresDir.empty()) {
     const double release = w.releaseTime();
-    if (std::isfinite(release) && release < until) figureTimes = {release, 0.5 * (release + until)};
-    else figureTimes = {0.5 * (w.time() + until)};
+    if (std::isfinite(release) && release < until)
+      figureTimes = {release, 0.5 * (release + until)};
+    else
+      figureTimes = {0.5 * (w.time() + until)};
   }
 }
 

@@ -22,7 +22,9 @@ bool onPath(const std::string& name) {
   while (start <= dirs.size()) {
     const std::size_t colon = dirs.find(':', start);
     // An empty entry is the current folder.
-    const std::string dir = colon == start ? std::string(".") : dirs.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
+    const std::string dir = colon == start
+                                ? std::string(".")
+                                : dirs.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
     if (access((dir.empty() ? "./" + name : dir + "/" + name).c_str(), X_OK) == 0) return true;
     if (colon == std::string::npos) break;
     start = colon + 1;
@@ -41,7 +43,8 @@ ScratchDir::ScratchDir(const std::string& prefix, const std::string& what) : wha
   const std::filesystem::path tmp = std::filesystem::temp_directory_path(ec);
   if (ec) throw Error(fmt::format("{}: no temporary folder: {}", what, ec.message()));
   std::string dir = (tmp / (prefix + "-XXXXXX")).string();
-  if (!mkdtemp(dir.data())) throw Error(fmt::format("{}: cannot make a temporary folder in {}: {}", what, tmp.string(), std::strerror(errno)));
+  if (!mkdtemp(dir.data()))
+    throw Error(fmt::format("{}: cannot make a temporary folder in {}: {}", what, tmp.string(), std::strerror(errno)));
   path_ = dir;
 }
 

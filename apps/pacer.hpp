@@ -22,7 +22,10 @@ class RealTimePacer {
 
   /// Starts at simulated time `simStart` (a restart's time) and the clock's present reading.
   RealTimePacer(double simStart, double checkEvery, Clock clock)
-      : clock_(std::move(clock)), simStart_(simStart), wallStart_(clock_()), every_(std::max(checkEvery, 0.0)),
+      : clock_(std::move(clock)),
+        simStart_(simStart),
+        wallStart_(clock_()),
+        every_(std::max(checkEvery, 0.0)),
         next_(simStart + every_) {}
 
   /// Seconds to sleep before going on at simulated time `simTime`: how far it is ahead of the
@@ -68,9 +71,11 @@ enum class Pacing { Free, RealTime };
 inline std::string realTimeReport(double simulated, double wall, Pacing pacing) {
   const double factor = realTimeFactor(simulated, wall), behind = wall - simulated;
   if (pacing == Pacing::Free)
-    return fmt::format("real time: factor {:.3g} ({:.4g} s simulated in {:.4g} s of wall time, pictures and encoding included)",
-                       factor, simulated, wall);
-  if (behind >= kPaceTolerance) return fmt::format("real time: behind by {:.1f} s at the end (factor {:.2f})", behind, factor);
+    return fmt::format(
+        "real time: factor {:.3g} ({:.4g} s simulated in {:.4g} s of wall time, pictures and encoding included)",
+        factor, simulated, wall);
+  if (behind >= kPaceTolerance)
+    return fmt::format("real time: behind by {:.1f} s at the end (factor {:.2f})", behind, factor);
   return fmt::format("real time: kept pace (factor {:.2f})", factor);
 }
 

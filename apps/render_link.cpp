@@ -57,12 +57,18 @@ class GatheringHooks final : public FrameHooks {
     const std::optional<World> whole = w.gathered();
     if (sink_) sink_->last(*whole);
   }
-  void finish() override { if (sink_) sink_->finish(); }
+  void finish() override {
+    if (sink_) sink_->finish();
+  }
   double seconds() const override { return sink_ ? sink_->seconds() : 0.0; }
   double drawSeconds() const override { return sink_ ? sink_->drawSeconds() : 0.0; }
   double encodeSeconds() const override { return sink_ ? sink_->encodeSeconds() : 0.0; }
-  void printShares(double wall) const override { if (sink_) sink_->printShares(wall); }
-  void printOutputs() const override { if (sink_) sink_->printOutputs(); }
+  void printShares(double wall) const override {
+    if (sink_) sink_->printShares(wall);
+  }
+  void printOutputs() const override {
+    if (sink_) sink_->printOutputs();
+  }
 
  private:
   std::unique_ptr<FrameHooks> sink_;  // rank 0's
@@ -73,7 +79,8 @@ class GatheringHooks final : public FrameHooks {
 
 const RenderPluginApi& renderPlugin() {
 #ifdef DEM_NO_RENDER
-  throw Error("this dem was built without the renderer (DEM_BUILD_RENDER=OFF): pictures and video need a build with it");
+  throw Error(
+      "this dem was built without the renderer (DEM_BUILD_RENDER=OFF): pictures and video need a build with it");
 #endif
   static const RenderPluginApi* api = [] {
     namespace fs = std::filesystem;
@@ -82,14 +89,15 @@ const RenderPluginApi& renderPlugin() {
     fs::path lib = (ec ? fs::path(".") : exe.parent_path()) / "libdem_render.so";
     void* h = dlopen(lib.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (!h)
-      throw Error(fmt::format("cannot load the renderer {}: {} (it is built beside dem; rebuild with make)", lib.string(),
-                              dlerror()));
+      throw Error(fmt::format("cannot load the renderer {}: {} (it is built beside dem; rebuild with make)",
+                              lib.string(), dlerror()));
     auto entry = reinterpret_cast<RenderPluginEntry>(dlsym(h, kRenderPluginSymbol));
-    if (!entry) throw Error(fmt::format("{} has no entry point {}: not a dem render plugin", lib.string(), kRenderPluginSymbol));
+    if (!entry)
+      throw Error(fmt::format("{} has no entry point {}: not a dem render plugin", lib.string(), kRenderPluginSymbol));
     const RenderPluginApi* a = entry();
     if (a->version != kRenderPluginVersion)
-      throw Error(fmt::format("{} is version {} of the render plugin, this dem needs {}: rebuild with make", lib.string(),
-                              a->version, kRenderPluginVersion));
+      throw Error(fmt::format("{} is version {} of the render plugin, this dem needs {}: rebuild with make",
+                              lib.string(), a->version, kRenderPluginVersion));
     return a;
   }();
   return *api;

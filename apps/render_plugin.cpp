@@ -15,7 +15,8 @@ FrameHooks* makeHooks(const FrameOptions& o, const World& world, double until) {
   return makeRecorderHooks(o, world, until).release();
 }
 
-void renderCheckpoint(const std::string& checkpoint, const render::ViewOptions& view, const std::string& png, int level) {
+void renderCheckpoint(const std::string& checkpoint, const render::ViewOptions& view, const std::string& png,
+                      int level) {
   World world = World::readCheckpoint(checkpoint);
   render::renderPng(WorldFrame(world).input(), view, png, level);
   std::printf("wrote %s (%zu grains, t = %.4f s)\n", png.c_str(), world.particles().size(), world.time());

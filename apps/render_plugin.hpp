@@ -18,7 +18,8 @@ struct RenderPluginApi {
   /// makeRecorderHooks: the sink of `dem run`'s pictures (never null).
   FrameHooks* (*makeFrameHooks)(const FrameOptions& o, const World& world, double until);
   /// `dem render`: the checkpoint's state as one PNG; prints what it wrote.
-  void (*renderCheckpoint)(const std::string& checkpoint, const render::ViewOptions& view, const std::string& png, int level);
+  void (*renderCheckpoint)(const std::string& checkpoint, const render::ViewOptions& view, const std::string& png,
+                           int level);
   /// `dem bench render`: prints the figures (JSON or text).
   void (*benchRender)(const render::BenchOptions& o, bool json);
 };

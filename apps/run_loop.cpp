@@ -92,9 +92,11 @@ void checkOutputFile(const std::string& path, const char* option) {
   std::error_code ec;
   fs::path parent = fs::path(path).parent_path();
   if (parent.empty()) parent = ".";
-  if (!fs::is_directory(parent, ec)) throw Error(fmt::format("{} {}: folder '{}' does not exist", option, path, parent.string()));
+  if (!fs::is_directory(parent, ec))
+    throw Error(fmt::format("{} {}: folder '{}' does not exist", option, path, parent.string()));
   if (fs::is_directory(path, ec)) throw Error(fmt::format("{} {}: is a folder", option, path));
-  if (!folderWritable(parent)) throw Error(fmt::format("{} {}: folder '{}' is not writable", option, path, parent.string()));
+  if (!folderWritable(parent))
+    throw Error(fmt::format("{} {}: folder '{}' is not writable", option, path, parent.string()));
   // A file that is there already is replaced later: it must open for writing too. Opened to
   // append and closed at once, it keeps its bytes and its time stamp.
   if (fs::exists(path, ec)) {
@@ -110,7 +112,10 @@ Progress::Progress(double until, ProgressFactor factor)
 void Progress::update(double time, unsigned long long steps) {
   if (!tty_) return;
   double now = nowSeconds();
-  if (startTime_ < 0.0) { startTime_ = time; startSteps_ = steps; }
+  if (startTime_ < 0.0) {
+    startTime_ = time;
+    startSteps_ = steps;
+  }
   if (now - last_ < 0.25) return;
   last_ = now;
   double wall = now - start_;
@@ -118,8 +123,8 @@ void Progress::update(double time, unsigned long long steps) {
   double done = (time - startTime_) / std::max(1e-12, until_ - startTime_);
   double eta = done > 0.0 ? wall * (1.0 - done) / done : 0.0;
   if (factor_ == ProgressFactor::Show)
-    std::fprintf(stderr, "\r  t = %.4f / %.4f s  %8.0f steps/s  real-time factor %5.2f  ETA %5.0f s   ", time, until_, rate,
-                 wall > 0.0 ? (time - startTime_) / wall : 0.0, eta);
+    std::fprintf(stderr, "\r  t = %.4f / %.4f s  %8.0f steps/s  real-time factor %5.2f  ETA %5.0f s   ", time, until_,
+                 rate, wall > 0.0 ? (time - startTime_) / wall : 0.0, eta);
   else
     std::fprintf(stderr, "\r  t = %.4f / %.4f s  %8.0f steps/s  ETA %5.0f s   ", time, until_, rate, eta);
   std::fflush(stderr);

@@ -63,7 +63,8 @@ class StopSignals {
   StopSignals& operator=(const StopSignals&) = delete;
 
  private:
-  struct sigaction oldInt_ {}, oldTerm_{};
+  struct sigaction oldInt_ {
+  }, oldTerm_{};
 };
 
 /// The signal (SIGINT or SIGTERM) that asked the run to stop since StopSignals was made; 0: none.

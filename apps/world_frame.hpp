@@ -17,9 +17,14 @@ class WorldFrame {
   explicit WorldFrame(const World& w) {
     const Particles& p = w.particles();
     const std::size_t n = p.size();
-    x_.resize(n); y_.resize(n); z_.resize(n); radius_.resize(n);
+    x_.resize(n);
+    y_.resize(n);
+    z_.resize(n);
+    radius_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
-      x_[i] = p.px(i); y_[i] = p.py(i); z_[i] = p.pz(i);
+      x_[i] = p.px(i);
+      y_[i] = p.py(i);
+      z_[i] = p.pz(i);
       radius_[i] = p.rec[i].radius;
     }
     tag_.assign(p.tag.begin(), p.tag.begin() + static_cast<std::ptrdiff_t>(n));

@@ -42,8 +42,10 @@ World::World(SceneSpec spec, const Comm* comm) : World(std::move(spec), RestoreT
     const ParticleInit& q = spec_.particles[k];
     const WallWithin in = firstWallWithin(wallKernels_, q.x, q.y, q.z, depthMode(), 0.0);
     if (in.wall < walls_.size())
-      throw Error(fmt::format("particle[{}] at ({}, {}, {}) m has its centre inside wall '{}' ({:.3g} m deep): "
-                              "place it outside the solid", k, q.x, q.y, q.z, walls_[in.wall].name, -in.dist));
+      throw Error(
+          fmt::format("particle[{}] at ({}, {}, {}) m has its centre inside wall '{}' ({:.3g} m deep): "
+                      "place it outside the solid",
+                      k, q.x, q.y, q.z, walls_[in.wall].name, -in.dist));
   }
   for (ParticleInit q : spec_.particles) {
     q.density = static_cast<float>(spec_.grain.density);
@@ -65,9 +67,10 @@ World::World(SceneSpec spec, const Comm* comm) : World(std::move(spec), RestoreT
     p_.bounds(lo, hi);
     const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
     if (quantum > 1e-4 * rMin)
-      warnings_.push_back(fmt::format("the grains span {:.3g} m: the position quantum {:.3g} m is {:.2g} of the smallest radius, "
-                                      "and every contact's overlap is resolved no finer (a grain far from the rest?)",
-                                      extent, quantum, quantum / rMin));
+      warnings_.push_back(
+          fmt::format("the grains span {:.3g} m: the position quantum {:.3g} m is {:.2g} of the smallest radius, "
+                      "and every contact's overlap is resolved no finer (a grain far from the rest?)",
+                      extent, quantum, quantum / rMin));
   }
   if (p_.size() == 0 && emitters_.planned(wallKernels_) == 0)
     warnings_.push_back("no grain can be placed: every emitter site lies inside a wall");
@@ -95,17 +98,18 @@ void World::setup() {
     if (sim.dimension == Dimension::Two && (q.z != 0.0 || q.vz != 0.0))
       throw Error(fmt::format("particle[{}]: a 2D scene needs z = 0 and vz = 0", k));
     if (sim.dimension == Dimension::Two && (q.wx != 0.0 || q.wy != 0.0))
-      throw Error(fmt::format("particle[{}].angular_velocity = ({}, {}, {}) rad/s: a 2D disk turns about z only", k, q.wx,
-                              q.wy, q.wz));
+      throw Error(fmt::format("particle[{}].angular_velocity = ({}, {}, {}) rad/s: a 2D disk turns about z only", k,
+                              q.wx, q.wy, q.wz));
     for (double x : {q.wx, q.wy, q.wz})
       if (!std::isfinite(x))
-        throw Error(fmt::format("particle[{}].angular_velocity = ({}, {}, {}) rad/s must be finite", k, q.wx, q.wy, q.wz));
+        throw Error(
+            fmt::format("particle[{}].angular_velocity = ({}, {}, {}) rad/s must be finite", k, q.wx, q.wy, q.wz));
     // Far coordinates would hang the set-up (the fixed-point frame and the cell grid span every
     // grain) long before they resolve a contact.
     for (double x : {q.x, q.y, q.z})
       if (!(std::abs(x) <= kMaxCoordinate))
-        throw Error(fmt::format("particle[{}].position = ({}, {}, {}) m is beyond {:g} m from the origin", k, q.x, q.y, q.z,
-                                kMaxCoordinate));
+        throw Error(fmt::format("particle[{}].position = ({}, {}, {}) m is beyond {:g} m from the origin", k, q.x, q.y,
+                                q.z, kMaxCoordinate));
   }
 
   double plannedBound = static_cast<double>(spec_.particles.size());  // grains the scene may place
@@ -122,22 +126,24 @@ void World::setup() {
     requireNonNegative(em.interval, f + ".interval");
     if (!(em.spacing >= 1.0)) throw Error(fmt::format("{}.spacing must be >= 1 diameter, got {}", f, em.spacing));
     if (!(em.jitter >= 0.0 && em.jitter <= em.spacing - 1.0 + 1e-12))
-      throw Error(fmt::format("{}.jitter must be in [0, spacing - 1] = [0, {}], got {}", f, em.spacing - 1.0, em.jitter));
+      throw Error(
+          fmt::format("{}.jitter must be in [0, spacing - 1] = [0, {}], got {}", f, em.spacing - 1.0, em.jitter));
     for (int a = 0; a < 3; ++a)
       if (!(em.max[a] > em.min[a]) && !(a == 2 && sim.dimension == Dimension::Two))
         throw Error(fmt::format("{}.region: max[{}] = {} must exceed min[{}] = {}", f, a, em.max[a], a, em.min[a]));
     for (int a = 0; a < 3; ++a)
       if (!(std::abs(em.min[a]) <= kMaxCoordinate && std::abs(em.max[a]) <= kMaxCoordinate))
-        throw Error(fmt::format("{}.region [{}, {}] on axis {} is beyond {:g} m from the origin", f, em.min[a], em.max[a], a,
-                                kMaxCoordinate));
+        throw Error(fmt::format("{}.region [{}, {}] on axis {} is beyond {:g} m from the origin", f, em.min[a],
+                                em.max[a], a, kMaxCoordinate));
     // Counted before a site is visited: an emitter of 1e15 sites would run for days placing them.
     const double sites = Emitters::latticeSites(em, sim.dimension == Dimension::Two);
     const double grains = Emitters::grainBound(em, sim.dimension == Dimension::Two);
     plannedBound += grains;
     if (!(grains <= kMaxGrains) || !(plannedBound <= kMaxGrains))
-      throw Error(fmt::format("{}: its region holds {:.3g} lattice sites a batch, {:.3g} grains in all ({:.3g} with the "
-                              "scene's other grains), more than {:g}: enlarge radius or spacing, or set per_batch",
-                              f, sites, grains, plannedBound, kMaxGrains));
+      throw Error(
+          fmt::format("{}: its region holds {:.3g} lattice sites a batch, {:.3g} grains in all ({:.3g} with the "
+                      "scene's other grains), more than {:g}: enlarge radius or spacing, or set per_batch",
+                      f, sites, grains, plannedBound, kMaxGrains));
   }
   // The smallest (lightest) grain gives the shortest contact (the families' reference).
   const double rMin = smallestRadius(spec_), rMax = largestRadius(spec_);
@@ -147,11 +153,16 @@ void World::setup() {
   const GrainBody body = grainBody(sim);
   for (double r : {rMin, rMax}) {
     const double m = body.mass(g.density, r), inertia = body.inertia(m, r);
-    auto fits = [](double v) { const float f = static_cast<float>(1.0 / v); return std::isnormal(f); };
+    auto fits = [](double v) {
+      const float f = static_cast<float>(1.0 / v);
+      return std::isnormal(f);
+    };
     if (!fits(m) || (g.friction > 0.0 && !fits(inertia)))
-      throw Error(fmt::format("grain.density = {} kg/m^3 gives a grain of radius {} m a mass of {:.3g} kg (moment of inertia "
-                              "{:.3g} kg m^2), whose inverse is outside the kernels' fp32 range{}", g.density, r, m, inertia,
-                              sim.dimension == Dimension::Two ? fmt::format(" (disks {} m thick)", sim.thickness) : ""));
+      throw Error(
+          fmt::format("grain.density = {} kg/m^3 gives a grain of radius {} m a mass of {:.3g} kg (moment of inertia "
+                      "{:.3g} kg m^2), whose inverse is outside the kernels' fp32 range{}",
+                      g.density, r, m, inertia,
+                      sim.dimension == Dimension::Two ? fmt::format(" (disks {} m thick)", sim.thickness) : ""));
   }
   if (!(sim.softening >= 1.0) || !std::isfinite(sim.softening))
     throw Error(fmt::format("simulation.softening must be >= 1, got {}", sim.softening));
@@ -172,10 +183,20 @@ void World::setup() {
     tc = pp.contactTime;
     stable = std::numeric_limits<double>::infinity();
     auto bound = [&](const Family& f, const std::string& who) {
-      if (f.stableStep < stable) { stable = f.stableStep; if (keep) limits.stableBy = who; }
+      if (f.stableStep < stable) {
+        stable = f.stableStep;
+        if (keep) limits.stableBy = who;
+      }
       if (!keep) return;
-      if (f.dampedStep < limits.damped) { limits.damped = f.dampedStep; limits.dampedBy = who; limits.zeta = f.dampingRatio; }
-      if (f.packedStep < limits.packed) { limits.packed = f.packedStep; limits.packedBy = who; }
+      if (f.dampedStep < limits.damped) {
+        limits.damped = f.dampedStep;
+        limits.dampedBy = who;
+        limits.zeta = f.dampingRatio;
+      }
+      if (f.packedStep < limits.packed) {
+        limits.packed = f.packedStep;
+        limits.packedBy = who;
+      }
     };
     if (pairsOccur) bound(pp, "grain pairs");
     if (keep) pp_ = pp.k;
@@ -183,7 +204,8 @@ void World::setup() {
     wref.wall = true;
     for (std::size_t w = 0; w < walls_.size(); ++w) {
       // A wall is infinitely heavy: m_eff is the grain's mass.
-      Family f = deriveFamily(wallFamilyInput(g, walls_[w].material, spec_.wallDefaults), wref, softening, sim.clip, fmt::format("wall '{}' ", walls_[w].name));
+      Family f = deriveFamily(wallFamilyInput(g, walls_[w].material, spec_.wallDefaults), wref, softening, sim.clip,
+                              fmt::format("wall '{}' ", walls_[w].name));
       tc = std::min(tc, f.contactTime);
       // A grain meets few walls at once: the packed-bed guideline is a grain bed's (below).
       f.packedStep = std::numeric_limits<double>::infinity();
@@ -209,8 +231,10 @@ void World::setup() {
     // Disks turn about z only: a turn about another axis would take a wall out of their plane.
     const Eigen::Vector3d& om = walls_[w].angularVelocity;
     if (sim.dimension == Dimension::Two && (om.x() != 0.0 || om.y() != 0.0))
-      throw Error(fmt::format("wall '{}': angular_velocity = [{}, {}, {}] rad/s: in 2D (dimension = 2) a wall may turn about z "
-                              "only", walls_[w].name, om.x(), om.y(), om.z()));
+      throw Error(
+          fmt::format("wall '{}': angular_velocity = [{}, {}, {}] rad/s: in 2D (dimension = 2) a wall may turn about z "
+                      "only",
+                      walls_[w].name, om.x(), om.y(), om.z()));
   }
   if (spec_.release.action == ReleaseSpec::Action::Move) anyMoving = true;
   // Rolling resistance brakes the spins, which exist only with friction: refused without it
@@ -223,40 +247,50 @@ void World::setup() {
       rollingValue = walls_[w].material.rollingFriction;
     }
   if (!rollingBy.empty() && !anyFriction)
-    throw Error(fmt::format("{} = {} needs friction: grain.friction and every wall's friction are 0, so grains do not "
-                            "turn and there is no rolling to resist", rollingBy, rollingValue));
+    throw Error(
+        fmt::format("{} = {} needs friction: grain.friction and every wall's friction are 0, so grains do not "
+                    "turn and there is no rolling to resist",
+                    rollingBy, rollingValue));
   if (!sim.frictionHistory && !anyFriction)
-    throw Error("simulation.friction_history = \"none\" needs friction: grain.friction and every wall's friction are 0, "
-                "so there is no tangential force to keep history for");
+    throw Error(
+        "simulation.friction_history = \"none\" needs friction: grain.friction and every wall's friction are 0, "
+        "so there is no tangential force to keep history for");
   for (std::size_t k = 0; k < spec_.particles.size() && !anyFriction; ++k) {
     const ParticleInit& q = spec_.particles[k];
     if (q.wx != 0.0 || q.wy != 0.0 || q.wz != 0.0)
-      throw Error(fmt::format("particle[{}].angular_velocity = ({}, {}, {}) rad/s needs friction: without it grains "
-                              "have no spin", k, q.wx, q.wy, q.wz));
+      throw Error(
+          fmt::format("particle[{}].angular_velocity = ({}, {}, {}) rad/s needs friction: without it grains "
+                      "have no spin",
+                      k, q.wx, q.wy, q.wz));
   }
   release_ = Release(spec_.release, walls_);
-  if (walls_.size() > 65535) throw Error(fmt::format("scene has {} walls (each part of a mesh wall counts); at most 65535", walls_.size()));
+  if (walls_.size() > 65535)
+    throw Error(fmt::format("scene has {} walls (each part of a mesh wall counts); at most 65535", walls_.size()));
 
   double dt = dtGiven > 0.0 ? dtGiven : sim.dtSafety * tc;
   if (sim.dtCeiling > 0.0) dt = std::min(dt, sim.dtCeiling);
   if (dt >= stable)
-    throw Error(fmt::format("simulation.dt = {:.4g} s is at or above the stable limit {:.4g} s of {} "
-                            "(contact time {:.4g} s)", dt, stable, limits.stableBy, tc));
+    throw Error(
+        fmt::format("simulation.dt = {:.4g} s is at or above the stable limit {:.4g} s of {} "
+                    "(contact time {:.4g} s)",
+                    dt, stable, limits.stableBy, tc));
   timeStep_ = {tc, stable, dt, limits.damped, limits.packed, limits.stableBy};
   checkRunTo(sim.until, "simulation.until");
   // Warnings, not refusals: runs past these may still be wanted (a dilute flow), and scenes
   // valid before keep running as they did.
   warnings_.clear();
   if (limits.damped < stable && dt > limits.damped)
-    warnings_.push_back(fmt::format("simulation.dt = {:.4g} s exceeds the limit {:.4g} s that damping (ratio {:.3g}) leaves "
-                                    "of the stable limit {:.4g} s of {} (2/omega0 (sqrt(1 + zeta^2) - zeta))",
-                                    dt, limits.damped, limits.zeta, stable, limits.dampedBy));
+    warnings_.push_back(
+        fmt::format("simulation.dt = {:.4g} s exceeds the limit {:.4g} s that damping (ratio {:.3g}) leaves "
+                    "of the stable limit {:.4g} s of {} (2/omega0 (sqrt(1 + zeta^2) - zeta))",
+                    dt, limits.damped, limits.zeta, stable, limits.dampedBy));
   // A bed needs something to hold it: without walls grains only pass each other (a gas, or a
   // cloud falling freely), so the multi-contact guideline is not theirs.
   if (dt > limits.packed && plannedBound > 2.0 && !walls_.empty())
-    warnings_.push_back(fmt::format("simulation.dt = {:.4g} s exceeds the packed-bed guideline {:.4g} s of {} ({} sqrt(m/k), "
-                                    "O'Sullivan & Bray 2004): a bed with many contacts per grain may not settle",
-                                    dt, limits.packed, limits.packedBy, kPackedStepFactor));
+    warnings_.push_back(
+        fmt::format("simulation.dt = {:.4g} s exceeds the packed-bed guideline {:.4g} s of {} ({} sqrt(m/k), "
+                    "O'Sullivan & Bray 2004): a bed with many contacts per grain may not settle",
+                    dt, limits.packed, limits.packedBy, kPackedStepFactor));
 
   effects_ = {};
   if (sim.gravity.norm() > 0.0) effects_ = effects_.with(Effect::Gravity);
@@ -293,7 +327,10 @@ void World::shareHooks() {
         v[3 + a] = any ? hi[a] : -std::numeric_limits<double>::infinity();
       }
       comm->max(v, 6);
-      for (int a = 0; a < 3; ++a) { lo[a] = -v[a]; hi[a] = v[3 + a]; }
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = -v[a];
+        hi[a] = v[3 + a];
+      }
     };
   }
 }
@@ -305,8 +342,10 @@ void World::checkRunTo(double until, const std::string& field) const {
   if (!(until > time_)) throw Error(fmt::format("{} = {} s is not after the current time {} s", field, until, time_));
   const double steps = (until - time_) / dt;
   if (!(steps <= kMaxSteps))
-    throw Error(fmt::format("{} = {:.4g} s at dt = {:.4g} s (contact time {:.4g} s) is {:.3g} steps, more than {:g}: "
-                            "shorten it or soften the contacts", field, until, dt, timeStep_.contactTime, steps, kMaxSteps));
+    throw Error(
+        fmt::format("{} = {:.4g} s at dt = {:.4g} s (contact time {:.4g} s) is {:.3g} steps, more than {:g}: "
+                    "shorten it or soften the contacts",
+                    field, until, dt, timeStep_.contactTime, steps, kMaxSteps));
 }
 
 void World::setThreads(int n) {
@@ -426,8 +465,12 @@ void World::rebuild() {
           emit(wsx_[s] != 0.0f || wsy_[s] != 0.0f || wsz_[s] != 0.0f, wallGrain_[g], wallIndex_[s], wsx_[s], wsy_[s],
                wsz_[s]);
     });
-    releaseMemory(list_.sx); releaseMemory(list_.sy); releaseMemory(list_.sz);
-    releaseMemory(wsx_); releaseMemory(wsy_); releaseMemory(wsz_);
+    releaseMemory(list_.sx);
+    releaseMemory(list_.sy);
+    releaseMemory(list_.sz);
+    releaseMemory(wsx_);
+    releaseMemory(wsy_);
+    releaseMemory(wsz_);
   }
   // Storage index after the sort -> index the kept history was collected at.
   std::vector<ParticleIndex> order;
@@ -456,8 +499,12 @@ void World::rebuild() {
 
   if (history) {
     std::size_t slots = list_.historySlots(), wslots = wallIndex_.size();
-    list_.sx.assign(slots, 0.0f); list_.sy.assign(slots, 0.0f); list_.sz.assign(slots, 0.0f);
-    wsx_.assign(wslots, 0.0f); wsy_.assign(wslots, 0.0f); wsz_.assign(wslots, 0.0f);
+    list_.sx.assign(slots, 0.0f);
+    list_.sy.assign(slots, 0.0f);
+    list_.sz.assign(slots, 0.0f);
+    wsx_.assign(wslots, 0.0f);
+    wsy_.assign(wslots, 0.0f);
+    wsz_.assign(wslots, 0.0f);
     // The new index of each index the history was collected at (kGone: left through the
     // outlet). Keyed by index, a pair's slip goes to the slot of the partner's new index: the
     // row is ascending, so the scan stops at the first offset past it (matching ids over the
@@ -489,7 +536,12 @@ void World::rebuild() {
             for (; m < d; ++m) {
               const std::size_t h = list_.historySlot(i, m);
               const std::ptrdiff_t off = offsets[h];
-              if (off == want) { list_.sx[h] = k.sx; list_.sy[h] = k.sy; list_.sz[h] = k.sz; break; }
+              if (off == want) {
+                list_.sx[h] = k.sx;
+                list_.sy[h] = k.sy;
+                list_.sz[h] = k.sz;
+                break;
+              }
               if (off == 0 || off > want) break;  // the row's end (offset 0), or past j
             }
           }
@@ -500,7 +552,12 @@ void World::rebuild() {
         for (std::uint32_t e = wallKept.start[old]; e < wallKept.start[old + 1]; ++e) {
           const KeptSlip& k = wallKept.entries[e];
           for (std::uint32_t s = s0; s < s1; ++s)
-            if (wallIndex_[s] == k.partner) { wsx_[s] = k.sx; wsy_[s] = k.sy; wsz_[s] = k.sz; break; }
+            if (wallIndex_[s] == k.partner) {
+              wsx_[s] = k.sx;
+              wsy_[s] = k.sy;
+              wsz_[s] = k.sz;
+              break;
+            }
         }
       }
     }
@@ -555,8 +612,7 @@ double World::findWallCandidates(std::size_t begin, std::size_t end) {
           boxGap(k, x, y, z, depth) > reach * (1.0 + 1e-9) + 1e-12 * (1.0 + std::abs(x) + std::abs(y) + std::abs(z)))
         continue;
       // The cutoff changes no candidate: where the distance is reach or more, so is the bound.
-      if (surfaceDistance(k, x, y, z, depth, reach).dist < reach)
-        wallIndex_.push_back(static_cast<std::uint16_t>(w));
+      if (surfaceDistance(k, x, y, z, depth, reach).dist < reach) wallIndex_.push_back(static_cast<std::uint16_t>(w));
     }
     if (wallIndex_.size() > had) {
       wallGrain_.push_back(static_cast<std::uint32_t>(i));
@@ -583,7 +639,9 @@ StepContext World::stepContext(bool kick) {
   c.wallGrains = wallGrain_.size();
   c.wallStart = wallStart_.data();
   c.wallIndex = wallIndex_.data();
-  c.wsx = wsx_.data(); c.wsy = wsy_.data(); c.wsz = wsz_.data();
+  c.wsx = wsx_.data();
+  c.wsy = wsy_.data();
+  c.wsz = wsz_.data();
   c.walls = wallKernels_.data();
   c.pp = pp_;
   c.dt = timeStep_.dt;
@@ -706,49 +764,64 @@ std::string World::nonFiniteReport() const {
   double worstV2 = -1.0;
   for (std::size_t i = 0; i < p_.size(); ++i) {
     const double v2 = p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i];
-    if (!std::isfinite(v2)) { worst = i; break; }
-    if (v2 > worstV2) { worstV2 = v2; worst = i; }
+    if (!std::isfinite(v2)) {
+      worst = i;
+      break;
+    }
+    if (v2 > worstV2) {
+      worstV2 = v2;
+      worst = i;
+    }
   }
   std::string grain = "no grain";
-  std::string cause = fmt::format("reduce simulation.dt (now {:.4g} s, stable limit {:.4g} s of {}) or stiffen the contacts",
-                                  timeStep_.dt, timeStep_.dtStable, timeStep_.stableBy);
+  std::string cause =
+      fmt::format("reduce simulation.dt (now {:.4g} s, stable limit {:.4g} s of {}) or stiffen the contacts",
+                  timeStep_.dt, timeStep_.dtStable, timeStep_.stableBy);
   if (p_.size() > 0) {
     const std::size_t i = worst;
     const double step = std::sqrt(worstV2) * timeStep_.dt;
     if (std::isfinite(step) && step > 2.0 * static_cast<double>(skin_))
-      cause = fmt::format("its step of {:.3g} m is more than twice the skin {:.3g} m (too fast: an initial velocity, or a "
-                          "contact that blew up: {})", step, static_cast<double>(skin_), cause);
-    grain = fmt::format("grain id {} at ({:.6g}, {:.6g}, {:.6g}) m, velocity ({:.4g}, {:.4g}, {:.4g}) m/s", p_.id[i], p_.px(i),
-                        p_.py(i), p_.pz(i), p_.vx[i], p_.vy[i], p_.vz[i]);
+      cause = fmt::format(
+          "its step of {:.3g} m is more than twice the skin {:.3g} m (too fast: an initial velocity, or a "
+          "contact that blew up: {})",
+          step, static_cast<double>(skin_), cause);
+    grain = fmt::format("grain id {} at ({:.6g}, {:.6g}, {:.6g}) m, velocity ({:.4g}, {:.4g}, {:.4g}) m/s", p_.id[i],
+                        p_.px(i), p_.py(i), p_.pz(i), p_.vx[i], p_.vy[i], p_.vz[i]);
     // A grain inside a wall is its own cause, whatever the step.
     for (std::size_t k = 0; k < p_.size(); ++k) {
       if (!std::isfinite(p_.px(k))) continue;
       const WallWithin in = firstWallWithin(wallKernels_, p_.px(k), p_.py(k), p_.pz(k), depthMode(), 0.0);
       if (in.wall < walls_.size())
-        return fmt::format("state became non-finite (or a grain jumped over two skins in a step) at t = {:.6g} s (step {}): "
-                           "{}; grain id {} has its centre inside wall '{}' ({:.3g} m deep): it went through the wall's surface",
-                           time_, steps_, grain, p_.id[k], walls_[in.wall].name, -in.dist);
+        return fmt::format(
+            "state became non-finite (or a grain jumped over two skins in a step) at t = {:.6g} s (step {}): "
+            "{}; grain id {} has its centre inside wall '{}' ({:.3g} m deep): it went through the wall's surface",
+            time_, steps_, grain, p_.id[k], walls_[in.wall].name, -in.dist);
     }
   }
-  return fmt::format("state became non-finite (or a grain jumped over two skins in a step) at t = {:.6g} s (step {}): {}; {}",
-                     time_, steps_, grain, cause);
+  return fmt::format(
+      "state became non-finite (or a grain jumped over two skins in a step) at t = {:.6g} s (step {}): {}; {}", time_,
+      steps_, grain, cause);
 }
 
 StateBytes World::stateParts() const {
   StateBytes b;
   b.particles = p_.bytes() - p_.recordBytes();
   b.records = p_.recordBytes();
-  b.list = list_.blockStart.capacity() * sizeof(list_.blockStart[0]) +
-           list_.offsetBytes();
+  b.list = list_.blockStart.capacity() * sizeof(list_.blockStart[0]) + list_.offsetBytes();
   b.history = (list_.sx.capacity() + list_.sy.capacity() + list_.sz.capacity() + wsx_.capacity() + wsy_.capacity() +
-               wsz_.capacity()) * sizeof(float);
-  b.walls = (wallGrain_.capacity() + wallStart_.capacity()) * sizeof(std::uint32_t) + wallIndex_.capacity() * sizeof(wallIndex_[0]);
+               wsz_.capacity()) *
+              sizeof(float);
+  b.walls = (wallGrain_.capacity() + wallStart_.capacity()) * sizeof(std::uint32_t) +
+            wallIndex_.capacity() * sizeof(wallIndex_[0]);
   return b;
 }
 
 Eigen::AlignedBox3d World::bounds() const {
   Eigen::AlignedBox3d box;
-  for (const EmitterSpec& e : spec_.emitters) { box.extend(e.min); box.extend(e.max); }
+  for (const EmitterSpec& e : spec_.emitters) {
+    box.extend(e.min);
+    box.extend(e.max);
+  }
   for (const Wall& w : walls_) {
     if (const auto* pr = std::get_if<Prism>(&w.shape)) {
       for (const Eigen::Vector2d& v : pr->polygon) {
@@ -758,14 +831,18 @@ Eigen::AlignedBox3d World::bounds() const {
         box.extend(Eigen::Vector3d(v.x(), v.y(), z1));
       }
     } else if (const auto* cy = std::get_if<Cylinder>(&w.shape)) {
-      box.extend(cy->a); box.extend(cy->b);
+      box.extend(cy->a);
+      box.extend(cy->b);
       // A drum holds its grains: the camera frames its shell (the end circles' boxes: radius
       // sqrt(1 - n_a^2) on axis a).
       if (cy->inside && (cy->b - cy->a).norm() > 0.0) {
         const Eigen::Vector3d n = (cy->b - cy->a).normalized();
         Eigen::Vector3d half;
         for (int a = 0; a < 3; ++a) half[a] = cy->radius * std::sqrt(std::max(0.0, 1.0 - n[a] * n[a]));
-        for (const Eigen::Vector3d& e : {cy->a, cy->b}) { box.extend(e - half); box.extend(e + half); }
+        for (const Eigen::Vector3d& e : {cy->a, cy->b}) {
+          box.extend(e - half);
+          box.extend(e + half);
+        }
       }
     } else if (const auto* pl = std::get_if<Plane>(&w.shape)) {
       box.extend(pl->point);
@@ -782,7 +859,8 @@ Eigen::AlignedBox3d World::bounds() const {
     double travel = std::max(0.0, spec_.simulation.until - r.time);
     for (const Wall& w : walls_)
       if (w.name == r.wall)
-        if (const auto* pl = std::get_if<Plane>(&w.shape)) box.extend(Eigen::Vector3d(box.min().x(), (pl->point + travel * r.velocity).y(), box.min().z()));
+        if (const auto* pl = std::get_if<Plane>(&w.shape))
+          box.extend(Eigen::Vector3d(box.min().x(), (pl->point + travel * r.velocity).y(), box.min().z()));
   }
   return box;
 }
@@ -1013,7 +1091,10 @@ std::uint64_t World::stateHash() const {
     std::uint64_t h = 1469598103934665603ull;
     auto mix = [&](const void* data, std::size_t bytes) {
       const auto* b = static_cast<const unsigned char*>(data);
-      for (std::size_t k = 0; k < bytes; ++k) { h ^= b[k]; h *= 1099511628211ull; }
+      for (std::size_t k = 0; k < bytes; ++k) {
+        h ^= b[k];
+        h *= 1099511628211ull;
+      }
     };
     for (const Grain& g : grains) {
       mix(&g.id, 4);

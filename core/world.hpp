@@ -53,12 +53,12 @@ struct ExitRecord {
 
 /// Summary quantities of the current state.
 struct Diagnostics {
-  double kineticEnergy = 0.0;   // J (translational + rotational)
-  double maxOverlap = 0.0;      // m, in the last force evaluation
-  std::size_t contacts = 0;     // touching pairs (particle-particle + particle-wall)
+  double kineticEnergy = 0.0;  // J (translational + rotational)
+  double maxOverlap = 0.0;     // m, in the last force evaluation
+  std::size_t contacts = 0;    // touching pairs (particle-particle + particle-wall)
   std::size_t wallContacts = 0;
   double wallForce[3] = {0, 0, 0};  // N, sum of forces the walls exert on grains
-  std::size_t discharged = 0;   // grains that crossed the outlet plane (exits)
+  std::size_t discharged = 0;       // grains that crossed the outlet plane (exits)
 };
 
 /// The energy account of a run (World::energies), J. Potential is -m g.x (zero at the origin);
@@ -75,11 +75,11 @@ struct EnergyBudget {
 
 /// Time-step figures derived from the scene.
 struct TimeStepInfo {
-  double contactTime;  // s, shortest binary contact duration (Eq. 3, both families)
-  double dtStable;     // s, 2 sqrt(m_eff / k) of the stiffest family that can occur (inf: none); refused at
-  double dt;           // s, the step used
-  double dtDamped;     // s, dtStable lowered by the dashpot: (sqrt(1 + zeta^2) - zeta) of it; warned above
-  double dtPacked;     // s, the packed-bed guideline 0.17 sqrt(m / k) of grain pairs (inf: none); warned above
+  double contactTime;    // s, shortest binary contact duration (Eq. 3, both families)
+  double dtStable;       // s, 2 sqrt(m_eff / k) of the stiffest family that can occur (inf: none); refused at
+  double dt;             // s, the step used
+  double dtDamped;       // s, dtStable lowered by the dashpot: (sqrt(1 + zeta^2) - zeta) of it; warned above
+  double dtPacked;       // s, the packed-bed guideline 0.17 sqrt(m / k) of grain pairs (inf: none); warned above
   std::string stableBy;  // the family that sets dtStable ("grain pairs", "wall 'floor'")
 };
 
@@ -236,9 +236,13 @@ class World {
     ExactSum wallPowerSum, placedElastic, removed;  // the energy account's own-grain sums
     void add(const PassTotals& o) {
       maxOverlap = std::max(maxOverlap, o.maxOverlap);
-      pairSlots += o.pairSlots; wallContacts += o.wallContacts; exits += o.exits;
+      pairSlots += o.pairSlots;
+      wallContacts += o.wallContacts;
+      exits += o.exits;
       for (int a = 0; a < 3; ++a) wallForce[a].add(o.wallForce[a]);
-      wallPowerSum.add(o.wallPowerSum); placedElastic.add(o.placedElastic); removed.add(o.removed);
+      wallPowerSum.add(o.wallPowerSum);
+      placedElastic.add(o.placedElastic);
+      removed.add(o.removed);
     }
   };
   PassTotals passTotals() const;
@@ -302,7 +306,7 @@ class World {
   std::vector<std::uint32_t> wallStart_;
   std::vector<std::uint16_t> wallIndex_;
   Column<float> wsx_, wsy_, wsz_;
-  std::vector<double> wallDisp0_;  // wall displacement at the last rebuild, 3 per wall
+  std::vector<double> wallDisp0_;   // wall displacement at the last rebuild, 3 per wall
   std::vector<double> wallAngle0_;  // rad, wall angle at the last rebuild
   std::vector<std::uint8_t> removeFlags_;
   std::vector<ForceTotals> partials_;
@@ -310,11 +314,11 @@ class World {
   double time_ = 0.0;
   std::uint64_t steps_ = 0;
   std::uint64_t rebuilds_ = 0;
-  Emitters emitters_;              // the fill (scenario)
-  std::vector<Probe*> probes_;     // measurements fed after every step (not owned)
-  Release release_;                // the discharge event (scenario)
+  Emitters emitters_;           // the fill (scenario)
+  std::vector<Probe*> probes_;  // measurements fed after every step (not owned)
+  Release release_;             // the discharge event (scenario)
   std::vector<ExitRecord> exits_;
-  std::vector<std::uint8_t> exited_;  // by id: crossed the outlet plane already
+  std::vector<std::uint8_t> exited_;        // by id: crossed the outlet plane already
   std::vector<std::uint32_t> outletWatch_;  // indices checked every step (watchOutlet)
   float cellSize_ = 0.0f;
   float skin_ = 0.0f;
@@ -351,12 +355,12 @@ class World {
 
   // Domain decomposition (distributed()): slabs of cell planes along slabAxis.
   const Comm* comm_ = nullptr;
-  bool replicated_ = true;          // every process holds every grain (until the first build)
+  bool replicated_ = true;                 // every process holds every grain (until the first build)
   std::size_t ownBegin_ = 0, ownEnd_ = 0;  // this process's own grains, storage indices
-  std::size_t builtCount_ = 0;      // grains here at the last build (later ones: a new batch)
+  std::size_t builtCount_ = 0;             // grains here at the last build (later ones: a new batch)
   std::size_t globalGrains_ = 0;
   double imbalance_ = 1.0;
-  double globalOverlap_ = 0.0;      // largest overlap over every process, one step behind
+  double globalOverlap_ = 0.0;  // largest overlap over every process, one step behind
   SharedLayout layout_;
   std::vector<std::int32_t> planes_;  // rank r owns planes [planes_[r], planes_[r + 1])
   // Ghost refresh: to rank r the own grains ghostSend_[r], into the ghosts ghostRecv_[r]

@@ -76,7 +76,10 @@ void World::rebuildDistributed() {
     bool any = false;
     if (!replicated_)
       for (std::size_t i = 0; i < std::min(n, builtCount_); ++i)
-        if (i < ownBegin_ || i >= ownEnd_) { drop[i] = 1; any = true; }
+        if (i < ownBegin_ || i >= ownEnd_) {
+          drop[i] = 1;
+          any = true;
+        }
     if (any) p_.removeFlagged(drop);
     fresh = replicated_ ? 0 : p_.size() - (n - std::min(n, builtCount_));
   }
@@ -90,8 +93,10 @@ void World::rebuildDistributed() {
     for (std::size_t i = 0; i < n; ++i) {
       const double y = p_.py(i);
       if (y < spec_.outlet.y && !exited_[p_.id[i]]) {
-        if (i < fresh || me == 0) recordExit(i);
-        else exited_[p_.id[i]] = 1;
+        if (i < fresh || me == 0)
+          recordExit(i);
+        else
+          exited_[p_.id[i]] = 1;
       }
       if (y < spec_.outlet.removeBelow) {
         removeFlags_[i] = 1;
@@ -114,9 +119,14 @@ void World::rebuildDistributed() {
                  std::numeric_limits<float>::infinity()};
   float hi[3] = {-lo[0], -lo[1], -lo[2]};
   for (std::size_t i = 0; i < p_.size(); ++i) {
-    bx[i] = buildPosition(p_.px(i)); by[i] = buildPosition(p_.py(i)); bz[i] = buildPosition(p_.pz(i));
+    bx[i] = buildPosition(p_.px(i));
+    by[i] = buildPosition(p_.py(i));
+    bz[i] = buildPosition(p_.pz(i));
     const float b[3] = {bx[i], by[i], bz[i]};
-    for (int a = 0; a < 3; ++a) { lo[a] = std::min(lo[a], b[a]); hi[a] = std::max(hi[a], b[a]); }
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], b[a]);
+      hi[a] = std::max(hi[a], b[a]);
+    }
   }
   const auto counted = [&](std::size_t i) { return i < fresh || me == 0; };
   std::uint64_t mine = 0;
@@ -126,7 +136,10 @@ void World::rebuildDistributed() {
   comm_->sum(&total, 1);
   if (total == 0)
     for (int a = 0; a < 3; ++a) lo[a] = hi[a] = 0.0f;
-  for (int a = 0; a < 3; ++a) { layout_.lo[a] = lo[a]; layout_.hi[a] = hi[a]; }
+  for (int a = 0; a < 3; ++a) {
+    layout_.lo[a] = lo[a];
+    layout_.hi[a] = hi[a];
+  }
   layout_.particles = total;
   globalGrains_ = total;
   const GridGeometry geom = GridGeometry::fit(lo, hi, total, cellSize_, dim);
@@ -157,10 +170,13 @@ void World::rebuildDistributed() {
   {
     std::vector<Bytes> out(R), in;
     std::vector<std::uint8_t> leave(p_.size(), 0);
-    std::stable_sort(pairHist.begin(), pairHist.end(), [](const IdSlip& a, const IdSlip& b) { return a.owner < b.owner; });
-    std::stable_sort(wallHist.begin(), wallHist.end(), [](const IdSlip& a, const IdSlip& b) { return a.owner < b.owner; });
+    std::stable_sort(pairHist.begin(), pairHist.end(),
+                     [](const IdSlip& a, const IdSlip& b) { return a.owner < b.owner; });
+    std::stable_sort(wallHist.begin(), wallHist.end(),
+                     [](const IdSlip& a, const IdSlip& b) { return a.owner < b.owner; });
     auto entriesOf = [](const std::vector<IdSlip>& h, std::uint32_t id) {
-      auto first = std::lower_bound(h.begin(), h.end(), id, [](const IdSlip& e, std::uint32_t v) { return e.owner < v; });
+      auto first =
+          std::lower_bound(h.begin(), h.end(), id, [](const IdSlip& e, std::uint32_t v) { return e.owner < v; });
       auto last = std::upper_bound(first, h.end(), id, [](std::uint32_t v, const IdSlip& e) { return v < e.owner; });
       return std::pair{first, last};
     };
@@ -274,10 +290,16 @@ void World::rebuildDistributed() {
   for (std::size_t i = 0; i < n; ++i) indexOf[p_.id[i]] = static_cast<std::uint32_t>(i);
   if (history) {
     const std::size_t slots = list_.historySlots(), wslots = wallIndex_.size();
-    list_.sx.assign(slots, 0.0f); list_.sy.assign(slots, 0.0f); list_.sz.assign(slots, 0.0f);
-    wsx_.assign(wslots, 0.0f); wsy_.assign(wslots, 0.0f); wsz_.assign(wslots, 0.0f);
-    std::stable_sort(pairHist.begin(), pairHist.end(), [](const IdSlip& a, const IdSlip& b) { return a.owner < b.owner; });
-    std::stable_sort(wallHist.begin(), wallHist.end(), [](const IdSlip& a, const IdSlip& b) { return a.owner < b.owner; });
+    list_.sx.assign(slots, 0.0f);
+    list_.sy.assign(slots, 0.0f);
+    list_.sz.assign(slots, 0.0f);
+    wsx_.assign(wslots, 0.0f);
+    wsy_.assign(wslots, 0.0f);
+    wsz_.assign(wslots, 0.0f);
+    std::stable_sort(pairHist.begin(), pairHist.end(),
+                     [](const IdSlip& a, const IdSlip& b) { return a.owner < b.owner; });
+    std::stable_sort(wallHist.begin(), wallHist.end(),
+                     [](const IdSlip& a, const IdSlip& b) { return a.owner < b.owner; });
     list_.withOffsets([&](const auto* offsets) {
       for (const IdSlip& e : pairHist) {
         const std::uint32_t i = indexOf[e.owner], j = indexOf[e.partner];
@@ -286,7 +308,12 @@ void World::rebuildDistributed() {
         for (std::size_t m = 0, d = list_.depth(i); m < d; ++m) {
           const std::size_t h = list_.historySlot(i, m);
           const std::ptrdiff_t off = offsets[h];
-          if (off == want) { list_.sx[h] = e.sx; list_.sy[h] = e.sy; list_.sz[h] = e.sz; break; }
+          if (off == want) {
+            list_.sx[h] = e.sx;
+            list_.sy[h] = e.sy;
+            list_.sz[h] = e.sz;
+            break;
+          }
           if (off == 0 || off > want) break;
         }
       }
@@ -296,7 +323,12 @@ void World::rebuildDistributed() {
       if (i == std::numeric_limits<std::uint32_t>::max()) continue;
       const auto [s0, s1] = wallSlots(i);
       for (std::uint32_t s = s0; s < s1; ++s)
-        if (wallIndex_[s] == e.partner) { wsx_[s] = e.sx; wsy_[s] = e.sy; wsz_[s] = e.sz; break; }
+        if (wallIndex_[s] == e.partner) {
+          wsx_[s] = e.sx;
+          wsy_[s] = e.sy;
+          wsz_[s] = e.sz;
+          break;
+        }
     }
   }
 
@@ -378,7 +410,9 @@ void World::distribute(const Comm* comm) {
         const std::size_t g = globalOf[li];
         if (history) {
           const std::size_t hg = list_.historySlot(g, k);
-          slip[0] = list_.sx[hg]; slip[1] = list_.sy[hg]; slip[2] = list_.sz[hg];
+          slip[0] = list_.sx[hg];
+          slip[1] = list_.sy[hg];
+          slip[2] = list_.sz[hg];
         }
         return static_cast<std::int64_t>(local[list_.neighbor(g, k)]) - static_cast<std::int64_t>(li);
       });
@@ -392,7 +426,11 @@ void World::distribute(const Comm* comm) {
     wallGrain.push_back(local[g]);
     for (std::uint32_t sl = s0; sl < s1; ++sl) {
       wallIndex.push_back(wallIndex_[sl]);
-      if (history) { wsx.push_back(wsx_[sl]); wsy.push_back(wsy_[sl]); wsz.push_back(wsz_[sl]); }
+      if (history) {
+        wsx.push_back(wsx_[sl]);
+        wsy.push_back(wsy_[sl]);
+        wsz.push_back(wsz_[sl]);
+      }
     }
     wallStart.push_back(static_cast<std::uint32_t>(wallIndex.size()));
   }
@@ -400,8 +438,12 @@ void World::distribute(const Comm* comm) {
   for (std::size_t i = 0; i < n; ++i) drop[i] = keep[i] ? 0 : 1;
   p_.removeFlagged(drop);
   list_ = std::move(L);
-  wallGrain_ = std::move(wallGrain); wallStart_ = std::move(wallStart); wallIndex_ = std::move(wallIndex);
-  wsx_ = std::move(wsx); wsy_ = std::move(wsy); wsz_ = std::move(wsz);
+  wallGrain_ = std::move(wallGrain);
+  wallStart_ = std::move(wallStart);
+  wallIndex_ = std::move(wallIndex);
+  wsx_ = std::move(wsx);
+  wsy_ = std::move(wsy);
+  wsz_ = std::move(wsz);
   checkRestoredLayout("the restored world's share");
   ownBegin_ = g0 < n ? local[g0] : 0;
   ownEnd_ = ownBegin_ + (g1 - g0);
@@ -419,7 +461,10 @@ void World::distribute(const Comm* comm) {
     for (ExactSum& w : lastWallSum_) w = {};
     wallPowerSum_ = placedElastic_ = removed_ = {};  // rank 0 carries the restored sums
   } else {
-    for (int a = 0; a < 3; ++a) { lastWallSum_[a] = {}; lastWallSum_[a].add(lastWallForce_[a]); }
+    for (int a = 0; a < 3; ++a) {
+      lastWallSum_[a] = {};
+      lastWallSum_[a].add(lastWallForce_[a]);
+    }
   }
   lastPairSlots_ = 2 * (lastContacts_ - lastWallContacts_);
   sizeGhostBuffers();
@@ -444,14 +489,20 @@ std::optional<World> World::gathered() const {
       putBytes(mine, p_.id[list_.neighbor(i, m)]);
       if (history) {
         const std::size_t h = list_.historySlot(i, m);
-        putBytes(mine, list_.sx[h]); putBytes(mine, list_.sy[h]); putBytes(mine, list_.sz[h]);
+        putBytes(mine, list_.sx[h]);
+        putBytes(mine, list_.sy[h]);
+        putBytes(mine, list_.sz[h]);
       }
     }
     const auto [s0, s1] = wallSlots(i);
     putBytes(mine, s1 - s0);
     for (std::uint32_t sl = s0; sl < s1; ++sl) {
       putBytes(mine, wallIndex_[sl]);
-      if (history) { putBytes(mine, wsx_[sl]); putBytes(mine, wsy_[sl]); putBytes(mine, wsz_[sl]); }
+      if (history) {
+        putBytes(mine, wsx_[sl]);
+        putBytes(mine, wsy_[sl]);
+        putBytes(mine, wsz_[sl]);
+      }
     }
   }
   std::vector<std::uint8_t> exited(p_.nextId(), 0);
@@ -465,12 +516,15 @@ std::optional<World> World::gathered() const {
   std::optional<World> g;
   g.emplace(World(spec_, RestoreTag{}));
   World& w = *g;
-  w.time_ = time_; w.steps_ = steps_; w.rebuilds_ = rebuilds_;
+  w.time_ = time_;
+  w.steps_ = steps_;
+  w.rebuilds_ = rebuilds_;
   w.release_.released() = release_.released();
   w.emitters_.done() = emitters_.done();
   w.walls_ = walls_;
   w.refreshWallKernels();
-  w.wallDisp0_ = wallDisp0_; w.wallAngle0_ = wallAngle0_;
+  w.wallDisp0_ = wallDisp0_;
+  w.wallAngle0_ = wallAngle0_;
   w.moved_ = moved_;
   w.exited_ = exited;
   w.p_.setNextId(p_.nextId());
@@ -556,7 +610,8 @@ std::optional<World> World::gathered() const {
     for (std::size_t m = 0; m < walls[i].partners.size(); ++m) {
       w.wallIndex_.push_back(static_cast<std::uint16_t>(walls[i].partners[m]));
       if (history) {
-        w.wsx_.push_back(walls[i].slip[3 * m]); w.wsy_.push_back(walls[i].slip[3 * m + 1]);
+        w.wsx_.push_back(walls[i].slip[3 * m]);
+        w.wsy_.push_back(walls[i].slip[3 * m + 1]);
         w.wsz_.push_back(walls[i].slip[3 * m + 2]);
       }
     }
@@ -594,7 +649,10 @@ void World::refreshGhosts() {
   for (std::size_t r = 0; r < R; ++r) {
     std::byte* at = ghostOut_[r].data();
     for (const std::uint32_t i : ghostSend_[r]) {
-      put(at, p_.rec[i]); put(at, p_.rx[i]); put(at, p_.ry[i]); put(at, p_.rz[i]);
+      put(at, p_.rec[i]);
+      put(at, p_.rx[i]);
+      put(at, p_.ry[i]);
+      put(at, p_.rz[i]);
       if (spin) put(at, p_.spin[i]);
     }
   }
@@ -602,7 +660,10 @@ void World::refreshGhosts() {
   for (std::size_t r = 0; r < R; ++r) {
     const std::byte* at = ghostIn_[r].data();
     for (const std::uint32_t i : ghostRecv_[r]) {
-      take(at, p_.rec[i]); take(at, p_.rx[i]); take(at, p_.ry[i]); take(at, p_.rz[i]);
+      take(at, p_.rec[i]);
+      take(at, p_.rx[i]);
+      take(at, p_.ry[i]);
+      take(at, p_.rz[i]);
       if (spin) take(at, p_.spin[i]);
     }
   }

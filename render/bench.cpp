@@ -119,8 +119,8 @@ FrameInput SyntheticPacking::frame(double time, double drop) {
   shiftedY_.resize(y.size());
   for (std::size_t i = 0; i < y.size(); ++i) shiftedY_[i] = y[i] - drop;
   FrameInput f;
-  f.spheres = {x.data(), shiftedY_.data(), z.data(), radius.data(), tag.data(), id.data(),
-               vx.data(), vy.data(), vz.data(), x.size()};
+  f.spheres = {x.data(),  shiftedY_.data(), z.data(),  radius.data(), tag.data(),
+               id.data(), vx.data(),        vy.data(), vz.data(),     x.size()};
   f.walls = walls;
   f.bounds = bounds;
   f.time = time;
@@ -134,8 +134,8 @@ BenchResult runRenderBench(const BenchOptions& o) {
   SyntheticPacking pack(o.spheres, o.depthLayers);
   if (!o.walls) pack.walls.clear();
   FrameRenderer renderer(o.view);
-  const std::string stem = (std::filesystem::temp_directory_path() /
-                            ("dem-bench-render-" + std::to_string(::getpid()))).string();
+  const std::string stem =
+      (std::filesystem::temp_directory_path() / ("dem-bench-render-" + std::to_string(::getpid()))).string();
   std::optional<VideoWriter> video;
   BenchResult r;
   if (o.video) {
@@ -208,15 +208,16 @@ BenchResult runRenderBench(const BenchOptions& o) {
 
 std::string toJson(const BenchResult& r) {
   char buf[1024];
-  std::snprintf(buf, sizeof buf,
-                "{\"spheres\": %zu, \"width\": %d, \"height\": %d, \"frames\": %d, \"statistic\": \"median\", "
-                "\"ms_per_frame\": %.2f, \"min_ms_per_frame\": %.2f, \"prep_ms\": %.2f, \"cull_ms\": %.2f, \"draw_ms\": %.2f, "
-                "\"readback_ms\": %.2f, \"overlay_ms\": %.2f, \"encode_ms\": %.2f, \"png_ms\": %.2f, "
-                "\"warmup_ms\": %.1f, \"submitted\": %.0f, \"path\": \"%s\", \"depth\": \"%s\", "
-                "\"culling\": \"%s\", \"view\": \"%s\", \"aa\": %d, \"codec\": \"%s\", \"gl\": \"%s\"}",
-                r.spheres, r.width, r.height, r.frames, r.msPerFrame, r.minMsPerFrame, r.prepMs, r.cullMs, r.drawMs,
-                r.readbackMs, r.overlayMs, r.encodeMs, r.pngMs, r.warmupMs, r.submitted, r.path.c_str(),
-                r.depth.c_str(), r.culling.c_str(), r.view.c_str(), r.aa, r.codec.c_str(), r.gl.c_str());
+  std::snprintf(
+      buf, sizeof buf,
+      "{\"spheres\": %zu, \"width\": %d, \"height\": %d, \"frames\": %d, \"statistic\": \"median\", "
+      "\"ms_per_frame\": %.2f, \"min_ms_per_frame\": %.2f, \"prep_ms\": %.2f, \"cull_ms\": %.2f, \"draw_ms\": %.2f, "
+      "\"readback_ms\": %.2f, \"overlay_ms\": %.2f, \"encode_ms\": %.2f, \"png_ms\": %.2f, "
+      "\"warmup_ms\": %.1f, \"submitted\": %.0f, \"path\": \"%s\", \"depth\": \"%s\", "
+      "\"culling\": \"%s\", \"view\": \"%s\", \"aa\": %d, \"codec\": \"%s\", \"gl\": \"%s\"}",
+      r.spheres, r.width, r.height, r.frames, r.msPerFrame, r.minMsPerFrame, r.prepMs, r.cullMs, r.drawMs, r.readbackMs,
+      r.overlayMs, r.encodeMs, r.pngMs, r.warmupMs, r.submitted, r.path.c_str(), r.depth.c_str(), r.culling.c_str(),
+      r.view.c_str(), r.aa, r.codec.c_str(), r.gl.c_str());
   return buf;
 }
 
@@ -228,8 +229,8 @@ std::string toText(const BenchResult& r) {
                 "  encode_ms %.2f (%s)  png_ms %.2f\n"
                 "  submitted %.0f of %zu (culling %s), path %s, depth %s, aa %d\n  %s\n",
                 r.spheres, r.width, r.height, r.frames, r.warmupMs, r.msPerFrame, r.minMsPerFrame, r.prepMs, r.cullMs,
-                r.drawMs, r.readbackMs, r.overlayMs, r.encodeMs, r.codec.empty() ? "off" : r.codec.c_str(),
-                r.pngMs, r.submitted, r.spheres, r.culling.c_str(), r.path.c_str(), r.depth.c_str(), r.aa, r.gl.c_str());
+                r.drawMs, r.readbackMs, r.overlayMs, r.encodeMs, r.codec.empty() ? "off" : r.codec.c_str(), r.pngMs,
+                r.submitted, r.spheres, r.culling.c_str(), r.path.c_str(), r.depth.c_str(), r.aa, r.gl.c_str());
   return buf;
 }
 

@@ -36,15 +36,15 @@ struct SyntheticPacking {
 /// Settings of one benchmark run.
 struct BenchOptions {
   std::size_t spheres = 100000;
-  int frames = 10;          // measured frames, after one warm-up frame
+  int frames = 10;  // measured frames, after one warm-up frame
   int depthLayers = 10;
   ViewOptions view;
-  bool video = true;        // encode each frame (temporary MP4, removed)
-  bool png = true;          // write each frame as PNG (temporary, removed)
-  bool walls = true;        // draw the chamber walls and pipes
+  bool video = true;  // encode each frame (temporary MP4, removed)
+  bool png = true;    // write each frame as PNG (temporary, removed)
+  bool walls = true;  // draw the chamber walls and pipes
   int pngLevel = 1;
   std::string preset = "veryfast";
-  std::string savePath;      // if set, the last frame is also written here as PNG
+  std::string savePath;  // if set, the last frame is also written here as PNG
 };
 
 /// Per-stage figures in ms: the median over the measured frames (and the minimum of the frame).
@@ -53,10 +53,10 @@ struct BenchResult {
   int width = 0, height = 0, frames = 0;
   double msPerFrame = 0, minMsPerFrame = 0;  // prep + draw + readback + overlay
   double prepMs = 0, cullMs = 0, drawMs = 0, readbackMs = 0, overlayMs = 0, encodeMs = 0, pngMs = 0;
-  double warmupMs = 0;        // first frame, shader compile included
-  double submitted = 0;       // median spheres submitted after culling
+  double warmupMs = 0;   // first frame, shader compile included
+  double submitted = 0;  // median spheres submitted after culling
   std::string path, codec, gl, depth, culling, view;
-  int aa = 1;                 // supersampling factor
+  int aa = 1;  // supersampling factor
 };
 
 /// Runs the benchmark. Throws dem::Error like the renderer does.

@@ -37,7 +37,10 @@ Camera frameCamera(const ViewOptions& o, const Eigen::AlignedBox3d& boundsIn, do
     // Orthographic along -z: fit the xy extent with the margin, keep pixels square.
     double hw = std::max(half.x(), 1e-9) * (1 + 2 * o.margin);
     double hh = std::max(half.y(), 1e-9) * (1 + 2 * o.margin);
-    if (hw / hh < aspect) hw = hh * aspect; else hh = hw / aspect;
+    if (hw / hh < aspect)
+      hw = hh * aspect;
+    else
+      hh = hw / aspect;
     const double depth = half.z() + pad;
     cam.ortho = true;
     cam.eye = Eigen::Vector3d(0, 0, depth);

@@ -13,32 +13,27 @@ namespace dem::render {
 namespace {
 
 // Vivid, well separated categories for fill batches.
-constexpr Rgb kStandard[] = {{214, 39, 40},  {31, 119, 180}, {255, 187, 20}, {44, 160, 44},
-                             {148, 103, 189}, {255, 127, 14}, {23, 190, 207}, {140, 86, 75},
-                             {227, 119, 194}, {127, 127, 127}};
+constexpr Rgb kStandard[] = {{214, 39, 40},  {31, 119, 180}, {255, 187, 20}, {44, 160, 44},   {148, 103, 189},
+                             {255, 127, 14}, {23, 190, 207}, {140, 86, 75},  {227, 119, 194}, {127, 127, 127}};
 // Okabe-Ito (2008), readable with the common colour-vision deficiencies.
-constexpr Rgb kOkabeIto[] = {{230, 159, 0},  {86, 180, 233}, {0, 158, 115}, {240, 228, 66},
-                             {0, 114, 178},  {213, 94, 0},   {204, 121, 167}, {80, 80, 80}};
+constexpr Rgb kOkabeIto[] = {{230, 159, 0}, {86, 180, 233}, {0, 158, 115},   {240, 228, 66},
+                             {0, 114, 178}, {213, 94, 0},   {204, 121, 167}, {80, 80, 80}};
 // Fig. 4's red/green; colour-blind: vermillion/blue.
 constexpr Rgb kHalves[2] = {{215, 25, 28}, {26, 150, 65}};
 constexpr Rgb kHalvesCb[2] = {{213, 94, 0}, {0, 114, 178}};
 // Rainbow-like ramp (blue, cyan, green, yellow, red) and viridis control points.
-constexpr Rgb kJet[] = {{48, 18, 160}, {30, 120, 230}, {30, 200, 200}, {120, 220, 70},
+constexpr Rgb kJet[] = {{48, 18, 160},  {30, 120, 230}, {30, 200, 200}, {120, 220, 70},
                         {250, 210, 40}, {240, 110, 20}, {180, 20, 20}};
-constexpr Rgb kViridis[] = {{68, 1, 84},    {72, 40, 120},  {62, 74, 137},  {49, 104, 142},
-                            {38, 130, 142}, {31, 158, 137}, {53, 183, 121}, {109, 205, 89},
-                            {180, 222, 44}, {253, 231, 37}};
+constexpr Rgb kViridis[] = {{68, 1, 84},    {72, 40, 120},  {62, 74, 137},  {49, 104, 142}, {38, 130, 142},
+                            {31, 158, 137}, {53, 183, 121}, {109, 205, 89}, {180, 222, 44}, {253, 231, 37}};
 
 template <std::size_t N>
 Rgb interpolate(const Rgb (&table)[N], double t) {
   t = std::clamp(std::isfinite(t) ? t : 0.0, 0.0, 1.0) * static_cast<double>(N - 1);
   std::size_t i = std::min(static_cast<std::size_t>(t), N - 2);
   double f = t - static_cast<double>(i);
-  auto mix = [f](std::uint8_t a, std::uint8_t b) {
-    return static_cast<std::uint8_t>(std::lround(a + (b - a) * f));
-  };
-  return {mix(table[i].r, table[i + 1].r), mix(table[i].g, table[i + 1].g),
-          mix(table[i].b, table[i + 1].b)};
+  auto mix = [f](std::uint8_t a, std::uint8_t b) { return static_cast<std::uint8_t>(std::lround(a + (b - a) * f)); };
+  return {mix(table[i].r, table[i + 1].r), mix(table[i].g, table[i + 1].g), mix(table[i].b, table[i + 1].b)};
 }
 
 std::string number(double v, const char* unit) {
@@ -157,8 +152,7 @@ void Colourer::colour(const FrameInput& frame, std::span<std::uint32_t> out) {
       const double release = releaseOf(frame);
       for (std::size_t i = 0; i < s.count; ++i) {
         std::uint32_t id = s.id[i];
-        if (id >= firstSeen_.size())
-          firstSeen_.resize(std::max<std::size_t>(id + 1, firstSeen_.size() * 2), kUnseen);
+        if (id >= firstSeen_.size()) firstSeen_.resize(std::max<std::size_t>(id + 1, firstSeen_.size() * 2), kUnseen);
         if (std::isnan(firstSeen_[id])) firstSeen_[id] = frame.time;
         // Residence time counts from release, or from arrival for grains added later.
         double age = frame.time - std::max(firstSeen_[id], release);

@@ -51,9 +51,9 @@ class Colourer {
   double ageMax(const FrameInput& frame) const;
 
   ViewOptions options_;
-  std::vector<std::uint8_t> side_;   // per id: 0 unknown, 1 left, 2 right
+  std::vector<std::uint8_t> side_;  // per id: 0 unknown, 1 left, 2 right
   bool sidesFixed_ = false;
-  std::vector<double> firstSeen_;    // per id, s; NaN = not seen yet
+  std::vector<double> firstSeen_;  // per id, s; NaN = not seen yet
 };
 
 }  // namespace dem::render

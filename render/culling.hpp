@@ -34,8 +34,7 @@ class OcclusionCuller {
  public:
   /// Appends to `keep` the indices of spheres that may be visible; the others are hidden or
   /// off screen. Pixel (i, j) has its centre at (i + 0.5, j + 0.5).
-  void cull(const std::vector<ScreenSphere>& spheres, int width, int height,
-            std::vector<std::uint32_t>& keep);
+  void cull(const std::vector<ScreenSphere>& spheres, int width, int height, std::vector<std::uint32_t>& keep);
 
  private:
   std::vector<float> nearest_;  // per pixel, largest occluder depth

@@ -35,9 +35,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr std::size_t kPointsUpTo = 50000;  // spheres submitted; see render()
 
-double msSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
+double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 // Impostor shaders. POINTS: one vertex per sphere, gl_PointSize covers the disk and
 // gl_PointCoord gives the position on it (ortho only). QUADS: glDrawArrays(6 N) pulls the
@@ -386,8 +384,10 @@ struct FrameRenderer::Impl {
       o.depth = static_cast<float>(-d);
       o.radius = static_cast<float>(r + 1e-6 * d);
       if (!(ez > r) || !(d > r)) {  // at or behind the eye's plane: never culled, never occludes
-        o.sx = static_cast<float>(0.5 * w); o.sy = static_cast<float>(0.5 * h);
-        o.rpx = static_cast<float>(w + h); o.rocc = 0.0f;
+        o.sx = static_cast<float>(0.5 * w);
+        o.sy = static_cast<float>(0.5 * h);
+        o.rpx = static_cast<float>(w + h);
+        o.rocc = 0.0f;
         continue;
       }
       o.sx = static_cast<float>(0.5 * w + fx * ex / ez);
@@ -430,7 +430,10 @@ struct FrameRenderer::Impl {
           const float rpx = static_cast<float>(static_cast<double>(s.radius[i]) * ppm);
           screen[i] = {static_cast<float>((s.x[i] - cam.origin.x() - cam.left) * ppm),
                        static_cast<float>((cam.top - (s.y[i] - cam.origin.y())) * ppm),
-                       rpx, static_cast<float>(s.z[i] - cam.origin.z()), s.radius[i], rpx};
+                       rpx,
+                       static_cast<float>(s.z[i] - cam.origin.z()),
+                       s.radius[i],
+                       rpx};
         }
       } else {
         perspectiveSpheres(cam, s, screen);
@@ -457,7 +460,8 @@ struct FrameRenderer::Impl {
     // Points carry one vertex per sphere instead of six, but llvmpipe sets each point up on
     // its own; unculled 1280x720 draws (ms, points/quads): 10k 33/44, 20k 71/90, 40k 87/142,
     // 70k 132/83, 100k 183/114. So Auto takes points up to 50k submitted spheres.
-    const bool fitsPoint = 2.0 * static_cast<double>(maxRadius) * cam.pixelsPerMetre + 3.0 <= static_cast<double>(maxPointSize);
+    const bool fitsPoint =
+        2.0 * static_cast<double>(maxRadius) * cam.pixelsPerMetre + 3.0 <= static_cast<double>(maxPointSize);
     const bool points = ortho && fitsPoint &&
                         (options.path == SpherePath::Points || (options.path == SpherePath::Auto && m <= kPointsUpTo));
     lastPath = points ? "points" : "quads";
@@ -472,7 +476,8 @@ struct FrameRenderer::Impl {
     appendWallMeshes(active, box, cam.origin, cam.eye, ortho, thickness, wallVertices);
 
     glBindBuffer(GL_ARRAY_BUFFER, sphereBuf);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(packed.size() * sizeof(float)), packed.data(), GL_STREAM_DRAW);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(packed.size() * sizeof(float)), packed.data(),
+                 GL_STREAM_DRAW);
     glBindBuffer(GL_ARRAY_BUFFER, colourBuf);
     glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(m * 4), packedColours.data(), GL_STREAM_DRAW);
     glBindBuffer(GL_ARRAY_BUFFER, wallBuf);

@@ -13,13 +13,13 @@ namespace dem::render {
 
 /// Milliseconds spent per stage of a frame (wall clock, in the calling thread).
 struct FrameTimings {
-  double prepMs = 0;      // colour, cull, convert and upload (CPU)
-  double cullMs = 0;      // of which occlusion culling
-  double drawMs = 0;      // GL draw calls through glFinish
-  double readbackMs = 0;  // glReadPixels into the Image
-  double overlayMs = 0;   // time and legend
-  double encodeMs = 0;    // video (Recorder only)
-  double pngMs = 0;       // PNG frame (Recorder only)
+  double prepMs = 0;          // colour, cull, convert and upload (CPU)
+  double cullMs = 0;          // of which occlusion culling
+  double drawMs = 0;          // GL draw calls through glFinish
+  double readbackMs = 0;      // glReadPixels into the Image
+  double overlayMs = 0;       // time and legend
+  double encodeMs = 0;        // video (Recorder only)
+  double pngMs = 0;           // PNG frame (Recorder only)
   std::size_t submitted = 0;  // spheres drawn after culling
 
   /// prep + draw + readback + overlay: the cost of having the picture.

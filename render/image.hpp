@@ -19,9 +19,7 @@ struct Image {
   }
   /// Pointer to pixel (x, y).
   std::uint8_t* at(int x, int y) { return rgba.data() + (static_cast<std::size_t>(y) * width + x) * 4; }
-  const std::uint8_t* at(int x, int y) const {
-    return rgba.data() + (static_cast<std::size_t>(y) * width + x) * 4;
-  }
+  const std::uint8_t* at(int x, int y) const { return rgba.data() + (static_cast<std::size_t>(y) * width + x) * 4; }
 };
 
 }  // namespace dem::render

@@ -58,7 +58,9 @@ void autoFrameSize(double extentX, double extentY, int& width, int& height) {
   const double ex = extentX > 0.0 && std::isfinite(extentX) ? extentX : 0.0;
   const double ey = extentY > 0.0 && std::isfinite(extentY) ? extentY : 0.0;
   const double aspect = ex > 0.0 && ey > 0.0 ? ex / ey : 1.0;
-  auto even = [](double px, int most) { return std::clamp(2 * static_cast<int>(std::lround(px / 2.0)), kAutoMinSide, most); };
+  auto even = [](double px, int most) {
+    return std::clamp(2 * static_cast<int>(std::lround(px / 2.0)), kAutoMinSide, most);
+  };
   if (aspect <= static_cast<double>(kAutoMaxWidth) / kAutoMaxHeight) {
     height = kAutoMaxHeight;
     width = even(kAutoMaxHeight * aspect, kAutoMaxWidth);
@@ -71,32 +73,44 @@ void autoFrameSize(double extentX, double extentY, int& width, int& height) {
 const char* videoMuxer(const std::string& path, const std::string& option) {
   if (path == "-") return "mpegts";
   std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   if (ext == ".mp4") return "mp4";
   if (ext == ".mkv") return "matroska";
   if (ext == ".ts") return "mpegts";
-  throw Error(option + " " + path + ": " + (ext.empty() ? std::string("no extension") : "unknown extension '" + ext + "'") +
+  throw Error(option + " " + path + ": " +
+              (ext.empty() ? std::string("no extension") : "unknown extension '" + ext + "'") +
               " (use .mp4, .mkv, .ts, or - for MPEG-TS on standard output)");
 }
 
 const char* toString(ColourScheme scheme) {
   switch (scheme) {
-    case ColourScheme::Layers: return "layers";
-    case ColourScheme::Halves: return "halves";
-    case ColourScheme::Speed: return "speed";
-    case ColourScheme::Age: return "age";
-    case ColourScheme::Size: return "size";
+    case ColourScheme::Layers:
+      return "layers";
+    case ColourScheme::Halves:
+      return "halves";
+    case ColourScheme::Speed:
+      return "speed";
+    case ColourScheme::Age:
+      return "age";
+    case ColourScheme::Size:
+      return "size";
   }
   return "?";
 }
 
 const char* toString(PanelKind kind) {
   switch (kind) {
-    case PanelKind::None: return "none";
-    case PanelKind::Auto: return "auto";
-    case PanelKind::Histogram: return "histogram";
-    case PanelKind::Discharge: return "discharge";
-    case PanelKind::Speed: return "speed";
+    case PanelKind::None:
+      return "none";
+    case PanelKind::Auto:
+      return "auto";
+    case PanelKind::Histogram:
+      return "histogram";
+    case PanelKind::Discharge:
+      return "discharge";
+    case PanelKind::Speed:
+      return "speed";
   }
   return "?";
 }

@@ -50,8 +50,8 @@ enum class PanelKind {
 
 /// Everything that decides what one frame looks like.
 struct ViewOptions {
-  int width = 1280;   // px, even for video
-  int height = 720;   // px, even for video
+  int width = 1280;  // px, even for video
+  int height = 720;  // px, even for video
   ViewKind view = ViewKind::Front;
   double orbitYaw = 35.0;    // degrees about +y, Orbit only
   double orbitPitch = 25.0;  // degrees above the horizon, Orbit only
@@ -75,14 +75,14 @@ struct ViewOptions {
 /// Video and PNG frame output of a run.
 struct RecorderOptions {
   ViewOptions view;
-  std::string videoPath;   // .mp4, .mkv or .ts file, or "-" (MPEG-TS to videoFd); empty = none
-  int videoFd = 1;         // the descriptor a "-" video goes to (standard output unless moved)
-  int fps = 30;            // frames per second of the video
-  int crf = 23;            // x264 constant rate factor (lower = better, bigger); mpeg4 maps it to qscale
+  std::string videoPath;            // .mp4, .mkv or .ts file, or "-" (MPEG-TS to videoFd); empty = none
+  int videoFd = 1;                  // the descriptor a "-" video goes to (standard output unless moved)
+  int fps = 30;                     // frames per second of the video
+  int crf = 23;                     // x264 constant rate factor (lower = better, bigger); mpeg4 maps it to qscale
   std::string preset = "veryfast";  // x264 preset
-  std::string framesDir;   // PNG frames go here as frame_000000.png; empty = none
-  int every = 1;           // write a PNG every N-th frame added
-  int pngLevel = 1;        // zlib level 0..9 (1 with the SUB filter: ~2x faster than 6, same size)
+  std::string framesDir;            // PNG frames go here as frame_000000.png; empty = none
+  int every = 1;                    // write a PNG every N-th frame added
+  int pngLevel = 1;                 // zlib level 0..9 (1 with the SUB filter: ~2x faster than 6, same size)
 };
 
 /// Parses "layers|halves|speed|age|size"; throws dem::Error naming `option` and the value.

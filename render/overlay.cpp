@@ -132,8 +132,7 @@ void drawOverlay(Image& image, double time, const Legend& legend) {
   const int rampW = 60 * s;
   int rows = 1;
   if (legend.ramp.empty()) {
-    for (const auto& [c, label] : legend.categories)
-      width = std::max(width, swatch + 2 * s + textWidth(label, s));
+    for (const auto& [c, label] : legend.categories) width = std::max(width, swatch + 2 * s + textWidth(label, s));
     rows += static_cast<int>(legend.categories.size());
   } else {
     width = std::max({width, rampW, textWidth(legend.rampLow + "  " + legend.rampHigh, s)});

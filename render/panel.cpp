@@ -21,8 +21,10 @@ constexpr int kLabelChars = 5;  // room kept left of the plot for the value labe
 // Integers as they are, others with 3 significant digits.
 std::string label(double v) {
   char buf[32];
-  if (std::fabs(v - std::round(v)) < 1e-9 && std::fabs(v) < 1e6) std::snprintf(buf, sizeof buf, "%.0f", v);
-  else std::snprintf(buf, sizeof buf, "%.3g", v);
+  if (std::fabs(v - std::round(v)) < 1e-9 && std::fabs(v) < 1e6)
+    std::snprintf(buf, sizeof buf, "%.0f", v);
+  else
+    std::snprintf(buf, sizeof buf, "%.3g", v);
   return buf;
 }
 
@@ -39,7 +41,8 @@ void line(Image& image, int x0, int y0, int x1, int y1, int th, Rgb c) {
   const int steps = std::max(std::abs(x1 - x0), std::abs(y1 - y0));
   for (int k = 0; k <= steps; ++k) {
     const double f = steps ? static_cast<double>(k) / steps : 0.0;
-    dot(image, x0 + static_cast<int>(std::lround(f * (x1 - x0))), y0 + static_cast<int>(std::lround(f * (y1 - y0))), th, c);
+    dot(image, x0 + static_cast<int>(std::lround(f * (x1 - x0))), y0 + static_cast<int>(std::lround(f * (y1 - y0))), th,
+        c);
   }
 }
 
@@ -148,7 +151,8 @@ void PlotPanel::draw(Image& image, const FrameInput& frame) {
   } else {
     const SphereView& g = frame.spheres;
     if (g.vx && g.vy && g.vz && g.count > 0) {
-      for (std::size_t i = 0; i < g.count; ++i) v += std::sqrt(g.vx[i] * g.vx[i] + g.vy[i] * g.vy[i] + g.vz[i] * g.vz[i]);
+      for (std::size_t i = 0; i < g.count; ++i)
+        v += std::sqrt(g.vx[i] * g.vx[i] + g.vy[i] * g.vy[i] + g.vz[i] * g.vz[i]);
       v /= static_cast<double>(g.count);
     }
   }

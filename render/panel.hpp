@@ -15,9 +15,9 @@ namespace dem::render {
 /// plotY + plotH - 1 and its top value row plotY; a bar of value v is lround(v / top * plotH)
 /// rows tall, a series point of value v lies lround(v / top * (plotH - 1)) rows above row 0.
 struct PanelLayout {
-  int x = 0, y = 0, w = 0, h = 0;              // the box
+  int x = 0, y = 0, w = 0, h = 0;                  // the box
   int plotX = 0, plotY = 0, plotW = 0, plotH = 0;  // the plot area inside the axes
-  int scale = 1;                               // font scale
+  int scale = 1;                                   // font scale
 };
 
 /// The panel's place in a width x height frame: about 30 % of the width (at least 150 font

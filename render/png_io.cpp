@@ -44,19 +44,16 @@ struct PngWriteJob {
 };
 
 // Returns false and leaves state.message set on failure.
-bool writeRows(PngWriteJob& job, PngErrorState& state, std::FILE* file, const Image& image,
-               int level) {
+bool writeRows(PngWriteJob& job, PngErrorState& state, std::FILE* file, const Image& image, int level) {
   if (setjmp(state.jump)) return false;
   png_init_io(job.png, file);
-  png_set_IHDR(job.png, job.info, static_cast<png_uint_32>(image.width),
-               static_cast<png_uint_32>(image.height), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
-               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(job.png, job.info, static_cast<png_uint_32>(image.width), static_cast<png_uint_32>(image.height), 8,
+               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_set_compression_level(job.png, level);
   png_set_filter(job.png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
   png_write_info(job.png, job.info);
   png_set_filler(job.png, 0, PNG_FILLER_AFTER);  // rows are RGBA; alpha is dropped
-  for (int y = 0; y < image.height; ++y)
-    png_write_row(job.png, const_cast<png_bytep>(image.at(0, y)));
+  for (int y = 0; y < image.height; ++y) png_write_row(job.png, const_cast<png_bytep>(image.at(0, y)));
   png_write_end(job.png, nullptr);
   return true;
 }
@@ -67,8 +64,7 @@ void writePng(const std::string& path, const Image& image, int level) {
   if (level < 0 || level > 9)
     throw Error("PNG " + path + ": compression level " + std::to_string(level) + " not in 0..9");
   if (image.width <= 0 || image.height <= 0)
-    throw Error("PNG " + path + ": empty image " + std::to_string(image.width) + "x" +
-                std::to_string(image.height));
+    throw Error("PNG " + path + ": empty image " + std::to_string(image.width) + "x" + std::to_string(image.height));
   const std::string temp = path + ".tmp" + std::to_string(::getpid());
   PngErrorState state;
   {
@@ -99,8 +95,7 @@ Image readPng(const std::string& path) {
   png_image png;
   std::memset(&png, 0, sizeof png);
   png.version = PNG_IMAGE_VERSION;
-  if (!png_image_begin_read_from_file(&png, path.c_str()))
-    throw Error("PNG " + path + ": libpng: " + png.message);
+  if (!png_image_begin_read_from_file(&png, path.c_str())) throw Error("PNG " + path + ": libpng: " + png.message);
   png.format = PNG_FORMAT_RGBA;
   Image image;
   image.resize(static_cast<int>(png.width), static_cast<int>(png.height));

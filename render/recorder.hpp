@@ -12,10 +12,10 @@ namespace dem::render {
 
 /// Totals over the frames added so far (ms, wall clock in the calling thread).
 struct RecorderStats {
-  long frames = 0;      // frames added (each goes to the video)
-  long pngFrames = 0;   // PNGs written
-  FrameTimings total;   // sums; divide by frames for means
-  std::string codec;    // "libx264", or "mpeg4 (libx264 not available)"; empty without video
+  long frames = 0;     // frames added (each goes to the video)
+  long pngFrames = 0;  // PNGs written
+  FrameTimings total;  // sums; divide by frames for means
+  std::string codec;   // "libx264", or "mpeg4 (libx264 not available)"; empty without video
 };
 
 /// Renders each frame it is given to the video (every frame) and to PNGs (every N-th).

@@ -100,8 +100,7 @@ struct VideoWriter::Impl {
   }
 };
 
-VideoWriter::VideoWriter(const std::string& path, const VideoOptions& options)
-    : impl_(std::make_unique<Impl>()) {
+VideoWriter::VideoWriter(const std::string& path, const VideoOptions& options) : impl_(std::make_unique<Impl>()) {
   av_log_set_callback(recordLog);
   lastLogLine[0] = '\0';
   Impl& m = *impl_;
@@ -111,16 +110,15 @@ VideoWriter::VideoWriter(const std::string& path, const VideoOptions& options)
   const std::string url = stream ? "pipe:" + std::to_string(options.streamFd) : m.partPath;
   m.options = options;
   if (options.width <= 0 || options.height <= 0 || options.width % 2 || options.height % 2)
-    throw Error("video " + path + ": size " + std::to_string(options.width) + "x" +
-                std::to_string(options.height) + " must be positive and even (yuv420p)");
+    throw Error("video " + path + ": size " + std::to_string(options.width) + "x" + std::to_string(options.height) +
+                " must be positive and even (yuv420p)");
   if (options.fps <= 0 || options.fps > 1000)
     throw Error("video " + path + ": fps " + std::to_string(options.fps) + " not in 1..1000");
 
   // Muxer named explicitly from the final path, since a file is written under PATH.part.
   const std::string muxer = videoMuxer(path);
   AVFormatContext* fmt = nullptr;
-  m.check(avformat_alloc_output_context2(&fmt, nullptr, muxer.c_str(), url.c_str()),
-          "avformat_alloc_output_context2");
+  m.check(avformat_alloc_output_context2(&fmt, nullptr, muxer.c_str(), url.c_str()), "avformat_alloc_output_context2");
   m.format.reset(fmt);
 
   // Encoder: libx264, else the built-in MPEG-4 Part 2 encoder.
@@ -168,8 +166,8 @@ VideoWriter::VideoWriter(const std::string& path, const VideoOptions& options)
   m.frame->height = c->height;
   m.check(av_frame_get_buffer(m.frame.get(), 0), "av_frame_get_buffer");
 
-  m.sws.reset(sws_getContext(c->width, c->height, AV_PIX_FMT_RGBA, c->width, c->height,
-                             AV_PIX_FMT_YUV420P, SWS_BILINEAR, nullptr, nullptr, nullptr));
+  m.sws.reset(sws_getContext(c->width, c->height, AV_PIX_FMT_RGBA, c->width, c->height, AV_PIX_FMT_YUV420P,
+                             SWS_BILINEAR, nullptr, nullptr, nullptr));
   if (!m.sws) throw Error("video " + path + ": sws_getContext: RGBA to yuv420p not supported");
 
   m.check(avio_open(&m.format->pb, url.c_str(), AVIO_FLAG_WRITE), ("avio_open " + url).c_str());
@@ -198,14 +196,13 @@ void VideoWriter::addFrame(const Image& image) {
   Impl& m = *impl_;
   if (m.finished) throw Error("video " + m.path + ": addFrame after finish");
   if (image.width != m.options.width || image.height != m.options.height)
-    throw Error("video " + m.path + ": frame " + std::to_string(image.width) + "x" +
-                std::to_string(image.height) + " does not match the video size " +
-                std::to_string(m.options.width) + "x" + std::to_string(m.options.height));
+    throw Error("video " + m.path + ": frame " + std::to_string(image.width) + "x" + std::to_string(image.height) +
+                " does not match the video size " + std::to_string(m.options.width) + "x" +
+                std::to_string(m.options.height));
   m.check(av_frame_make_writable(m.frame.get()), "av_frame_make_writable");
   const std::uint8_t* src[1] = {image.rgba.data()};
   const int srcStride[1] = {image.width * 4};
-  m.check(sws_scale(m.sws.get(), src, srcStride, 0, image.height, m.frame->data, m.frame->linesize),
-          "sws_scale");
+  m.check(sws_scale(m.sws.get(), src, srcStride, 0, image.height, m.frame->data, m.frame->linesize), "sws_scale");
   m.frame->pts = m.frames++;
   m.encode(m.frame.get());
 }
@@ -253,9 +250,9 @@ VideoInfo probeVideo(const std::string& path) {
       if (ret == AVERROR(EAGAIN) || ret == AVERROR_EOF) return;
       check(ret, "avcodec_receive_frame");
       if (info.frames == 0) {
-        std::unique_ptr<SwsContext, SwsDeleter> toRgb(sws_getContext(
-            frame->width, frame->height, static_cast<AVPixelFormat>(frame->format), frame->width,
-            frame->height, AV_PIX_FMT_RGBA, SWS_BILINEAR, nullptr, nullptr, nullptr));
+        std::unique_ptr<SwsContext, SwsDeleter> toRgb(
+            sws_getContext(frame->width, frame->height, static_cast<AVPixelFormat>(frame->format), frame->width,
+                           frame->height, AV_PIX_FMT_RGBA, SWS_BILINEAR, nullptr, nullptr, nullptr));
         if (!toRgb) throw Error("video " + path + ": sws_getContext: cannot convert the decoded frame to RGBA");
         info.firstFrame.resize(frame->width, frame->height);
         std::uint8_t* dst[1] = {info.firstFrame.rgba.data()};

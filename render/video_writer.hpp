@@ -10,12 +10,12 @@ namespace dem::render {
 
 /// Encoder settings.
 struct VideoOptions {
-  int width = 1280;   // px, even
-  int height = 720;   // px, even
+  int width = 1280;  // px, even
+  int height = 720;  // px, even
   int fps = 30;
   int crf = 23;                     // x264 CRF; mpeg4 fallback uses qscale = crf / 4 clamped to 2..31
   std::string preset = "veryfast";  // x264 preset (ultrafast ~7 ms/720p frame, veryfast ~12 ms)
-  int streamFd = 1;  // the descriptor the path "-" writes to (standard output unless moved)
+  int streamFd = 1;                 // the descriptor the path "-" writes to (standard output unless moved)
 };
 
 /// H.264 (libx264) yuv420p, or MPEG-4 Part 2 when libavcodec lacks libx264 (codecName() says
@@ -48,13 +48,13 @@ class VideoWriter {
 
 /// What a video file holds, decoded end to end (for tests and checks).
 struct VideoInfo {
-  std::string codec;      // decoder name, e.g. "h264"
+  std::string codec;        // decoder name, e.g. "h264"
   std::string pixelFormat;  // e.g. "yuv420p"
   int width = 0, height = 0;
-  long frames = 0;        // frames decoded
-  double durationS = 0;   // container duration, s
-  double fps = 0;         // average frame rate
-  Image firstFrame;       // the first decoded frame as RGBA (colour and orientation checks)
+  long frames = 0;       // frames decoded
+  double durationS = 0;  // container duration, s
+  double fps = 0;        // average frame rate
+  Image firstFrame;      // the first decoded frame as RGBA (colour and orientation checks)
 };
 
 /// Opens `path` with libavformat and decodes its first video stream. Throws dem::Error

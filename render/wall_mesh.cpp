@@ -17,20 +17,20 @@ constexpr Colour3 kPlane{0.90f, 0.91f, 0.93f};     // chamber walls: light, so d
 
 // Emits a triangle wound counter-clockwise about its outward normal n, so the renderer can
 // cull back faces (half the wall fragments: the far cap of every slab and prism).
-void tri(std::vector<WallVertex>& out, const Eigen::Vector3d& a, const Eigen::Vector3d& b0,
-         const Eigen::Vector3d& c0, const Eigen::Vector3d& n, Colour3 col) {
+void tri(std::vector<WallVertex>& out, const Eigen::Vector3d& a, const Eigen::Vector3d& b0, const Eigen::Vector3d& c0,
+         const Eigen::Vector3d& n, Colour3 col) {
   const bool flip = (b0 - a).cross(c0 - a).dot(n) < 0;
   const Eigen::Vector3d& b = flip ? c0 : b0;
   const Eigen::Vector3d& c = flip ? b0 : c0;
   for (const Eigen::Vector3d* p : {&a, &b, &c})
     out.push_back({static_cast<float>(p->x()), static_cast<float>(p->y()), static_cast<float>(p->z()),
-                   static_cast<float>(n.x()), static_cast<float>(n.y()), static_cast<float>(n.z()),
-                   col.r, col.g, col.b});
+                   static_cast<float>(n.x()), static_cast<float>(n.y()), static_cast<float>(n.z()), col.r, col.g,
+                   col.b});
 }
 
 // A convex polygon extruded from `cap0` to `cap0 + offset`: both caps and the sides.
-void extrude(std::vector<WallVertex>& out, const std::vector<Eigen::Vector3d>& cap0,
-             const Eigen::Vector3d& offset, Colour3 col) {
+void extrude(std::vector<WallVertex>& out, const std::vector<Eigen::Vector3d>& cap0, const Eigen::Vector3d& offset,
+             Colour3 col) {
   const std::size_t n = cap0.size();
   if (n < 3) return;
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
@@ -98,8 +98,8 @@ std::vector<Eigen::Vector3d> clipToBox(std::vector<Eigen::Vector3d> poly, const 
 }
 
 void appendWallMeshes(const std::vector<const Wall*>& walls, const Eigen::AlignedBox3d& bounds,
-                      const Eigen::Vector3d& origin, const Eigen::Vector3d& eye, bool ortho,
-                      double thickness, std::vector<WallVertex>& out) {
+                      const Eigen::Vector3d& origin, const Eigen::Vector3d& eye, bool ortho, double thickness,
+                      std::vector<WallVertex>& out) {
   const double grow = 0.02 * bounds.sizes().norm();
   const Eigen::AlignedBox3d wide(bounds.min() - Eigen::Vector3d::Constant(grow),
                                  bounds.max() + Eigen::Vector3d::Constant(grow));
@@ -113,7 +113,8 @@ void appendWallMeshes(const std::vector<const Wall*>& walls, const Eigen::Aligne
     const Eigen::Matrix3d rot = turned ? wallRotation(*wall) : Eigen::Matrix3d::Identity();
     const Eigen::Vector3d pivot = turned ? wallPivot(*wall) : Eigen::Vector3d::Zero();
     auto place = [&](const Eigen::Vector3d& x) -> Eigen::Vector3d {
-      return turned ? Eigen::Vector3d(pivot + wall->displacement + rot * (x - pivot)) : Eigen::Vector3d(x + wall->displacement);
+      return turned ? Eigen::Vector3d(pivot + wall->displacement + rot * (x - pivot))
+                    : Eigen::Vector3d(x + wall->displacement);
     };
     auto turn = [&](const Eigen::Vector3d& v) -> Eigen::Vector3d { return turned ? Eigen::Vector3d(rot * v) : v; };
     std::visit(
@@ -132,8 +133,8 @@ void appendWallMeshes(const std::vector<const Wall*>& walls, const Eigen::Aligne
             Eigen::Vector3d v = n.cross(u);
             double hu = std::isfinite(shape.halfU) ? shape.halfU : huge;
             double hv = std::isfinite(shape.halfV) ? shape.halfV : huge;
-            std::vector<Eigen::Vector3d> quad = {p - u * hu - v * hv, p + u * hu - v * hv,
-                                                 p + u * hu + v * hv, p - u * hu + v * hv};
+            std::vector<Eigen::Vector3d> quad = {p - u * hu - v * hv, p + u * hu - v * hv, p + u * hu + v * hv,
+                                                 p - u * hu + v * hv};
             if (!std::isfinite(shape.halfU) || !std::isfinite(shape.halfV)) quad = clipToBox(quad, wide);
             for (auto& q : quad) q -= origin;
             extrude(out, quad, -n * thickness, kPlane);
@@ -144,7 +145,8 @@ void appendWallMeshes(const std::vector<const Wall*>& walls, const Eigen::Aligne
             if (turned) {
               // An unbounded depth turns about z only (WallKernel refuses the rest): its z range stays.
               const double rz0 = z0 - wall->displacement.z();
-              for (const Eigen::Vector2d& q : shape.polygon) cap.push_back(place(Eigen::Vector3d(q.x(), q.y(), rz0)) - origin);
+              for (const Eigen::Vector2d& q : shape.polygon)
+                cap.push_back(place(Eigen::Vector3d(q.x(), q.y(), rz0)) - origin);
               extrude(out, cap, turn(Eigen::Vector3d(0, 0, z1 - z0)), kObstacle);
               return;
             }
@@ -176,8 +178,8 @@ void appendWallMeshes(const std::vector<const Wall*>& walls, const Eigen::Aligne
             const TriangleMesh& m = *shape.mesh;
             for (std::uint32_t f : shape.faces) {
               const auto& v = m.faces[f];
-              tri(out, place(m.vertices[v[0]]) - origin, place(m.vertices[v[1]]) - origin, place(m.vertices[v[2]]) - origin,
-                  turn(m.faceNormal[f]), kObstacle);
+              tri(out, place(m.vertices[v[0]]) - origin, place(m.vertices[v[1]]) - origin,
+                  place(m.vertices[v[2]]) - origin, turn(m.faceNormal[f]), kObstacle);
             }
           }
         },

@@ -21,8 +21,8 @@ struct WallVertex {
 /// side faces the camera (`eye`, relative; `ortho` = direction) is skipped, since it would hide
 /// the particles it holds.
 void appendWallMeshes(const std::vector<const Wall*>& walls, const Eigen::AlignedBox3d& bounds,
-                      const Eigen::Vector3d& origin, const Eigen::Vector3d& eye, bool ortho,
-                      double thickness, std::vector<WallVertex>& out);
+                      const Eigen::Vector3d& origin, const Eigen::Vector3d& eye, bool ortho, double thickness,
+                      std::vector<WallVertex>& out);
 
 /// Clips a convex planar polygon to a box (Sutherland-Hodgman over the six faces).
 std::vector<Eigen::Vector3d> clipToBox(std::vector<Eigen::Vector3d> polygon, const Eigen::AlignedBox3d& box);

@@ -31,7 +31,10 @@ std::vector<double> ranks(const std::vector<double>& xs) {
 double pearson(const std::vector<double>& a, const std::vector<double>& b) {
   const double n = static_cast<double>(a.size());
   double ma = 0.0, mb = 0.0;
-  for (std::size_t k = 0; k < a.size(); ++k) { ma += a[k]; mb += b[k]; }
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    ma += a[k];
+    mb += b[k];
+  }
   ma /= n;
   mb /= n;
   double sab = 0.0, saa = 0.0, sbb = 0.0;
@@ -62,7 +65,9 @@ FifoIndex fifoIndex(const std::vector<double>& fill, const std::vector<double>& 
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return exit[a] < exit[b]; });
   const std::size_t nb = batches.size();
   std::vector<double> tree(nb + 1, 0.0), perBatch(nb, 0.0);
-  auto add = [&](std::size_t b) { for (std::size_t k = b + 1; k <= nb; k += k & (~k + 1)) tree[k] += 1.0; };
+  auto add = [&](std::size_t b) {
+    for (std::size_t k = b + 1; k <= nb; k += k & (~k + 1)) tree[k] += 1.0;
+  };
   auto upTo = [&](std::size_t b) {  // grains counted in batches [0, b]
     double s = 0.0;
     for (std::size_t k = b + 1; k > 0; k -= k & (~k + 1)) s += tree[k];
@@ -96,7 +101,10 @@ FifoIndex fifoIndex(const std::vector<double>& fill, const std::vector<double>& 
     k = e;
   }
   double pairs = 0.0, seen = 0.0;
-  for (double c : perBatch) { pairs += c * seen; seen += c; }
+  for (double c : perBatch) {
+    pairs += c * seen;
+    seen += c;
+  }
   const double inOrder = pairs - outOfOrder - tied;
   f.outOfOrder = outOfOrder / pairs;
   f.gamma = inOrder + outOfOrder > 0.0 ? (inOrder - outOfOrder) / (inOrder + outOfOrder) : kNaN;
@@ -130,7 +138,11 @@ DischargeMeasures measureDischarge(const World& w, double jamWindow) {
     times.push_back(e.time);
     mass += e.mass;
     const double f = fillTime(spec.emitters, e.tag);
-    if (!std::isnan(f)) { fills.push_back(f); fillExits.push_back(e.time); fillTags.push_back(e.tag); }
+    if (!std::isnan(f)) {
+      fills.push_back(f);
+      fillExits.push_back(e.time);
+      fillTags.push_back(e.tag);
+    }
   }
   m.flowRate = steadyFlowRate(times);
   if (!exits.empty()) m.massFlowRate = m.flowRate * mass / static_cast<double>(exits.size());
@@ -142,14 +154,18 @@ DischargeMeasures measureDischarge(const World& w, double jamWindow) {
   for (std::size_t k = 0; k < fills.size(); ++k) longest = std::max(longest, fillExits[k] - fills[k]);
   if (longest > 0.0) {
     const double raw = longest / 30.0, decade = std::pow(10.0, std::floor(std::log10(raw)));
-    m.histogram.binWidth = raw <= decade ? decade : raw <= 2 * decade ? 2 * decade : raw <= 5 * decade ? 5 * decade : 10 * decade;
+    m.histogram.binWidth = raw <= decade       ? decade
+                           : raw <= 2 * decade ? 2 * decade
+                           : raw <= 5 * decade ? 5 * decade
+                                               : 10 * decade;
     const auto bins = static_cast<std::size_t>(std::floor(longest / m.histogram.binWidth)) + 1;
     for (const ResidenceStats& b : m.residence.batches) m.histogram.tags.push_back(b.tag);
     m.histogram.counts.assign(m.histogram.tags.size(), std::vector<std::size_t>(bins, 0));
     for (std::size_t e = 0; e < fills.size(); ++e) {
-      const auto b = static_cast<std::size_t>(std::lower_bound(m.histogram.tags.begin(), m.histogram.tags.end(), fillTags[e]) -
-                                              m.histogram.tags.begin());
-      const auto k = std::min(bins - 1, static_cast<std::size_t>(std::floor((fillExits[e] - fills[e]) / m.histogram.binWidth)));
+      const auto b = static_cast<std::size_t>(
+          std::lower_bound(m.histogram.tags.begin(), m.histogram.tags.end(), fillTags[e]) - m.histogram.tags.begin());
+      const auto k =
+          std::min(bins - 1, static_cast<std::size_t>(std::floor((fillExits[e] - fills[e]) / m.histogram.binWidth)));
       ++m.histogram.counts[b][k];
     }
   }
@@ -180,7 +196,10 @@ DischargeMeasures measureDischarge(const World& w, double jamWindow) {
     std::size_t lowest = 0;
     double y = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < p.size(); ++i)
-      if (p.py(i) >= spec.outlet.y && p.py(i) < y) { y = p.py(i); lowest = i; }
+      if (p.py(i) >= spec.outlet.y && p.py(i) < y) {
+        y = p.py(i);
+        lowest = i;
+      }
     m.heldX = p.px(lowest);
     m.heldY = y;
     const DepthMode depth = w.depthMode();
@@ -191,10 +210,15 @@ DischargeMeasures measureDischarge(const World& w, double jamWindow) {
     for (std::size_t k = 0; k < w.walls().size(); ++k) {
       const Wall& wall = w.walls()[k];
       if (!wall.active) continue;
-      const double d = surfaceDistance(makeWallKernel(wall, w.wallCoefficients(k)), p.px(lowest), p.py(lowest), p.pz(lowest), depth).dist;
+      const double d =
+          surfaceDistance(makeWallKernel(wall, w.wallCoefficients(k)), p.px(lowest), p.py(lowest), p.pz(lowest), depth)
+              .dist;
       const bool isPlane = std::holds_alternative<Plane>(wall.shape);
       double& nearest = isPlane ? nearestPlane : nearestObstacle;
-      if (d < nearest) { nearest = d; (isPlane ? plane : obstacle) = wall.name; }
+      if (d < nearest) {
+        nearest = d;
+        (isPlane ? plane : obstacle) = wall.name;
+      }
     }
     const double radius = static_cast<double>(p.rec[lowest].radius);
     m.heldWall = nearestObstacle < 4.0 * radius || plane.empty() ? obstacle : plane;

@@ -45,23 +45,23 @@ struct Stall {
 
 /// Residence-time histogram bins shared by all batches.
 struct ResidenceHistogram {
-  double binWidth = 0.0;                       ///< s
-  std::vector<int> tags;                       ///< batches, ascending
+  double binWidth = 0.0;                         ///< s
+  std::vector<int> tags;                         ///< batches, ascending
   std::vector<std::vector<std::size_t>> counts;  ///< [batch][bin]: grains of the batch in [k w, (k+1) w)
 };
 
 /// Everything the discharge measures report.
 struct DischargeMeasures {
-  std::size_t placed = 0;       ///< grains placed so far (ids handed out)
-  std::size_t exited = 0;       ///< grains that crossed the outlet plane
-  std::size_t above = 0;        ///< grains above the outlet plane at the end
-  double flowRate = kNaN;       ///< grains/s (steadyFlowRate)
-  double massFlowRate = kNaN;   ///< kg/s: the flow rate times the exits' mean mass
-  Residence residence;          ///< per batch and pooled (observables.hpp)
+  std::size_t placed = 0;      ///< grains placed so far (ids handed out)
+  std::size_t exited = 0;      ///< grains that crossed the outlet plane
+  std::size_t above = 0;       ///< grains above the outlet plane at the end
+  double flowRate = kNaN;      ///< grains/s (steadyFlowRate)
+  double massFlowRate = kNaN;  ///< kg/s: the flow rate times the exits' mean mass
+  Residence residence;         ///< per batch and pooled (observables.hpp)
   ResidenceHistogram histogram;
   FifoIndex fifo;
-  double watchStart = kNaN;     ///< s: stalls count from here (the release, else the last batch)
-  double jamWindow = 0.0;       ///< s
+  double watchStart = kNaN;  ///< s: stalls count from here (the release, else the last batch)
+  double jamWindow = 0.0;    ///< s
   std::vector<Stall> stalls;
   /// The discharge is stalled at the end with at least blockedGrains held above the outlet.
   bool blocked = false;

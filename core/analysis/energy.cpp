@@ -21,9 +21,10 @@ std::optional<std::string> EnergyWatch::observe(double time, const EnergyBudget&
   }
   if (warned_ || !(moved > 0.0) || fall <= kTolerance * moved) return std::nullopt;
   warned_ = true;
-  return fmt::format("energy balance: {:.3g} J created by t = {:.6g} s, {:.2g} % of the {:.3g} J that moved "
-                     "(tolerance {:g} %): the step integrates the contacts too coarsely; reduce simulation.dt",
-                     fall, time, 100.0 * fall / moved, moved, 100.0 * kTolerance);
+  return fmt::format(
+      "energy balance: {:.3g} J created by t = {:.6g} s, {:.2g} % of the {:.3g} J that moved "
+      "(tolerance {:g} %): the step integrates the contacts too coarsely; reduce simulation.dt",
+      fall, time, 100.0 * fall / moved, moved, 100.0 * kTolerance);
 }
 
 }  // namespace dem

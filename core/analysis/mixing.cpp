@@ -10,7 +10,8 @@
 
 namespace dem {
 
-LaceyResult laceyIndex(const std::vector<std::size_t>& ones, const std::vector<std::size_t>& totals, std::size_t minGrains) {
+LaceyResult laceyIndex(const std::vector<std::size_t>& ones, const std::vector<std::size_t>& totals,
+                       std::size_t minGrains) {
   LaceyResult r;
   double n1 = 0.0, n = 0.0;
   for (std::size_t c = 0; c < totals.size(); ++c) {
@@ -36,11 +37,16 @@ LaceyResult laceyIndex(const std::vector<std::size_t>& ones, const std::vector<s
   return r;
 }
 
-double radialSpreadRatio(const std::vector<double>& x, const std::vector<double>& y, const std::vector<std::uint8_t>& label) {
+double radialSpreadRatio(const std::vector<double>& x, const std::vector<double>& y,
+                         const std::vector<std::uint8_t>& label) {
   double cx = 0.0, cy = 0.0;
   std::size_t n = 0;
   for (std::size_t i = 0; i < x.size(); ++i)
-    if (label[i] <= 1) { cx += x[i]; cy += y[i]; ++n; }
+    if (label[i] <= 1) {
+      cx += x[i];
+      cy += y[i];
+      ++n;
+    }
   if (n == 0) return kNaN;
   cx /= static_cast<double>(n);
   cy /= static_cast<double>(n);
@@ -67,7 +73,8 @@ CellCounts countCells(const MixingGrid& g, const std::vector<double>& x, const s
   c.totals.assign(c.ones.size(), 0);
   for (std::size_t i = 0; i < x.size(); ++i) {
     if (label[i] > 1 || y[i] < g.bottom) continue;
-    const int col = std::clamp(static_cast<int>(std::floor((x[i] - g.centre) / g.cell)) + g.halfColumns, 0, c.columns - 1);
+    const int col =
+        std::clamp(static_cast<int>(std::floor((x[i] - g.centre) / g.cell)) + g.halfColumns, 0, c.columns - 1);
     const int row = std::min(static_cast<int>(std::floor((y[i] - g.bottom) / g.cell)), c.rows - 1);
     const auto k = static_cast<std::size_t>(row * c.columns + col);
     ++c.totals[k];
@@ -78,8 +85,10 @@ CellCounts countCells(const MixingGrid& g, const std::vector<double>& x, const s
 
 MixingProbe::MixingProbe(const World& w, double every, double cell, OutputSpec::MixingLabel by)
     : every_(every), by_(by) {
-  if (!(every > 0.0) || !std::isfinite(every)) throw Error(fmt::format("output.mixing_every must be > 0 s, got {}", every));
-  if (!(cell >= 0.0) || !std::isfinite(cell)) throw Error(fmt::format("output.mixing_cell must be >= 0 m, got {}", cell));
+  if (!(every > 0.0) || !std::isfinite(every))
+    throw Error(fmt::format("output.mixing_every must be > 0 s, got {}", every));
+  if (!(cell >= 0.0) || !std::isfinite(cell))
+    throw Error(fmt::format("output.mixing_cell must be >= 0 m, got {}", cell));
   const SceneSpec& s = w.spec();
   const Eigen::AlignedBox3d b = w.bounds();
   grid_.centre = b.isEmpty() ? 0.0 : b.center().x();
@@ -95,7 +104,8 @@ MixingProbe::MixingProbe(const World& w, double every, double cell, OutputSpec::
   if (by_ == OutputSpec::MixingLabel::Size) {
     const double small = smallestRadius(s), large = largestRadius(s);
     if (!(large > small))
-      throw Error(fmt::format("output.mixing_by: 'size' needs grains of two sizes, but every grain of the scene has r = {} m", large));
+      throw Error(fmt::format(
+          "output.mixing_by: 'size' needs grains of two sizes, but every grain of the scene has r = {} m", large));
     largeAbove_ = static_cast<float>(0.5 * (small + large));
   }
 }
@@ -123,13 +133,17 @@ void MixingProbe::sample(const World& w) {
     label_.assign(p.nextId(), 255);
     for (std::size_t i = 0; i < p.size(); ++i) label_[p.id[i]] = p.px(i) < grid_.centre ? 0 : 1;
   }
-  x_.clear(); y_.clear(); sampleLabel_.clear();
+  x_.clear();
+  y_.clear();
+  sampleLabel_.clear();
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (p.py(i) < outletY_) continue;
     x_.push_back(p.px(i));
     y_.push_back(p.py(i));
-    if (bySize) sampleLabel_.push_back(p.rec[i].radius > largeAbove_ ? 1 : 0);
-    else sampleLabel_.push_back(p.id[i] < label_.size() ? label_[p.id[i]] : 255);
+    if (bySize)
+      sampleLabel_.push_back(p.rec[i].radius > largeAbove_ ? 1 : 0);
+    else
+      sampleLabel_.push_back(p.id[i] < label_.size() ? label_[p.id[i]] : 255);
   }
   const CellCounts c = countCells(grid_, x_, y_, sampleLabel_);
   // A cell counts once it holds a few grains: a cell of two grains is mixed or not by chance.
@@ -141,8 +155,10 @@ void MixingProbe::sample(const World& w) {
   const auto cols = static_cast<std::size_t>(c.columns);
   for (int r = 0; r < c.rows; ++r) {
     const auto from = static_cast<std::ptrdiff_t>(static_cast<std::size_t>(r) * cols);
-    const std::vector<std::size_t> ones(c.ones.begin() + from, c.ones.begin() + from + static_cast<std::ptrdiff_t>(cols));
-    const std::vector<std::size_t> totals(c.totals.begin() + from, c.totals.begin() + from + static_cast<std::ptrdiff_t>(cols));
+    const std::vector<std::size_t> ones(c.ones.begin() + from,
+                                        c.ones.begin() + from + static_cast<std::ptrdiff_t>(cols));
+    const std::vector<std::size_t> totals(c.totals.begin() + from,
+                                          c.totals.begin() + from + static_cast<std::ptrdiff_t>(cols));
     s.rows.push_back(laceyIndex(ones, totals, kMinGrains));
   }
   samples_.push_back(std::move(s));

@@ -33,7 +33,8 @@ struct LaceyResult {
   std::size_t grains = 0;  ///< grains in the cells counted
   std::size_t cells = 0;   ///< cells counted
 };
-LaceyResult laceyIndex(const std::vector<std::size_t>& ones, const std::vector<std::size_t>& totals, std::size_t minGrains);
+LaceyResult laceyIndex(const std::vector<std::size_t>& ones, const std::vector<std::size_t>& totals,
+                       std::size_t minGrains);
 
 /// Per-cell counts of the grains at (x, y) with label 0 or 1 (255: unlabelled, skipped) on
 /// `grid`, row by row (row * columns + column); rows reach the highest grain. Grains beyond
@@ -49,14 +50,15 @@ CellCounts countCells(const MixingGrid& grid, const std::vector<double>& x, cons
 /// the centroid of all labelled ones (0 or 1; 255 skipped), over that of the label-0 grains.
 /// About 1 for a random mix; above 1 where label 1 rings label 0, as the large grains of a
 /// turning drum ring a core of small ones. NaN where a label has no grain.
-double radialSpreadRatio(const std::vector<double>& x, const std::vector<double>& y, const std::vector<std::uint8_t>& label);
+double radialSpreadRatio(const std::vector<double>& x, const std::vector<double>& y,
+                         const std::vector<std::uint8_t>& label);
 
 /// One sample of the mixing probe: Lacey over the whole bed and per row of cells.
 struct MixingSample {
-  double time = 0.0;                 ///< s
+  double time = 0.0;  ///< s
   LaceyResult all;
-  double spreadRatio = kNaN;         ///< radialSpreadRatio of large over small (labels by size only)
-  std::vector<LaceyResult> rows;     ///< per row of cells, bottom first
+  double spreadRatio = kNaN;      ///< radialSpreadRatio of large over small (labels by size only)
+  std::vector<LaceyResult> rows;  ///< per row of cells, bottom first
 };
 
 /// Samples Lacey's index every `every` seconds from the release on (the release time from the

@@ -39,7 +39,8 @@ double freeAcceleration(const World& w, int wall) {
 }  // namespace
 
 ProbeKind probeKindOf(const SceneSpec& s) {
-  return s.emitters.empty() && (s.particles.size() == 1 || s.particles.size() == 2) ? ProbeKind::Impact : ProbeKind::Flow;
+  return s.emitters.empty() && (s.particles.size() == 1 || s.particles.size() == 2) ? ProbeKind::Impact
+                                                                                    : ProbeKind::Flow;
 }
 
 const char* probeKindName(ProbeKind k) { return k == ProbeKind::Impact ? "impact" : "flow"; }
@@ -109,7 +110,8 @@ double bedHeight(const World& w, double datum) {
 }
 
 FlowProbe::FlowProbe(const SceneSpec& spec, double every) : emitters_(spec.emitters), output_(spec.output) {
-  if (!(every > 0.0) || !std::isfinite(every)) throw Error(fmt::format("flow probe: sample interval must be > 0 s, got {}", every));
+  if (!(every > 0.0) || !std::isfinite(every))
+    throw Error(fmt::format("flow probe: sample interval must be > 0 s, got {}", every));
   obs_.every = every;
   obs_.datum = spec.outlet.enabled ? spec.outlet.y : 0.0;
   // The nominal sample times up to the scene's end: the same for every run of the same until,
@@ -135,9 +137,7 @@ void FlowProbe::sample(const World& w) {
     mixingTried_ = true;
     try {
       mixing_ = std::make_unique<MixingProbe>(w, output_.mixingEvery, output_.mixingCell, output_.mixingBy);
-    } catch (const Error&) {
-      mixing_.reset();
-    }
+    } catch (const Error&) { mixing_.reset(); }
   }
   if (mixing_) mixing_->afterStep(w, StepStatus::Ok);
   // A sample is due once the time is within half a step of the next sample time.
@@ -165,13 +165,16 @@ FlowObservables FlowProbe::finish(const World& w) {
 
 ImpactProbe::ImpactProbe(const World& w) {
   const std::size_t n = w.particles().size();
-  if (n != 1 && n != 2) throw Error(fmt::format("impact probe: the scene holds {} grains; an impact needs one or two", n));
+  if (n != 1 && n != 2)
+    throw Error(fmt::format("impact probe: the scene holds {} grains; an impact needs one or two", n));
   wallImpact_ = n == 1;
   if (!wallImpact_) return;
   bool anyPlane = false;
   for (const Wall& wall : w.walls()) {
     if (!std::holds_alternative<Plane>(wall.shape))
-      throw Error(fmt::format("impact probe: wall '{}' is not a plane (a one-grain impact is measured against plane walls only)", wall.name));
+      throw Error(fmt::format(
+          "impact probe: wall '{}' is not a plane (a one-grain impact is measured against plane walls only)",
+          wall.name));
     anyPlane = true;
   }
   if (!anyPlane) throw Error("impact probe: a one-grain scene needs a plane wall to hit");
@@ -336,7 +339,8 @@ std::vector<ObservableError> flowErrors(const FlowObservables& v, const FlowObse
     const double scale = std::max<double>(1.0, static_cast<double>(ref.discharged.back()));
     discharge = 0.0;
     for (std::size_t k = 0; k < ref.discharged.size(); ++k)
-      discharge = std::max(discharge, std::abs(static_cast<double>(v.discharged[k]) - static_cast<double>(ref.discharged[k])) / scale);
+      discharge = std::max(
+          discharge, std::abs(static_cast<double>(v.discharged[k]) - static_cast<double>(ref.discharged[k])) / scale);
   }
   const bool residence = v.residence.all.count > 0 && ref.residence.all.count > 0;
   return {

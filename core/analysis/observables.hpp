@@ -111,18 +111,18 @@ class FlowProbe : public Probe {
 /// What an ImpactProbe measured of the first contact, and the closed forms of the same impact.
 /// Unmeasured or unknown values are NaN (`note` says why).
 struct ImpactObservables {
-  bool wall = false;              ///< a grain against a plane wall (else two grains)
-  std::string wallName;           ///< the wall hit (wall impacts)
-  LawKind law = LawKind::Linear;  ///< the law the contact family runs
-  double impactSpeed = kNaN;      ///< m/s, normal approach speed where the overlap becomes > 0
-  double reboundSpeed = kNaN;     ///< m/s, normal separation speed where it returns to 0
-  double restitution = kNaN;      ///< reboundSpeed / impactSpeed
-  double contactTime = kNaN;      ///< s, between the two zero crossings of the overlap (interpolated)
-  double peakOverlap = kNaN;      ///< m, largest overlap (parabola through the top three steps)
-  double askedRestitution = kNaN; ///< the scene's restitution (or what its Eq. 3 mu_n gives)
+  bool wall = false;                ///< a grain against a plane wall (else two grains)
+  std::string wallName;             ///< the wall hit (wall impacts)
+  LawKind law = LawKind::Linear;    ///< the law the contact family runs
+  double impactSpeed = kNaN;        ///< m/s, normal approach speed where the overlap becomes > 0
+  double reboundSpeed = kNaN;       ///< m/s, normal separation speed where it returns to 0
+  double restitution = kNaN;        ///< reboundSpeed / impactSpeed
+  double contactTime = kNaN;        ///< s, between the two zero crossings of the overlap (interpolated)
+  double peakOverlap = kNaN;        ///< m, largest overlap (parabola through the top three steps)
+  double askedRestitution = kNaN;   ///< the scene's restitution (or what its Eq. 3 mu_n gives)
   double closedContactTime = kNaN;  ///< s, closed form at the measured impact speed; NaN: none (damped Hertz)
   double closedPeakOverlap = kNaN;  ///< m, the same
-  std::string note;               ///< why something is NaN, or what the closed forms leave out
+  std::string note;                 ///< why something is NaN, or what the closed forms leave out
 };
 
 /// Follows the first contact of a binary impact: the overlap at every step, its zero crossings

@@ -26,9 +26,12 @@ PositionHistogram histogramX(const Particles& p, double x0, double x1, int bins)
   for (std::size_t i = 0; i < p.size(); ++i) {
     const double x = p.px(i);
     const std::size_t k = binOfX(x, x0, x1, h.counts.size());
-    if (k < h.counts.size()) ++h.counts[k];
-    else if (x < x0) ++h.below;
-    else ++h.above;
+    if (k < h.counts.size())
+      ++h.counts[k];
+    else if (x < x0)
+      ++h.below;
+    else
+      ++h.above;
   }
   return h;
 }

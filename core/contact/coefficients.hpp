@@ -25,19 +25,19 @@ enum class NormalClip : std::uint8_t { None, Cap, Force };
 struct ContactCoefficients {
   LawKind law = LawKind::Linear;
   // Linear (Eqs. 3-4).
-  float kn = 5.5e5f;     // N/m
-  float ks = 5.5e5f;     // N/m
-  float muN = 0.0f;      // 1/s, normal viscous coefficient of Eq. 3
-  float muS = 0.0f;      // 1/s, tangential viscous coefficient of Eq. 4
-  float friction = 0.0f; // Coulomb mu (every law)
-  float rolling = 0.0f;  // rolling friction mu_r (every law; Effect::RollingResistance), dimensionless
+  float kn = 5.5e5f;      // N/m
+  float ks = 5.5e5f;      // N/m
+  float muN = 0.0f;       // 1/s, normal viscous coefficient of Eq. 3
+  float muS = 0.0f;       // 1/s, tangential viscous coefficient of Eq. 4
+  float friction = 0.0f;  // Coulomb mu (every law)
+  float rolling = 0.0f;   // rolling friction mu_r (every law; Effect::RollingResistance), dimensionless
   // LinearPair: the dashpot is pairDamping * sqrt(m_eff) = 2 zeta sqrt(k m_eff), N s/m.
   float pairDamping = 0.0f;  // 2 zeta sqrt(kn), sqrt(N/m)
   // HertzMindlin: F_n = hertzK a delta - alpha sqrt(m_eff hertzK a) v_n with the contact
   // radius a = sqrt(R* delta); tangential stiffness 8 G* a = tangentRatio^2 hertzK a, dashpot
   // alpha sqrt(m_eff k_t).
-  float hertzK = 0.0f;    // 4/3 E*, Pa
-  float alpha = 0.0f;     // Tsuji's damping coefficient from the restitution (dimensionless)
+  float hertzK = 0.0f;        // 4/3 E*, Pa
+  float alpha = 0.0f;         // Tsuji's damping coefficient from the restitution (dimensionless)
   float tangentRatio = 0.0f;  // sqrt(8 G* / (4/3 E*)): k_t and its dashpot from the normal ones
   // Clipping (NormalClip): where set, F_n = max(F_n, 0), and the cap's force is max(F_n, 0).
   bool clipNormal = false;

@@ -41,7 +41,8 @@ constexpr bool keepsHistory(EffectSet set) { return set.has(Effect::Friction) &&
 /// The table entry of a set's kernel bits: bits 0-3 as they are, RollingResistance as bit 4,
 /// HistoryFree as bit 5.
 constexpr std::size_t kernelIndex(EffectSet set) {
-  return (set.bits & 0xFu) | (set.has(Effect::RollingResistance) ? 16u : 0u) | (set.has(Effect::HistoryFree) ? 32u : 0u);
+  return (set.bits & 0xFu) | (set.has(Effect::RollingResistance) ? 16u : 0u) |
+         (set.has(Effect::HistoryFree) ? 32u : 0u);
 }
 /// The kernel bits of table entry `index` (kernelIndex's inverse). An entry with the rolling or
 /// the history-free bit but no Friction cannot occur (the scene refuses the first and drops the

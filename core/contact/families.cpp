@@ -21,27 +21,45 @@ double reducedRadius(const FamilyReference& r) { return r.wall ? r.radius : 0.5 
 FamilyInput grainFamilyInput(const GrainSpec& g) {
   FamilyInput in;
   in.hertzMindlin = g.model == ContactModel::HertzMindlin;
-  in.kn = g.kn; in.ks = g.ks; in.muN = g.muN; in.muS = g.muS;
-  in.restitution = g.restitution; in.friction = g.friction; in.rolling = g.rollingFriction;
-  in.young = g.youngModulus; in.poisson = g.poissonRatio;
-  in.otherYoung = g.youngModulus; in.otherPoisson = g.poissonRatio;
+  in.kn = g.kn;
+  in.ks = g.ks;
+  in.muN = g.muN;
+  in.muS = g.muS;
+  in.restitution = g.restitution;
+  in.friction = g.friction;
+  in.rolling = g.rollingFriction;
+  in.young = g.youngModulus;
+  in.poisson = g.poissonRatio;
+  in.otherYoung = g.youngModulus;
+  in.otherPoisson = g.poissonRatio;
   return in;
 }
 
 FamilyInput wallFamilyInput(const GrainSpec& g, const WallMaterial& m, const WallDefaults& d) {
   FamilyInput in;
   in.hertzMindlin = m.hertzMindlin;
-  in.kn = m.kn; in.ks = m.ks; in.muN = m.damping; in.muS = d.muS;
-  in.restitution = m.restitution; in.friction = m.friction; in.rolling = m.rollingFriction;
-  in.young = g.youngModulus; in.poisson = g.poissonRatio;
-  in.otherYoung = m.youngModulus; in.otherPoisson = m.poissonRatio;
+  in.kn = m.kn;
+  in.ks = m.ks;
+  in.muN = m.damping;
+  in.muS = d.muS;
+  in.restitution = m.restitution;
+  in.friction = m.friction;
+  in.rolling = m.rollingFriction;
+  in.young = g.youngModulus;
+  in.poisson = g.poissonRatio;
+  in.otherYoung = m.youngModulus;
+  in.otherPoisson = m.poissonRatio;
   return in;
 }
 
 FamilyReference familyReference(const SceneSpec& s) {
   const double rMin = smallestRadius(s);
   const GrainBody body = grainBody(s.simulation);
-  return {body.mass(s.grain.density, rMin), rMin, false, rMin != largestRadius(s), s.simulation.impactSpeed,
+  return {body.mass(s.grain.density, rMin),
+          rMin,
+          false,
+          rMin != largestRadius(s),
+          s.simulation.impactSpeed,
           body.inertiaFactor()};
 }
 
@@ -83,9 +101,10 @@ Family deriveFamily(const FamilyInput& in, const FamilyReference& ref, double so
     // explicit step is unstable. The restitution form always gives zeta < 1.
     const double zeta = 0.5 * static_cast<double>(f.k.muN) * std::sqrt(m / kn);
     if (!(zeta < 1.0))
-      throw Error(fmt::format("{}damping = {} 1/s overdamps the normal contact (damping ratio {:.3g} >= 1 for the "
-                              "lightest grain, kn = {} N/m): the linear law needs damping < {:.4g} 1/s (or give a restitution)",
-                              field, in.muN, zeta, in.kn, 2.0 * std::sqrt(in.kn / m)));
+      throw Error(
+          fmt::format("{}damping = {} 1/s overdamps the normal contact (damping ratio {:.3g} >= 1 for the "
+                      "lightest grain, kn = {} N/m): the linear law needs damping < {:.4g} 1/s (or give a restitution)",
+                      field, in.muN, zeta, in.kn, 2.0 * std::sqrt(in.kn / m)));
     // The tangential spring-dashpot acts only with friction; with rotation the relative sliding
     // motion has effective mass f/(1 + f) m_eff, f = I/(m r^2) (1/m_t = 1/m_eff + r^2/I per
     // grain): 2/7 m_eff for solid spheres, 1/3 m_eff for disks, so zeta_t = mu_s m / (2 sqrt(k_s m_t)).
@@ -93,12 +112,14 @@ Family deriveFamily(const FamilyInput& in, const FamilyReference& ref, double so
       const double slide = ref.inertiaFactor / (1.0 + ref.inertiaFactor);
       const double zetaT = 0.5 * in.muS * m / std::sqrt(ks * slide * m);
       if (!(zetaT < 1.0))
-        throw Error(fmt::format("{}tangential_damping = {} 1/s overdamps the tangential contact (damping ratio {:.3g} >= 1 "
-                                "for the lightest grain, ks = {} N/m): the linear law needs tangential_damping < {:.4g} 1/s",
-                                field, in.muS, zetaT, in.ks, 2.0 * std::sqrt(in.ks * slide / m)));
+        throw Error(
+            fmt::format("{}tangential_damping = {} 1/s overdamps the tangential contact (damping ratio {:.3g} >= 1 "
+                        "for the lightest grain, ks = {} N/m): the linear law needs tangential_damping < {:.4g} 1/s",
+                        field, in.muS, zetaT, in.ks, 2.0 * std::sqrt(in.ks * slide / m)));
     }
     // The kernels hold fp32 coefficients: a stiffness past fp32's range would be infinite there.
-    for (auto [v, name] : {std::pair{kn, "kn"}, std::pair{ks, "ks"}, std::pair{muN, "damping"}, std::pair{in.muS, "tangential_damping"}})
+    for (auto [v, name] :
+         {std::pair{kn, "kn"}, std::pair{ks, "ks"}, std::pair{muN, "damping"}, std::pair{in.muS, "tangential_damping"}})
       if (!std::isfinite(static_cast<float>(v)))
         throw Error(fmt::format("{}{} = {} is beyond the kernels' fp32 range (3.4e38)", field, name, v));
     f.contactTime = contactTime(kn, static_cast<double>(f.k.muN), m);
@@ -107,16 +128,19 @@ Family deriveFamily(const FamilyInput& in, const FamilyReference& ref, double so
     f.packedStep = kPackedStepFactor * std::sqrt(ref.mass / kn);
   } else {
     requirePositive(in.young, field + "young_modulus");
-    if (!(in.poisson > -1.0 && in.poisson < 0.5)) throw Error(fmt::format("{}poisson_ratio must be in (-1, 0.5), got {}", field, in.poisson));
+    if (!(in.poisson > -1.0 && in.poisson < 0.5))
+      throw Error(fmt::format("{}poisson_ratio must be in (-1, 0.5), got {}", field, in.poisson));
     requireNonNegative(in.otherYoung, field + "partner young_modulus");
     if (in.muN > 0.0)
-      throw Error(fmt::format("{}damping = {}: hertz_mindlin takes a restitution, not the linear law's mu_n", field, in.muN));
+      throw Error(
+          fmt::format("{}damping = {}: hertz_mindlin takes a restitution, not the linear law's mu_n", field, in.muN));
     const double young = in.young / softening, other = in.otherYoung / softening;
     // A rigid partner (modulus 0) contributes nothing to the compliances.
     const double eStar = other > 0.0 ? effectiveYoung(young, in.poisson, other, in.otherPoisson)
                                      : young / (1.0 - in.poisson * in.poisson);
     const double gShear = young / (2.0 * (1.0 + in.poisson));
-    const double gStar = other > 0.0 ? effectiveShear(young, in.poisson, other, in.otherPoisson) : gShear / (2.0 - in.poisson);
+    const double gStar =
+        other > 0.0 ? effectiveShear(young, in.poisson, other, in.otherPoisson) : gShear / (2.0 - in.poisson);
     f.k.law = LawKind::HertzMindlin;
     f.k.hertzK = static_cast<float>(4.0 / 3.0 * eStar);
     f.k.tangentRatio = static_cast<float>(std::sqrt(8.0 * gStar / (4.0 / 3.0 * eStar)));

@@ -12,13 +12,13 @@ namespace dem {
 struct FamilyInput {
   bool hertzMindlin = false;  // the Hertz-Mindlin law, else linear
   // Linear inputs.
-  double kn = 0.0, ks = 0.0;   // N/m
-  double muN = 0.0;            // 1/s, Eq. 3 coefficient when no restitution is given
-  double muS = 0.0;            // 1/s, Eq. 4 viscous coefficient
+  double kn = 0.0, ks = 0.0;  // N/m
+  double muN = 0.0;           // 1/s, Eq. 3 coefficient when no restitution is given
+  double muS = 0.0;           // 1/s, Eq. 4 viscous coefficient
   // Both laws.
-  double restitution = -1.0;   // (0, 1]; < 0: not given
+  double restitution = -1.0;  // (0, 1]; < 0: not given
   double friction = 0.0;
-  double rolling = 0.0;        // rolling friction mu_r (dimensionless)
+  double rolling = 0.0;  // rolling friction mu_r (dimensionless)
   // Hertz-Mindlin inputs: the grain's material and the partner's (a grain, or a wall; a wall
   // of modulus 0 is rigid).
   double young = 0.0, poisson = 0.3;
@@ -29,11 +29,11 @@ struct FamilyInput {
 /// an equal grain or a wall, and whether grains differ in mass (then a linear law's damping is
 /// set per pair).
 struct FamilyReference {
-  double mass = 0.0;      // kg, the lightest grain
-  double radius = 0.0;    // m, its radius
-  bool wall = false;      // against a wall (m* = m, R* = r) or an equal grain (m* = m/2, R* = r/2)
+  double mass = 0.0;    // kg, the lightest grain
+  double radius = 0.0;  // m, its radius
+  bool wall = false;    // against a wall (m* = m, R* = r) or an equal grain (m* = m/2, R* = r/2)
   bool polydisperse = false;
-  double impactSpeed = 1.0;  // m/s (Hertz: contact time and stable step are quoted there)
+  double impactSpeed = 1.0;    // m/s (Hertz: contact time and stable step are quoted there)
   double inertiaFactor = 0.4;  // I / (m r^2) of the grains: 2/5 solid spheres, 1/2 disks
 };
 

@@ -119,8 +119,10 @@ struct HertzMindlinLaw {
   }
   template <bool Damped, class T>
   static T normal(const ContactCoefficients& k, const Pair<T>& p, T, T overlap, T vn) {
-    if constexpr (Damped) return p.kn * overlap - T(k.alpha) * p.root * vn;
-    else return p.kn * overlap;
+    if constexpr (Damped)
+      return p.kn * overlap - T(k.alpha) * p.root * vn;
+    else
+      return p.kn * overlap;
   }
   template <class T>
   static T tangentialStiffness(const ContactCoefficients& k, const Pair<T>& p) {
@@ -129,7 +131,9 @@ struct HertzMindlinLaw {
     return p.kn * r2;
   }
   template <class T>
-  static T inverseTangential(const ContactCoefficients&, T kt) { return T(1.0f) / kt; }
+  static T inverseTangential(const ContactCoefficients&, T kt) {
+    return T(1.0f) / kt;
+  }
   /// alpha sqrt(m* k_t) = alpha sqrt(m* k_n) sqrt(k_t / k_n).
   template <class T>
   static T tangentialDamping(const ContactCoefficients& k, const Pair<T>& p, T) {

@@ -12,9 +12,12 @@ namespace dem {
 template <class F>
 inline decltype(auto) withLaw(LawKind k, F&& f) {
   switch (k) {
-    case LawKind::LinearPair: return f(LinearPairLaw{});
-    case LawKind::HertzMindlin: return f(HertzMindlinLaw{});
-    case LawKind::Linear: break;
+    case LawKind::LinearPair:
+      return f(LinearPairLaw{});
+    case LawKind::HertzMindlin:
+      return f(HertzMindlinLaw{});
+    case LawKind::Linear:
+      break;
   }
   return f(LinearLaw{});
 }

@@ -71,22 +71,32 @@ struct LinearLaw {
   template <class T>
   using Pair = NoPairTerms;
   template <class T>
-  static Pair<T> pair(const ContactCoefficients&, T, T, T) { return {}; }
+  static Pair<T> pair(const ContactCoefficients&, T, T, T) {
+    return {};
+  }
   /// Eq. 3; without damping the spring alone.
   template <bool Damped, class T>
   static T normal(const ContactCoefficients& k, const Pair<T>&, T mEff, T overlap, T vn) {
     const T kn = T(k.kn);
-    if constexpr (Damped) return normalForce<T>(kn, T(k.muN), mEff, overlap, vn);
-    else return kn * overlap;
+    if constexpr (Damped)
+      return normalForce<T>(kn, T(k.muN), mEff, overlap, vn);
+    else
+      return kn * overlap;
   }
   template <class T>
-  static T tangentialStiffness(const ContactCoefficients& k, const Pair<T>&) { return T(k.ks); }
+  static T tangentialStiffness(const ContactCoefficients& k, const Pair<T>&) {
+    return T(k.ks);
+  }
   /// 1 / k_t for the slip of a capped force: a per-call constant here.
   template <class T>
-  static T inverseTangential(const ContactCoefficients& k, T) { return T(1.0f / k.ks); }
+  static T inverseTangential(const ContactCoefficients& k, T) {
+    return T(1.0f / k.ks);
+  }
   /// The tangential dashpot of Eq. 4, mu_s m_eff (N s/m).
   template <class T>
-  static T tangentialDamping(const ContactCoefficients& k, const Pair<T>&, T mEff) { return T(k.muS) * mEff; }
+  static T tangentialDamping(const ContactCoefficients& k, const Pair<T>&, T mEff) {
+    return T(k.muS) * mEff;
+  }
 };
 
 /// The same spring with the dashpot set per pair: c = 2 zeta sqrt(k m_eff), so every pair has
@@ -96,8 +106,10 @@ struct LinearPairLaw : LinearLaw {
   static T normal(const ContactCoefficients& k, const Pair<T>&, T mEff, T overlap, T vn) {
     using std::sqrt;
     const T kn = T(k.kn);
-    if constexpr (Damped) return kn * overlap - T(k.pairDamping) * sqrt(mEff) * vn;
-    else return kn * overlap;
+    if constexpr (Damped)
+      return kn * overlap - T(k.pairDamping) * sqrt(mEff) * vn;
+    else
+      return kn * overlap;
   }
 };
 

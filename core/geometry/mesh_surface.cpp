@@ -83,14 +83,19 @@ SurfaceDistance signedDistance(const MeshTriangle& t, const Closest& c, const do
 MeshSurface::MeshSurface(const Mesh& part) {
   const TriangleMesh& m = *part.mesh;
   tris_.reserve(part.faces.size());
-  for (int a = 0; a < 3; ++a) { lo_[a] = kInf; hi_[a] = -kInf; }
+  for (int a = 0; a < 3; ++a) {
+    lo_[a] = kInf;
+    hi_[a] = -kInf;
+  }
   double extent = 0.0;
   for (std::uint32_t f : part.faces) {
     MeshTriangle t;
     const auto& face = m.faces[f];
     const Eigen::Vector3d &a = m.vertices[face[0]], &b = m.vertices[face[1]], &c = m.vertices[face[2]];
     for (int k = 0; k < 3; ++k) {
-      t.a[k] = a[k]; t.ab[k] = b[k] - a[k]; t.ac[k] = c[k] - a[k];
+      t.a[k] = a[k];
+      t.ab[k] = b[k] - a[k];
+      t.ac[k] = c[k] - a[k];
       t.n[k] = m.faceNormal[f][k];
       for (int e = 0; e < 3; ++e) {
         t.en[e][k] = m.edgeNormal[f][e][k];
@@ -104,7 +109,10 @@ MeshSurface::MeshSurface(const Mesh& part) {
     extent += std::max({t.hi[0] - t.lo[0], t.hi[1] - t.lo[1], t.hi[2] - t.lo[2]});
     tris_.push_back(t);
   }
-  if (tris_.empty()) { start_.assign(2, 0); return; }
+  if (tris_.empty()) {
+    start_.assign(2, 0);
+    return;
+  }
   // Cells of about a triangle's size, at most 64 along the longest side; a cell lists the
   // triangles within one cell edge of it, so a query whose cutoff is within that edge (a grain's
   // radius and skin against triangles of its size or smaller) reads one cell.
@@ -145,7 +153,10 @@ SurfaceDistance MeshSurface::distance(double cx, double cy, double cz, double cu
   auto consider = [&](std::uint32_t i) {
     const Closest c = closestPoint(tris_[i], p);
     // Ties go to the lower index, so the answer does not depend on the order of the visit.
-    if (c.d2 < bestC.d2 || (c.d2 == bestC.d2 && i < best)) { bestC = c; best = i; }
+    if (c.d2 < bestC.d2 || (c.d2 == bestC.d2 && i < best)) {
+      bestC = c;
+      best = i;
+    }
   };
   if (cutoff <= margin_) {
     // Beyond the box grown by the cutoff no triangle is that near.

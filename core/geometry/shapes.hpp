@@ -20,9 +20,9 @@ namespace dem {
 /// A plane wall; particles live on the side its normal points to. Unbounded unless
 /// halfU/halfV are finite (then a rectangle centred on `point` spanned by u and n x u).
 struct Plane {
-  Eigen::Vector3d point{0, 0, 0};   // m
-  Eigen::Vector3d normal{0, 1, 0};  // unit
-  Eigen::Vector3d u{1, 0, 0};       // unit, in the plane (bounded planes only)
+  Eigen::Vector3d point{0, 0, 0};                          // m
+  Eigen::Vector3d normal{0, 1, 0};                         // unit
+  Eigen::Vector3d u{1, 0, 0};                              // unit, in the plane (bounded planes only)
   double halfU = std::numeric_limits<double>::infinity();  // m
   double halfV = std::numeric_limits<double>::infinity();  // m
 };
@@ -30,7 +30,7 @@ struct Plane {
 /// A convex prism: a counter-clockwise convex polygon in the xy plane extruded along z
 /// from z0 to z1 (the lozenge pipes, guide plates; a box is a rectangle prism).
 struct Prism {
-  std::vector<Eigen::Vector2d> polygon;  // m, counter-clockwise, convex
+  std::vector<Eigen::Vector2d> polygon;                  // m, counter-clockwise, convex
   double z0 = -std::numeric_limits<double>::infinity();  // m
   double z1 = std::numeric_limits<double>::infinity();   // m
 };
@@ -57,14 +57,14 @@ using Shape = std::variant<Plane, Prism, Cylinder, Mesh>;
 
 /// Contact coefficients of a wall against particles (paper Table 1: k_nw, k_sw).
 struct WallMaterial {
-  bool hertzMindlin = false;  // the Hertz-Mindlin law (ContactModel) instead of the linear one
-  double youngModulus = 0.0;  // Pa, hertz_mindlin; 0: rigid (the grain's modulus alone)
-  double poissonRatio = 0.3;  // hertz_mindlin
-  double kn = 3e6;        // N/m
-  double ks = 3e6;        // N/m
-  double damping = 0.0;   // mu_n, 1/s (Eq. 3 coefficient); ignored when restitution is set
-  double restitution = -1.0;  // (0, 1] sets mu_n from the grain mass; < 0: use damping
-  double friction = 0.0;  // Coulomb coefficient, dimensionless
+  bool hertzMindlin = false;     // the Hertz-Mindlin law (ContactModel) instead of the linear one
+  double youngModulus = 0.0;     // Pa, hertz_mindlin; 0: rigid (the grain's modulus alone)
+  double poissonRatio = 0.3;     // hertz_mindlin
+  double kn = 3e6;               // N/m
+  double ks = 3e6;               // N/m
+  double damping = 0.0;          // mu_n, 1/s (Eq. 3 coefficient); ignored when restitution is set
+  double restitution = -1.0;     // (0, 1] sets mu_n from the grain mass; < 0: use damping
+  double friction = 0.0;         // Coulomb coefficient, dimensionless
   double rollingFriction = 0.0;  // rolling friction mu_r, dimensionless
 };
 
@@ -75,12 +75,12 @@ struct Wall {
   std::string name;
   Shape shape;
   WallMaterial material;
-  Eigen::Vector3d velocity{0, 0, 0};      // m/s
-  Eigen::Vector3d displacement{0, 0, 0};  // m, translation of the shape since t = 0
+  Eigen::Vector3d velocity{0, 0, 0};         // m/s
+  Eigen::Vector3d displacement{0, 0, 0};     // m, translation of the shape since t = 0
   Eigen::Vector3d angularVelocity{0, 0, 0};  // rad/s, about the pivot (which moves with the displacement)
   std::optional<Eigen::Vector3d> pivot;      // m, at rest; unset: wallPivot's default for the shape
-  double angle = 0.0;                     // rad, turned since t = 0: |angularVelocity| t (from the step count)
-  bool active = true;                     // false once removed (the opened bottom)
+  double angle = 0.0;                        // rad, turned since t = 0: |angularVelocity| t (from the step count)
+  bool active = true;                        // false once removed (the opened bottom)
 };
 
 /// The point wall w turns about, at rest: its pivot if given, else a cylinder's axis midpoint,

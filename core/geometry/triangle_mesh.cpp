@@ -116,12 +116,12 @@ TriangleMesh makeTriangleMesh(std::vector<Eigen::Vector3d> vertices, std::vector
   m.file = name;
   m.vertices = std::move(vertices);
   for (std::size_t v = 0; v < m.vertices.size(); ++v)
-    if (!m.vertices[v].allFinite())
-      throw Error(fmt::format("{}: vertex {} has a non-finite coordinate", name, v));
+    if (!m.vertices[v].allFinite()) throw Error(fmt::format("{}: vertex {} has a non-finite coordinate", name, v));
   // Faces of zero area carry no surface: dropped (CAD exports hold slivers of repeated vertices).
   for (const auto& f : faces) {
     for (std::uint32_t v : f)
-      if (v >= m.vertices.size()) throw Error(fmt::format("{}: a face names vertex {} of {}", name, v, m.vertices.size()));
+      if (v >= m.vertices.size())
+        throw Error(fmt::format("{}: a face names vertex {} of {}", name, v, m.vertices.size()));
     if (f[0] == f[1] || f[1] == f[2] || f[2] == f[0]) continue;
     const Eigen::Vector3d& a = m.vertices[f[0]];
     const Eigen::Vector3d n = (m.vertices[f[1]] - a).cross(m.vertices[f[2]] - a);
@@ -147,8 +147,10 @@ TriangleMesh makeTriangleMesh(std::vector<Eigen::Vector3d> vertices, std::vector
     if (uses.size() == 2) {
       const std::uint32_t f = uses[0] / 3, k = uses[0] % 3, g = uses[1] / 3, l = uses[1] % 3;
       if (m.faces[f][k] == m.faces[g][l])
-        throw Error(fmt::format("{}: triangles {} and {} run their shared edge the same way: the faces must all be "
-                                "counter-clockwise seen from the same side", name, f, g));
+        throw Error(
+            fmt::format("{}: triangles {} and {} run their shared edge the same way: the faces must all be "
+                        "counter-clockwise seen from the same side",
+                        name, f, g));
       m.neighbour[f][k] = g;
       m.neighbour[g][l] = f;
     } else {
@@ -170,7 +172,8 @@ TriangleMesh makeTriangleMesh(std::vector<Eigen::Vector3d> vertices, std::vector
     }
   for (std::size_t v = 0; v < m.vertices.size(); ++v) {
     const double len = m.vertexNormal[v].norm();
-    m.vertexNormal[v] = openVertex[v] || !(len > 0.0) ? Eigen::Vector3d::Zero() : Eigen::Vector3d(m.vertexNormal[v] / len);
+    m.vertexNormal[v] =
+        openVertex[v] || !(len > 0.0) ? Eigen::Vector3d::Zero() : Eigen::Vector3d(m.vertexNormal[v] / len);
   }
   return m;
 }
@@ -187,8 +190,10 @@ TriangleMesh readStl(const std::string& path, double scale, const Eigen::Vector3
   } else if (bytes.compare(0, 5, "solid") == 0 && bytes.find('\0') == std::string::npos) {
     corners = readAscii(bytes, path);
   } else if (bytes.size() >= 84) {
-    throw Error(fmt::format("{}: not an STL file: {} bytes, where a binary STL of {} triangles has {} (truncated?), and not "
-                            "ASCII text starting with 'solid'", path, bytes.size(), count, 84 + 50 * static_cast<std::size_t>(count)));
+    throw Error(
+        fmt::format("{}: not an STL file: {} bytes, where a binary STL of {} triangles has {} (truncated?), and not "
+                    "ASCII text starting with 'solid'",
+                    path, bytes.size(), count, 84 + 50 * static_cast<std::size_t>(count)));
   } else {
     throw Error(fmt::format("{}: not an STL file ({} bytes, shorter than a binary STL's header)", path, bytes.size()));
   }

@@ -18,13 +18,13 @@ namespace dem {
 /// open boundary of the mesh has no sign: its pseudonormal is zero, and a point near it counts
 /// as in front.
 struct TriangleMesh {
-  std::string file;                                    // where it was read from (messages)
-  std::vector<Eigen::Vector3d> vertices;               // m
-  std::vector<std::array<std::uint32_t, 3>> faces;     // vertex indices, counter-clockwise
-  std::vector<Eigen::Vector3d> faceNormal;             // unit, towards the grains
+  std::string file;                                        // where it was read from (messages)
+  std::vector<Eigen::Vector3d> vertices;                   // m
+  std::vector<std::array<std::uint32_t, 3>> faces;         // vertex indices, counter-clockwise
+  std::vector<Eigen::Vector3d> faceNormal;                 // unit, towards the grains
   std::vector<std::array<Eigen::Vector3d, 3>> edgeNormal;  // per face: edge k from vertex k to k + 1
-  std::vector<Eigen::Vector3d> vertexNormal;           // per vertex
-  std::vector<std::array<std::uint32_t, 3>> neighbour;  // per face: the face across edge k (kNone)
+  std::vector<Eigen::Vector3d> vertexNormal;               // per vertex
+  std::vector<std::array<std::uint32_t, 3>> neighbour;     // per face: the face across edge k (kNone)
   static constexpr std::uint32_t kNone = 0xffffffffu;
 };
 

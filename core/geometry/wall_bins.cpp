@@ -44,7 +44,11 @@ void WallBins::build(const std::vector<WallKernel>& walls, const double* shift, 
   for (std::size_t w = 0; w < nw; ++w) {
     std::uint32_t* r = &range_[6 * w];
     const WallKernel& k = walls[w];
-    if (!k.active) { r[0] = 1; r[1] = 0; continue; }  // nothing covered: the search skips it
+    if (!k.active) {
+      r[0] = 1;
+      r[1] = 0;
+      continue;
+    }  // nothing covered: the search skips it
     // The axes boxGap measures; on the others (2D: z, or every axis) the wall spans the grid.
     const int axes = boxAxes(k, depth);
     bool bounded = false;

@@ -52,13 +52,13 @@ class WallBins {
   }
 
   double origin_[3] = {0, 0, 0};
-  double inv_ = 1.0;              // 1 / bin edge, 1/m
+  double inv_ = 1.0;               // 1 / bin edge, 1/m
   double maxCell_[3] = {0, 0, 0};  // dims - 1 per axis
   std::uint32_t dims_[3] = {1, 1, 1};
   std::vector<std::uint32_t> start_;  // bins + 2: the walls of bin b are entries_[start_[b], start_[b + 1])
   std::vector<std::uint16_t> entries_;
   std::vector<std::uint8_t> boxless_;  // per wall
-  std::vector<std::uint32_t> range_;  // per wall: first and last bin per axis while binning
+  std::vector<std::uint32_t> range_;   // per wall: first and last bin per axis while binning
 };
 
 }  // namespace dem

@@ -15,7 +15,11 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-void set3(double* d, const Eigen::Vector3d& s) { d[0] = s.x(); d[1] = s.y(); d[2] = s.z(); }
+void set3(double* d, const Eigen::Vector3d& s) {
+  d[0] = s.x();
+  d[1] = s.y();
+  d[2] = s.z();
+}
 
 SurfaceDistance fromVector(double dx, double dy, double dz) {
   double d = std::sqrt(dx * dx + dy * dy + dz * dz);
@@ -44,7 +48,10 @@ SurfaceDistance prismDistance(const WallKernel& w, double cx, double cy, double 
   std::size_t worstEdge = 0;
   for (std::size_t e = 0; e < m; ++e) {
     double s = w.enx[e] * cx + w.eny[e] * cy - w.eoff[e];
-    if (s > worst) { worst = s; worstEdge = e; }
+    if (s > worst) {
+      worst = s;
+      worstEdge = e;
+    }
   }
   // The distance is at least the largest edge-line distance (the polygon lies inside every
   // edge's half-plane): at or beyond the cutoff, that bound is the answer. (A step's contact is
@@ -59,8 +66,14 @@ SurfaceDistance prismDistance(const WallKernel& w, double cx, double cy, double 
     double best = depthXY;
     SurfaceDistance out{-depthXY, w.enx[worstEdge], w.eny[worstEdge], 0.0};
     if (useZ) {
-      if (cz - w.z0 < best) { best = cz - w.z0; out = {-best, 0.0, 0.0, -1.0}; }
-      if (w.z1 - cz < best) { best = w.z1 - cz; out = {-best, 0.0, 0.0, 1.0}; }
+      if (cz - w.z0 < best) {
+        best = cz - w.z0;
+        out = {-best, 0.0, 0.0, -1.0};
+      }
+      if (w.z1 - cz < best) {
+        best = w.z1 - cz;
+        out = {-best, 0.0, 0.0, 1.0};
+      }
     }
     return out;
   }
@@ -75,7 +88,11 @@ SurfaceDistance prismDistance(const WallKernel& w, double cx, double cy, double 
       t = std::clamp(t, 0.0, 1.0);
       double px = w.vx[e] + t * ex, py = w.vy[e] + t * ey;
       double d2 = (cx - px) * (cx - px) + (cy - py) * (cy - py);
-      if (d2 < bestD2) { bestD2 = d2; qx = px; qy = py; }
+      if (d2 < bestD2) {
+        bestD2 = d2;
+        qx = px;
+        qy = py;
+      }
     }
   }
   return fromVector(cx - qx, cy - qy, cz - qz);
@@ -89,8 +106,15 @@ SurfaceDistance cylinderDistance(const WallKernel& w, double cx, double cy, doub
   double len = w.hu, rad = w.hv;
   bool capsMatter = depth == DepthMode::Use;
   double ux = 0, uy = 0, uz = 0;  // unit radial direction
-  if (rho > 0.0) { ux = ax / rho; uy = ay / rho; uz = az / rho; }
-  else { ux = w.u[0]; uy = w.u[1]; uz = w.u[2]; }
+  if (rho > 0.0) {
+    ux = ax / rho;
+    uy = ay / rho;
+    uz = az / rho;
+  } else {
+    ux = w.u[0];
+    uy = w.u[1];
+    uz = w.u[2];
+  }
   if (w.inside) {
     // Between the end planes (every h in 2D) the shell is rad - rho away, towards the axis;
     // beyond an end the nearest solid point is on the shell's end face (rho >= rad: straight
@@ -106,8 +130,14 @@ SurfaceDistance cylinderDistance(const WallKernel& w, double cx, double cy, doub
     double best = rad - rho;
     SurfaceDistance out{-best, ux, uy, uz};
     if (capsMatter) {
-      if (h < best) { best = h; out = {-best, -w.n[0], -w.n[1], -w.n[2]}; }
-      if (len - h < best) { best = len - h; out = {-best, w.n[0], w.n[1], w.n[2]}; }
+      if (h < best) {
+        best = h;
+        out = {-best, -w.n[0], -w.n[1], -w.n[2]};
+      }
+      if (len - h < best) {
+        best = len - h;
+        out = {-best, w.n[0], w.n[1], w.n[2]};
+      }
     }
     return out;
   }
@@ -127,16 +157,22 @@ void setTurn(WallKernel& w, const Wall& wall) {
   if (!(rate > 0.0)) return;
   const Eigen::Vector3d axis = omega / rate, pivot = wallPivot(wall);
   w.rotating = true;
-  set3(w.omega, omega); set3(w.axis, axis); set3(w.pivot, pivot);
+  set3(w.omega, omega);
+  set3(w.axis, axis);
+  set3(w.pivot, pivot);
   setWallAngle(w, wall.angle);
   const Eigen::Vector3d n(w.n[0], w.n[1], w.n[2]);
   const bool alongNormal = axis.cross(n).norm() <= 1e-12;
-  const std::string what = fmt::format("wall '{}': angular_velocity = [{}, {}, {}] rad/s", wall.name, omega.x(), omega.y(), omega.z());
+  const std::string what =
+      fmt::format("wall '{}': angular_velocity = [{}, {}, {}] rad/s", wall.name, omega.x(), omega.y(), omega.z());
   if (w.kind == WallKernel::Kind::Plane && w.unbounded) {
     // Spinning about its normal leaves an unbounded plane where it is (a turntable); about any
     // other axis its far parts would sweep without bound.
-    if (!alongNormal) throw Error(fmt::format("{} turns an unbounded plane about an axis other than its normal [{}, {}, {}]: "
-                                              "give it half_size", what, n.x(), n.y(), n.z()));
+    if (!alongNormal)
+      throw Error(
+          fmt::format("{} turns an unbounded plane about an axis other than its normal [{}, {}, {}]: "
+                      "give it half_size",
+                      what, n.x(), n.y(), n.z()));
     return;
   }
   if (w.kind == WallKernel::Kind::Cylinder) {
@@ -144,8 +180,10 @@ void setTurn(WallKernel& w, const Wall& wall) {
     const bool onAxis = (off - off.dot(n) * n).norm() <= 1e-12 * (1.0 + a.norm() + w.hu + w.hv);
     if (alongNormal && onAxis) return;  // spins about its own axis: the same shape at every angle
     if (w.inside)
-      throw Error(fmt::format("{}: an inside cylinder may only spin about its own axis (angular_velocity along b - a, "
-                              "pivot on the axis)", what));
+      throw Error(
+          fmt::format("{}: an inside cylinder may only spin about its own axis (angular_velocity along b - a, "
+                      "pivot on the axis)",
+                      what));
   }
   // The rest box's corners bound the shape; the farthest from the axis sets the sweep, the
   // farthest from the pivot the box of every orientation. A prism of unbounded depth may turn
@@ -160,14 +198,17 @@ void setTurn(WallKernel& w, const Wall& wall) {
       for (double sv : {-1.0, 1.0})
         for (int a = 0; a < 3; ++a) {
           const double c = w.p[a] + su * w.hu * w.u[a] + sv * w.hv * w.v[a];
-          lo[a] = std::min(lo[a], c); hi[a] = std::max(hi[a], c);
+          lo[a] = std::min(lo[a], c);
+          hi[a] = std::max(hi[a], c);
         }
   }
   const bool depthless = !std::isfinite(lo.z()) || !std::isfinite(hi.z());
   if (!std::isfinite(lo.x()) || !std::isfinite(hi.x()) || !std::isfinite(lo.y()) || !std::isfinite(hi.y()) ||
       (depthless && !zAxis))
-    throw Error(fmt::format("{} turns a shape no finite box bounds (only an unbounded plane about its normal and a prism "
-                            "of unbounded depth about z may turn so)", what));
+    throw Error(
+        fmt::format("{} turns a shape no finite box bounds (only an unbounded plane about its normal and a prism "
+                    "of unbounded depth about z may turn so)",
+                    what));
   for (int k = 0; k < 8; ++k) {
     Eigen::Vector3d c((k & 1) ? hi.x() : lo.x(), (k & 2) ? hi.y() : lo.y(), (k & 4) ? hi.z() : lo.z());
     if (depthless) c.z() = pivot.z();
@@ -195,21 +236,27 @@ WallKernel makeWallKernel(const Wall& wall, const ContactCoefficients& coeff) {
   set3(w.vel, wall.velocity);
   if (const auto* pl = std::get_if<Plane>(&wall.shape)) {
     w.kind = WallKernel::Kind::Plane;
-    if (pl->normal.norm() <= 0.0)
-      throw Error(fmt::format("wall '{}': normal must be non-zero", wall.name));
+    if (pl->normal.norm() <= 0.0) throw Error(fmt::format("wall '{}': normal must be non-zero", wall.name));
     Eigen::Vector3d n = pl->normal.normalized();
     Eigen::Vector3d u = pl->u - pl->u.dot(n) * n;
     if (u.norm() < 1e-9) u = n.unitOrthogonal();
     u.normalize();
     Eigen::Vector3d v = n.cross(u);
-    set3(w.p, pl->point); set3(w.n, n); set3(w.u, u); set3(w.v, v);
-    w.hu = pl->halfU; w.hv = pl->halfV;
+    set3(w.p, pl->point);
+    set3(w.n, n);
+    set3(w.u, u);
+    set3(w.v, v);
+    w.hu = pl->halfU;
+    w.hv = pl->halfV;
     if (!(w.hu > 0.0) || !(w.hv > 0.0))
       throw Error(fmt::format("wall '{}': half sizes must be > 0, got {} and {}", wall.name, w.hu, w.hv));
     w.unbounded = std::isinf(w.hu) && std::isinf(w.hv);
     // Never culled: a plane's "inside" (negative distance) is the whole half-space behind it,
     // which no box holds, and its distance is three products anyway.
-    for (int a = 0; a < 3; ++a) { w.lo[a] = -kInf; w.hi[a] = kInf; }
+    for (int a = 0; a < 3; ++a) {
+      w.lo[a] = -kInf;
+      w.hi[a] = kInf;
+    }
   } else if (const auto* pr = std::get_if<Prism>(&wall.shape)) {
     w.kind = WallKernel::Kind::Prism;
     std::size_t m = pr->polygon.size();
@@ -221,22 +268,34 @@ WallKernel makeWallKernel(const Wall& wall, const ContactCoefficients& coeff) {
       const Eigen::Vector2d& c = pr->polygon[(e + 2) % m];
       Eigen::Vector2d ab = b - a, bc = c - b;
       if (ab.x() * bc.y() - ab.y() * bc.x() <= 0.0)
-        throw Error(fmt::format("wall '{}': polygon must be convex and counter-clockwise (vertex {})", wall.name, (e + 1) % m));
+        throw Error(
+            fmt::format("wall '{}': polygon must be convex and counter-clockwise (vertex {})", wall.name, (e + 1) % m));
       Eigen::Vector2d nrm(ab.y(), -ab.x());
       nrm.normalize();
-      w.vx.push_back(a.x()); w.vy.push_back(a.y());
-      w.enx.push_back(nrm.x()); w.eny.push_back(nrm.y()); w.eoff.push_back(nrm.dot(a));
+      w.vx.push_back(a.x());
+      w.vy.push_back(a.y());
+      w.enx.push_back(nrm.x());
+      w.eny.push_back(nrm.y());
+      w.eoff.push_back(nrm.dot(a));
     }
-    w.z0 = pr->z0; w.z1 = pr->z1;
-    w.lo[0] = *std::min_element(w.vx.begin(), w.vx.end()); w.hi[0] = *std::max_element(w.vx.begin(), w.vx.end());
-    w.lo[1] = *std::min_element(w.vy.begin(), w.vy.end()); w.hi[1] = *std::max_element(w.vy.begin(), w.vy.end());
-    w.lo[2] = w.z0; w.hi[2] = w.z1;
+    w.z0 = pr->z0;
+    w.z1 = pr->z1;
+    w.lo[0] = *std::min_element(w.vx.begin(), w.vx.end());
+    w.hi[0] = *std::max_element(w.vx.begin(), w.vx.end());
+    w.lo[1] = *std::min_element(w.vy.begin(), w.vy.end());
+    w.hi[1] = *std::max_element(w.vy.begin(), w.vy.end());
+    w.lo[2] = w.z0;
+    w.hi[2] = w.z1;
     w.depthFree = true;
   } else if (const auto* me = std::get_if<Mesh>(&wall.shape)) {
     w.kind = WallKernel::Kind::Mesh;
-    if (!me->mesh || me->faces.empty()) throw Error(fmt::format("wall '{}': a mesh part needs at least one face", wall.name));
+    if (!me->mesh || me->faces.empty())
+      throw Error(fmt::format("wall '{}': a mesh part needs at least one face", wall.name));
     w.mesh = std::make_shared<const MeshSurface>(*me);
-    for (int a = 0; a < 3; ++a) { w.lo[a] = w.mesh->lo()[a]; w.hi[a] = w.mesh->hi()[a]; }
+    for (int a = 0; a < 3; ++a) {
+      w.lo[a] = w.mesh->lo()[a];
+      w.hi[a] = w.mesh->hi()[a];
+    }
   } else {
     const auto& cy = std::get<Cylinder>(wall.shape);
     w.kind = WallKernel::Kind::Cylinder;
@@ -244,8 +303,11 @@ WallKernel makeWallKernel(const Wall& wall, const ContactCoefficients& coeff) {
     if (axis.norm() <= 0.0) throw Error(fmt::format("wall '{}': cylinder ends a and b coincide", wall.name));
     if (!(cy.radius > 0.0)) throw Error(fmt::format("wall '{}': radius must be > 0, got {}", wall.name, cy.radius));
     Eigen::Vector3d n = axis.normalized();
-    set3(w.p, cy.a); set3(w.n, n); set3(w.u, n.unitOrthogonal());
-    w.hu = axis.norm(); w.hv = cy.radius;
+    set3(w.p, cy.a);
+    set3(w.n, n);
+    set3(w.u, n.unitOrthogonal());
+    w.hu = axis.norm();
+    w.hv = cy.radius;
     w.inside = cy.inside;
     for (int a = 0; a < 3; ++a) {
       w.lo[a] = std::min(cy.a[a], cy.b[a]) - cy.radius;
@@ -254,8 +316,13 @@ WallKernel makeWallKernel(const Wall& wall, const ContactCoefficients& coeff) {
       // box is that slab, bounded only on the axis the cylinder's axis lies along. (The outer
       // box a, b +- radius would let the rebuild cull a grain that went through the shell:
       // inside the solid, beyond the box.) Grains in the drum all test the shell anyway.
-      if (cy.inside && !(n[(a + 1) % 3] == 0.0 && n[(a + 2) % 3] == 0.0)) { w.lo[a] = -kInf; w.hi[a] = kInf; }
-      else if (cy.inside) { w.lo[a] = std::min(cy.a[a], cy.b[a]); w.hi[a] = std::max(cy.a[a], cy.b[a]); }
+      if (cy.inside && !(n[(a + 1) % 3] == 0.0 && n[(a + 2) % 3] == 0.0)) {
+        w.lo[a] = -kInf;
+        w.hi[a] = kInf;
+      } else if (cy.inside) {
+        w.lo[a] = std::min(cy.a[a], cy.b[a]);
+        w.hi[a] = std::max(cy.a[a], cy.b[a]);
+      }
     }
     w.depthFree = true;
     w.boxBounds2D = n.x() == 0.0 && n.y() == 0.0;  // infinite along its axis in 2D
@@ -265,7 +332,8 @@ WallKernel makeWallKernel(const Wall& wall, const ContactCoefficients& coeff) {
 }
 
 void setWallAngle(WallKernel& w, double angle) {
-  const Eigen::Matrix3d r = Eigen::AngleAxisd(angle, Eigen::Vector3d(w.axis[0], w.axis[1], w.axis[2])).toRotationMatrix();
+  const Eigen::Matrix3d r =
+      Eigen::AngleAxisd(angle, Eigen::Vector3d(w.axis[0], w.axis[1], w.axis[2])).toRotationMatrix();
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) w.rot[3 * i + j] = r(i, j);
 }
@@ -284,11 +352,15 @@ SurfaceDistance turnedDistance(const WallKernel& w, double cx, double cy, double
 
 SurfaceDistance solidDistance(const WallKernel& w, double cx, double cy, double cz, DepthMode depth, double cutoff) {
   switch (w.kind) {
-    case WallKernel::Kind::Plane: return planeDistance(w, cx, cy, cz);
-    case WallKernel::Kind::Prism: return prismDistance(w, cx, cy, cz, depth, cutoff);
-    case WallKernel::Kind::Cylinder: return cylinderDistance(w, cx, cy, cz, depth);
+    case WallKernel::Kind::Plane:
+      return planeDistance(w, cx, cy, cz);
+    case WallKernel::Kind::Prism:
+      return prismDistance(w, cx, cy, cz, depth, cutoff);
+    case WallKernel::Kind::Cylinder:
+      return cylinderDistance(w, cx, cy, cz, depth);
     // A mesh is a surface in 3D: 2D disks meet its section through their plane.
-    case WallKernel::Kind::Mesh: return w.mesh->distance(cx, cy, cz, cutoff);
+    case WallKernel::Kind::Mesh:
+      return w.mesh->distance(cx, cy, cz, cutoff);
   }
   return {std::numeric_limits<double>::infinity(), 0, 1, 0};
 }

@@ -38,11 +38,11 @@ struct WallKernel {
   // when its axis is z. An inside cylinder's solid reaches out without end: only its end
   // planes bound it, on the axis that its own axis lies along.
   double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-  bool depthFree = false;   // the shape ignores z in DepthMode::Ignore (prisms, cylinders)
-  bool boxBounds2D = true;  // then its xy box still bounds it
-  bool unbounded = false;   // a plane without rim (infinite half sizes)
-  double disp[3] = {0, 0, 0};   // m, current translation
-  double vel[3] = {0, 0, 0};    // m/s
+  bool depthFree = false;      // the shape ignores z in DepthMode::Ignore (prisms, cylinders)
+  bool boxBounds2D = true;     // then its xy box still bounds it
+  bool unbounded = false;      // a plane without rim (infinite half sizes)
+  double disp[3] = {0, 0, 0};  // m, current translation
+  double vel[3] = {0, 0, 0};   // m/s
   // Cylinder with `inside`: the solid is outside the radius between the end planes (a drum).
   bool inside = false;
   // Turning walls (angular velocity omega != 0): the surface velocity at a contact point x is
@@ -52,9 +52,9 @@ struct WallKernel {
   // (rot^T about the pivot) and turns the normal back, and lo/hi enclose every orientation.
   bool rotating = false;
   bool turns = false;
-  double omega[3] = {0, 0, 0};  // rad/s
-  double axis[3] = {0, 0, 1};   // unit, omega's direction
-  double pivot[3] = {0, 0, 0};  // m, at rest
+  double omega[3] = {0, 0, 0};                  // rad/s
+  double axis[3] = {0, 0, 1};                   // unit, omega's direction
+  double pivot[3] = {0, 0, 0};                  // m, at rest
   double rot[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};  // rest frame to world at the current angle, row-major
   double sweep = 0.0;  // m, the farthest a point of the rest box lies from the turning axis (turns only)
   ContactCoefficients coeff;
@@ -88,7 +88,9 @@ SurfaceDistance solidDistance(const WallKernel& w, double cx, double cy, double 
 inline SurfaceDistance surfaceDistance(const WallKernel& w, double cx, double cy, double cz, DepthMode depth,
                                        double cutoff = std::numeric_limits<double>::infinity()) {
   // Move the point into the wall's rest frame instead of moving the wall.
-  cx -= w.disp[0]; cy -= w.disp[1]; cz -= w.disp[2];
+  cx -= w.disp[0];
+  cy -= w.disp[1];
+  cz -= w.disp[2];
   // (An unbounded plane never turns: one may only spin about its normal, which leaves it as it is.)
   if (w.kind == WallKernel::Kind::Plane && w.unbounded) {
     double s = (cx - w.p[0]) * w.n[0] + (cy - w.p[1]) * w.n[1] + (cz - w.p[2]) * w.n[2];
@@ -104,8 +106,8 @@ struct WallWithin {
   std::size_t wall;
   double dist;
 };
-inline WallWithin firstWallWithin(const std::vector<WallKernel>& walls, double cx, double cy, double cz, DepthMode depth,
-                                  double within) {
+inline WallWithin firstWallWithin(const std::vector<WallKernel>& walls, double cx, double cy, double cz,
+                                  DepthMode depth, double within) {
   for (std::size_t k = 0; k < walls.size(); ++k) {
     if (!walls[k].active) continue;
     const double d = surfaceDistance(walls[k], cx, cy, cz, depth).dist;

@@ -33,9 +33,12 @@ constexpr KernelEntry entry() {
   // The drift reads neither the rolling nor the history bit: its variants share one drift.
   constexpr EffectSet d{Bits & ~(static_cast<std::uint32_t>(Effect::RollingResistance) |
                                  static_cast<std::uint32_t>(Effect::HistoryFree))};
-  if constexpr (K == KernelKind::Simd) return {&kickDrift<d>, &computeForcesSimd<Law, e>};
-  else if constexpr (K == KernelKind::ScalarFp64) return {&kickDrift<d>, &computeForces<Law, e, double>};
-  else return {&kickDrift<d>, &computeForces<Law, e, float>};
+  if constexpr (K == KernelKind::Simd)
+    return {&kickDrift<d>, &computeForcesSimd<Law, e>};
+  else if constexpr (K == KernelKind::ScalarFp64)
+    return {&kickDrift<d>, &computeForces<Law, e, double>};
+  else
+    return {&kickDrift<d>, &computeForces<Law, e, float>};
 }
 template <class Law, KernelKind K, std::size_t... I>
 constexpr std::array<KernelEntry, sizeof...(I)> makeTable(std::index_sequence<I...>) {
@@ -44,13 +47,13 @@ constexpr std::array<KernelEntry, sizeof...(I)> makeTable(std::index_sequence<I.
 }  // namespace dem::detail
 /// Defines lawTable<Law>: every combination of the kernel bits that can occur (rolling
 /// resistance only with friction: 24 variants), every kernel kind.
-#define DEM_LAW_TABLE(Law)                                                                         \
-  template <>                                                                                      \
-  const LawTable& lawTable<Law>() {                                                                \
-    static constexpr LawTable kTable{                                                              \
-        detail::makeTable<Law, KernelKind::Scalar>(std::make_index_sequence<kKernelVariants>{}), \
-        detail::makeTable<Law, KernelKind::Simd>(std::make_index_sequence<kKernelVariants>{}),   \
+#define DEM_LAW_TABLE(Law)                                                                            \
+  template <>                                                                                         \
+  const LawTable& lawTable<Law>() {                                                                   \
+    static constexpr LawTable kTable{                                                                 \
+        detail::makeTable<Law, KernelKind::Scalar>(std::make_index_sequence<kKernelVariants>{}),      \
+        detail::makeTable<Law, KernelKind::Simd>(std::make_index_sequence<kKernelVariants>{}),        \
         detail::makeTable<Law, KernelKind::ScalarFp64>(std::make_index_sequence<kKernelVariants>{})}; \
-    return kTable;                                                                                 \
+    return kTable;                                                                                    \
   }
 #endif

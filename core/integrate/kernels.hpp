@@ -57,7 +57,11 @@ inline void accelerationOf(float fx, float fy, float fz, float invMass, double g
   ax = static_cast<double>(fx) * im;
   ay = static_cast<double>(fy) * im;
   az = static_cast<double>(fz) * im;
-  if constexpr (E.has(Effect::Gravity)) { ax += gx; ay += gy; az += gz; }
+  if constexpr (E.has(Effect::Gravity)) {
+    ax += gx;
+    ay += gy;
+    az += gz;
+  }
 }
 
 /// Half kick of the angular velocities of particles [i0, i1), w += dt/2 t / I, in their spin
@@ -66,7 +70,9 @@ inline void spinKick(Particles& p, float hf, std::size_t i0, std::size_t i1) {
   // Raw views: through the vectors the stores could alias their data pointers and the loop
   // stayed scalar.
   SpinRecord* __restrict s = p.spin.data();
-  const float* __restrict tx = p.tx.data(); const float* __restrict ty = p.ty.data(); const float* __restrict tz = p.tz.data();
+  const float* __restrict tx = p.tx.data();
+  const float* __restrict ty = p.ty.data();
+  const float* __restrict tz = p.tz.data();
 #pragma omp simd
   for (std::size_t i = i0; i < i1; ++i) {
     float ii = s[i].invInertia;
@@ -91,7 +97,9 @@ inline void packRecords(const StepContext& c) {
   const double gx = c.gravity[0], gy = c.gravity[1], gz = c.gravity[2];
   for (std::size_t i = 0; i < np; ++i) {
     PairRecord& r = p.rec[i];
-    r.ux = static_cast<float>(p.vx[i]); r.uy = static_cast<float>(p.vy[i]); r.uz = static_cast<float>(p.vz[i]);
+    r.ux = static_cast<float>(p.vx[i]);
+    r.uy = static_cast<float>(p.vy[i]);
+    r.uz = static_cast<float>(p.vz[i]);
     if (c.kick && i < p.size()) {  // padding keeps u = 0, as the drift leaves it
       double ax, ay, az;
       accelerationOf<E>(p.fx[i], p.fy[i], p.fz[i], r.invMass, gx, gy, gz, ax, ay, az);
@@ -118,8 +126,11 @@ inline std::ptrdiff_t loadOwnFields(const PairRecord* rec, std::ptrdiff_t count,
       I x, y, z;
       W r, im, ux, uy, uz;
       loadRecords<W, I>(rec + k, SelfRow{}, x, y, z, r, im, ux, uy, uz);
-      x.store_aligned(qx + k); y.store_aligned(qy + k); z.store_aligned(qz + k);
-      r.store_aligned(radius + k); im.store_aligned(invMass + k);
+      x.store_aligned(qx + k);
+      y.store_aligned(qy + k);
+      z.store_aligned(qz + k);
+      r.store_aligned(radius + k);
+      im.store_aligned(invMass + k);
     }
   }
   return k;
@@ -144,9 +155,15 @@ double kickDrift(StepContext& c) {
   // max/NaN test and the record stores inside it, GCC kept this loop scalar (22 % of a SIMD step
   // on the settled 50k pack, perf); split and marked, the arithmetic loop vectorises (lanes are
   // independent particles: the results are the same as the scalar loop's, IEEE ops without FMA).
-  std::int32_t* __restrict rx = p.rx.data(); std::int32_t* __restrict ry = p.ry.data(); std::int32_t* __restrict rz = p.rz.data();
-  double* __restrict vx = p.vx.data(); double* __restrict vy = p.vy.data(); double* __restrict vz = p.vz.data();
-  const float* __restrict fx = p.fx.data(); const float* __restrict fy = p.fy.data(); const float* __restrict fz = p.fz.data();
+  std::int32_t* __restrict rx = p.rx.data();
+  std::int32_t* __restrict ry = p.ry.data();
+  std::int32_t* __restrict rz = p.rz.data();
+  double* __restrict vx = p.vx.data();
+  double* __restrict vy = p.vy.data();
+  double* __restrict vz = p.vz.data();
+  const float* __restrict fx = p.fx.data();
+  const float* __restrict fy = p.fy.data();
+  const float* __restrict fz = p.fz.data();
   constexpr std::ptrdiff_t kSub = 256;
   double maxD2 = 0.0;
   const int threads = threadsFor(static_cast<std::size_t>(n), c.threads);
@@ -164,8 +181,11 @@ double kickDrift(StepContext& c) {
     const std::ptrdiff_t k0 = loadOwnFields<Wide<float>>(rec + c0, c1 - c0, qxb, qyb, qzb, rb, imb);
     for (std::ptrdiff_t k = k0; k < c1 - c0; ++k) {
       const PairRecord& r = rec[c0 + k];
-      qxb[k] = r.qx; qyb[k] = r.qy; qzb[k] = r.qz;
-      rb[k] = r.radius; imb[k] = r.invMass;
+      qxb[k] = r.qx;
+      qyb[k] = r.qy;
+      qzb[k] = r.qz;
+      rb[k] = r.radius;
+      imb[k] = r.invMass;
     }
 #pragma omp simd
     for (std::ptrdiff_t i = c0; i < c1; ++i) {
@@ -191,7 +211,8 @@ double kickDrift(StepContext& c) {
       }
       d2buf[i - c0] = d2;
     }
-    if constexpr (E.has(Effect::Friction)) spinKick(p, static_cast<float>(h), static_cast<std::size_t>(c0), static_cast<std::size_t>(c1));
+    if constexpr (E.has(Effect::Friction))
+      spinKick(p, static_cast<float>(h), static_cast<std::size_t>(c0), static_cast<std::size_t>(c1));
     // The largest step, and whether any is NaN (reported as +inf so the caller sees it).
     const auto from = static_cast<std::ptrdiff_t>(std::min(c.stepFrom, static_cast<std::size_t>(n)));
     const auto to = static_cast<std::ptrdiff_t>(std::min(c.stepTo, static_cast<std::size_t>(n)));
@@ -221,8 +242,12 @@ inline void kickRange(StepContext& c, std::size_t i0, std::size_t i1) {
   Particles& p = *c.p;
   const double h = 0.5 * c.dt;
   const double gx = c.gravity[0], gy = c.gravity[1], gz = c.gravity[2];
-  double* __restrict vx = p.vx.data(); double* __restrict vy = p.vy.data(); double* __restrict vz = p.vz.data();
-  const float* __restrict fx = p.fx.data(); const float* __restrict fy = p.fy.data(); const float* __restrict fz = p.fz.data();
+  double* __restrict vx = p.vx.data();
+  double* __restrict vy = p.vy.data();
+  double* __restrict vz = p.vz.data();
+  const float* __restrict fx = p.fx.data();
+  const float* __restrict fy = p.fy.data();
+  const float* __restrict fz = p.fz.data();
   const PairRecord* __restrict rec = p.rec.data();
 #pragma omp simd
   for (std::size_t i = i0; i < i1; ++i) {
@@ -285,9 +310,9 @@ inline constexpr float kStickRate = kStickFraction / 3.5f;
 /// reference) or Wide<float>; lanes that are off add exact zeros, so each lane's sum is the
 /// reference's.
 template <class Law, EffectSet E, class T, class M = bool>
-inline T contactForce(const ContactCoefficients& k, T dt, T mEff, T overlap, T rStar, T nx, T ny, T nz, T vx,
-                      T vy, T vz, T qx, T qy, T qz, T& sx, T& sy, T& sz, T& fx, T& fy, T& fz, T& tx, T& ty,
-                      T& tz, M on = true) {
+inline T contactForce(const ContactCoefficients& k, T dt, T mEff, T overlap, T rStar, T nx, T ny, T nz, T vx, T vy,
+                      T vz, T qx, T qy, T qz, T& sx, T& sy, T& sz, T& fx, T& fy, T& fz, T& tx, T& ty, T& tz,
+                      M on = true) {
   using std::abs;
   using std::sqrt;
   const T zero = T(0.0f);
@@ -322,12 +347,16 @@ inline T contactForce(const ContactCoefficients& k, T dt, T mEff, T overlap, T r
       sx = sx - sn * nx + utx * dt;
       sy = sy - sn * ny + uty * dt;
       sz = sz - sn * nz + utz * dt;
-      fsx = -ks * sx; fsy = -ks * sy; fsz = -ks * sz;
+      fsx = -ks * sx;
+      fsy = -ks * sy;
+      fsz = -ks * sz;
     } else {
       // No slip kept: a viscous stick that would remove kStickFraction of the contact point's
       // tangential velocity in a step, capped by Coulomb (docs/MODEL.md, History-free friction).
       const T eta = mEff * (T(kStickRate) / dt);
-      fsx = zero - eta * utx; fsy = zero - eta * uty; fsz = zero - eta * utz;
+      fsx = zero - eta * utx;
+      fsy = zero - eta * uty;
+      fsz = zero - eta * utz;
     }
     T fs2 = fsx * fsx + fsy * fsy + fsz * fsz;
     if constexpr (std::is_floating_point_v<T>) {
@@ -336,12 +365,16 @@ inline T contactForce(const ContactCoefficients& k, T dt, T mEff, T overlap, T r
         // capped force is -F/ks, as a product: three divisions per sliding row were ~10 % of
         // the friction kernel (perf annotate); for the linear laws 1/ks is a per-call constant.
         T scale = cap / sqrt(fs2);
-        fsx *= scale; fsy *= scale; fsz *= scale;
+        fsx *= scale;
+        fsy *= scale;
+        fsz *= scale;
         if constexpr (kHistory) {
           const T invKs = Law::template inverseTangential<T>(k, ks);
           // 0 - x, not -x: a cap of zero (a clipped F_n) gives +0 in both kernels, not a zero
           // whose sign depends on how each rounded the slip before it was capped.
-          sx = zero - fsx * invKs; sy = zero - fsy * invKs; sz = zero - fsz * invKs;
+          sx = zero - fsx * invKs;
+          sy = zero - fsy * invKs;
+          sz = zero - fsz * invKs;
         }
       }
     } else {
@@ -364,7 +397,9 @@ inline T contactForce(const ContactCoefficients& k, T dt, T mEff, T overlap, T r
     }
     T visc = Law::template tangentialDamping<T>(k, pr, mEff);
     T ftx = fsx - visc * utx, fty = fsy - visc * uty, ftz = fsz - visc * utz;
-    add(fx, ftx); add(fy, fty); add(fz, ftz);
+    add(fx, ftx);
+    add(fy, fty);
+    add(fz, ftz);
     // Torque on i: (-r_i n) x F_t; summed here as n x F_t, the factor -r_i applied once per
     // particle when its sums are final (finishRange): three products fewer per contact.
     add(tx, ny * ftz - nz * fty);
@@ -408,14 +443,18 @@ inline void rollingTorque(const ContactCoefficients& k, T fn, T dt, T ri, T rj, 
   T d = dt * ri * invInertia;
   T h = minWide(T(k.rolling) * fnMag * rj * d, T(kRollingStop) * wm * rs) /
         maxWide(rs * d * wm, T(std::numeric_limits<float>::min()));
-  if constexpr (!E.has(Effect::Planar2D)) { add(tx, h * wx); add(ty, h * wy); }
+  if constexpr (!E.has(Effect::Planar2D)) {
+    add(tx, h * wx);
+    add(ty, h * wy);
+  }
   add(tz, h * wz);
 }
 
 /// Stores particle i's force (and torque) sums; in 2D the out-of-plane components are zero.
 template <EffectSet E>
 inline void storeSums(Particles& p, std::size_t i, float fx, float fy, float fz, float tx, float ty, float tz) {
-  p.fx[i] = fx; p.fy[i] = fy;
+  p.fx[i] = fx;
+  p.fy[i] = fy;
   p.fz[i] = E.has(Effect::Planar2D) ? 0.0f : fz;
   if constexpr (E.has(Effect::Friction)) {
     p.tx[i] = E.has(Effect::Planar2D) ? 0.0f : tx;
@@ -437,25 +476,44 @@ inline void addWalls(StepContext& c, std::size_t g, float dt, ForceTotals& acc) 
   const R ri = R(me.radius), imi = R(me.invMass);
   const R vxi = R(me.ux), vyi = R(me.uy), vzi = R(me.uz);
   R wxi = 0, wyi = 0, wzi = 0;
-  if constexpr (E.has(Effect::Friction)) { wxi = R(p.spin[i].wx); wyi = R(p.spin[i].wy); wzi = R(p.spin[i].wz); }
+  if constexpr (E.has(Effect::Friction)) {
+    wxi = R(p.spin[i].wx);
+    wyi = R(p.spin[i].wy);
+    wzi = R(p.spin[i].wz);
+  }
   R fx = R(p.fx[i]), fy = R(p.fy[i]), fz = R(p.fz[i]), tx = 0, ty = 0, tz = 0;
-  if constexpr (E.has(Effect::Friction)) { tx = R(p.tx[i]); ty = R(p.ty[i]); tz = R(p.tz[i]); }
+  if constexpr (E.has(Effect::Friction)) {
+    tx = R(p.tx[i]);
+    ty = R(p.ty[i]);
+    tz = R(p.tz[i]);
+  }
   for (std::uint32_t s = c.wallStart[g]; s < c.wallStart[g + 1]; ++s) {
     const WallKernel& w = c.walls[c.wallIndex[s]];
     // Cutoff r_i: beyond it the contact is off whatever the exact distance (overlap <= 0).
-    SurfaceDistance sd = w.active ? surfaceDistance(w, xi, yi, zi, depth, static_cast<double>(ri)) : SurfaceDistance{1e30, 0, 1, 0};
+    SurfaceDistance sd =
+        w.active ? surfaceDistance(w, xi, yi, zi, depth, static_cast<double>(ri)) : SurfaceDistance{1e30, 0, 1, 0};
     R overlap = ri - static_cast<R>(sd.dist);
     if (overlap <= R(0.0f)) {
-      if constexpr (keepsHistory(E)) { c.wsx[s] = 0; c.wsy[s] = 0; c.wsz[s] = 0; }
+      if constexpr (keepsHistory(E)) {
+        c.wsx[s] = 0;
+        c.wsy[s] = 0;
+        c.wsz[s] = 0;
+      }
       continue;
     }
     R nx = static_cast<R>(sd.nx), ny = static_cast<R>(sd.ny), nz = static_cast<R>(sd.nz);
     R mEff = R(1.0f) / imi;
     R qx = 0, qy = 0, qz = 0, sx = 0, sy = 0, sz = 0;
     if constexpr (E.has(Effect::Friction)) {
-      qx = ri * wxi; qy = ri * wyi; qz = ri * wzi;
+      qx = ri * wxi;
+      qy = ri * wyi;
+      qz = ri * wzi;
     }
-    if constexpr (keepsHistory(E)) { sx = R(c.wsx[s]); sy = R(c.wsy[s]); sz = R(c.wsz[s]); }
+    if constexpr (keepsHistory(E)) {
+      sx = R(c.wsx[s]);
+      sy = R(c.wsy[s]);
+      sz = R(c.wsz[s]);
+    }
     R bx = fx, by = fy, bz = fz;
     // The wall's surface velocity under the grain: its translation, plus omega x (x - pivot now)
     // at the surface point x = c - dist n for a turning wall (in double, as the geometry).
@@ -470,26 +528,33 @@ inline void addWalls(StepContext& c, std::size_t g, float dt, ForceTotals& acc) 
     }
     // Each wall has a law of its own (a wall is a flat body: R* = r_i, m* = m_i).
     [[maybe_unused]] const R fn = withLaw(w.coeff.law, [&](auto law) {
-      return contactForce<decltype(law), E, R>(w.coeff, R(dt), mEff, overlap, ri, nx, ny, nz,
-                                               vxi - static_cast<R>(vwx), vyi - static_cast<R>(vwy),
-                                               vzi - static_cast<R>(vwz), qx, qy, qz, sx, sy, sz, fx, fy, fz, tx,
-                                               ty, tz);
+      return contactForce<decltype(law), E, R>(w.coeff, R(dt), mEff, overlap, ri, nx, ny, nz, vxi - static_cast<R>(vwx),
+                                               vyi - static_cast<R>(vwy), vzi - static_cast<R>(vwz), qx, qy, qz, sx, sy,
+                                               sz, fx, fy, fz, tx, ty, tz);
     });
     // The relative spin is w_i less a turning wall's omega (a drum's shell carries its grains);
     // R_eff = r_i (rj = rs = 1), I_eff = I_i (the wall's inertia is infinite).
     if constexpr (E.has(Effect::RollingResistance)) {
       R rwx = wxi, rwy = wyi, rwz = wzi;
-      if (w.rotating) { rwx -= static_cast<R>(w.omega[0]); rwy -= static_cast<R>(w.omega[1]); rwz -= static_cast<R>(w.omega[2]); }
+      if (w.rotating) {
+        rwx -= static_cast<R>(w.omega[0]);
+        rwy -= static_cast<R>(w.omega[1]);
+        rwz -= static_cast<R>(w.omega[2]);
+      }
       rollingTorque<E, R>(w.coeff, fn, R(dt), ri, R(1.0f), R(1.0f), R(p.spin[i].invInertia), rwx, rwy, rwz, tx, ty, tz);
     }
-    if constexpr (keepsHistory(E)) { c.wsx[s] = static_cast<float>(sx); c.wsy[s] = static_cast<float>(sy); c.wsz[s] = static_cast<float>(sz); }
+    if constexpr (keepsHistory(E)) {
+      c.wsx[s] = static_cast<float>(sx);
+      c.wsy[s] = static_cast<float>(sy);
+      c.wsz[s] = static_cast<float>(sz);
+    }
     acc.wallForce[0].addChunkTerm(static_cast<double>(fx - bx));
     acc.wallForce[1].addChunkTerm(static_cast<double>(fy - by));
     acc.wallForce[2].addChunkTerm(static_cast<double>(fz - bz));
     // The force on the grain times the wall's surface velocity under it: the wall's power.
     if (vwx != 0.0 || vwy != 0.0 || vwz != 0.0)
       acc.wallPower.addChunkTerm(static_cast<double>(fx - bx) * vwx + static_cast<double>(fy - by) * vwy +
-                        static_cast<double>(fz - bz) * vwz);
+                                 static_cast<double>(fz - bz) * vwz);
     acc.maxOverlap = std::max(acc.maxOverlap, static_cast<double>(overlap));
     ++acc.wallContacts;
   }
@@ -506,12 +571,16 @@ inline void finishRange(StepContext& c, std::size_t i0, std::size_t i1, float dt
     addWalls<E, R>(c, static_cast<std::size_t>(g - c.wallGrain), dt, acc);
   if constexpr (E.has(Effect::Friction)) {
     Particles& p = *c.p;
-    float* __restrict tx = p.tx.data(); float* __restrict ty = p.ty.data(); float* __restrict tz = p.tz.data();
+    float* __restrict tx = p.tx.data();
+    float* __restrict ty = p.ty.data();
+    float* __restrict tz = p.tz.data();
     const PairRecord* __restrict rec = p.rec.data();
 #pragma omp simd
     for (std::size_t i = i0; i < i1; ++i) {
       const float r = rec[i].radius;
-      tx[i] *= -r; ty[i] *= -r; tz[i] *= -r;
+      tx[i] *= -r;
+      ty[i] *= -r;
+      tz[i] *= -r;
     }
   }
   if (c.kick) kickRange<E>(c, i0, i1);
@@ -550,84 +619,102 @@ ForceTotals computeForcesOver(StepContext& c, const Off* off) {
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
 #pragma omp for schedule(static)
-  for (std::ptrdiff_t ch = 0; ch < static_cast<std::ptrdiff_t>(chunks); ++ch) {
-    ForceTotals acc;
-    const std::size_t begin = static_cast<std::size_t>(ch) * kChunk, end = std::min(n, begin + kChunk);
-    for (std::size_t i = begin; i < end; ++i) {
-      R fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
-      const PairRecord& me = rec[i];
-      const R ri = R(me.radius), imi = R(me.invMass);
-      R rwxi = 0, rwyi = 0, rwzi = 0;
-      if constexpr (E.has(Effect::Friction)) { rwxi = ri * R(spin[i].wx); rwyi = ri * R(spin[i].wy); rwzi = ri * R(spin[i].wz); }
-      const std::size_t depth = L.depth(i);
-      for (std::size_t k = 0; k < depth; ++k) {
-        const std::size_t hs = L.historySlot(i, k);  // slot-major entry, shared with the SIMD kernel
-        if (off[hs] == 0) break;                     // the end of i's neighbours (padding slots)
-        const std::size_t j = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(i) + off[hs]);
-        const PairRecord& o = rec[j];
-        // Exact integer differences, one rounding to fp32 (docs/MODEL.md, Precision); the fp64
-        // reference keeps them exact.
-        R dx, dy, dz;
-        if constexpr (std::is_same_v<R, float>) {
-          dx = fixedDifference(me.qx, o.qx, quantum);
-          dy = fixedDifference(me.qy, o.qy, quantum);
-          dz = fixedDifference(me.qz, o.qz, quantum);
-        } else {
-          dx = fixedDifference64(me.qx, o.qx, quantum);
-          dy = fixedDifference64(me.qy, o.qy, quantum);
-          dz = fixedDifference64(me.qz, o.qz, quantum);
-        }
-        const R rj = R(o.radius);
-        R rs = ri + rj;
-        R d2 = dx * dx + dy * dy + dz * dz;
-        if (!(d2 > R(0.0f) && d2 < rs * rs)) {  // d2 = 0: the padding's self-pairs (never a real pair)
-          if constexpr (keepsHistory(E)) { L.sx[hs] = 0; L.sy[hs] = 0; L.sz[hs] = 0; }
-          continue;
-        }
-        R d, inv, mEff;
-        pairScalars<R>(d2, imi + R(o.invMass), d, inv, mEff);
-        R nx = dx * inv, ny = dy * inv, nz = dz * inv;
-        R overlap = rs - d;
-        const R rStar = Law::kReducedRadius ? ri * rj / rs : R(0.0f);
-        R qx = 0, qy = 0, qz = 0;
-        R sx = 0, sy = 0, sz = 0;
+    for (std::ptrdiff_t ch = 0; ch < static_cast<std::ptrdiff_t>(chunks); ++ch) {
+      ForceTotals acc;
+      const std::size_t begin = static_cast<std::size_t>(ch) * kChunk, end = std::min(n, begin + kChunk);
+      for (std::size_t i = begin; i < end; ++i) {
+        R fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
+        const PairRecord& me = rec[i];
+        const R ri = R(me.radius), imi = R(me.invMass);
+        R rwxi = 0, rwyi = 0, rwzi = 0;
         if constexpr (E.has(Effect::Friction)) {
-          const SpinRecord& w = spin[j];
-          qx = rwxi + rj * R(w.wx); qy = rwyi + rj * R(w.wy); qz = rwzi + rj * R(w.wz);
+          rwxi = ri * R(spin[i].wx);
+          rwyi = ri * R(spin[i].wy);
+          rwzi = ri * R(spin[i].wz);
         }
-        if constexpr (keepsHistory(E)) { sx = R(L.sx[hs]); sy = R(L.sy[hs]); sz = R(L.sz[hs]); }
-        [[maybe_unused]] const R fn = contactForce<Law, E, R>(c.pp, R(dt), mEff, overlap, rStar, nx, ny, nz, R(me.ux) - R(o.ux),
-                                             R(me.uy) - R(o.uy), R(me.uz) - R(o.uz), qx, qy, qz, sx, sy, sz, fx, fy, fz,
-                                             tx, ty, tz);
-        if constexpr (E.has(Effect::RollingResistance)) {
-          const SpinRecord& wi = spin[i];
-          const SpinRecord& wj = spin[j];
-          rollingTorque<E, R>(c.pp, fn, R(dt), ri, rj, rs, R(wi.invInertia) + R(wj.invInertia),
-                              R(wi.wx) - R(wj.wx), R(wi.wy) - R(wj.wy), R(wi.wz) - R(wj.wz), tx, ty, tz);
+        const std::size_t depth = L.depth(i);
+        for (std::size_t k = 0; k < depth; ++k) {
+          const std::size_t hs = L.historySlot(i, k);  // slot-major entry, shared with the SIMD kernel
+          if (off[hs] == 0) break;                     // the end of i's neighbours (padding slots)
+          const std::size_t j = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(i) + off[hs]);
+          const PairRecord& o = rec[j];
+          // Exact integer differences, one rounding to fp32 (docs/MODEL.md, Precision); the fp64
+          // reference keeps them exact.
+          R dx, dy, dz;
+          if constexpr (std::is_same_v<R, float>) {
+            dx = fixedDifference(me.qx, o.qx, quantum);
+            dy = fixedDifference(me.qy, o.qy, quantum);
+            dz = fixedDifference(me.qz, o.qz, quantum);
+          } else {
+            dx = fixedDifference64(me.qx, o.qx, quantum);
+            dy = fixedDifference64(me.qy, o.qy, quantum);
+            dz = fixedDifference64(me.qz, o.qz, quantum);
+          }
+          const R rj = R(o.radius);
+          R rs = ri + rj;
+          R d2 = dx * dx + dy * dy + dz * dz;
+          if (!(d2 > R(0.0f) && d2 < rs * rs)) {  // d2 = 0: the padding's self-pairs (never a real pair)
+            if constexpr (keepsHistory(E)) {
+              L.sx[hs] = 0;
+              L.sy[hs] = 0;
+              L.sz[hs] = 0;
+            }
+            continue;
+          }
+          R d, inv, mEff;
+          pairScalars<R>(d2, imi + R(o.invMass), d, inv, mEff);
+          R nx = dx * inv, ny = dy * inv, nz = dz * inv;
+          R overlap = rs - d;
+          const R rStar = Law::kReducedRadius ? ri * rj / rs : R(0.0f);
+          R qx = 0, qy = 0, qz = 0;
+          R sx = 0, sy = 0, sz = 0;
+          if constexpr (E.has(Effect::Friction)) {
+            const SpinRecord& w = spin[j];
+            qx = rwxi + rj * R(w.wx);
+            qy = rwyi + rj * R(w.wy);
+            qz = rwzi + rj * R(w.wz);
+          }
+          if constexpr (keepsHistory(E)) {
+            sx = R(L.sx[hs]);
+            sy = R(L.sy[hs]);
+            sz = R(L.sz[hs]);
+          }
+          [[maybe_unused]] const R fn = contactForce<Law, E, R>(
+              c.pp, R(dt), mEff, overlap, rStar, nx, ny, nz, R(me.ux) - R(o.ux), R(me.uy) - R(o.uy), R(me.uz) - R(o.uz),
+              qx, qy, qz, sx, sy, sz, fx, fy, fz, tx, ty, tz);
+          if constexpr (E.has(Effect::RollingResistance)) {
+            const SpinRecord& wi = spin[i];
+            const SpinRecord& wj = spin[j];
+            rollingTorque<E, R>(c.pp, fn, R(dt), ri, rj, rs, R(wi.invInertia) + R(wj.invInertia), R(wi.wx) - R(wj.wx),
+                                R(wi.wy) - R(wj.wy), R(wi.wz) - R(wj.wz), tx, ty, tz);
+          }
+          if constexpr (keepsHistory(E)) {
+            L.sx[hs] = static_cast<float>(sx);
+            L.sy[hs] = static_cast<float>(sy);
+            L.sz[hs] = static_cast<float>(sz);
+          }
+          acc.maxOverlap = std::max(acc.maxOverlap, static_cast<double>(overlap));
+          ++acc.pairSlots;
         }
-        if constexpr (keepsHistory(E)) {
-          L.sx[hs] = static_cast<float>(sx); L.sy[hs] = static_cast<float>(sy); L.sz[hs] = static_cast<float>(sz);
-        }
-        acc.maxOverlap = std::max(acc.maxOverlap, static_cast<double>(overlap));
-        ++acc.pairSlots;
+        storeSums<E>(p, i, static_cast<float>(fx), static_cast<float>(fy), static_cast<float>(fz),
+                     static_cast<float>(tx), static_cast<float>(ty), static_cast<float>(tz));
       }
-      storeSums<E>(p, i, static_cast<float>(fx), static_cast<float>(fy), static_cast<float>(fz),
-                   static_cast<float>(tx), static_cast<float>(ty), static_cast<float>(tz));
+      // As the SIMD kernel: walls, torque factors and the kick per chunk (per grain, in order).
+      finishRange<E, R>(c, begin, end, dt, acc);
+      part[static_cast<std::size_t>(ch)] = acc;
     }
-    // As the SIMD kernel: walls, torque factors and the kick per chunk (per grain, in order).
-    finishRange<E, R>(c, begin, end, dt, acc);
-    part[static_cast<std::size_t>(ch)] = acc;
-  }
-  // The for's barrier has passed: every row has read its partners' w.
-  if constexpr (E.has(Effect::Friction))
-    if (c.kick) kickSpins(c);
+    // The for's barrier has passed: every row has read its partners' w.
+    if constexpr (E.has(Effect::Friction))
+      if (c.kick) kickSpins(c);
   }
   return reduceChunks(part, chunks);
 }
 
 template <class Law, EffectSet E, class R>
 ForceTotals computeForces(StepContext& c) {
-  return c.list->withOffsets([&](const auto* off) { return computeForcesOver<Law, E, std::remove_cv_t<std::remove_pointer_t<decltype(off)>>, R>(c, off); });
+  return c.list->withOffsets([&](const auto* off) {
+    return computeForcesOver<Law, E, std::remove_cv_t<std::remove_pointer_t<decltype(off)>>, R>(c, off);
+  });
 }
 
 /// The SIMD kernel over one offset width (Off: the list's int16 or int32 j - i).
@@ -656,107 +743,126 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
   // Raw views: through the vectors, each history store could alias their data pointers, which
   // the loop then reloaded every row (perf annotate), with friction's registers already short.
   const std::uint32_t* __restrict blockStart = L.blockStart.data();
-  float* __restrict hsx = L.sx.data(); float* __restrict hsy = L.sy.data(); float* __restrict hsz = L.sz.data();
+  float* __restrict hsx = L.sx.data();
+  float* __restrict hsy = L.sy.data();
+  float* __restrict hsz = L.sz.data();
   static_assert(kChunk % kBlock == 0 && kBlock % kLanes == 0);
   const int threads = threadsFor(n, c.threads);
   // One parallel region for the pass and the spins' kick after it (one wake-up a step, not two).
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
 #pragma omp for schedule(static)
-  for (std::ptrdiff_t ch = 0; ch < static_cast<std::ptrdiff_t>(chunks); ++ch) {
-    ForceTotals acc;
-    const std::size_t b0 = static_cast<std::size_t>(ch) * (kChunk / kBlock);
-    const std::size_t b1 = std::min((n + kBlock - 1) / kBlock, b0 + kChunk / kBlock);
-    for (std::size_t b = b0; b < b1; ++b) {
-      const std::size_t depth = (blockStart[b + 1] - blockStart[b]) / kBlock;
-      for (std::size_t h = 0; h < kBlock; h += kL) {
-        const std::size_t base = b * kBlock + h;
-        if (base >= n) break;  // only padding lanes left
-        // The lanes' own records (padding lanes are inert: radius 0, and only themselves as partners).
-        const PairRecord* recBase = rec + base;  // rows index relative to the lanes' first particle
-        const SpinRecord* spinBase = kFriction ? spin + base : nullptr;
-        const SelfRow self;
-        I qxi, qyi, qzi;
-        W ri, imi, vxi, vyi, vzi, rwxi = zero, rwyi = zero, rwzi = zero;
-        // The own w and 1/I, kept for the rolling torque (its relative spin w_i - w_j).
-        W wxi = zero, wyi = zero, wzi = zero, iii = zero;
-        loadRecords<W, I>(recBase, self, qxi, qyi, qzi, ri, imi, vxi, vyi, vzi);
-        if constexpr (kRolling) {
-          loadSpin<W>(spinBase, self, wxi, wyi, wzi, iii);
-          rwxi = ri * wxi; rwyi = ri * wyi; rwzi = ri * wzi;
-        } else if constexpr (kFriction) {
-          loadSpin<W>(spinBase, self, rwxi, rwyi, rwzi);
-          rwxi = ri * rwxi; rwyi = ri * rwyi; rwzi = ri * rwzi;
-        }
-        W fx = zero, fy = zero, fz = zero, tx = zero, ty = zero, tz = zero;
-        W maxOv = zero;
-        int touching = 0;
-        for (std::size_t k = 0; k < depth; ++k) {
-          const std::size_t e = blockStart[b] + k * kBlock + h;
-          const PartnerRow<Off> row{off + e};
-          I qxj, qyj, qzj;
-          W rj, imj, uxj, uyj, uzj;
-          loadRecords<W, I>(recBase, row, qxj, qyj, qzj, rj, imj, uxj, uyj, uzj);
-          W dx = fixedDifference(qxi, qxj, quantum);
-          W dy = fixedDifference(qyi, qyj, quantum);
-          W dz = fixedDifference(qzi, qzj, quantum);
-          W rs = ri + rj;
-          W d2 = dx * dx + dy * dy + dz * dz;
-          auto on = andLanes(d2 > zero, d2 < rs * rs);  // d2 = 0: the padding's self-pairs
-          if (!anyLane(on)) {
-            // No lane touches: skip the row (most rows near the end of a block are padding).
-            if constexpr (kHistory) { storeLanes(hsx + e, zero); storeLanes(hsy + e, zero); storeLanes(hsz + e, zero); }
-            continue;
+    for (std::ptrdiff_t ch = 0; ch < static_cast<std::ptrdiff_t>(chunks); ++ch) {
+      ForceTotals acc;
+      const std::size_t b0 = static_cast<std::size_t>(ch) * (kChunk / kBlock);
+      const std::size_t b1 = std::min((n + kBlock - 1) / kBlock, b0 + kChunk / kBlock);
+      for (std::size_t b = b0; b < b1; ++b) {
+        const std::size_t depth = (blockStart[b + 1] - blockStart[b]) / kBlock;
+        for (std::size_t h = 0; h < kBlock; h += kL) {
+          const std::size_t base = b * kBlock + h;
+          if (base >= n) break;  // only padding lanes left
+          // The lanes' own records (padding lanes are inert: radius 0, and only themselves as partners).
+          const PairRecord* recBase = rec + base;  // rows index relative to the lanes' first particle
+          const SpinRecord* spinBase = kFriction ? spin + base : nullptr;
+          const SelfRow self;
+          I qxi, qyi, qzi;
+          W ri, imi, vxi, vyi, vzi, rwxi = zero, rwyi = zero, rwzi = zero;
+          // The own w and 1/I, kept for the rolling torque (its relative spin w_i - w_j).
+          W wxi = zero, wyi = zero, wzi = zero, iii = zero;
+          loadRecords<W, I>(recBase, self, qxi, qyi, qzi, ri, imi, vxi, vyi, vzi);
+          if constexpr (kRolling) {
+            loadSpin<W>(spinBase, self, wxi, wyi, wzi, iii);
+            rwxi = ri * wxi;
+            rwyi = ri * wyi;
+            rwzi = ri * wzi;
+          } else if constexpr (kFriction) {
+            loadSpin<W>(spinBase, self, rwxi, rwyi, rwzi);
+            rwxi = ri * rwxi;
+            rwyi = ri * rwyi;
+            rwzi = ri * rwzi;
           }
-          W d, inv, mEff;
-          pairScalars(d2, imi + imj, d, inv, mEff);
-          W nx = dx * inv, ny = dy * inv, nz = dz * inv;
-          W overlap = rs - d;
-          W rStar = zero;
-          if constexpr (Law::kReducedRadius) rStar = ri * rj / rs;
-          W qx = zero, qy = zero, qz = zero, sx = zero, sy = zero, sz = zero;
-          W wxj = zero, wyj = zero, wzj = zero, iij = zero;
+          W fx = zero, fy = zero, fz = zero, tx = zero, ty = zero, tz = zero;
+          W maxOv = zero;
+          int touching = 0;
+          for (std::size_t k = 0; k < depth; ++k) {
+            const std::size_t e = blockStart[b] + k * kBlock + h;
+            const PartnerRow<Off> row{off + e};
+            I qxj, qyj, qzj;
+            W rj, imj, uxj, uyj, uzj;
+            loadRecords<W, I>(recBase, row, qxj, qyj, qzj, rj, imj, uxj, uyj, uzj);
+            W dx = fixedDifference(qxi, qxj, quantum);
+            W dy = fixedDifference(qyi, qyj, quantum);
+            W dz = fixedDifference(qzi, qzj, quantum);
+            W rs = ri + rj;
+            W d2 = dx * dx + dy * dy + dz * dz;
+            auto on = andLanes(d2 > zero, d2 < rs * rs);  // d2 = 0: the padding's self-pairs
+            if (!anyLane(on)) {
+              // No lane touches: skip the row (most rows near the end of a block are padding).
+              if constexpr (kHistory) {
+                storeLanes(hsx + e, zero);
+                storeLanes(hsy + e, zero);
+                storeLanes(hsz + e, zero);
+              }
+              continue;
+            }
+            W d, inv, mEff;
+            pairScalars(d2, imi + imj, d, inv, mEff);
+            W nx = dx * inv, ny = dy * inv, nz = dz * inv;
+            W overlap = rs - d;
+            W rStar = zero;
+            if constexpr (Law::kReducedRadius) rStar = ri * rj / rs;
+            W qx = zero, qy = zero, qz = zero, sx = zero, sy = zero, sz = zero;
+            W wxj = zero, wyj = zero, wzj = zero, iij = zero;
+            if constexpr (kFriction) {
+              if constexpr (kRolling)
+                loadSpin<W>(spinBase, row, wxj, wyj, wzj, iij);
+              else
+                loadSpin<W>(spinBase, row, wxj, wyj, wzj);
+              qx = rwxi + rj * wxj;
+              qy = rwyi + rj * wyj;
+              qz = rwzi + rj * wzj;
+            }
+            if constexpr (kHistory) {
+              sx = loadLanes<W>(hsx + e);
+              sy = loadLanes<W>(hsy + e);
+              sz = loadLanes<W>(hsz + e);
+            }
+            [[maybe_unused]] const W fn =
+                contactForce<Law, E, W>(pp, dt, mEff, overlap, rStar, nx, ny, nz, vxi - uxj, vyi - uyj, vzi - uzj, qx,
+                                        qy, qz, sx, sy, sz, fx, fy, fz, tx, ty, tz, on);
+            if constexpr (kRolling)
+              rollingTorque<E, W>(pp, fn, dt, ri, rj, rs, iii + iij, wxi - wxj, wyi - wyj, wzi - wzj, tx, ty, tz, on);
+            if constexpr (kHistory) {
+              storeLanes(hsx + e, selectLanes(on, sx, zero));
+              storeLanes(hsy + e, selectLanes(on, sy, zero));
+              storeLanes(hsz + e, selectLanes(on, sz, zero));
+            }
+            maxOv = maxWide(maxOv, selectLanes(on, overlap, zero));
+            touching += countLanes(on);
+          }
+          acc.maxOverlap = std::max(acc.maxOverlap, static_cast<double>(maxLanes(maxOv)));
+          acc.pairSlots += static_cast<std::size_t>(touching);
+          // Pair sums straight into the columns (padding lanes sum exact zeros); walls and the
+          // kick follow per chunk, per particle in order, as the reference.
+          storeLanes(&p.fx[base], fx);
+          storeLanes(&p.fy[base], fy);
+          storeLanes(&p.fz[base], E.has(Effect::Planar2D) ? zero : fz);
           if constexpr (kFriction) {
-            if constexpr (kRolling) loadSpin<W>(spinBase, row, wxj, wyj, wzj, iij);
-            else loadSpin<W>(spinBase, row, wxj, wyj, wzj);
-            qx = rwxi + rj * wxj; qy = rwyi + rj * wyj; qz = rwzi + rj * wzj;
+            storeLanes(&p.tx[base], E.has(Effect::Planar2D) ? zero : tx);
+            storeLanes(&p.ty[base], E.has(Effect::Planar2D) ? zero : ty);
+            storeLanes(&p.tz[base], tz);
           }
-          if constexpr (kHistory) { sx = loadLanes<W>(hsx + e); sy = loadLanes<W>(hsy + e); sz = loadLanes<W>(hsz + e); }
-          [[maybe_unused]] const W fn = contactForce<Law, E, W>(pp, dt, mEff, overlap, rStar, nx, ny, nz, vxi - uxj, vyi - uyj,
-                                               vzi - uzj, qx, qy, qz, sx, sy, sz, fx, fy, fz, tx, ty, tz, on);
-          if constexpr (kRolling)
-            rollingTorque<E, W>(pp, fn, dt, ri, rj, rs, iii + iij, wxi - wxj, wyi - wyj, wzi - wzj, tx, ty,
-                                tz, on);
-          if constexpr (kHistory) {
-            storeLanes(hsx + e, selectLanes(on, sx, zero));
-            storeLanes(hsy + e, selectLanes(on, sy, zero));
-            storeLanes(hsz + e, selectLanes(on, sz, zero));
-          }
-          maxOv = maxWide(maxOv, selectLanes(on, overlap, zero));
-          touching += countLanes(on);
-        }
-        acc.maxOverlap = std::max(acc.maxOverlap, static_cast<double>(maxLanes(maxOv)));
-        acc.pairSlots += static_cast<std::size_t>(touching);
-        // Pair sums straight into the columns (padding lanes sum exact zeros); walls and the
-        // kick follow per chunk, per particle in order, as the reference.
-        storeLanes(&p.fx[base], fx); storeLanes(&p.fy[base], fy);
-        storeLanes(&p.fz[base], E.has(Effect::Planar2D) ? zero : fz);
-        if constexpr (kFriction) {
-          storeLanes(&p.tx[base], E.has(Effect::Planar2D) ? zero : tx);
-          storeLanes(&p.ty[base], E.has(Effect::Planar2D) ? zero : ty);
-          storeLanes(&p.tz[base], tz);
         }
       }
+      // Walls, torque factors and the kick once per chunk (the sums of its grains are final):
+      // per 16 lanes the short loops and calls were ~15 % of a friction step (perf). The same
+      // operations per grain, in the same grain order.
+      finishRange<E>(c, b0 * kBlock, std::min(n, b1 * kBlock), dtf, acc);
+      part[static_cast<std::size_t>(ch)] = acc;
     }
-    // Walls, torque factors and the kick once per chunk (the sums of its grains are final):
-    // per 16 lanes the short loops and calls were ~15 % of a friction step (perf). The same
-    // operations per grain, in the same grain order.
-    finishRange<E>(c, b0 * kBlock, std::min(n, b1 * kBlock), dtf, acc);
-    part[static_cast<std::size_t>(ch)] = acc;
-  }
-  // The for's barrier has passed: every row has read its partners' w.
-  if constexpr (E.has(Effect::Friction))
-    if (c.kick) kickSpins(c);
+    // The for's barrier has passed: every row has read its partners' w.
+    if constexpr (E.has(Effect::Friction))
+      if (c.kick) kickSpins(c);
   }
   return reduceChunks(part, chunks);
 }

@@ -24,7 +24,7 @@ struct ExactSum {
   __extension__ typedef __int128 Fixed;  // GCC and Clang; __extension__: no -Wpedantic note
   Fixed fixed = 0;
   void add(double v) {
-    constexpr double kMost = 4.611686018427387904e18;  // 2^62
+    constexpr double kMost = 4.611686018427387904e18;                        // 2^62
     const double t = std::clamp(v, -kMost, kMost) * 18446744073709551616.0;  // NaN stays NaN
     accumulate(t == t ? static_cast<Fixed>(t) : 0);
   }
@@ -35,7 +35,7 @@ struct ExactSum {
   /// most 2^100 units, below 2^127. The check cost 11 % of the dryer's step (1 thread); the
   /// partials then meet in add(const ExactSum&), which saturates.
   void addChunkTerm(double v) {
-    constexpr double kMost = 68719476736.0;  // 2^36
+    constexpr double kMost = 68719476736.0;                                  // 2^36
     const double t = std::clamp(v, -kMost, kMost) * 18446744073709551616.0;  // NaN stays NaN
     fixed += t == t ? static_cast<Fixed>(t) : 0;
   }
@@ -52,11 +52,11 @@ struct ExactSum {
 
 /// Reductions of one force pass, summed over fixed chunks in a fixed order.
 struct ForceTotals {
-  double maxOverlap = 0.0;     // m
-  std::size_t pairSlots = 0;   // touching list slots (each pair appears twice)
+  double maxOverlap = 0.0;    // m
+  std::size_t pairSlots = 0;  // touching list slots (each pair appears twice)
   std::size_t wallContacts = 0;
-  ExactSum wallForce[3];       // N
-  ExactSum wallPower;          // W, what moving walls do on the grains
+  ExactSum wallForce[3];  // N
+  ExactSum wallPower;     // W, what moving walls do on the grains
 };
 
 /// Everything a step kernel reads or writes, as raw views.
@@ -75,7 +75,7 @@ struct StepContext {
   float* wsz = nullptr;
   const WallKernel* walls = nullptr;
   ContactCoefficients pp;
-  double dt = 0.0;         // s
+  double dt = 0.0;                // s
   double gravity[3] = {0, 0, 0};  // m/s^2
   int threads = 1;
   std::vector<ForceTotals>* partials = nullptr;  // per-chunk sums, owned by the caller

@@ -35,7 +35,10 @@ class Writer {
   explicit Writer(const std::string& path) : out_(path, std::ios::binary) {}
   bool ok() const { return static_cast<bool>(out_); }
   template <class T>
-  void pod(const T& v) { static_assert(std::is_trivially_copyable_v<T>); out_.write(reinterpret_cast<const char*>(&v), sizeof(T)); }
+  void pod(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    out_.write(reinterpret_cast<const char*>(&v), sizeof(T));
+  }
   template <class V>
   void vec(const V& v) {
     std::uint64_t n = v.size();
@@ -69,7 +72,8 @@ class Reader {
     pod(n);
     // A count larger than the bytes left is a damaged file: refuse it before allocating (a
     // fuzzed count of 2^34 elements asked for gigabytes and ran out of memory).
-    if (n > left_ / sizeof(v[0])) throw Error(fmt::format("{}: checkpoint is corrupt (array of {} elements, {} bytes left)", path_, n, left_));
+    if (n > left_ / sizeof(v[0]))
+      throw Error(fmt::format("{}: checkpoint is corrupt (array of {} elements, {} bytes left)", path_, n, left_));
     v.resize(n);
     in_.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(v[0])));
     if (!in_) throw Error(fmt::format("{}: checkpoint is truncated", path_));
@@ -100,14 +104,18 @@ void World::writeCheckpoint(const std::string& path) const {
     if (std::optional<World> whole = gathered()) whole->writeCheckpoint(path);
     return;
   }
-  if (spec_.source.empty()) throw Error(fmt::format("{}: this world was not built from a scene file, so it cannot be checkpointed", path));
+  if (spec_.source.empty())
+    throw Error(fmt::format("{}: this world was not built from a scene file, so it cannot be checkpointed", path));
   std::string tmp = path + ".tmp";
   {
     Writer w(tmp);
     if (!w.ok()) throw Error(fmt::format("{}: cannot write checkpoint: {}", tmp, std::strerror(errno)));
     w.pod(kMagic);
     w.str(spec_.source);
-    w.pod(time_); w.pod(steps_); w.pod(rebuilds_); w.pod(release_.released());
+    w.pod(time_);
+    w.pod(steps_);
+    w.pod(rebuilds_);
+    w.pod(release_.released());
     w.vec(emitters_.done());
     w.vec(exits_);
     w.vec(exited_);
@@ -117,7 +125,10 @@ void World::writeCheckpoint(const std::string& path) const {
     w.pod(nw);
     for (const Wall& wall : walls_) {
       w.pod(wall.active);
-      for (int a = 0; a < 3; ++a) { w.pod(wall.velocity[a]); w.pod(wall.displacement[a]); }
+      for (int a = 0; a < 3; ++a) {
+        w.pod(wall.velocity[a]);
+        w.pod(wall.displacement[a]);
+      }
       w.pod(wall.angle);
     }
     std::uint64_t n = p_.size();
@@ -128,16 +139,30 @@ void World::writeCheckpoint(const std::string& path) const {
     w.pod(moved_);
     // Field by field: the struct's tail padding would write indeterminate bytes.
     const PositionFrame& frame = p_.frame();
-    w.pod(frame.origin); w.pod(frame.scale); w.pod(frame.quantum);
+    w.pod(frame.origin);
+    w.pod(frame.scale);
+    w.pod(frame.quantum);
     w.pod(list_.narrowOffsets);
     w.vec(list_.blockStart);
     w.vec(list_.narrowOffsets ? list_.near : Column<std::int16_t>{});
     w.vec(list_.narrowOffsets ? Column<std::int32_t>{} : list_.far);
-    w.vec(wallGrain_); w.vec(wallStart_); w.vec(wallIndex_);
-    w.vec(list_.sx); w.vec(list_.sy); w.vec(list_.sz);
-    w.vec(wsx_); w.vec(wsy_); w.vec(wsz_);
-    w.pod(lastMaxOverlap_); w.pod(lastContacts_); w.pod(lastWallContacts_); w.pod(lastWallForce_);
-    w.pod(wallPowerSum_.fixed); w.pod(placedElastic_.fixed); w.pod(inserted_.fixed); w.pod(removed_.fixed);
+    w.vec(wallGrain_);
+    w.vec(wallStart_);
+    w.vec(wallIndex_);
+    w.vec(list_.sx);
+    w.vec(list_.sy);
+    w.vec(list_.sz);
+    w.vec(wsx_);
+    w.vec(wsy_);
+    w.vec(wsz_);
+    w.pod(lastMaxOverlap_);
+    w.pod(lastContacts_);
+    w.pod(lastWallContacts_);
+    w.pod(lastWallForce_);
+    w.pod(wallPowerSum_.fixed);
+    w.pod(placedElastic_.fixed);
+    w.pod(inserted_.fixed);
+    w.pod(removed_.fixed);
     w.close();
     if (!w.ok()) throw Error(fmt::format("{}: writing checkpoint failed: {}", tmp, std::strerror(errno)));
   }
@@ -151,41 +176,53 @@ World World::readCheckpoint(const std::string& path) {
   char magic[8];
   r.pod(magic);
   if (std::memcmp(magic, kMagic, 7) == 0 && magic[7] != kMagic[7])
-    throw Error(fmt::format("{}: checkpoint format {} is not this build's ({}): it was written by another version of dem; "
-                            "rerun from its scene file", path,
-                            std::isprint(static_cast<unsigned char>(magic[7])) ? std::string(1, magic[7])
-                                                                                : std::to_string(static_cast<unsigned char>(magic[7])),
-                            kMagic[7]));
+    throw Error(fmt::format(
+        "{}: checkpoint format {} is not this build's ({}): it was written by another version of dem; "
+        "rerun from its scene file",
+        path,
+        std::isprint(static_cast<unsigned char>(magic[7])) ? std::string(1, magic[7])
+                                                           : std::to_string(static_cast<unsigned char>(magic[7])),
+        kMagic[7]));
   if (std::memcmp(magic, kMagic, 8) != 0) throw Error(fmt::format("{}: not a dem checkpoint (bad magic)", path));
   std::string source;
   r.str(source);
   World w(parseScene(source, path + " (embedded scene)"), RestoreTag{});
-  r.pod(w.time_); r.pod(w.steps_);
+  r.pod(w.time_);
+  r.pod(w.steps_);
   std::uint64_t rebuilds = 0;
   r.pod(rebuilds);
   r.flag(w.release_.released());
   r.vec(w.emitters_.done());
   if (w.emitters_.done().size() != w.spec_.emitters.size())
-    throw Error(fmt::format("{}: checkpoint has {} emitters, its scene {}", path, w.emitters_.done().size(), w.spec_.emitters.size()));
+    throw Error(fmt::format("{}: checkpoint has {} emitters, its scene {}", path, w.emitters_.done().size(),
+                            w.spec_.emitters.size()));
   for (std::size_t e = 0; e < w.spec_.emitters.size(); ++e) {
     const int done = w.emitters_.done()[e], batches = w.spec_.emitters[e].batches;
     if (done < 0 || done > batches)  // the next batch's tag and sites follow from it
-      throw Error(fmt::format("{}: checkpoint is corrupt (emitter[{}] placed {} of {} batches)", path, e, done, batches));
+      throw Error(
+          fmt::format("{}: checkpoint is corrupt (emitter[{}] placed {} of {} batches)", path, e, done, batches));
   }
   r.vec(w.exits_);
   r.vec(w.exited_);
   r.vec(w.wallDisp0_);
-  if (w.wallDisp0_.size() != 3 * w.walls_.size()) throw Error(fmt::format("{}: checkpoint is corrupt (wall displacements)", path));
+  if (w.wallDisp0_.size() != 3 * w.walls_.size())
+    throw Error(fmt::format("{}: checkpoint is corrupt (wall displacements)", path));
   r.vec(w.wallAngle0_);
-  if (w.wallAngle0_.size() != w.walls_.size()) throw Error(fmt::format("{}: checkpoint is corrupt (wall angles)", path));
+  if (w.wallAngle0_.size() != w.walls_.size())
+    throw Error(fmt::format("{}: checkpoint is corrupt (wall angles)", path));
   std::uint64_t nw = 0;
   r.pod(nw);
-  if (nw != w.walls_.size()) throw Error(fmt::format("{}: checkpoint has {} walls, its scene {}", path, nw, w.walls_.size()));
+  if (nw != w.walls_.size())
+    throw Error(fmt::format("{}: checkpoint has {} walls, its scene {}", path, nw, w.walls_.size()));
   for (Wall& wall : w.walls_) {
     r.flag(wall.active);
-    for (int a = 0; a < 3; ++a) { r.pod(wall.velocity[a]); r.pod(wall.displacement[a]); }
+    for (int a = 0; a < 3; ++a) {
+      r.pod(wall.velocity[a]);
+      r.pod(wall.displacement[a]);
+    }
     r.pod(wall.angle);
-    if (!std::isfinite(wall.angle)) throw Error(fmt::format("{}: checkpoint is corrupt (wall '{}' angle {})", path, wall.name, wall.angle));
+    if (!std::isfinite(wall.angle))
+      throw Error(fmt::format("{}: checkpoint is corrupt (wall '{}' angle {})", path, wall.name, wall.angle));
   }
   std::uint64_t n = 0;
   r.pod(n);
@@ -199,27 +236,44 @@ World World::readCheckpoint(const std::string& path) {
   w.p_.setNextId(next);
   w.p_.forEachColumn([&](auto& c) {
     r.vec(c);
-    if (c.size() != padded(n)) throw Error(fmt::format("{}: checkpoint column has {} entries, expected {}", path, c.size(), padded(n)));
+    if (c.size() != padded(n))
+      throw Error(fmt::format("{}: checkpoint column has {} entries, expected {}", path, c.size(), padded(n)));
   });
   w.refreshWallKernels();
   w.rebuilds_ = rebuilds;
   r.pod(w.moved_);
   NeighborList& L = w.list_;
   PositionFrame frame;
-  r.pod(frame.origin); r.pod(frame.scale); r.pod(frame.quantum);
+  r.pod(frame.origin);
+  r.pod(frame.scale);
+  r.pod(frame.quantum);
   w.p_.restoreFrame(frame);
   r.flag(L.narrowOffsets);
-  r.vec(L.blockStart); r.vec(L.near); r.vec(L.far);
-  r.vec(w.wallGrain_); r.vec(w.wallStart_); r.vec(w.wallIndex_);
+  r.vec(L.blockStart);
+  r.vec(L.near);
+  r.vec(L.far);
+  r.vec(w.wallGrain_);
+  r.vec(w.wallStart_);
+  r.vec(w.wallIndex_);
   w.checkRestoredLayout(path);
   w.watchOutlet();
-  r.vec(w.list_.sx); r.vec(w.list_.sy); r.vec(w.list_.sz);
-  r.vec(w.wsx_); r.vec(w.wsy_); r.vec(w.wsz_);
+  r.vec(w.list_.sx);
+  r.vec(w.list_.sy);
+  r.vec(w.list_.sz);
+  r.vec(w.wsx_);
+  r.vec(w.wsy_);
+  r.vec(w.wsz_);
   // All six slip columns: a damaged file may keep one the right length and cut another.
   if (keepsHistory(w.effects_) && !w.historySized())
     throw Error(fmt::format("{}: checkpoint history does not match the rebuilt neighbour list", path));
-  r.pod(w.lastMaxOverlap_); r.pod(w.lastContacts_); r.pod(w.lastWallContacts_); r.pod(w.lastWallForce_);
-  r.pod(w.wallPowerSum_.fixed); r.pod(w.placedElastic_.fixed); r.pod(w.inserted_.fixed); r.pod(w.removed_.fixed);
+  r.pod(w.lastMaxOverlap_);
+  r.pod(w.lastContacts_);
+  r.pod(w.lastWallContacts_);
+  r.pod(w.lastWallForce_);
+  r.pod(w.wallPowerSum_.fixed);
+  r.pod(w.placedElastic_.fixed);
+  r.pod(w.inserted_.fixed);
+  r.pod(w.removed_.fixed);
   w.needRebuild_ = false;
   return w;
 }
@@ -261,7 +315,8 @@ bool World::historySized() const {
 
 bool World::layoutSound() {
   const std::string why = layoutError(true);
-  if (!why.empty()) std::fprintf(stderr, "dem: world layout at step %llu: %s\n", static_cast<unsigned long long>(steps_), why.c_str());
+  if (!why.empty())
+    std::fprintf(stderr, "dem: world layout at step %llu: %s\n", static_cast<unsigned long long>(steps_), why.c_str());
   return why.empty();
 }
 
@@ -278,12 +333,14 @@ void World::checkRestoredLayout(const std::string& path) {
   for (std::size_t i = 0; i < n; ++i) {
     const double r = static_cast<double>(p_.rec[i].radius), m = body.mass(rho, r);
     const bool massOk = p_.rec[i].invMass == static_cast<float>(1.0 / m);
-    if (massOk && (!p_.hasRotation() || p_.spin[i].invInertia == static_cast<float>(1.0 / body.inertia(m, r)))) continue;
-    throw Error(fmt::format("{}: grain id {} of radius {} m has 1/m = {} 1/kg{}, not its body's ({} 1/kg of a {}): the checkpoint "
-                            "was written by a build whose 2D grains carried a sphere's mass, or is damaged; rerun from its scene file",
-                            path, p_.id[i], r, static_cast<double>(p_.rec[i].invMass),
-                            p_.hasRotation() ? fmt::format(", 1/I = {} 1/(kg m^2)", static_cast<double>(p_.spin[i].invInertia)) : "",
-                            1.0 / m, body.kind == GrainBody::Kind::Disk ? fmt::format("disk {} m thick", body.thickness) : "sphere"));
+    if (massOk && (!p_.hasRotation() || p_.spin[i].invInertia == static_cast<float>(1.0 / body.inertia(m, r))))
+      continue;
+    throw Error(fmt::format(
+        "{}: grain id {} of radius {} m has 1/m = {} 1/kg{}, not its body's ({} 1/kg of a {}): the checkpoint "
+        "was written by a build whose 2D grains carried a sphere's mass, or is damaged; rerun from its scene file",
+        path, p_.id[i], r, static_cast<double>(p_.rec[i].invMass),
+        p_.hasRotation() ? fmt::format(", 1/I = {} 1/(kg m^2)", static_cast<double>(p_.spin[i].invInertia)) : "",
+        1.0 / m, body.kind == GrainBody::Kind::Disk ? fmt::format("disk {} m thick", body.thickness) : "sphere"));
   }
   list_.packed = false;
 }

@@ -36,8 +36,9 @@ std::string histogramJson(const std::optional<PositionHistogram>& h) {
     counts += fmt::format("{}{}", k ? ", " : "", h->counts[k]);
     binomial += fmt::format("{}{}", k ? ", " : "", jsonNumber(b[k], 9));
   }
-  return fmt::format("{{\"x0_m\": {}, \"x1_m\": {}, \"counts\": [{}], \"below\": {}, \"above\": {}, \"binomial\": [{}]}}",
-                     jsonNumber(h->x0, 9), jsonNumber(h->x1, 9), counts, h->below, h->above, binomial);
+  return fmt::format(
+      "{{\"x0_m\": {}, \"x1_m\": {}, \"counts\": [{}], \"below\": {}, \"above\": {}, \"binomial\": [{}]}}",
+      jsonNumber(h->x0, 9), jsonNumber(h->x1, 9), counts, h->below, h->above, binomial);
 }
 
 }  // namespace
@@ -46,8 +47,8 @@ std::string measuresJson(const World& w, const DischargeMeasures& d, const Mixin
   auto n = [](double v) { return jsonNumber(v, 9); };
   std::string batches;
   for (const ResidenceStats& b : d.residence.batches)
-    batches += fmt::format("{}{{\"tag\": {}, \"grains\": {}, \"mean_s\": {}, \"spread_s\": {}}}", batches.empty() ? "" : ", ", b.tag,
-                           b.count, n(b.mean), n(b.stddev));
+    batches += fmt::format("{}{{\"tag\": {}, \"grains\": {}, \"mean_s\": {}, \"spread_s\": {}}}",
+                           batches.empty() ? "" : ", ", b.tag, b.count, n(b.mean), n(b.stddev));
   std::string stalls;
   for (const Stall& s : d.stalls)
     stalls += fmt::format("{}{{\"start_s\": {}, \"end_s\": {}}}", stalls.empty() ? "" : ", ", n(s.start), n(s.end));
@@ -63,22 +64,27 @@ std::string measuresJson(const World& w, const DischargeMeasures& d, const Mixin
     held = fmt::format("{{\"x_m\": {}, \"y_m\": {}, \"wall\": {}}}", n(d.heldX), n(d.heldY), jsonString(d.heldWall));
   }
   return fmt::format(
-      "{{\"scene\": {}, \"time_s\": {}, \"grains_placed\": {}, \"grains_exited\": {}, \"grains_above_outlet\": {}, \"blocked\": {}, "
-      "\"blocked_threshold_grains\": {}, \"held_at\": {}, \"jam_window_s\": {}, \"watch_start_s\": {}, \"stalls\": [{}], "
-      "\"flow_rate_grains_per_s\": {}, \"flow_rate_kg_per_s\": {}, \"residence_mean_s\": {}, \"residence_spread_s\": {}, "
-      "\"residence_batches\": [{}], \"fifo_index\": {}, \"fifo_out_of_order\": {}, \"fifo_rank_correlation\": {}, \"lacey_final\": {}, "
+      "{{\"scene\": {}, \"time_s\": {}, \"grains_placed\": {}, \"grains_exited\": {}, \"grains_above_outlet\": {}, "
+      "\"blocked\": {}, "
+      "\"blocked_threshold_grains\": {}, \"held_at\": {}, \"jam_window_s\": {}, \"watch_start_s\": {}, \"stalls\": "
+      "[{}], "
+      "\"flow_rate_grains_per_s\": {}, \"flow_rate_kg_per_s\": {}, \"residence_mean_s\": {}, \"residence_spread_s\": "
+      "{}, "
+      "\"residence_batches\": [{}], \"fifo_index\": {}, \"fifo_out_of_order\": {}, \"fifo_rank_correlation\": {}, "
+      "\"lacey_final\": {}, "
       "\"large_over_small_distance_final\": {}, \"front_x_m\": {}, \"histogram\": {}}}\n",
-      jsonString(w.spec().name), n(w.time()), d.placed, d.exited, d.above, d.blocked ? 1 : 0, d.blockedGrains, held, n(d.jamWindow), n(d.watchStart), stalls,
-      n(d.flowRate), n(d.massFlowRate), hasResidence ? n(d.residence.all.mean) : "null",
-      hasResidence ? n(d.residence.all.stddev) : "null", batches, n(d.fifo.gamma), n(d.fifo.outOfOrder), n(d.fifo.rankCorrelation), n(laceyFinal), n(spreadFinal),
+      jsonString(w.spec().name), n(w.time()), d.placed, d.exited, d.above, d.blocked ? 1 : 0, d.blockedGrains, held,
+      n(d.jamWindow), n(d.watchStart), stalls, n(d.flowRate), n(d.massFlowRate),
+      hasResidence ? n(d.residence.all.mean) : "null", hasResidence ? n(d.residence.all.stddev) : "null", batches,
+      n(d.fifo.gamma), n(d.fifo.outOfOrder), n(d.fifo.rankCorrelation), n(laceyFinal), n(spreadFinal),
       n(frontX(w.particles())), histogramJson(sceneHistogram(w)));
 }
 
 void writeMeasures(const std::string& dir, const World& w, const DischargeMeasures& d, const MixingProbe* mixing) {
   std::string exits = "id,tag,fill_time_s,exit_time_s,exit_x_m\n";
   for (const ExitRecord& e : w.exits())
-    exits += fmt::format("{},{},{},{},{}\n", e.id, e.tag, num(fillTime(w.spec().emitters, e.tag)), num(e.time),
-                         num(e.x));
+    exits +=
+        fmt::format("{},{},{},{},{}\n", e.id, e.tag, num(fillTime(w.spec().emitters, e.tag)), num(e.time), num(e.x));
   writeFileAtomically(dir + "/exits.csv", exits);
 
   std::string residence = "tag,bin_start_s,bin_end_s,grains\n";

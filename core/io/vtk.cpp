@@ -13,7 +13,8 @@ namespace dem {
 namespace {
 template <class F>
 void dataArray(std::FILE* f, const char* type, const char* name, int comps, std::size_t n, F&& value) {
-  std::fprintf(f, "        <DataArray type=\"%s\" Name=\"%s\" NumberOfComponents=\"%d\" format=\"ascii\">\n", type, name, comps);
+  std::fprintf(f, "        <DataArray type=\"%s\" Name=\"%s\" NumberOfComponents=\"%d\" format=\"ascii\">\n", type,
+               name, comps);
   for (std::size_t i = 0; i < n; ++i) value(f, i);
   std::fprintf(f, "        </DataArray>\n");
 }
@@ -47,14 +48,18 @@ void writePiece(const Particles& p, std::size_t first, std::size_t last, const s
   std::FILE* f = std::fopen(tmp.c_str(), "w");
   if (!f) throw Error(fmt::format("{}: cannot write VTK file: {}", tmp, std::strerror(errno)));
   std::fprintf(f, "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n");
-  std::fprintf(f, "  <PolyData>\n    <Piece NumberOfPoints=\"%zu\" NumberOfVerts=\"0\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n", n);
+  std::fprintf(f,
+               "  <PolyData>\n    <Piece NumberOfPoints=\"%zu\" NumberOfVerts=\"0\" NumberOfLines=\"0\" "
+               "NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n",
+               n);
   std::fprintf(f, "      <Points>\n");
   const auto at = [first](std::size_t k) { return first + k; };
   dataArray(f, "Float64", "Points", 3, n, [&](std::FILE* o, std::size_t k) {
     std::fprintf(o, "%.9g %.9g %.9g\n", p.px(at(k)), p.py(at(k)), p.pz(at(k)));
   });
   std::fprintf(f, "      </Points>\n      <PointData Scalars=\"radius\">\n");
-  dataArray(f, "Float32", "radius", 1, n, [&](std::FILE* o, std::size_t k) { std::fprintf(o, "%.6g\n", double(p.rec[at(k)].radius)); });
+  dataArray(f, "Float32", "radius", 1, n,
+            [&](std::FILE* o, std::size_t k) { std::fprintf(o, "%.6g\n", double(p.rec[at(k)].radius)); });
   dataArray(f, "Int32", "tag", 1, n, [&](std::FILE* o, std::size_t k) { std::fprintf(o, "%d\n", p.tag[at(k)]); });
   dataArray(f, "UInt32", "id", 1, n, [&](std::FILE* o, std::size_t k) { std::fprintf(o, "%u\n", p.id[at(k)]); });
   dataArray(f, "Float32", "velocity", 3, n, [&](std::FILE* o, std::size_t k) {
@@ -69,9 +74,12 @@ void writeManifest(const std::string& path, const std::vector<std::string>& piec
   std::string tmp = path + ".tmp";
   std::FILE* f = std::fopen(tmp.c_str(), "w");
   if (!f) throw Error(fmt::format("{}: cannot write VTK file: {}", tmp, std::strerror(errno)));
-  std::fprintf(f, "<?xml version=\"1.0\"?>\n<VTKFile type=\"PPolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n");
+  std::fprintf(f,
+               "<?xml version=\"1.0\"?>\n<VTKFile type=\"PPolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n");
   std::fprintf(f, "  <PPolyData GhostLevel=\"0\">\n");
-  std::fprintf(f, "    <PPoints>\n      <PDataArray type=\"Float64\" Name=\"Points\" NumberOfComponents=\"3\"/>\n    </PPoints>\n");
+  std::fprintf(
+      f,
+      "    <PPoints>\n      <PDataArray type=\"Float64\" Name=\"Points\" NumberOfComponents=\"3\"/>\n    </PPoints>\n");
   std::fprintf(f, "    <PPointData Scalars=\"radius\">\n");
   std::fprintf(f, "      <PDataArray type=\"Float32\" Name=\"radius\" NumberOfComponents=\"1\"/>\n");
   std::fprintf(f, "      <PDataArray type=\"Int32\" Name=\"tag\" NumberOfComponents=\"1\"/>\n");
@@ -107,7 +115,8 @@ void writeVtp(const World& world, const std::string& path) {
   // which rank 0 writes once every piece is in place (no gather: each process holds only its
   // share). The pieces in rank order hold the grains in one process's storage order.
   // snapshot_00001.vtp -> snapshot_00001.pvtp naming snapshot_00001_0.vtp, _1.vtp, ...
-  const std::string stem = path.size() > 4 && path.substr(path.size() - 4) == ".vtp" ? path.substr(0, path.size() - 4) : path;
+  const std::string stem =
+      path.size() > 4 && path.substr(path.size() - 4) == ".vtp" ? path.substr(0, path.size() - 4) : path;
   const std::string manifest = stem + ".pvtp";
   const auto pieceOf = [&stem](int rank) { return fmt::format("{}_{}.vtp", stem, rank); };
   const auto [first, last] = world.ownRange();
@@ -115,20 +124,15 @@ void writeVtp(const World& world, const std::string& path) {
   std::string error;
   try {
     writePiece(world.particles(), first, last, piece);
-  } catch (const Error& e) {
-    error = e.what();
-  }
+  } catch (const Error& e) { error = e.what(); }
   agreeOnFailure(world, error, manifest, error.empty() ? piece : std::string());
   error.clear();
   if (world.rank() == 0) {
     std::vector<std::string> pieces;
-    for (int r = 0; r < world.ranks(); ++r)
-      pieces.push_back(std::filesystem::path(pieceOf(r)).filename().string());
+    for (int r = 0; r < world.ranks(); ++r) pieces.push_back(std::filesystem::path(pieceOf(r)).filename().string());
     try {
       writeManifest(manifest, pieces);
-    } catch (const Error& e) {
-      error = e.what();
-    }
+    } catch (const Error& e) { error = e.what(); }
   }
   agreeOnFailure(world, error, manifest, piece);
 }
@@ -138,8 +142,9 @@ SeriesWriter::SeriesWriter(const std::string& path, bool append) : path_(path) {
   f_ = std::fopen(path.c_str(), append ? "a" : "w");
   if (!f_) throw Error(fmt::format("{}: cannot write series: {}", path, std::strerror(errno)));
   if (!append)
-    std::fprintf(f_, "time_s,particles,kinetic_energy_J,discharged,max_overlap_m,contacts,potential_energy_J,"
-                     "elastic_energy_J,wall_work_J,inserted_energy_J,removed_energy_J,dissipated_energy_J\n");
+    std::fprintf(f_,
+                 "time_s,particles,kinetic_energy_J,discharged,max_overlap_m,contacts,potential_energy_J,"
+                 "elastic_energy_J,wall_work_J,inserted_energy_J,removed_energy_J,dissipated_energy_J\n");
 }
 
 SeriesWriter::~SeriesWriter() {
@@ -150,8 +155,9 @@ EnergyBudget SeriesWriter::row(const World& w) {
   Diagnostics d = w.diagnostics();
   EnergyBudget e = w.energies();
   if (!f_) return e;
-  std::fprintf(f_, "%.6f,%zu,%.9g,%zu,%.6g,%zu,%.12g,%.9g,%.9g,%.12g,%.12g,%.9g\n", w.time(), w.grainCount(), d.kineticEnergy,
-               d.discharged, d.maxOverlap, d.contacts, e.potential, e.elastic, e.wallWork, e.inserted, e.removed, e.dissipated());
+  std::fprintf(f_, "%.6f,%zu,%.9g,%zu,%.6g,%zu,%.12g,%.9g,%.9g,%.12g,%.12g,%.9g\n", w.time(), w.grainCount(),
+               d.kineticEnergy, d.discharged, d.maxOverlap, d.contacts, e.potential, e.elastic, e.wallWork, e.inserted,
+               e.removed, e.dissipated());
   if (std::fflush(f_) != 0) throw Error(fmt::format("{}: writing series failed: {}", path_, std::strerror(errno)));
   return e;
 }

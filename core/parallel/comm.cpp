@@ -23,7 +23,10 @@ std::vector<std::int32_t> splitPlanes(const std::vector<std::uint64_t>& counts, 
     // The plane that crossed the goal stays only if that leaves the total nearer it.
     if (next - first > 1 && running > goal) {
       const std::uint64_t last = counts[static_cast<std::size_t>(next - 1)];
-      if (running - goal > goal - (running - last)) { running -= last; --next; }
+      if (running - goal > goal - (running - last)) {
+        running -= last;
+        --next;
+      }
     }
     bounds[static_cast<std::size_t>(r) + 1] = next;
   }

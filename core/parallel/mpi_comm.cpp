@@ -46,7 +46,10 @@ MpiComm::~MpiComm() {
   if (!done) MPI_Finalize();
 }
 
-void MpiComm::abort(int code) const { MPI_Abort(MPI_COMM_WORLD, code); std::abort(); }
+void MpiComm::abort(int code) const {
+  MPI_Abort(MPI_COMM_WORLD, code);
+  std::abort();
+}
 
 void MpiComm::minMax(float lo[3], float hi[3]) const {
   check(MPI_Allreduce(MPI_IN_PLACE, lo, 3, MPI_FLOAT, MPI_MIN, MPI_COMM_WORLD), "MPI_Allreduce(min)");
@@ -54,7 +57,8 @@ void MpiComm::minMax(float lo[3], float hi[3]) const {
 }
 
 void MpiComm::max(double* v, std::size_t n) const {
-  check(MPI_Allreduce(MPI_IN_PLACE, v, asCount(n, "a reduction"), MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD), "MPI_Allreduce(max)");
+  check(MPI_Allreduce(MPI_IN_PLACE, v, asCount(n, "a reduction"), MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD),
+        "MPI_Allreduce(max)");
 }
 
 void MpiComm::anyOf(std::uint8_t* v, std::size_t n) const {
@@ -84,16 +88,19 @@ void MpiComm::exchange(const std::vector<Bytes>& out, std::vector<Bytes>& in, bo
   for (std::size_t r = 0; r < n; ++r)
     if (!in[r].empty() && static_cast<int>(r) != rank_) {
       requests.emplace_back();
-      check(MPI_Irecv(in[r].data(), asCount(in[r].size(), "a message"), MPI_BYTE, static_cast<int>(r), 7, MPI_COMM_WORLD,
-                      &requests.back()), "MPI_Irecv");
+      check(MPI_Irecv(in[r].data(), asCount(in[r].size(), "a message"), MPI_BYTE, static_cast<int>(r), 7,
+                      MPI_COMM_WORLD, &requests.back()),
+            "MPI_Irecv");
     }
   for (std::size_t r = 0; r < n; ++r)
     if (!out[r].empty() && static_cast<int>(r) != rank_) {
       requests.emplace_back();
-      check(MPI_Isend(out[r].data(), asCount(out[r].size(), "a message"), MPI_BYTE, static_cast<int>(r), 7, MPI_COMM_WORLD,
-                      &requests.back()), "MPI_Isend");
+      check(MPI_Isend(out[r].data(), asCount(out[r].size(), "a message"), MPI_BYTE, static_cast<int>(r), 7,
+                      MPI_COMM_WORLD, &requests.back()),
+            "MPI_Isend");
     }
-  if (!out[static_cast<std::size_t>(rank_)].empty()) in[static_cast<std::size_t>(rank_)] = out[static_cast<std::size_t>(rank_)];
+  if (!out[static_cast<std::size_t>(rank_)].empty())
+    in[static_cast<std::size_t>(rank_)] = out[static_cast<std::size_t>(rank_)];
   check(MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE), "MPI_Waitall");
 }
 
@@ -111,8 +118,9 @@ Bytes MpiComm::gather(const Bytes& mine) const {
     asCount(total, "a gather");
     all.resize(total);
   }
-  check(MPI_Gatherv(mine.data(), count, MPI_BYTE, all.data(), counts.data(), offsets.data(), MPI_BYTE, 0, MPI_COMM_WORLD),
-        "MPI_Gatherv");
+  check(
+      MPI_Gatherv(mine.data(), count, MPI_BYTE, all.data(), counts.data(), offsets.data(), MPI_BYTE, 0, MPI_COMM_WORLD),
+      "MPI_Gatherv");
   return all;
 }
 

@@ -15,7 +15,11 @@ namespace {
 // b the draw (1, 2, 3: the jitter's axes; 4: the radius) xor the scene's scrambled seed.
 double hashUnit(std::uint64_t a, std::uint64_t b) {
   std::uint64_t h = a * 0x9E3779B97F4A7C15ull ^ (b + 0x632BE59BD9B4E019ull + (a << 6) + (a >> 2));
-  h ^= h >> 33; h *= 0xff51afd7ed558ccdull; h ^= h >> 33; h *= 0xc4ceb9fe1a85ec53ull; h ^= h >> 33;
+  h ^= h >> 33;
+  h *= 0xff51afd7ed558ccdull;
+  h ^= h >> 33;
+  h *= 0xc4ceb9fe1a85ec53ull;
+  h ^= h >> 33;
   return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0);
 }
 // The same in [-0.5, 0.5) (the jitter).
@@ -24,7 +28,11 @@ double hashUniform(std::uint64_t a, std::uint64_t b) { return hashUnit(a, b) - 0
 // MurmurHash3's 64-bit finalizer: a bijection (distinct seeds stay distinct draws) that maps 0
 // to 0, so seed 0 draws what the emitters drew before scenes had a seed.
 std::uint64_t scrambleSeed(std::uint64_t s) {
-  s ^= s >> 33; s *= 0xff51afd7ed558ccdull; s ^= s >> 33; s *= 0xc4ceb9fe1a85ec53ull; s ^= s >> 33;
+  s ^= s >> 33;
+  s *= 0xff51afd7ed558ccdull;
+  s ^= s >> 33;
+  s *= 0xc4ceb9fe1a85ec53ull;
+  s ^= s >> 33;
   return s;
 }
 
@@ -48,7 +56,8 @@ Emitters::SizeDraw::SizeDraw(const EmitterSpec& e, bool planar) : sizes(e.sizes)
     radii = e.radii;
     double total = 0.0;
     for (std::size_t k = 0; k < radii.size(); ++k) {
-      const double w = e.by == EmitterSpec::FractionsBy::Volume ? e.fractions[k] / std::pow(radii[k], dim) : e.fractions[k];
+      const double w =
+          e.by == EmitterSpec::FractionsBy::Volume ? e.fractions[k] / std::pow(radii[k], dim) : e.fractions[k];
       total += w;
       cumulative.push_back(total);
     }
@@ -58,10 +67,14 @@ Emitters::SizeDraw::SizeDraw(const EmitterSpec& e, bool planar) : sizes(e.sizes)
 
 double Emitters::SizeDraw::radius(double u) const {
   switch (sizes) {
-    case EmitterSpec::Sizes::One: return lo;
-    case EmitterSpec::Sizes::Uniform: return lo + u * (hi - lo);
-    case EmitterSpec::Sizes::UniformVolume: return std::clamp(std::pow(xLo + u * (xHi - xLo), power), lo, hi);
-    case EmitterSpec::Sizes::Discrete: break;
+    case EmitterSpec::Sizes::One:
+      return lo;
+    case EmitterSpec::Sizes::Uniform:
+      return lo + u * (hi - lo);
+    case EmitterSpec::Sizes::UniformVolume:
+      return std::clamp(std::pow(xLo + u * (xHi - xLo), power), lo, hi);
+    case EmitterSpec::Sizes::Discrete:
+      break;
   }
   // The first size whose cumulated fraction exceeds u (the last if u is above all of them by
   // their last bit).
@@ -159,7 +172,8 @@ double Emitters::grainBound(const EmitterSpec& e, bool planar) {
 
 std::size_t Emitters::sitesPerBatch(std::size_t k, int batch, const std::vector<WallKernel>& walls) const {
   const EmitterSpec& e = specs_[k];
-  const std::size_t cap = e.perBatch > 0 ? static_cast<std::size_t>(e.perBatch) : std::numeric_limits<std::size_t>::max();
+  const std::size_t cap =
+      e.perBatch > 0 ? static_cast<std::size_t>(e.perBatch) : std::numeric_limits<std::size_t>::max();
   std::size_t sites = 0;
   forEachSite(k, batch, walls, [&](const ParticleInit&, double) { return ++sites < cap; });
   return sites;
@@ -174,7 +188,8 @@ std::size_t Emitters::planned(const std::vector<WallKernel>& walls) const {
   return total;
 }
 
-void Emitters::emitBatch(std::size_t k, int batch, Particles& p, const std::vector<WallKernel>& walls, double maxRadius) {
+void Emitters::emitBatch(std::size_t k, int batch, Particles& p, const std::vector<WallKernel>& walls,
+                         double maxRadius) {
   const EmitterSpec& e = specs_[k];
   // Existing grains, hashed by cell, so new ones never overlap them: a cell of the largest
   // diameter holds every pair that can touch in the 3 x 3 x 3 cells centred on a new grain.
@@ -184,7 +199,8 @@ void Emitters::emitBatch(std::size_t k, int batch, Particles& p, const std::vect
     return (c(x) << 42) | (c(y) << 21) | c(z);
   };
   std::unordered_map<std::int64_t, std::vector<std::uint32_t>> occupied;
-  for (std::size_t i = 0; i < p.size(); ++i) occupied[cellKey(p.px(i), p.py(i), p.pz(i))].push_back(static_cast<std::uint32_t>(i));
+  for (std::size_t i = 0; i < p.size(); ++i)
+    occupied[cellKey(p.px(i), p.py(i), p.pz(i))].push_back(static_cast<std::uint32_t>(i));
   auto freeOfGrains = [&](const ParticleInit& q, double r) {
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
@@ -235,6 +251,5 @@ void Emitters::emitBatch(std::size_t k, int batch, Particles& p, const std::vect
     return true;
   });
 }
-
 
 }  // namespace dem

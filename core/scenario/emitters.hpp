@@ -56,7 +56,7 @@ class Emitters {
     SizeDraw(const EmitterSpec& e, bool planar);
     double radius(double u) const;  ///< m, in [lo, hi]
     EmitterSpec::Sizes sizes;
-    double lo = 0.0, hi = 0.0;                // m, smallest and largest radius
+    double lo = 0.0, hi = 0.0;                 // m, smallest and largest radius
     double xLo = 0.0, xHi = 0.0, power = 0.0;  // UniformVolume: r = (xLo + u (xHi - xLo))^power
     std::vector<double> radii, cumulative;     // Discrete: sizes and cumulated number fractions
   };
@@ -70,10 +70,10 @@ class Emitters {
 
   std::vector<EmitterSpec> specs_;
   std::vector<SizeDraw> draws_;  // per emitter
-  double density_ = 1000.0;  // kg/m^3
+  double density_ = 1000.0;      // kg/m^3
   bool planar_ = false;
-  std::uint64_t seed_ = 0;   // the scene's seed, scrambled (0 stays 0)
-  std::vector<int> done_;    // per emitter
+  std::uint64_t seed_ = 0;  // the scene's seed, scrambled (0 stays 0)
+  std::vector<int> done_;   // per emitter
 };
 
 }  // namespace dem

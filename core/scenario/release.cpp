@@ -21,8 +21,10 @@ void Release::apply(std::vector<Wall>& walls) {
   released_ = true;
   for (Wall& w : walls)
     if (w.name == spec_.wall) {
-      if (spec_.action == ReleaseSpec::Action::Remove) w.active = false;
-      else w.velocity = spec_.velocity;
+      if (spec_.action == ReleaseSpec::Action::Remove)
+        w.active = false;
+      else
+        w.velocity = spec_.velocity;
     }
 }
 

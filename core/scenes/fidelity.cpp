@@ -37,8 +37,9 @@ const std::vector<KnobInfo>& accuracyKnobs() {
       {"dt", "time step, s (fixed; replaces the scene's dt or dt_safety)"},
       {"dt_safety", "time step as a fraction of the shortest contact time (derived dt)"},
       {"softening", "every stiffness divided by this at the same restitution (>= 1)"},
-      {"law", "contact law: linear or hertz_mindlin (a linear scene gets the Hertz modulus of the "
-              "same contact time at simulation.impact_speed)"},
+      {"law",
+       "contact law: linear or hertz_mindlin (a linear scene gets the Hertz modulus of the "
+       "same contact time at simulation.impact_speed)"},
       {"skin", "Verlet skin in grain radii (the list's reach beyond contact)"},
       {"clip", "normal force at the end of a damped contact: none, cap or force"},
       {"precision", "kernel arithmetic: fp32 (SIMD) or fp64 (the scalar kernel in double)"},
@@ -92,11 +93,16 @@ void applyKnob(SceneSpec& s, std::string_view name, std::string_view value) {
 
 const char* fidelityName(Fidelity f) {
   switch (f) {
-    case Fidelity::Reference: return "reference";
-    case Fidelity::Paper: return "paper";
-    case Fidelity::Fast: return "fast";
-    case Fidelity::Interactive: return "interactive";
-    case Fidelity::AsWritten: break;
+    case Fidelity::Reference:
+      return "reference";
+    case Fidelity::Paper:
+      return "paper";
+    case Fidelity::Fast:
+      return "fast";
+    case Fidelity::Interactive:
+      return "interactive";
+    case Fidelity::AsWritten:
+      break;
   }
   return "as_written";
 }
@@ -165,6 +171,5 @@ bool parsePrecision(std::string_view n, std::string_view field) {
   if (n == "fp64") return true;
   throw Error(fmt::format("{} must be fp32 or fp64, got '{}'", field, n));
 }
-
 
 }  // namespace dem

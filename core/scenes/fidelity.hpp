@@ -45,5 +45,4 @@ bool parsePrecision(std::string_view n, std::string_view field);
 /// "full" (true: each contact keeps its slip) or "none" (false); else an Error naming `field`.
 bool parseFrictionHistory(std::string_view n, std::string_view field);
 
-
 }  // namespace dem

@@ -24,13 +24,15 @@ std::string packingSceneText(const PackingOptions& o) {
   double near = d;
   double pitch = near;
   double rise = three ? near / std::sqrt(2.0) : near * std::sqrt(3.0) / 2.0;
-  int side = three ? std::max(2, static_cast<int>(std::ceil(std::sqrt(n / kLayers)))) : std::max(2, static_cast<int>(std::ceil(n / kLayers)));
+  int side = three ? std::max(2, static_cast<int>(std::ceil(std::sqrt(n / kLayers))))
+                   : std::max(2, static_cast<int>(std::ceil(n / kLayers)));
   double width = (side + 0.5) * pitch + d * (1.0 + 1e-6);  // the outer sites touch the walls
   double perLayer = three ? double(side) * side : side;
   int layers = static_cast<int>(std::ceil(n / perLayer));
   double height = (layers + 2) * rise + d;  // room to spare: per_batch caps the count
   double depth = three ? width : d;
-  return fmt::format(R"(# Benchmark packing: {n} grains, paper Table 1 stiffness, friction {mu}.
+  return fmt::format(
+      R"(# Benchmark packing: {n} grains, paper Table 1 stiffness, friction {mu}.
 name = "packing"
 [simulation]
 dimension = {dim}
@@ -72,14 +74,14 @@ lattice = "fcc"
 spacing = 1.0
 jitter = 0.0
 )",
-                     fmt::arg("n", o.particles), fmt::arg("mu", o.friction), fmt::arg("dim", three ? 3 : 2),
-                     // Written only when set: the text of the packings without it stays as it was.
-                     fmt::arg("rolling", o.rollingFriction > 0.0 ? fmt::format("rolling_friction = {}\n", o.rollingFriction)
-                                                                 : std::string()),
-                     fmt::arg("history", o.frictionHistory ? std::string() : "friction_history = \"none\"\n"),
-                     fmt::arg("dt", o.dt), fmt::arg("e", o.restitution), fmt::arg("w", width), fmt::arg("h", height),
-                     fmt::arg("depth", depth), fmt::arg("r", 0.5 * d),
-                     fmt::arg("zwalls", three ? fmt::format(R"([[wall]]
+      fmt::arg("n", o.particles), fmt::arg("mu", o.friction), fmt::arg("dim", three ? 3 : 2),
+      // Written only when set: the text of the packings without it stays as it was.
+      fmt::arg("rolling",
+               o.rollingFriction > 0.0 ? fmt::format("rolling_friction = {}\n", o.rollingFriction) : std::string()),
+      fmt::arg("history", o.frictionHistory ? std::string() : "friction_history = \"none\"\n"), fmt::arg("dt", o.dt),
+      fmt::arg("e", o.restitution), fmt::arg("w", width), fmt::arg("h", height), fmt::arg("depth", depth),
+      fmt::arg("r", 0.5 * d),
+      fmt::arg("zwalls", three ? fmt::format(R"([[wall]]
 name = "front"
 type = "plane"
 point = [0, 0, 0]
@@ -89,7 +91,9 @@ name = "back"
 type = "plane"
 point = [0, 0, {}]
 normal = [0, 0, -1]
-)", depth) : std::string()));
+)",
+                                             depth)
+                               : std::string()));
 }
 
 SceneSpec packingScene(const PackingOptions& o) { return parseScene(packingSceneText(o), "<packing>"); }

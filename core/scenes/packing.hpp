@@ -11,12 +11,12 @@ namespace dem {
 /// Options of the packing scene.
 struct PackingOptions {
   std::size_t particles = 20000;
-  double friction = 0.0;     // Coulomb mu between grains and against walls
+  double friction = 0.0;         // Coulomb mu between grains and against walls
   double rollingFriction = 0.0;  // rolling friction mu_r, grains and walls (needs friction > 0)
   bool frictionHistory = true;   // false: friction_history = "none" (needs friction > 0)
-  double diameter = 0.01;    // m (paper: maize, 10 mm)
-  double restitution = 0.5;  // sets mu_n (the paper gives no value)
-  double dt = 5e-6;          // s (paper Table 1)
+  double diameter = 0.01;        // m (paper: maize, 10 mm)
+  double restitution = 0.5;      // sets mu_n (the paper gives no value)
+  double dt = 5e-6;              // s (paper Table 1)
   Dimension dimension = Dimension::Three;
 };
 

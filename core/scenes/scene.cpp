@@ -17,10 +17,13 @@ GrainBody grainBody(const SimulationSpec& s) {
 
 double largestRadius(const EmitterSpec& e) {
   switch (e.sizes) {
-    case EmitterSpec::Sizes::One: return e.radius;
+    case EmitterSpec::Sizes::One:
+      return e.radius;
     case EmitterSpec::Sizes::Uniform:
-    case EmitterSpec::Sizes::UniformVolume: return e.radiusMax;
-    case EmitterSpec::Sizes::Discrete: break;
+    case EmitterSpec::Sizes::UniformVolume:
+      return e.radiusMax;
+    case EmitterSpec::Sizes::Discrete:
+      break;
   }
   double r = 0.0;
   for (double v : e.radii) r = std::max(r, v);
@@ -29,10 +32,13 @@ double largestRadius(const EmitterSpec& e) {
 
 double smallestRadius(const EmitterSpec& e) {
   switch (e.sizes) {
-    case EmitterSpec::Sizes::One: return e.radius;
+    case EmitterSpec::Sizes::One:
+      return e.radius;
     case EmitterSpec::Sizes::Uniform:
-    case EmitterSpec::Sizes::UniformVolume: return e.radiusMin;
-    case EmitterSpec::Sizes::Discrete: break;
+    case EmitterSpec::Sizes::UniformVolume:
+      return e.radiusMin;
+    case EmitterSpec::Sizes::Discrete:
+      break;
   }
   double r = std::numeric_limits<double>::infinity();
   for (double v : e.radii) r = std::min(r, v);
@@ -51,22 +57,25 @@ std::optional<FieldProblem> sizeProblem(const EmitterSpec& e) {
       if (!(std::isfinite(e.radiusMax) && e.radiusMax >= e.radiusMin))
         return FieldProblem{"radius_max", fmt::format("must be >= radius_min = {}, got {}", e.radiusMin, e.radiusMax)};
       return std::nullopt;
-    case EmitterSpec::Sizes::Discrete: break;
+    case EmitterSpec::Sizes::Discrete:
+      break;
   }
   if (e.radii.empty()) return FieldProblem{"radii", "must list at least one radius"};
   for (std::size_t k = 0; k < e.radii.size(); ++k)
     if (bad(e.radii[k])) return FieldProblem{"radii", fmt::format("radii[{}] must be > 0, got {}", k, e.radii[k])};
   if (e.fractions.size() != e.radii.size())
-    return FieldProblem{"fractions", fmt::format("has {} entries for {} radii: give one fraction per radius", e.fractions.size(),
-                                                 e.radii.size())};
+    return FieldProblem{"fractions", fmt::format("has {} entries for {} radii: give one fraction per radius",
+                                                 e.fractions.size(), e.radii.size())};
   double sum = 0.0;
   for (std::size_t k = 0; k < e.fractions.size(); ++k) {
     // A size of fraction 0 is never drawn, yet would set the smallest radius and with it dt.
     if (!(std::isfinite(e.fractions[k]) && e.fractions[k] > 0.0))
-      return FieldProblem{"fractions", fmt::format("fractions[{}] must be > 0, got {} (leave the size out instead)", k, e.fractions[k])};
+      return FieldProblem{"fractions", fmt::format("fractions[{}] must be > 0, got {} (leave the size out instead)", k,
+                                                   e.fractions[k])};
     sum += e.fractions[k];
   }
-  if (!(std::abs(sum - 1.0) <= 1e-6)) return FieldProblem{"fractions", fmt::format("sum to {}, not 1 (within 1e-6)", sum)};
+  if (!(std::abs(sum - 1.0) <= 1e-6))
+    return FieldProblem{"fractions", fmt::format("sum to {}, not 1 (within 1e-6)", sum)};
   return std::nullopt;
 }
 

@@ -31,13 +31,13 @@ struct SimulationSpec {
   /// unit-thickness convention, which the paper's 2D study (and most 2D DEM) used: per metre of
   /// depth, so its Table 1 stiffnesses meet the masses they were chosen for. 3D ignores it.
   double thickness = 1.0;
-  double dt = 0.0;          // s; 0 derives dt = dtSafety * contact time
-  double dtSafety = 0.1;    // fraction of the shortest contact time when dt is derived
-  double dtCeiling = 0.0;   // s; a derived dt no larger than this (0: none; the reference preset)
-  double until = 1.0;       // s, end time of `dem run`
+  double dt = 0.0;                           // s; 0 derives dt = dtSafety * contact time
+  double dtSafety = 0.1;                     // fraction of the shortest contact time when dt is derived
+  double dtCeiling = 0.0;                    // s; a derived dt no larger than this (0: none; the reference preset)
+  double until = 1.0;                        // s, end time of `dem run`
   Eigen::Vector3d gravity{0.0, -9.81, 0.0};  // m/s^2
-  double skin = 0.0;        // m, Verlet skin; 0 means 0.2 * the largest grain diameter
-  int threads = 0;          // 0: all hardware threads
+  double skin = 0.0;                         // m, Verlet skin; 0 means 0.2 * the largest grain diameter
+  int threads = 0;                           // 0: all hardware threads
   /// Every stiffness (k_n, k_s, Young's modulus) divided by this at the same restitution; an
   /// explicit dt grows with the contact time (same steps per contact). 1: as written.
   double softening = 1.0;
@@ -61,15 +61,15 @@ struct SimulationSpec {
 /// Grain material and the particle-particle contact family (paper Table 1: k_np, k_sp, mu_p).
 struct GrainSpec {
   ContactModel model = ContactModel::Linear;
-  double youngModulus = 0.0; // Pa (hertz_mindlin)
-  double poissonRatio = 0.3; // (hertz_mindlin)
-  double density = 1000.0;   // kg/m^3
-  double kn = 5.5e5;         // N/m
-  double ks = 5.5e5;         // N/m
-  double muN = 0.0;          // 1/s, Eq. 3 damping; ignored when restitution is set
-  double restitution = -1.0; // (0, 1]; < 0: use muN
-  double muS = 0.0;          // 1/s, Eq. 4 viscous tangential coefficient
-  double friction = 0.0;     // Coulomb mu
+  double youngModulus = 0.0;     // Pa (hertz_mindlin)
+  double poissonRatio = 0.3;     // (hertz_mindlin)
+  double density = 1000.0;       // kg/m^3
+  double kn = 5.5e5;             // N/m
+  double ks = 5.5e5;             // N/m
+  double muN = 0.0;              // 1/s, Eq. 3 damping; ignored when restitution is set
+  double restitution = -1.0;     // (0, 1]; < 0: use muN
+  double muS = 0.0;              // 1/s, Eq. 4 viscous tangential coefficient
+  double friction = 0.0;         // Coulomb mu
   double rollingFriction = 0.0;  // rolling friction mu_r (dimensionless; docs/MODEL.md)
 };
 
@@ -98,32 +98,32 @@ struct EmitterSpec {
   /// What Discrete's fractions count: grains, or their volume (mass).
   enum class FractionsBy : std::uint8_t { Number, Volume };
   Sizes sizes = Sizes::One;
-  double radius = 0.005;   // m (One)
+  double radius = 0.005;                    // m (One)
   double radiusMin = 0.0, radiusMax = 0.0;  // m (Uniform, UniformVolume)
-  std::vector<double> radii;      // m (Discrete)
-  std::vector<double> fractions;  // one per radius, > 0, summing to 1 (Discrete)
+  std::vector<double> radii;                // m (Discrete)
+  std::vector<double> fractions;            // one per radius, > 0, summing to 1 (Discrete)
   FractionsBy by = FractionsBy::Number;
   int batches = 1;
-  double start = 0.0;      // s, time of the first batch
-  double interval = 0.1;   // s, between batches
-  int perBatch = 0;        // most grains per batch; 0 = as many as fit
+  double start = 0.0;     // s, time of the first batch
+  double interval = 0.1;  // s, between batches
+  int perBatch = 0;       // most grains per batch; 0 = as many as fit
   /// Cubic: sites on a cube grid (loose, 0.45 at spacing 1.05). Fcc: square layers stacked
   /// into each other's hollows (3D; a hexagonal lattice for 2D disks): 12 (6) neighbours at the
   /// spacing, so a bed settles at once under gravity. (Tried bcc first: frictionless grains
   /// wedge its gapped square layers apart and the bed collapsed for 0.1 s.)
   enum class Lattice { Cubic, Fcc };
   Lattice lattice = Lattice::Cubic;
-  double spacing = 1.05;   // nearest-site distance in largest diameters (> 1: no initial overlap)
-  double jitter = 0.02;    // random offset in largest diameters (keeps the pack from being a crystal)
+  double spacing = 1.05;              // nearest-site distance in largest diameters (> 1: no initial overlap)
+  double jitter = 0.02;               // random offset in largest diameters (keeps the pack from being a crystal)
   Eigen::Vector3d velocity{0, 0, 0};  // m/s, initial
-  int firstTag = 0;        // tag of the first batch
+  int firstTag = 0;                   // tag of the first batch
 };
 
 /// The discharge: at `time` the named wall is removed or starts moving.
 struct ReleaseSpec {
   enum class Action { None, Remove, Move };
   Action action = Action::None;
-  double time = 0.0;       // s
+  double time = 0.0;  // s
   std::string wall;
   Eigen::Vector3d velocity{0, 0, 0};  // m/s (Move)
 };
@@ -134,7 +134,7 @@ struct ReleaseSpec {
 /// support away and let the column fall freely instead of at the wall's speed.
 struct OutletSpec {
   bool enabled = false;
-  double y = 0.0;  // m
+  double y = 0.0;                                                 // m
   double removeBelow = -std::numeric_limits<double>::infinity();  // m
 };
 
@@ -146,13 +146,13 @@ struct OutputSpec {
   /// The dryer study's measures (core/io/measures.hpp): exits.csv, residence.csv, mixing.csv,
   /// measures.json. Off: nothing is sampled or written.
   bool measures = false;
-  double mixingEvery = 0.05;   // s, Lacey's index from the release on
-  double mixingCell = 0.0;     // m, mixing cells' side; 0: 4 of the largest grain diameters
+  double mixingEvery = 0.05;  // s, Lacey's index from the release on
+  double mixingCell = 0.0;    // m, mixing cells' side; 0: 4 of the largest grain diameters
   /// What labels a grain for Lacey's index: the half of the bed it was in at the release (the
   /// paper's Fig. 4), or its size (small or large: a rotating drum's segregation).
   enum class MixingLabel { Halves, Size };
   MixingLabel mixingBy = MixingLabel::Halves;
-  double jamWindow = 0.25;     // s, a discharge with no exit this long while grains remain has stalled
+  double jamWindow = 0.25;  // s, a discharge with no exit this long while grains remain has stalled
   /// The Galton board's bins (core/analysis/profile.hpp): with the measures, the grains are
   /// counted at the end by x in histogramBins equal bins over [histogramX0, histogramX1)
   /// (histogram.csv, measures.json). 0 bins: no histogram.

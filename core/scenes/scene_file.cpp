@@ -26,9 +26,12 @@ namespace {
 // A view of one TOML table that remembers its dotted path for messages.
 class Fields {
  public:
-  Fields(const toml::table& t, std::string path, const std::string& origin) : t_(t), path_(std::move(path)), origin_(origin) {}
+  Fields(const toml::table& t, std::string path, const std::string& origin)
+      : t_(t), path_(std::move(path)), origin_(origin) {}
 
-  std::string name(std::string_view key) const { return path_.empty() ? std::string(key) : fmt::format("{}.{}", path_, key); }
+  std::string name(std::string_view key) const {
+    return path_.empty() ? std::string(key) : fmt::format("{}.{}", path_, key);
+  }
   [[noreturn]] void fail(std::string_view key, const std::string& what) const {
     throw Error(fmt::format("{}: {}: {}", origin_, name(key), what));
   }
@@ -67,7 +70,8 @@ class Fields {
     if (!n) return fallback;
     if (!n->is_integer()) fail(key, "must be an integer");
     const std::int64_t v = *n->value<std::int64_t>();
-    if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max()) fail(key, fmt::format("{} is out of range", v));
+    if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+      fail(key, fmt::format("{} is out of range", v));
     return static_cast<int>(v);
   }
   bool boolean(std::string_view key, bool fallback) const {
@@ -224,14 +228,26 @@ void parseWall(const Fields& f, const WallDefaults& defaults, std::vector<Wall>&
   if (f.has("inside") && type != "cylinder" && type != "mesh")
     f.fail("inside", fmt::format("applies to cylinders and meshes only (grains inside the shape), not to a {}",
                                  type.empty() ? "wall without type" : type));
-  const std::initializer_list<std::string_view> kCommon = {"type", "name", "kn", "ks", "damping", "restitution", "friction",
-                                                           "velocity", "angular_velocity", "pivot", "model", "young_modulus",
-                                                           "poisson_ratio", "rolling_friction"};
+  const std::initializer_list<std::string_view> kCommon = {"type",
+                                                           "name",
+                                                           "kn",
+                                                           "ks",
+                                                           "damping",
+                                                           "restitution",
+                                                           "friction",
+                                                           "velocity",
+                                                           "angular_velocity",
+                                                           "pivot",
+                                                           "model",
+                                                           "young_modulus",
+                                                           "poisson_ratio",
+                                                           "rolling_friction"};
   auto allow = [&](std::initializer_list<std::string_view> extra) {
     std::vector<std::string_view> all(kCommon);
     all.insert(all.end(), extra.begin(), extra.end());
     for (auto&& [k, v] : f.table())
-      if (std::find(all.begin(), all.end(), k.str()) == all.end()) f.fail(k.str(), fmt::format("unknown field for a {}", type));
+      if (std::find(all.begin(), all.end(), k.str()) == all.end())
+        f.fail(k.str(), fmt::format("unknown field for a {}", type));
   };
   if (type == "plane") {
     allow({"point", "normal", "u", "half_size"});
@@ -244,7 +260,8 @@ void parseWall(const Fields& f, const WallDefaults& defaults, std::vector<Wall>&
     if (f.has("half_size")) {
       auto h = f.numbers("half_size", 2);
       if (!(h[0] > 0.0 && h[1] > 0.0)) f.fail("half_size", fmt::format("must be > 0, got [{}, {}]", h[0], h[1]));
-      p.halfU = h[0]; p.halfV = h[1];
+      p.halfU = h[0];
+      p.halfV = h[1];
     }
     w.shape = p;
     walls.push_back(w);
@@ -288,13 +305,12 @@ void parseWall(const Fields& f, const WallDefaults& defaults, std::vector<Wall>&
     const double scale = f.positive("scale", 1.0);
     const Eigen::Vector3d offset = f.vec3("offset", Eigen::Vector3d::Zero());
     const double crease = f.number("crease_angle", 30.0);
-    if (!(crease >= 0.0 && crease <= 180.0)) f.fail("crease_angle", fmt::format("must be in [0, 180] degrees, got {}", crease));
+    if (!(crease >= 0.0 && crease <= 180.0))
+      f.fail("crease_angle", fmt::format("must be in [0, 180] degrees, got {}", crease));
     std::shared_ptr<const TriangleMesh> mesh;
     try {
       mesh = std::make_shared<const TriangleMesh>(readStl(file, scale, offset, f.boolean("inside", false)));
-    } catch (const Error& e) {
-      f.fail("file", e.what());
-    }
+    } catch (const Error& e) { f.fail("file", e.what()); }
     for (std::vector<std::uint32_t>& part : meshParts(*mesh, crease * std::numbers::pi / 180.0)) {
       w.shape = Mesh{mesh, std::move(part)};
       walls.push_back(w);
@@ -316,7 +332,8 @@ void parseWall(const Fields& f, const WallDefaults& defaults, std::vector<Wall>&
     if (f.has("clip_x")) {
       auto c = f.numbers("clip_x", 2);
       if (!(c[1] > c[0])) f.fail("clip_x", fmt::format("must be [x0, x1] with x1 > x0, got [{}, {}]", c[0], c[1]));
-      cx0 = c[0]; cx1 = c[1];
+      cx0 = c[0];
+      cx1 = c[1];
     }
     for (int r = 0; r < rows; ++r) {
       int n = r % 2 == 0 ? cols : cols + 1;
@@ -344,8 +361,10 @@ void parseWall(const Fields& f, const WallDefaults& defaults, std::vector<Wall>&
     const int rows = f.integer("rows", 1);
     if (rows < 1 || rows > 1000) f.fail("rows", fmt::format("must be 1 .. 1000, got {}", rows));
     const int columns = f.has("columns") ? f.integer("columns", 1) : 0;
-    if (f.has("columns") && (columns < 1 || columns > 1000)) f.fail("columns", fmt::format("must be 1 .. 1000, got {}", columns));
-    if (!(2.0 * radius < pitch)) f.fail("radius", fmt::format("= {} m: neighbouring pegs {} m apart would touch", radius, pitch));
+    if (f.has("columns") && (columns < 1 || columns > 1000))
+      f.fail("columns", fmt::format("must be 1 .. 1000, got {}", columns));
+    if (!(2.0 * radius < pitch))
+      f.fail("radius", fmt::format("= {} m: neighbouring pegs {} m apart would touch", radius, pitch));
     // Cylinders need finite ends: a board 1 m deep unless `z` says otherwise (2D ignores it).
     auto [z0, z1] = f.has("z") ? zRange(f) : std::pair<double, double>{-0.5, 0.5};
     for (int r = 0; r < rows; ++r) {
@@ -374,11 +393,14 @@ void parseWall(const Fields& f, const WallDefaults& defaults, std::vector<Wall>&
       Wall plate = w;
       plate.name = fmt::format("{}[{}]", w.name, k - 1);
       const double x = xs[0] + k * width;
-      plate.shape = Prism{{{x - 0.5 * t, ys[0]}, {x + 0.5 * t, ys[0]}, {x + 0.5 * t, ys[1]}, {x - 0.5 * t, ys[1]}}, z0, z1};
+      plate.shape =
+          Prism{{{x - 0.5 * t, ys[0]}, {x + 0.5 * t, ys[0]}, {x + 0.5 * t, ys[1]}, {x - 0.5 * t, ys[1]}}, z0, z1};
       walls.push_back(plate);
     }
   } else {
-    f.fail("type", fmt::format("must be plane, box, prism, cylinder, lozenge_array, peg_array or divider_array, got '{}'", type));
+    f.fail(
+        "type",
+        fmt::format("must be plane, box, prism, cylinder, lozenge_array, peg_array or divider_array, got '{}'", type));
   }
 }
 
@@ -388,7 +410,8 @@ void parseSizes(const Fields& e, EmitterSpec& em) {
   const bool one = e.has("radius"), range = e.has("radius_min") || e.has("radius_max"),
              discrete = e.has("radii") || e.has("fractions");
   const char* kWays = "give one of radius, radius_min with radius_max, or radii with fractions";
-  if (one && range) e.fail(e.has("radius_min") ? "radius_min" : "radius_max", fmt::format("conflicts with radius: {}", kWays));
+  if (one && range)
+    e.fail(e.has("radius_min") ? "radius_min" : "radius_max", fmt::format("conflicts with radius: {}", kWays));
   if (one && discrete) e.fail(e.has("radii") ? "radii" : "fractions", fmt::format("conflicts with radius: {}", kWays));
   if (range && discrete)
     e.fail(e.has("radii") ? "radii" : "fractions", fmt::format("conflicts with radius_min/radius_max: {}", kWays));
@@ -400,9 +423,12 @@ void parseSizes(const Fields& e, EmitterSpec& em) {
     em.radiusMin = e.number("radius_min", 0.0);
     em.radiusMax = e.number("radius_max", 0.0);
     const std::string d = e.string("distribution", "uniform");
-    if (d == "uniform") em.sizes = EmitterSpec::Sizes::Uniform;
-    else if (d == "uniform_volume") em.sizes = EmitterSpec::Sizes::UniformVolume;
-    else e.fail("distribution", fmt::format("must be uniform or uniform_volume, got '{}'", d));
+    if (d == "uniform")
+      em.sizes = EmitterSpec::Sizes::Uniform;
+    else if (d == "uniform_volume")
+      em.sizes = EmitterSpec::Sizes::UniformVolume;
+    else
+      e.fail("distribution", fmt::format("must be uniform or uniform_volume, got '{}'", d));
   } else if (discrete) {
     if (!e.has("radii")) e.fail("radii", "is required with fractions");
     if (!e.has("fractions")) e.fail("fractions", "is required with radii (one per radius, summing to 1)");
@@ -410,9 +436,12 @@ void parseSizes(const Fields& e, EmitterSpec& em) {
     em.radii = e.list("radii");
     em.fractions = e.list("fractions");
     const std::string by = e.string("by", "number");
-    if (by == "number") em.by = EmitterSpec::FractionsBy::Number;
-    else if (by == "volume") em.by = EmitterSpec::FractionsBy::Volume;
-    else e.fail("by", fmt::format("must be number or volume, got '{}'", by));
+    if (by == "number")
+      em.by = EmitterSpec::FractionsBy::Number;
+    else if (by == "volume")
+      em.by = EmitterSpec::FractionsBy::Volume;
+    else
+      e.fail("by", fmt::format("must be number or volume, got '{}'", by));
   } else {
     if (!one) e.fail("radius", fmt::format("is required ({})", kWays));
     em.radius = e.number("radius", 0.0);
@@ -424,7 +453,8 @@ toml::table parseToml(const std::string& text, const std::string& origin) {
   try {
     return toml::parse(text, origin);
   } catch (const toml::parse_error& e) {
-    throw Error(fmt::format("{}:{}:{}: malformed TOML: {}", origin, e.source().begin.line, e.source().begin.column, e.description()));
+    throw Error(fmt::format("{}:{}:{}: malformed TOML: {}", origin, e.source().begin.line, e.source().begin.column,
+                            e.description()));
   }
 }
 
@@ -439,7 +469,8 @@ bool isIndex(std::string_view s) {
 // Applies one override to a parsed scene: walks the key's parts, creating missing tables.
 class FieldSetter {
  public:
-  FieldSetter(const FieldOverride& o, std::vector<std::string> parts) : text_(overrideText(o)), parts_(std::move(parts)) {}
+  FieldSetter(const FieldOverride& o, std::vector<std::string> parts)
+      : text_(overrideText(o)), parts_(std::move(parts)) {}
 
   [[noreturn]] void fail(const std::string& cause) const { throw Error(fmt::format("--set {}: {}", text_, cause)); }
 
@@ -451,7 +482,8 @@ class FieldSetter {
       return;
     }
     toml::node* n = t.get(head);
-    const bool arrayOfTables = at == 0 && std::find(std::begin(kArraysOfTables), std::end(kArraysOfTables), head) != std::end(kArraysOfTables);
+    const bool arrayOfTables =
+        at == 0 && std::find(std::begin(kArraysOfTables), std::end(kArraysOfTables), head) != std::end(kArraysOfTables);
     if (!n) {
       if (arrayOfTables) fail(fmt::format("the scene has no [[{}]]", head));
       t.insert(head, toml::table{});
@@ -464,7 +496,8 @@ class FieldSetter {
     if (a->empty()) fail(fmt::format("the scene has no [[{}]]", head));
     // One part left: a field of every table. More: the next one picks the table.
     if (at + 2 == parts_.size()) {
-      if (isIndex(parts_[at + 1])) fail(fmt::format("{} names a whole [[{}]]; add the field to set in it", dotted(at + 1), head));
+      if (isIndex(parts_[at + 1]))
+        fail(fmt::format("{} names a whole [[{}]]; add the field to set in it", dotted(at + 1), head));
       for (toml::node& e : *a) set(*e.as_table(), at + 1, value);
       return;
     }
@@ -637,14 +670,16 @@ FieldOverride parseFieldOverride(const std::string& arg) {
   auto isKeyChar = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'; };
   for (const std::string& part : keyParts(o.key))
     if (part.empty() || !std::all_of(part.begin(), part.end(), isKeyChar))
-      throw Error(fmt::format("--set {}: KEY must be dotted names of letters, digits, '_' and '-', got '{}'", arg, o.key));
+      throw Error(
+          fmt::format("--set {}: KEY must be dotted names of letters, digits, '_' and '-', got '{}'", arg, o.key));
   if (o.value.empty()) throw Error(fmt::format("--set {}: no value after '=' (an empty string is \"\")", arg));
   return o;
 }
 
 std::string overrideText(const FieldOverride& o) { return o.key + "=" + o.value; }
 
-std::string overrideScene(const std::string& text, const std::vector<FieldOverride>& overrides, const std::string& origin) {
+std::string overrideScene(const std::string& text, const std::vector<FieldOverride>& overrides,
+                          const std::string& origin) {
   if (overrides.empty()) return text;
   toml::table root = parseToml(text, origin);
   for (const FieldOverride& o : overrides) {
@@ -667,7 +702,8 @@ SceneSpec parseScene(const std::string& text, const std::string& origin, const s
     std::string from;
     for (const FieldOverride& o : overrides) {
       const std::vector<std::string> parts = keyParts(o.key);
-      if (parts.front() == table && parts.back() == name) from += (from.empty() ? " (from --set " : ", --set ") + overrideText(o);
+      if (parts.front() == table && parts.back() == name)
+        from += (from.empty() ? " (from --set " : ", --set ") + overrideText(o);
     }
     if (from.empty()) throw;
     throw Error(std::string(e.what()) + from + ")");
@@ -686,14 +722,16 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
   if (toml::array* ws = root.get_as<toml::array>("wall")) {
     std::error_code ec;
     const bool fromFile = std::filesystem::is_regular_file(origin, ec);
-    const std::filesystem::path base = fromFile ? std::filesystem::absolute(origin, ec).parent_path() : std::filesystem::path();
+    const std::filesystem::path base =
+        fromFile ? std::filesystem::absolute(origin, ec).parent_path() : std::filesystem::path();
     bool changed = false;
     for (std::size_t k = 0; k < ws->size(); ++k) {
       toml::table* t = (*ws)[k].as_table();
       if (!t || (*t)["type"].value_or(std::string()) != "mesh") continue;
       const std::optional<std::string> file = (*t)["file"].value<std::string>();
       if (!file || file->empty() || std::filesystem::path(*file).is_absolute()) continue;
-      const std::filesystem::path full = (base.empty() ? std::filesystem::absolute(*file, ec) : base / *file).lexically_normal();
+      const std::filesystem::path full =
+          (base.empty() ? std::filesystem::absolute(*file, ec) : base / *file).lexically_normal();
       t->insert_or_assign("file", full.string());
       changed = true;
     }
@@ -718,12 +756,14 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
   if (sim.has("skin")) s.simulation.skin = sim.positive("skin", 0.0);
   s.simulation.threads = sim.integer("threads", 0);
   s.simulation.softening = sim.number("softening", 1.0);
-  if (!(s.simulation.softening >= 1.0)) sim.fail("softening", fmt::format("must be >= 1, got {}", s.simulation.softening));
+  if (!(s.simulation.softening >= 1.0))
+    sim.fail("softening", fmt::format("must be >= 1, got {}", s.simulation.softening));
   if (sim.has("clip")) s.simulation.clip = parseClip(sim.string("clip", ""), sim.name("clip"));
   s.simulation.impactSpeed = sim.positive("impact_speed", s.simulation.impactSpeed);
   if (sim.has("precision")) s.simulation.fp64 = parsePrecision(sim.string("precision", ""), sim.name("precision"));
   if (sim.has("friction_history"))
-    s.simulation.frictionHistory = parseFrictionHistory(sim.string("friction_history", ""), sim.name("friction_history"));
+    s.simulation.frictionHistory =
+        parseFrictionHistory(sim.string("friction_history", ""), sim.name("friction_history"));
   if (s.simulation.threads < 0) sim.fail("threads", fmt::format("must be >= 0, got {}", s.simulation.threads));
   s.simulation.seed = sim.natural("seed", 0);
 
@@ -770,8 +810,8 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
 
   int nextTag = 0;
   for (const Fields& e : tablesOf(top, "emitter")) {
-    e.only({"min", "max", "radius", "radius_min", "radius_max", "distribution", "radii", "fractions", "by", "batches", "start",
-            "interval", "per_batch", "lattice", "spacing", "jitter", "velocity", "first_tag"});
+    e.only({"min", "max", "radius", "radius_min", "radius_max", "distribution", "radii", "fractions", "by", "batches",
+            "start", "interval", "per_batch", "lattice", "spacing", "jitter", "velocity", "first_tag"});
     EmitterSpec em;
     em.min = e.vec3("min");
     em.max = e.vec3("max");
@@ -783,9 +823,12 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
     em.perBatch = e.integer("per_batch", 0);
     if (em.perBatch < 0) e.fail("per_batch", fmt::format("must be >= 0, got {}", em.perBatch));
     std::string lattice = e.string("lattice", "cubic");
-    if (lattice == "cubic") em.lattice = EmitterSpec::Lattice::Cubic;
-    else if (lattice == "fcc") em.lattice = EmitterSpec::Lattice::Fcc;
-    else e.fail("lattice", fmt::format("must be cubic or fcc, got '{}'", lattice));
+    if (lattice == "cubic")
+      em.lattice = EmitterSpec::Lattice::Cubic;
+    else if (lattice == "fcc")
+      em.lattice = EmitterSpec::Lattice::Fcc;
+    else
+      e.fail("lattice", fmt::format("must be cubic or fcc, got '{}'", lattice));
     em.spacing = e.number("spacing", em.spacing);
     if (!(em.spacing >= 1.0)) e.fail("spacing", fmt::format("must be >= 1 (diameters), got {}", em.spacing));
     em.jitter = e.nonNegative("jitter", std::min(em.jitter, 0.5 * (em.spacing - 1.0)));
@@ -801,9 +844,15 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
     Eigen::Vector3d x = q.vec3("position");
     Eigen::Vector3d v = q.vec3("velocity", Eigen::Vector3d::Zero());
     Eigen::Vector3d w = q.vec3("angular_velocity", Eigen::Vector3d::Zero());
-    pi.x = x.x(); pi.y = x.y(); pi.z = x.z();
-    pi.vx = v.x(); pi.vy = v.y(); pi.vz = v.z();
-    pi.wx = w.x(); pi.wy = w.y(); pi.wz = w.z();
+    pi.x = x.x();
+    pi.y = x.y();
+    pi.z = x.z();
+    pi.vx = v.x();
+    pi.vy = v.y();
+    pi.vz = v.z();
+    pi.wx = w.x();
+    pi.wy = w.y();
+    pi.wz = w.z();
     pi.radius = static_cast<float>(q.positive("radius", 0.0));
     pi.tag = q.integer("tag", 0);
     s.particles.push_back(pi);
@@ -816,9 +865,12 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
     s.release.wall = r.string("wall", "");
     if (s.release.wall.empty()) r.fail("wall", "is required (the name of the wall to remove or move)");
     std::string action = r.string("action", "move");
-    if (action == "move") s.release.action = ReleaseSpec::Action::Move;
-    else if (action == "remove") s.release.action = ReleaseSpec::Action::Remove;
-    else r.fail("action", fmt::format("must be move or remove, got '{}'", action));
+    if (action == "move")
+      s.release.action = ReleaseSpec::Action::Move;
+    else if (action == "remove")
+      s.release.action = ReleaseSpec::Action::Remove;
+    else
+      r.fail("action", fmt::format("must be move or remove, got '{}'", action));
     s.release.velocity = r.vec3("velocity", Eigen::Vector3d::Zero());
   }
   if (top.has("outlet")) {
@@ -833,8 +885,8 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
     }
   }
   Fields out = top.sub("output");
-  out.only({"series_every", "vtk_every", "checkpoint_every", "measures", "mixing_every", "mixing_cell", "mixing_by", "jam_window",
-            "histogram", "histogram_bins"});
+  out.only({"series_every", "vtk_every", "checkpoint_every", "measures", "mixing_every", "mixing_cell", "mixing_by",
+            "jam_window", "histogram", "histogram_bins"});
   s.output.seriesEvery = out.positive("series_every", s.output.seriesEvery);
   s.output.vtkEvery = out.nonNegative("vtk_every", s.output.vtkEvery);
   s.output.checkpointEvery = out.nonNegative("checkpoint_every", 0.0);
@@ -842,9 +894,12 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
   s.output.mixingEvery = out.positive("mixing_every", s.output.mixingEvery);
   s.output.mixingCell = out.nonNegative("mixing_cell", s.output.mixingCell);
   const std::string mixingBy = out.string("mixing_by", "halves");
-  if (mixingBy == "halves") s.output.mixingBy = OutputSpec::MixingLabel::Halves;
-  else if (mixingBy == "size") s.output.mixingBy = OutputSpec::MixingLabel::Size;
-  else out.fail("mixing_by", fmt::format("must be halves or size, got '{}'", mixingBy));
+  if (mixingBy == "halves")
+    s.output.mixingBy = OutputSpec::MixingLabel::Halves;
+  else if (mixingBy == "size")
+    s.output.mixingBy = OutputSpec::MixingLabel::Size;
+  else
+    out.fail("mixing_by", fmt::format("must be halves or size, got '{}'", mixingBy));
   s.output.jamWindow = out.positive("jam_window", s.output.jamWindow);
   if (out.has("histogram") || out.has("histogram_bins")) {
     if (!out.has("histogram")) out.fail("histogram_bins", "needs histogram = [x0, x1] (m)");

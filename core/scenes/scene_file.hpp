@@ -41,6 +41,7 @@ std::string overrideText(const FieldOverride& o);
 /// is. A key that cannot be set (no [[wall]] of that name, an index past the end, a value in
 /// the way of a table) throws dem::Error "--set KEY=VALUE: cause"; the fields themselves are
 /// checked by parseScene.
-std::string overrideScene(const std::string& text, const std::vector<FieldOverride>& overrides, const std::string& origin);
+std::string overrideScene(const std::string& text, const std::vector<FieldOverride>& overrides,
+                          const std::string& origin);
 
 }  // namespace dem

@@ -65,7 +65,8 @@ SweepAxis parseSweepAxis(const std::string& arg) {
     if (v.empty()) throw Error(fmt::format("--set {}: value {} of {} is empty", arg, k + 1, axis.values.size()));
     if (v.find_first_of("\t\r\n") != std::string::npos)
       throw Error(fmt::format("--set {}: value {} holds a tab or a line break", arg, k + 1));
-    if (std::find(axis.values.begin(), axis.values.begin() + static_cast<std::ptrdiff_t>(k), v) != axis.values.begin() + static_cast<std::ptrdiff_t>(k))
+    if (std::find(axis.values.begin(), axis.values.begin() + static_cast<std::ptrdiff_t>(k), v) !=
+        axis.values.begin() + static_cast<std::ptrdiff_t>(k))
       throw Error(fmt::format("--set {}: the value '{}' is given twice", arg, v));
   }
   return axis;
@@ -146,9 +147,12 @@ std::vector<std::string> csvSplit(const std::string& line) {
   for (std::size_t k = 0; k < text.size(); ++k) {
     const char c = text[k];
     if (quoted) {
-      if (c == '"' && k + 1 < text.size() && text[k + 1] == '"') out.back() += c, ++k;
-      else if (c == '"') quoted = false;
-      else out.back() += c;
+      if (c == '"' && k + 1 < text.size() && text[k + 1] == '"')
+        out.back() += c, ++k;
+      else if (c == '"')
+        quoted = false;
+      else
+        out.back() += c;
     } else if (c == '"') {
       quoted = true;
     } else if (c == ',') {
@@ -179,11 +183,16 @@ class FlatJson {
       std::string key = string();
       expect(':');
       const char c = peek();
-      if (c == '"') string();
-      else if (c == '{' || c == '[') nested();
-      else if (std::string v = token(); v == "null") out[key] = "";
-      else if (v == "true" || v == "false") out[key] = std::string(1, v == "true" ? '1' : '0');
-      else out[key] = number(v);
+      if (c == '"')
+        string();
+      else if (c == '{' || c == '[')
+        nested();
+      else if (std::string v = token(); v == "null")
+        out[key] = "";
+      else if (v == "true" || v == "false")
+        out[key] = std::string(1, v == "true" ? '1' : '0');
+      else
+        out[key] = number(v);
       if (peek() == ',') {
         ++k_;
         continue;

@@ -57,9 +57,9 @@ class SweepPlan {
 
 /// The measures.json keys copied into sweep.csv, in column order (an absent file or key, or
 /// null, is an empty cell).
-inline constexpr const char* kSweepMeasures[] = {"blocked",        "flow_rate_grains_per_s", "residence_mean_s",
-                                                 "residence_spread_s", "fifo_index",         "lacey_final",
-                                                 "grains_placed",      "grains_exited"};
+inline constexpr const char* kSweepMeasures[] = {
+    "blocked",     "flow_rate_grains_per_s", "residence_mean_s", "residence_spread_s", "fifo_index",
+    "lacey_final", "grains_placed",          "grains_exited"};
 
 /// A CSV cell: quoted (RFC 4180, inner quotes doubled) where it holds a comma, a quote or a
 /// line break.

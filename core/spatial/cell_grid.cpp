@@ -21,9 +21,11 @@ std::string NeighborList::layoutError(std::size_t n) {
   const std::size_t np = padded(n), blocks = np / kBlock;
   if (blockStart.size() != blocks + 1 || blockStart[0] != 0) return "neighbour blocks";
   for (std::size_t b = 0; b < blocks; ++b)
-    if (blockStart[b + 1] < blockStart[b] || (blockStart[b + 1] - blockStart[b]) % kBlock != 0) return "neighbour blocks";
+    if (blockStart[b + 1] < blockStart[b] || (blockStart[b + 1] - blockStart[b]) % kBlock != 0)
+      return "neighbour blocks";
   const std::size_t entries = blockStart.back();
-  if ((narrow() ? near.size() : far.size()) != entries || (narrow() ? far.size() : near.size()) != 0) return "neighbour offsets";
+  if ((narrow() ? near.size() : far.size()) != entries || (narrow() ? far.size() : near.size()) != 0)
+    return "neighbour offsets";
   total = 0;
   for (std::size_t i = 0; i < np; ++i) {
     const std::size_t d = depth(i);
@@ -31,7 +33,10 @@ std::string NeighborList::layoutError(std::size_t n) {
     for (std::size_t k = 0; k < d; ++k) {
       const std::ptrdiff_t off = offset(historySlot(i, k));
       const std::ptrdiff_t j = static_cast<std::ptrdiff_t>(i) + off;
-      if (off == 0) { ended = true; continue; }
+      if (off == 0) {
+        ended = true;
+        continue;
+      }
       if (ended || j < 0 || j >= static_cast<std::ptrdiff_t>(n)) return "neighbour offsets";
       ++total;
     }
@@ -71,7 +76,10 @@ void CellGrid::layout(const Particles& p, float cellSize, Dimension dim) {
   DEM_ASSERT(cellSize > 0.0f);
   std::size_t n = p.size();
   // kPadding more: the neighbour scan loads kLanes from any index below n (the extra lanes masked).
-  bx_.resize(n + kPadding); by_.resize(n + kPadding); bz_.resize(n + kPadding); br_.resize(n + kPadding);
+  bx_.resize(n + kPadding);
+  by_.resize(n + kPadding);
+  bz_.resize(n + kPadding);
+  br_.resize(n + kPadding);
   for (std::size_t i = 0; i < n; ++i) {
     br_[i] = p.rec[i].radius;
     bx_[i] = buildPosition(p.px(i));
@@ -80,19 +88,30 @@ void CellGrid::layout(const Particles& p, float cellSize, Dimension dim) {
   }
   float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
   if (n > 0) {
-    lo[0] = hi[0] = bx_[0]; lo[1] = hi[1] = by_[0]; lo[2] = hi[2] = bz_[0];
+    lo[0] = hi[0] = bx_[0];
+    lo[1] = hi[1] = by_[0];
+    lo[2] = hi[2] = bz_[0];
     for (std::size_t i = 1; i < n; ++i) {
-      lo[0] = std::min(lo[0], bx_[i]); hi[0] = std::max(hi[0], bx_[i]);
-      lo[1] = std::min(lo[1], by_[i]); hi[1] = std::max(hi[1], by_[i]);
-      lo[2] = std::min(lo[2], bz_[i]); hi[2] = std::max(hi[2], bz_[i]);
+      lo[0] = std::min(lo[0], bx_[i]);
+      hi[0] = std::max(hi[0], bx_[i]);
+      lo[1] = std::min(lo[1], by_[i]);
+      hi[1] = std::max(hi[1], by_[i]);
+      lo[2] = std::min(lo[2], bz_[i]);
+      hi[2] = std::max(hi[2], bz_[i]);
     }
   }
   std::size_t count = n;
   if (shared_) {
-    for (int a = 0; a < 3; ++a) { lo[a] = shared_->lo[a]; hi[a] = shared_->hi[a]; }
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = shared_->lo[a];
+      hi[a] = shared_->hi[a];
+    }
     count = shared_->particles;
   }
-  for (int a = 0; a < 3; ++a) { lo_[a] = static_cast<double>(lo[a]); hi_[a] = static_cast<double>(hi[a]); }
+  for (int a = 0; a < 3; ++a) {
+    lo_[a] = static_cast<double>(lo[a]);
+    hi_[a] = static_cast<double>(hi[a]);
+  }
   geom_ = GridGeometry::fit(lo, hi, count, cellSize, dim);
   for (int a = 0; a < 3; ++a) dims_[a] = geom_.dims[geom_.keyAxis[a]];
   firstPlane_ = 0;
@@ -107,14 +126,18 @@ void CellGrid::layout(const Particles& p, float cellSize, Dimension dim) {
 }
 
 void CellGrid::releaseBuildPositions() {
-  releaseMemory(bx_); releaseMemory(by_); releaseMemory(bz_); releaseMemory(br_);
+  releaseMemory(bx_);
+  releaseMemory(by_);
+  releaseMemory(bz_);
+  releaseMemory(br_);
 }
 
 std::uint32_t CellGrid::keyOf(float x, float y, float z) const {
   const float v[3] = {x, y, z};
   const std::int32_t fast = geom_.cell(v[geom_.keyAxis[0]], geom_.keyAxis[0]);
   const std::int32_t mid = geom_.cell(v[geom_.keyAxis[1]], geom_.keyAxis[1]);
-  const std::int32_t slow = std::clamp(geom_.cell(v[geom_.keyAxis[2]], geom_.keyAxis[2]) - firstPlane_, 0, dims_[2] - 1);
+  const std::int32_t slow =
+      std::clamp(geom_.cell(v[geom_.keyAxis[2]], geom_.keyAxis[2]) - firstPlane_, 0, dims_[2] - 1);
   return static_cast<std::uint32_t>((slow * dims_[1] + mid) * dims_[0] + fast);
 }
 
@@ -209,7 +232,9 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
     far.reserve(padded(n) * 14);
   }
   std::size_t entries = 0;
-  const float* x0 = bx_.data(); const float* y0 = by_.data(); const float* z0 = bz_.data();
+  const float* x0 = bx_.data();
+  const float* y0 = by_.data();
+  const float* z0 = bz_.data();
   const float* rad = br_.data();
   // The rows' candidates kLanes at a time: the same fp32 operations as one at a time, lanes
   // past the row or on i itself masked off, the hits kept in index order. On the softened
@@ -272,33 +297,40 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
           // would pass through each other unnoticed, so they are refused here.
           if (const std::uint32_t same = laneBits(d2 == V(0.0f)) & live) {
             const std::uint32_t k = j + static_cast<std::uint32_t>(std::countr_zero(same));
-            throw Error(fmt::format("grains {} and {} are at the same position ({}, {}, {}) m: two grains cannot coincide",
-                                    p.id[i], p.id[k], xi, yi, zi));
+            throw Error(
+                fmt::format("grains {} and {} are at the same position ({}, {}, {}) m: two grains cannot coincide",
+                            p.id[i], p.id[k], xi, yi, zi));
           }
           cnt += appendLaneIndices(o + cnt, hits, j);
         }
       }
       counts[l] = cnt;
       if (cnt > std::numeric_limits<std::uint16_t>::max())
-        throw Error(fmt::format("particle {} has {} neighbours within r + skin (at most 65535): is the skin or a radius far too large?",
-                                i, cnt));
+        throw Error(fmt::format(
+            "particle {} has {} neighbours within r + skin (at most 65535): is the skin or a radius far too large?", i,
+            cnt));
       list.total += cnt;
       depth = std::max(depth, cnt);
     }
     const std::size_t base = entries;
     entries += depth * kBlock;
-    if (narrow) near.resize(entries, 0);
-    else far.resize(entries, 0);
+    if (narrow)
+      near.resize(entries, 0);
+    else
+      far.resize(entries, 0);
     for (std::size_t l = 0; l < kBlock; ++l) {
       const auto i = static_cast<std::int64_t>(b * kBlock + l);
       for (std::size_t k = 0; k < counts[l]; ++k) {
         const std::int64_t off = static_cast<std::int64_t>(scratch_[l][k]) - i;
-        if (narrow) near[base + k * kBlock + l] = static_cast<std::int16_t>(off);
-        else far[base + k * kBlock + l] = static_cast<std::int32_t>(off);
+        if (narrow)
+          near[base + k * kBlock + l] = static_cast<std::int16_t>(off);
+        else
+          far[base + k * kBlock + l] = static_cast<std::int32_t>(off);
       }
     }
     if (entries > std::numeric_limits<std::uint32_t>::max())
-      throw Error(fmt::format("neighbour list of {} entries is too long (at most 2^32): too many grains or too large a skin", entries));
+      throw Error(fmt::format(
+          "neighbour list of {} entries is too long (at most 2^32): too many grains or too large a skin", entries));
     list.blockStart[b + 1] = static_cast<std::uint32_t>(entries);
   }
   releaseMemory(keys_);

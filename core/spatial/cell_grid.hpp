@@ -100,17 +100,32 @@ struct NeighborList {
       blockStart[b + 1] = blockStart[b] + static_cast<std::uint32_t>(deepest * kBlock);
     }
     const std::size_t entries = blockStart.back();
-    if (narrowOffsets) { far.clear(); near.assign(entries, 0); }
-    else { near.clear(); far.assign(entries, 0); }
-    if (history) { sx.assign(entries, 0.0f); sy.assign(entries, 0.0f); sz.assign(entries, 0.0f); }
+    if (narrowOffsets) {
+      far.clear();
+      near.assign(entries, 0);
+    } else {
+      near.clear();
+      far.assign(entries, 0);
+    }
+    if (history) {
+      sx.assign(entries, 0.0f);
+      sy.assign(entries, 0.0f);
+      sz.assign(entries, 0.0f);
+    }
     for (std::size_t i = 0; i < n; ++i)
       for (std::size_t k = 0, d = length(i); k < d; ++k) {
         const std::size_t h = historySlot(i, k);
         float slip[3] = {0, 0, 0};
         const std::int64_t off = entry(i, k, slip);
-        if (narrowOffsets) near[h] = static_cast<std::int16_t>(off);
-        else far[h] = static_cast<std::int32_t>(off);
-        if (history) { sx[h] = slip[0]; sy[h] = slip[1]; sz[h] = slip[2]; }
+        if (narrowOffsets)
+          near[h] = static_cast<std::int16_t>(off);
+        else
+          far[h] = static_cast<std::int32_t>(off);
+        if (history) {
+          sx[h] = slip[0];
+          sy[h] = slip[1];
+          sz[h] = slip[2];
+        }
       }
   }
   /// Number of neighbours of i: its slots up to the first offset 0 (no count is stored: a
@@ -200,7 +215,10 @@ class CellGrid {
   const PositionFrame& buildFrame() const { return frame_; }
   /// The box of the last build's positions (fp32, buildPosition), m.
   void buildBounds(double lo[3], double hi[3]) const {
-    for (int a = 0; a < 3; ++a) { lo[a] = lo_[a]; hi[a] = hi_[a]; }
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = lo_[a];
+      hi[a] = hi_[a];
+    }
   }
   /// Largest index span the int16 layout is used for (tests lower it to exercise int32).
   void setNarrowSpan(std::int32_t span) { narrowSpan_ = span; }
@@ -216,7 +234,7 @@ class CellGrid {
   void releaseBuildPositions();
   std::uint32_t keyOf(float x, float y, float z) const;
 
-  GridGeometry geom_;               // the whole grid (every process's)
+  GridGeometry geom_;  // the whole grid (every process's)
   // The cells held here in key order (dims_[0] along keyAxis[0]): geom_'s, less the planes
   // outside the window along the slab axis (keyAxis[2]).
   std::int32_t dims_[3] = {1, 1, 1};
@@ -226,7 +244,7 @@ class CellGrid {
   // Size cells+1; particles of cell c: [cellStart[c], cellStart[c+1]). Only the build reads it,
   // so it is freed after (~3 bytes a grain at 1M: one cell per grain or so).
   std::vector<std::uint32_t> cellStart_;
-  std::vector<std::uint32_t> scratch_[kBlock];  // one block's neighbours while it is laid out
+  std::vector<std::uint32_t> scratch_[kBlock];    // one block's neighbours while it is laid out
   double lo_[3] = {0, 0, 0}, hi_[3] = {0, 0, 0};  // bounds of the build positions at the last layout
   // The positions a build measures, rounded to fp32 once: only while it runs (12 bytes a grain
   // that the state no longer keeps; the rebuild trigger bounds displacements instead).

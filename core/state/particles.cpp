@@ -27,7 +27,9 @@ ParticleIndex Particles::add(const ParticleInit& p) {
   frame_.encode(p.x, 0, rec[k].qx, rx[k]);
   frame_.encode(p.y, 1, rec[k].qy, ry[k]);
   frame_.encode(p.z, 2, rec[k].qz, rz[k]);
-  vx[k] = p.vx; vy[k] = p.vy; vz[k] = p.vz;
+  vx[k] = p.vx;
+  vy[k] = p.vy;
+  vz[k] = p.vz;
   rec[k].radius = p.radius;
   const auto r = static_cast<double>(p.radius);
   double mass = body_.mass(static_cast<double>(p.density), r);
@@ -37,7 +39,9 @@ ParticleIndex Particles::add(const ParticleInit& p) {
   id[k] = nextId_++;
   if (hasRotation()) {
     spin[k].invInertia = static_cast<float>(1.0 / body_.inertia(mass, r));
-    spin[k].wx = static_cast<float>(p.wx); spin[k].wy = static_cast<float>(p.wy); spin[k].wz = static_cast<float>(p.wz);
+    spin[k].wx = static_cast<float>(p.wx);
+    spin[k].wy = static_cast<float>(p.wy);
+    spin[k].wz = static_cast<float>(p.wz);
   }
   return static_cast<ParticleIndex>(k);
 }
@@ -155,7 +159,10 @@ void Particles::permute(std::span<const ParticleIndex> order) {
       std::size_t k = s;
       for (;;) {
         const std::size_t j = order[k];
-        if (j == s) { c[k] = first; break; }
+        if (j == s) {
+          c[k] = first;
+          break;
+        }
         c[k] = c[j];
         k = j;
       }

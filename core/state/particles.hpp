@@ -113,7 +113,10 @@ class Particles {
   /// the permutation: no column-sized copy at a rebuild's peak).
   void permute(std::span<const ParticleIndex> order);
   /// Replaces the frame without re-expressing positions (checkpoints restore it with them).
-  void restoreFrame(const PositionFrame& f) { frame_ = f; framed_ = true; }
+  void restoreFrame(const PositionFrame& f) {
+    frame_ = f;
+    framed_ = true;
+  }
   /// The next id add() will hand out (stored in checkpoints).
   std::uint32_t nextId() const { return nextId_; }
   void setNextId(std::uint32_t next) { nextId_ = next; }
@@ -158,28 +161,56 @@ class Particles {
   /// Calls f(column) for every allocated column, in a fixed order (sort, checkpoint, hash).
   template <class F>
   void forEachColumn(F&& f) {
-    f(rx); f(ry); f(rz);
-    f(vx); f(vy); f(vz); f(fx); f(fy); f(fz);
-    f(rec); f(tag); f(id);
-    if (hasRotation()) { f(spin); f(tx); f(ty); f(tz); }
+    f(rx);
+    f(ry);
+    f(rz);
+    f(vx);
+    f(vy);
+    f(vz);
+    f(fx);
+    f(fy);
+    f(fz);
+    f(rec);
+    f(tag);
+    f(id);
+    if (hasRotation()) {
+      f(spin);
+      f(tx);
+      f(ty);
+      f(tz);
+    }
   }
   template <class F>
   void forEachColumn(F&& f) const {
-    f(rx); f(ry); f(rz);
-    f(vx); f(vy); f(vz); f(fx); f(fy); f(fz);
-    f(rec); f(tag); f(id);
-    if (hasRotation()) { f(spin); f(tx); f(ty); f(tz); }
+    f(rx);
+    f(ry);
+    f(rz);
+    f(vx);
+    f(vy);
+    f(vz);
+    f(fx);
+    f(fy);
+    f(fz);
+    f(rec);
+    f(tag);
+    f(id);
+    if (hasRotation()) {
+      f(spin);
+      f(tx);
+      f(ty);
+      f(tz);
+    }
   }
 
   // Hot columns, public like Box2D's solver arrays: kernels index them directly.
   Column<std::int32_t> rx, ry, rz;  ///< position residuals, 2^-32 quanta (the whole quanta: rec)
-  Column<double> vx, vy, vz;       ///< velocity, m/s (double: fp32 loses g*dt/2 increments, README)
-  Column<float> fx, fy, fz;        ///< force, N
-  Column<PairRecord> rec;          ///< position quanta, radius and 1/m (state), u (recomputed each drift)
-  Column<std::int16_t> tag;        ///< fill batch (16-bit: 2 bytes a grain less)
-  Column<std::uint32_t> id;        ///< stable ParticleId value
-  Column<SpinRecord> spin;         ///< angular velocity and 1/I (rotation only)
-  Column<float> tx, ty, tz;        ///< torque, N m (rotation only)
+  Column<double> vx, vy, vz;        ///< velocity, m/s (double: fp32 loses g*dt/2 increments, README)
+  Column<float> fx, fy, fz;         ///< force, N
+  Column<PairRecord> rec;           ///< position quanta, radius and 1/m (state), u (recomputed each drift)
+  Column<std::int16_t> tag;         ///< fill batch (16-bit: 2 bytes a grain less)
+  Column<std::uint32_t> id;         ///< stable ParticleId value
+  Column<SpinRecord> spin;          ///< angular velocity and 1/I (rotation only)
+  Column<float> tx, ty, tz;         ///< torque, N m (rotation only)
 
  private:
   /// Grows the frame (reframing every grain) unless it holds (x, y, z) with room to spare.

@@ -51,7 +51,8 @@ struct PositionFrame {
   /// inverse, origins of whole quanta within a double's integers (checkpoints check it).
   bool wellFormed() const {
     int e = 0;
-    if (!(quantum > 0.0f) || std::frexp(static_cast<double>(quantum), &e) != 0.5 || static_cast<double>(quantum) * scale != 1.0)
+    if (!(quantum > 0.0f) || std::frexp(static_cast<double>(quantum), &e) != 0.5 ||
+        static_cast<double>(quantum) * scale != 1.0)
       return false;
     for (double o : origin) {
       const double k = o * scale;
@@ -79,7 +80,8 @@ struct PositionFrame {
   }
   /// The position of (q, r) on `axis`, m (rounded to double).
   double decode(std::int32_t q, std::int32_t r, int axis) const {
-    return origin[axis] + (static_cast<double>(q) + static_cast<double>(r) * kResidualUnit) * static_cast<double>(quantum);
+    return origin[axis] +
+           (static_cast<double>(q) + static_cast<double>(r) * kResidualUnit) * static_cast<double>(quantum);
   }
   /// (q, r) of frame `from` re-expressed in this frame: exact where this quantum is as fine or
   /// finer, rounded down to 2^-32 of this quantum where it is coarser. Both origins are whole
@@ -90,7 +92,8 @@ struct PositionFrame {
     std::frexp(static_cast<double>(quantum), &eb);
     const int fine = std::min(ea, eb);
     __extension__ typedef __int128 Wide;  // GCC and Clang; __extension__: no -Wpedantic note
-    const Wide p = ((static_cast<Wide>(from.wholeQuanta(axis)) << 32) + ((static_cast<Wide>(q) << 32) + r)) << (ea - fine);
+    const Wide p = ((static_cast<Wide>(from.wholeQuanta(axis)) << 32) + ((static_cast<Wide>(q) << 32) + r))
+                   << (ea - fine);
     const Wide o = (static_cast<Wide>(wholeQuanta(axis)) << 32) << (eb - fine);
     const Wide fixed = (p - o) >> (eb - fine);  // arithmetic shift: floor
     const Wide k = (fixed + (Wide(1) << 31)) >> 32;

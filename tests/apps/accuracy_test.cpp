@@ -60,7 +60,8 @@ radius = 0.005
 
 }  // namespace
 
-TEST_CASE("dem accuracy on a two-grain impact: softening scales dt by its root, the reference gets the asked e", "[accuracy][cli]") {
+TEST_CASE("dem accuracy on a two-grain impact: softening scales dt by its root, the reference gets the asked e",
+          "[accuracy][cli]") {
   const std::string dir = dem::test::scratchDir("accuracy-impact");
   const std::string scene = dir + "/pair.toml";
   std::ofstream(scene) << pairScene();
@@ -90,11 +91,13 @@ TEST_CASE("dem accuracy on a two-grain impact: softening scales dt by its root, 
   const double e = numberAfter(ref, "\"restitution\": ", obs), asked = numberAfter(ref, "\"asked_restitution\": ", obs);
   CHECK(asked == Approx(0.5));
   CHECK(e == Approx(asked).epsilon(0.01));
-  CHECK(numberAfter(ref, "\"contact_time\": ", obs) == Approx(numberAfter(ref, "\"closed_contact_time\": ", obs)).epsilon(0.01));
+  CHECK(numberAfter(ref, "\"contact_time\": ", obs) ==
+        Approx(numberAfter(ref, "\"closed_contact_time\": ", obs)).epsilon(0.01));
   // Errors against the reference and the closed forms, by name, and what they must be: the
   // softened contact is sqrt(10) times the reference's (error sqrt(10) - 1) and still matches
   // its own closed form; the reference has no errors against itself.
-  for (const char* key : {"\"errors\": {\"restitution\": ", "\"contact_time\": ", "\"peak_overlap\": ", "\"closed_form_errors\": "})
+  for (const char* key :
+       {"\"errors\": {\"restitution\": ", "\"contact_time\": ", "\"peak_overlap\": ", "\"closed_form_errors\": "})
     CHECK(ten.find(key) != std::string::npos);
   const std::size_t errs = ten.find("\"errors\": {"), closed = ten.find("\"closed_form_errors\": {");
   CHECK(numberAfter(ten, "\"contact_time\": ", errs) == Approx(std::sqrt(10.0) - 1.0).epsilon(0.01));
@@ -137,8 +140,10 @@ TEST_CASE("dem accuracy on the small dryer: discharge and residence errors, soft
   CHECK(numberAfter(one, "\"steps\": ") / numberAfter(ten, "\"steps\": ") == Approx(std::sqrt(10.0)).epsilon(0.01));
   // Softening 1 is the scene as written: the same steps and the same errors.
   CHECK(numberAfter(one, "\"steps\": ") == numberAfter(base, "\"steps\": "));
-  CHECK(numberAfter(one, "\"discharge\": ", one.find("\"errors\"")) == numberAfter(base, "\"discharge\": ", base.find("\"errors\"")));
-  CHECK(numberAfter(one, "\"fifo\": ", one.find("\"errors\"")) == numberAfter(base, "\"fifo\": ", base.find("\"errors\"")));
+  CHECK(numberAfter(one, "\"discharge\": ", one.find("\"errors\"")) ==
+        numberAfter(base, "\"discharge\": ", base.find("\"errors\"")));
+  CHECK(numberAfter(one, "\"fifo\": ", one.find("\"errors\"")) ==
+        numberAfter(base, "\"fifo\": ", base.find("\"errors\"")));
   // The reference discharged grains by 0.3 s, so the flow's errors are all formed.
   const std::string ref = runLine(r.output, "reference", "");
   REQUIRE(!ref.empty());
@@ -169,7 +174,8 @@ TEST_CASE("dem accuracy on the small dryer: discharge and residence errors, soft
   const double residenceCount = numberAfter(ref, "\"residence_count\": ");
   CHECK(residenceCount > 0);
   CHECK(residenceCount <= discharged);
-  const double residenceMean = numberAfter(ref, "\"residence_mean\": "), residenceSpread = numberAfter(ref, "\"residence_spread\": ");
+  const double residenceMean = numberAfter(ref, "\"residence_mean\": "),
+               residenceSpread = numberAfter(ref, "\"residence_spread\": ");
   CHECK(residenceMean > 0.2);
   CHECK(residenceMean <= 0.3);
   CHECK(residenceSpread >= 0.0);
@@ -214,7 +220,8 @@ TEST_CASE("dem accuracy checks its arguments before running: one line, exit 2, n
   CHECK_FALSE(std::ifstream(csv).good());
 }
 
-TEST_CASE("dem accuracy refuses a --csv it cannot write before running: exit 1, nothing left behind", "[accuracy][cli]") {
+TEST_CASE("dem accuracy refuses a --csv it cannot write before running: exit 1, nothing left behind",
+          "[accuracy][cli]") {
   const std::string dir = dem::test::scratchDir("accuracy-output");
   const std::string scene = dir + "/pair.toml";
   std::ofstream(scene) << pairScene();

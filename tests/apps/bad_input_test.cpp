@@ -64,14 +64,17 @@ TEST_CASE("bad input: values name their field", "[input]") {
   refused(dir, "dtneg.toml", replaced(kGood, "until = 0.001", "until = 0.001\ndt = -1e-6"), "simulation.dt");
   refused(dir, "type.toml", std::string(kGood) + "[[wall]]\ntype = \"sphere\"\n", "wall[0].type");
   // Tags are 16-bit in the state: out of range is refused by field, not wrapped.
-  refused(dir, "tag.toml", replaced(kGood, "radius = 0.005", "radius = 0.005\nfirst_tag = 32767\nbatches = 2"), "emitter[0].first_tag");
-  refused(dir, "ptag.toml", std::string(kGood) + "[[particle]]\nposition = [0.1, 0.1, 0.1]\nradius = 0.005\ntag = 40000\n",
+  refused(dir, "tag.toml", replaced(kGood, "radius = 0.005", "radius = 0.005\nfirst_tag = 32767\nbatches = 2"),
+          "emitter[0].first_tag");
+  refused(dir, "ptag.toml",
+          std::string(kGood) + "[[particle]]\nposition = [0.1, 0.1, 0.1]\nradius = 0.005\ntag = 40000\n",
           "particle[0].tag");
   refused(dir, "fractions.toml", replaced(kGood, "radius = 0.005", "radii = [0.004, 0.005]\nfractions = [0.5, 0.6]"),
           "emitter[0].fractions: sum to 1.1, not 1");
   refused(dir, "sizes.toml", replaced(kGood, "radius = 0.005", "radius_min = 0.005\nradius_max = 0.004"),
           "emitter[0].radius_max: must be >= radius_min = 0.005, got 0.004");
-  refused(dir, "seed.toml", replaced(kGood, "until = 0.001", "until = 0.001\nseed = -3"), "simulation.seed: must be >= 0, got -3");
+  refused(dir, "seed.toml", replaced(kGood, "until = 0.001", "until = 0.001\nseed = -3"),
+          "simulation.seed: must be >= 0, got -3");
 }
 
 TEST_CASE("bad input: a time step at or above the stable limit names both numbers", "[input]") {
@@ -120,12 +123,8 @@ TEST_CASE("bad input: picture options are refused before anything is written", "
   // output folder is not created.
   std::string dir = dem::test::scratchDir("bad-input-pictures");
   const std::pair<const char*, const char*> bad[] = {
-      {"--palette nope", "--palette"},
-      {"--color nope", "--color"},
-      {"--view sideways", "--view"},
-      {"--preset warp", "--preset"},
-      {"--crf 99", "--crf"},
-      {"--fps 0", "--fps"},
+      {"--palette nope", "--palette"}, {"--color nope", "--color"}, {"--view sideways", "--view"},
+      {"--preset warp", "--preset"},   {"--crf 99", "--crf"},       {"--fps 0", "--fps"},
       {"--size 101x3", "--size"},
   };
   int k = 0;
@@ -181,14 +180,17 @@ TEST_CASE("bad input: values that overflow or overdamp are refused by field with
   refused(dir, "damp.toml", damped, "grain.damping = 10000000 1/s overdamps the normal contact");
   refused(dir, "tdamp.toml", std::string(kGood) + "[grain]\nfriction = 0.5\ntangential_damping = 1e6\n",
           "grain.tangential_damping = 1000000 1/s overdamps the tangential contact");
-  refused(dir, "wdamp.toml", std::string(kGood) + "[[wall]]\ntype = \"plane\"\nname = \"floor\"\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\ndamping = 1e7\n",
+  refused(dir, "wdamp.toml",
+          std::string(kGood) +
+              "[[wall]]\ntype = \"plane\"\nname = \"floor\"\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\ndamping = 1e7\n",
           "wall 'floor' damping");
   auto info = runDem("info " + writeScene(dir, "damp_info.toml", damped));
   INFO(info.output);
   CHECK(info.exitCode == 1);
   CHECK(info.output.find("nan") == std::string::npos);
   // Just below the bound (zeta = 0.98) runs.
-  auto r = runDem("run " + writeScene(dir, "damp_ok.toml", std::string(kGood) + "[grain]\ndamping = 9e4\n") + " --out " + dir + "/ok");
+  auto r = runDem("run " + writeScene(dir, "damp_ok.toml", std::string(kGood) + "[grain]\ndamping = 9e4\n") +
+                  " --out " + dir + "/ok");
   INFO(r.output);
   CHECK(r.exitCode == 0);
 }
@@ -200,9 +202,12 @@ TEST_CASE("bad input: scenes that would hang are refused up front with the count
   auto info = runDem("info " + writeScene(dir, "far_info.toml", farAway));
   CHECK(info.exitCode == 1);
   CHECK(info.output.find("particle[0].position") != std::string::npos);
-  refused(dir, "region.toml", replaced(kGood, "max = [0.05, 0.05, 0.05]", "max = [2e6, 0.05, 0.05]"), "emitter[0].region");
+  refused(dir, "region.toml", replaced(kGood, "max = [0.05, 0.05, 0.05]", "max = [2e6, 0.05, 0.05]"),
+          "emitter[0].region");
   // 100 m cube of 1 mm grains: 8.6e14 sites.
-  refused(dir, "sites.toml", replaced(replaced(kGood, "max = [0.05, 0.05, 0.05]", "max = [100, 100, 100]"), "radius = 0.005", "radius = 0.0005"),
+  refused(dir, "sites.toml",
+          replaced(replaced(kGood, "max = [0.05, 0.05, 0.05]", "max = [100, 100, 100]"), "radius = 0.005",
+                   "radius = 0.0005"),
           "8.64e+14 grains in all");
   refused(dir, "until.toml", replaced(kGood, "until = 0.001", "until = 1e300"), "simulation.until = 1e+300 s");
   // kn = 1e30 N/m: the derived dt is 2e-18 s, 5e14 steps for a millisecond.
@@ -212,17 +217,26 @@ TEST_CASE("bad input: scenes that would hang are refused up front with the count
 
 TEST_CASE("bad input: a grain placed inside a wall is named, not blamed on dt", "[input][stability]") {
   std::string dir = dem::test::scratchDir("bad-input-inside");
-  const std::string box = "[simulation]\nuntil = 0.001\n[[wall]]\ntype = \"box\"\nname = \"block\"\nmin = [-0.1, -0.1, -0.1]\nmax = [0.1, 0, 0.1]\n";
-  refused(dir, "box.toml", box + "[[particle]]\nposition = [0.05, 0.005, 0]\nradius = 0.005\n[[particle]]\nposition = [0, -0.02, 0]\nradius = 0.005\n",
+  const std::string box =
+      "[simulation]\nuntil = 0.001\n[[wall]]\ntype = \"box\"\nname = \"block\"\nmin = [-0.1, -0.1, -0.1]\nmax = [0.1, "
+      "0, 0.1]\n";
+  refused(dir, "box.toml",
+          box +
+              "[[particle]]\nposition = [0.05, 0.005, 0]\nradius = 0.005\n[[particle]]\nposition = [0, -0.02, "
+              "0]\nradius = 0.005\n",
           "particle[1] at (0, -0.02, 0) m has its centre inside wall 'block'");
   refused(dir, "plane.toml",
-          "[[wall]]\ntype = \"plane\"\nname = \"floor\"\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n[[particle]]\nposition = [0, -3, 0]\nradius = 0.005\n",
+          "[[wall]]\ntype = \"plane\"\nname = \"floor\"\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n[[particle]]\nposition "
+          "= [0, -3, 0]\nradius = 0.005\n",
           "inside wall 'floor'");
   refused(dir, "pipe.toml",
-          "[[wall]]\ntype = \"cylinder\"\nname = \"pipe\"\na = [0, 0, -1]\nb = [0, 0, 1]\nradius = 0.02\n[[particle]]\nposition = [0, 0, 0]\nradius = 0.005\n",
+          "[[wall]]\ntype = \"cylinder\"\nname = \"pipe\"\na = [0, 0, -1]\nb = [0, 0, 1]\nradius = "
+          "0.02\n[[particle]]\nposition = [0, 0, 0]\nradius = 0.005\n",
           "inside wall 'pipe'");
   // A deep overlap with the centre outside is an insertion the contact resolves: it runs.
-  auto r = runDem("run " + writeScene(dir, "deep.toml", box + "[[particle]]\nposition = [0, 0.002, 0]\nradius = 0.005\n") + " --out " + dir + "/deep");
+  auto r =
+      runDem("run " + writeScene(dir, "deep.toml", box + "[[particle]]\nposition = [0, 0.002, 0]\nradius = 0.005\n") +
+             " --out " + dir + "/deep");
   INFO(r.output);
   CHECK(r.exitCode == 0);
 }
@@ -231,7 +245,9 @@ TEST_CASE("bad input: a state that goes non-finite stops the run naming the grai
   // 1e30 m/s jumps over two skins in the first step: exit 1, the grain's id, position and
   // velocity, and the step; never a series with NaN and exit 0.
   std::string dir = dem::test::scratchDir("bad-input-nonfinite");
-  std::string scene = writeScene(dir, "fast.toml", std::string(kGood) + "[[particle]]\nposition = [0.2, 0.2, 0.2]\nvelocity = [1e30, 0, 0]\nradius = 0.005\n");
+  std::string scene = writeScene(
+      dir, "fast.toml",
+      std::string(kGood) + "[[particle]]\nposition = [0.2, 0.2, 0.2]\nvelocity = [1e30, 0, 0]\nradius = 0.005\n");
   auto r = runDem("run " + scene + " --out " + dir + "/o");
   INFO(r.output);
   CHECK(r.exitCode == 1);
@@ -242,29 +258,36 @@ TEST_CASE("bad input: a state that goes non-finite stops the run naming the grai
   CHECK(r.output.find("(step 1)") != std::string::npos);
 }
 
-TEST_CASE("time-step limits: only families that can occur, and warnings past the damped limit and the guideline", "[input][stability]") {
+TEST_CASE("time-step limits: only families that can occur, and warnings past the damped limit and the guideline",
+          "[input][stability]") {
   std::string dir = dem::test::scratchDir("bad-input-limits");
   // A lone grain and no walls: no contact can occur, so dt = 1e-4 s (above the grain pair's
   // 4.4e-5 s) runs, and falls as it should: v = g t.
-  auto lone = runDem("run " + writeScene(dir, "lone.toml", "[simulation]\nuntil = 0.01\ndt = 1e-4\n[[particle]]\nposition = [0, 0, 0]\nradius = 0.005\n") +
-                     " --out " + dir + "/lone");
+  auto lone =
+      runDem("run " +
+             writeScene(dir, "lone.toml",
+                        "[simulation]\nuntil = 0.01\ndt = 1e-4\n[[particle]]\nposition = [0, 0, 0]\nradius = 0.005\n") +
+             " --out " + dir + "/lone");
   INFO(lone.output);
   CHECK(lone.exitCode == 0);
   // With a floor the wall family limits it (2 sqrt(m / 3e6) = 2.64e-5 s).
   refused(dir, "lone_floor.toml",
-          "[simulation]\nuntil = 0.01\ndt = 1e-4\n[[wall]]\ntype = \"plane\"\nname = \"floor\"\npoint = [0, -1, 0]\nnormal = [0, 1, 0]\n"
+          "[simulation]\nuntil = 0.01\ndt = 1e-4\n[[wall]]\ntype = \"plane\"\nname = \"floor\"\npoint = [0, -1, "
+          "0]\nnormal = [0, 1, 0]\n"
           "[[particle]]\nposition = [0, 0, 0]\nradius = 0.005\n",
           "stable limit 2.642e-05 s of wall 'floor'");
   // A bed in a box at 6e-6 s: under the limit, over the packed-bed guideline 0.17 sqrt(m/k) =
   // 5.2e-6 s (grain pairs), and with restitution 0.1 (zeta 0.59) over the damped limit too
   // (the grain pair's 4.36e-5 s * (sqrt(1 + zeta^2) - zeta) = 2.5e-5 s) at dt = 3e-5 s.
-  const std::string bed = "[simulation]\nuntil = 0.0005\ndt = 6e-6\n[walls]\nkn = 5.5e5\n[grain]\nrestitution = 0.1\n"
-                          "[[wall]]\ntype = \"plane\"\nname = \"floor\"\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n"
-                          "[[emitter]]\nmin = [0, 0, 0]\nmax = [0.05, 0.05, 0.05]\nradius = 0.005\nlattice = \"fcc\"\nspacing = 1.0\n";
+  const std::string bed =
+      "[simulation]\nuntil = 0.0005\ndt = 6e-6\n[walls]\nkn = 5.5e5\n[grain]\nrestitution = 0.1\n"
+      "[[wall]]\ntype = \"plane\"\nname = \"floor\"\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n"
+      "[[emitter]]\nmin = [0, 0, 0]\nmax = [0.05, 0.05, 0.05]\nradius = 0.005\nlattice = \"fcc\"\nspacing = 1.0\n";
   auto r = runDem("run " + writeScene(dir, "bed.toml", bed) + " --out " + dir + "/bed");
   INFO(r.output);
   CHECK(r.exitCode == 0);
-  CHECK(r.output.find("warning: simulation.dt = 6e-06 s exceeds the packed-bed guideline 5.245e-06 s of grain pairs") != std::string::npos);
+  CHECK(r.output.find("warning: simulation.dt = 6e-06 s exceeds the packed-bed guideline 5.245e-06 s of grain pairs") !=
+        std::string::npos);
   CHECK(r.output.find("damping") == std::string::npos);
   auto info = runDem("info " + writeScene(dir, "bed_damped.toml", replaced(bed, "dt = 6e-6", "dt = 3e-5")));
   INFO(info.output);
@@ -272,15 +295,18 @@ TEST_CASE("time-step limits: only families that can occur, and warnings past the
   CHECK(info.output.find("packed-bed guideline 5.245e-06 s") != std::string::npos);
   CHECK(info.output.find("exceeds the limit 2.489e-05 s that damping (ratio 0.591)") != std::string::npos);
   // At the guideline nothing is said.
-  auto calm = runDem("run " + writeScene(dir, "calm.toml", replaced(bed, "dt = 6e-6", "dt = 5e-6")) + " --out " + dir + "/calm");
+  auto calm = runDem("run " + writeScene(dir, "calm.toml", replaced(bed, "dt = 6e-6", "dt = 5e-6")) + " --out " + dir +
+                     "/calm");
   CHECK(calm.exitCode == 0);
   CHECK(calm.output.find("warning") == std::string::npos);
 }
 
 TEST_CASE("a grain far from the rest is warned about with the position quantum", "[input][stability]") {
   std::string dir = dem::test::scratchDir("bad-input-far-grain");
-  auto r = runDem("run " + writeScene(dir, "far.toml", std::string(kGood) + "[[particle]]\nposition = [1000, 0, 0]\nradius = 0.005\n") +
-                  " --out " + dir + "/o");
+  auto r = runDem(
+      "run " +
+      writeScene(dir, "far.toml", std::string(kGood) + "[[particle]]\nposition = [1000, 0, 0]\nradius = 0.005\n") +
+      " --out " + dir + "/o");
   INFO(r.output);
   CHECK(r.exitCode == 0);
   CHECK(r.output.find("warning: the grains span 1e+03 m: the position quantum 9.54e-07 m") != std::string::npos);

@@ -38,9 +38,10 @@ TEST_CASE("dem bench pack --json prints the documented keys", "[cli][bench]") {
   auto r = runDem("bench pack --n 500 --steps 50 --repeat 1 --settle 0.001 --json");
   INFO(r.output);
   REQUIRE(r.exitCode == 0);
-  for (const char* key : {"\"particle_steps_per_s\"", "\"particles\": 500", "\"steps\": 50", "\"contacts_per_particle\"",
-                          "\"bytes_per_particle\"", "\"bytes_by_part\"", "\"neighbor_list\"", "\"peak_rss_per_particle\"", "\"startup_rss_mb\"", "\"state_hash\"",
-                          "\"arch\"", "\"threads\"", "\"threads_used\""})
+  for (const char* key :
+       {"\"particle_steps_per_s\"", "\"particles\": 500", "\"steps\": 50", "\"contacts_per_particle\"",
+        "\"bytes_per_particle\"", "\"bytes_by_part\"", "\"neighbor_list\"", "\"peak_rss_per_particle\"",
+        "\"startup_rss_mb\"", "\"state_hash\"", "\"arch\"", "\"threads\"", "\"threads_used\""})
     CHECK(r.output.find(key) != std::string::npos);
   auto wrong = runDem("bench pack --n 500 --steps 50 --repeat 1 --settle 0.001 --expect-hash 0123");
   CHECK(wrong.exitCode == 1);

@@ -58,11 +58,13 @@ TEST_CASE("demos: dem run writes run.json with its time, steps and real-time fac
 TEST_CASE("demos: dem bench demos runs the chosen demos with video and prints their figures", "[demos][cli][bench]") {
   const std::string dir = dem::test::scratchDir("demos-bench");
   const std::string scenes = std::string(DEM_SOURCE_DIR) + "/assets/scenes/demos";
-  auto r = runDem("bench demos --scenes " + scenes + " --only cradle,galton --until 0.1 --size 160x120 --fps 20 --json --out " + dir);
+  auto r = runDem("bench demos --scenes " + scenes +
+                  " --only cradle,galton --until 0.1 --size 160x120 --fps 20 --json --out " + dir);
   INFO(r.output);
   REQUIRE(r.exitCode == 0);
-  for (const char* key : {"\"size\": \"160x120\"", "\"fps\": 20", "\"name\": \"cradle\"", "\"name\": \"galton\"", "\"grains\": 10",
-                          "\"realtime_factor\": ", "\"sim_share\": ", "\"draw_share\": ", "\"encode_share\": "})
+  for (const char* key :
+       {"\"size\": \"160x120\"", "\"fps\": 20", "\"name\": \"cradle\"", "\"name\": \"galton\"", "\"grains\": 10",
+        "\"realtime_factor\": ", "\"sim_share\": ", "\"draw_share\": ", "\"encode_share\": "})
     CHECK(r.output.find(key) != std::string::npos);
   // Each ran to --until and wrote its video: a frame every 1/fps of simulated time, 2 + 1.
   for (const char* name : {"cradle", "galton"}) {
@@ -76,7 +78,8 @@ TEST_CASE("demos: dem bench demos runs the chosen demos with video and prints th
 
 TEST_CASE("demos: dem bench demos refuses an unknown demo and a missing folder, by option", "[demos][cli][bench]") {
   const std::string dir = dem::test::scratchDir("demos-bench-bad");
-  auto a = runDem("bench demos --scenes " + std::string(DEM_SOURCE_DIR) + "/assets/scenes/demos --only nosuch --no-video --out " + dir);
+  auto a = runDem("bench demos --scenes " + std::string(DEM_SOURCE_DIR) +
+                  "/assets/scenes/demos --only nosuch --no-video --out " + dir);
   CHECK(a.exitCode == 1);
   CHECK(a.output.find("--only nosuch: no such demo (demos: ") != std::string::npos);
   CHECK(a.output.find("galton") != std::string::npos);

@@ -81,8 +81,8 @@ pid_t startRun(const std::string& log, const std::string& scene, const std::stri
   if (pid == 0) {
     std::freopen(log.c_str(), "w", stdout);
     dup2(fileno(stdout), STDERR_FILENO);
-    execl(DEM_EXE, "dem", "run", scene.c_str(), "--until", "100", "--out", out.c_str(), "--video", video.c_str(), "--size", "64x48",
-          "--frame-interval", "0.001", static_cast<char*>(nullptr));
+    execl(DEM_EXE, "dem", "run", scene.c_str(), "--until", "100", "--out", out.c_str(), "--video", video.c_str(),
+          "--size", "64x48", "--frame-interval", "0.001", static_cast<char*>(nullptr));
     _exit(127);
   }
   return pid;
@@ -244,14 +244,16 @@ TEST_CASE("dem run --size auto follows the scene: a tall box gets a frame its he
   tall.replace(tall.find("point = [0.06, 0, 0]"), 20, "point = [0.03, 0, 0]");
   tall.replace(tall.find("max = [0.055, 0.05, 0.04]"), 25, "max = [0.025, 0.12, 0.04]");
   const std::string scene = writeScene(dir, "tall.toml", tall);
-  auto r = runDem("run " + scene + " --until 0.001 --out " + dir + "/out --frames " + dir + "/out/frames --frame-interval 1");
+  auto r = runDem("run " + scene + " --until 0.001 --out " + dir + "/out --frames " + dir +
+                  "/out/frames --frame-interval 1");
   INFO(r.output);
   REQUIRE(r.exitCode == 0);
   const dem::render::Image png = dem::render::readPng(dir + "/out/frames/frame_000000.png");
   CHECK(png.width == 180);
   CHECK(png.height == 720);
   // A given size is kept.
-  r = runDem("run " + scene + " --until 0.001 --out " + dir + "/fixed --frames " + dir + "/fixed/frames --frame-interval 1 --size 64x48");
+  r = runDem("run " + scene + " --until 0.001 --out " + dir + "/fixed --frames " + dir +
+             "/fixed/frames --frame-interval 1 --size 64x48");
   REQUIRE(r.exitCode == 0);
   CHECK(dem::render::readPng(dir + "/fixed/frames/frame_000000.png").width == 64);
 }

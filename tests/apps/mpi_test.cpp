@@ -26,10 +26,12 @@ namespace {
 /// as leaks of unknown modules that no suppression can name (the one-process cases keep it).
 RunResult mpiDem(int ranks, const std::string& args) {
   const char* asan = std::getenv("ASAN_OPTIONS");
-  return runProgram(std::string("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 "
-                                "ASAN_OPTIONS='") + (asan ? std::string(asan) + ":" : std::string()) + "detect_leaks=0' " +
-                        DEM_MPIEXEC + " -np " + std::to_string(ranks) + " " + DEM_EXE,
-                    args);
+  return runProgram(
+      std::string("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 "
+                  "ASAN_OPTIONS='") +
+          (asan ? std::string(asan) + ":" : std::string()) + "detect_leaks=0' " + DEM_MPIEXEC + " -np " +
+          std::to_string(ranks) + " " + DEM_EXE,
+      args);
 }
 #endif
 
@@ -85,7 +87,8 @@ TEST_CASE("mpi: the bench pack gives one process's state hash on 2 and 3 process
 #else
   for (const char* mu : {"0", "0.5"}) {
     // Settling from the loose lattice: grains fall, spread and spin across the slab bounds.
-    const std::string args = std::string("bench pack --n 3000 --settle 0.02 --steps 40 --repeat 1 --json --friction ") + mu;
+    const std::string args =
+        std::string("bench pack --n 3000 --settle 0.02 --steps 40 --repeat 1 --json --friction ") + mu;
     RunResult one = runDem(args);
     REQUIRE(one.exitCode == 0);
     const std::string hash = field(one.output, "state_hash");
@@ -180,7 +183,8 @@ TEST_CASE("mpi: dem run on 2 and 3 processes writes one process's files, byte fo
     CHECK(field(readWholeFileForTest(out + "/run.json"), "ranks") == std::to_string(ranks));
   }
   // The 2-process checkpoint continues on one process as the uninterrupted run does.
-  RunResult longer = runDem("run " + scene + " --set output.measures=false --set output.vtk_every=0.4 --until 1.0 --out " + dir + "/long");
+  RunResult longer = runDem(
+      "run " + scene + " --set output.measures=false --set output.vtk_every=0.4 --until 1.0 --out " + dir + "/long");
   RunResult resumed = runDem("run --restart " + dir + "/split2/checkpoint.bin --until 1.0 --out " + dir + "/resumed");
   REQUIRE(longer.exitCode == 0);
   REQUIRE(resumed.exitCode == 0);
@@ -226,7 +230,8 @@ TEST_CASE("mpi: dem run refuses, by name, what a split run does not do yet", "[m
 #else
   const std::string scene = std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer_small.toml";
   const std::string dir = scratchDir("mpi_refuse");
-  RunResult paced = mpiDem(2, "run " + scene + " --set output.measures=false --until 0.01 --realtime --out " + dir + "/r");
+  RunResult paced =
+      mpiDem(2, "run " + scene + " --set output.measures=false --until 0.01 --realtime --out " + dir + "/r");
   CHECK(paced.exitCode != 0);
   CHECK(paced.output.find("--realtime") != std::string::npos);
 #endif
@@ -250,7 +255,8 @@ TEST_CASE("mpi: the measures of a split run are one process's, byte for byte", "
   RunResult split = mpiDem(2, "run " + scene + args + dir + "/two");
   INFO(split.output);
   REQUIRE(split.exitCode == 0);
-  sameFiles(dir + "/one", dir + "/two", {"/series.csv", "/measures.json", "/exits.csv", "/residence.csv", "/mixing.csv", "/mixing_rows.csv"});
+  sameFiles(dir + "/one", dir + "/two",
+            {"/series.csv", "/measures.json", "/exits.csv", "/residence.csv", "/mixing.csv", "/mixing_rows.csv"});
 #endif
 }
 
@@ -265,8 +271,8 @@ TEST_CASE("mpi: pictures of a split run are one process's, byte for byte", "[mpi
   const std::string dir = scratchDir("mpi_pictures");
   const std::string args = " --set output.measures=false --until 0.5 --frame-interval 0.1 --size 320x240";
   auto pictures = [&](const std::string& name) {
-    return " --frames " + dir + "/" + name + "/frames --figures " + dir + "/" + name + "/figures --video " + dir + "/" + name +
-           "/run.mp4 --out " + dir + "/" + name;
+    return " --frames " + dir + "/" + name + "/frames --figures " + dir + "/" + name + "/figures --video " + dir + "/" +
+           name + "/run.mp4 --out " + dir + "/" + name;
   };
   RunResult one = runDem("run " + scene + args + pictures("one"));
   REQUIRE(one.exitCode == 0);

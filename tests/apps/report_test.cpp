@@ -45,7 +45,8 @@ TEST_CASE("dem run writes the measure files, and dem report makes a page with th
   const auto rows = static_cast<std::size_t>(std::count(exits.begin(), exits.end(), '\n')) - 1;
   CHECK(rows > 10);
   CHECK(json.find(fmt::format("\"grains_exited\": {},", rows)) != std::string::npos);
-  for (const char* key : {"\"blocked\": 0", "\"flow_rate_grains_per_s\"", "\"residence_mean_s\"", "\"fifo_index\"", "\"lacey_final\""})
+  for (const char* key :
+       {"\"blocked\": 0", "\"flow_rate_grains_per_s\"", "\"residence_mean_s\"", "\"fifo_index\"", "\"lacey_final\""})
     CHECK(json.find(key) != std::string::npos);
 
   auto rep = runDem("report " + dir + "/run");
@@ -75,14 +76,14 @@ TEST_CASE("dem report refuses a folder that holds no run or sweep", "[measures][
 TEST_CASE("dem report draws a sweep's maps, with a field of words as well as of numbers", "[measures][cli]") {
   // A sweep.csv as dem sweep writes it (no runs needed: the report reads the table only).
   const std::string dir = dem::test::scratchDir("cli-report-sweep");
-  std::ofstream(dir + "/sweep.csv")
-      << "release.action,grain.friction,seed,status,blocked,flow_rate_grains_per_s,residence_mean_s,residence_spread_s,fifo_index,"
-         "lacey_final,grains_placed,grains_exited,wall_s\n"
-         "remove,0,0,ok,0,1700,1.0,0.1,0.97,,1200,1200,0.5\n"
-         "remove,0,1,ok,1,1600,1.0,0.1,0.97,,1200,600,0.5\n"
-         "move,0,0,ok,0,1400,1.2,0.1,0.96,,1200,1200,0.6\n"
-         "remove,0.3,0,ok,1,1300,1.1,0.1,0.95,,1200,400,0.5\n"
-         "move,0.3,0,failed: exit 1,,,,,,,,,0.1\n";
+  std::ofstream(dir + "/sweep.csv") << "release.action,grain.friction,seed,status,blocked,flow_rate_grains_per_s,"
+                                       "residence_mean_s,residence_spread_s,fifo_index,"
+                                       "lacey_final,grains_placed,grains_exited,wall_s\n"
+                                       "remove,0,0,ok,0,1700,1.0,0.1,0.97,,1200,1200,0.5\n"
+                                       "remove,0,1,ok,1,1600,1.0,0.1,0.97,,1200,600,0.5\n"
+                                       "move,0,0,ok,0,1400,1.2,0.1,0.96,,1200,1200,0.6\n"
+                                       "remove,0.3,0,ok,1,1300,1.1,0.1,0.95,,1200,400,0.5\n"
+                                       "move,0.3,0,failed: exit 1,,,,,,,,,0.1\n";
   auto r = runDem("report " + dir);
   INFO(r.output);
   REQUIRE(r.exitCode == 0);

@@ -110,10 +110,12 @@ TEST_CASE("dem run --set refusals: one line, nothing written", "[cli][set][input
     std::string message;
     int code;
   };
-  for (const Case& c : {Case{"wall.pipes.gap=0.05", "--set wall.pipes.gap=0.05: no [[wall]] named 'pipes' (walls: floor, left, right)", 1},
-                        Case{"emitter.3.radius=0.004", "--set emitter.3.radius=0.004: the scene has 1 [[emitter]]", 1},
-                        Case{"grain.friction", "--set grain.friction: expected KEY=VALUE", 2},
-                        Case{"grain.friction=-1", "grain.friction: must be >= 0, got -1 (from --set grain.friction=-1)", 1}}) {
+  for (const Case& c :
+       {Case{"wall.pipes.gap=0.05", "--set wall.pipes.gap=0.05: no [[wall]] named 'pipes' (walls: floor, left, right)",
+             1},
+        Case{"emitter.3.radius=0.004", "--set emitter.3.radius=0.004: the scene has 1 [[emitter]]", 1},
+        Case{"grain.friction", "--set grain.friction: expected KEY=VALUE", 2},
+        Case{"grain.friction=-1", "grain.friction: must be >= 0, got -1 (from --set grain.friction=-1)", 1}}) {
     auto r = runDem("run " + scene + " --set " + c.set + " --out " + dir + "/out");
     INFO(r.output);
     CHECK(r.exitCode == c.code);
@@ -127,17 +129,20 @@ TEST_CASE("dem sweep: 2 x 2 points on 2 jobs, resumed without rerunning finished
   const std::string dir = dem::test::scratchDir("sweep-grid");
   const std::string scene = writeBox(dir);
   const std::string out = dir + "/sweep";
-  const std::string cmd = "sweep " + scene + " --set grain.friction=0.1,0.3 --set " + kGravity + " --jobs 2 --out " + out;
+  const std::string cmd =
+      "sweep " + scene + " --set grain.friction=0.1,0.3 --set " + kGravity + " --jobs 2 --out " + out;
   auto r = runDem(cmd);
   INFO(r.output);
   REQUIRE(r.exitCode == 0);
-  CHECK(r.output.find("4 points over grain.friction (2) x simulation.gravity (2); 0 done before, 4 to run, 2 at a time") !=
+  CHECK(r.output.find(
+            "4 points over grain.friction (2) x simulation.gravity (2); 0 done before, 4 to run, 2 at a time") !=
         std::string::npos);
   CHECK(r.output.find("] grain.friction=0.3 simulation.gravity=[0,-5,0]: ok, ") != std::string::npos);
   std::vector<std::string> rows = lines(out + "/sweep.csv");
   REQUIRE(rows.size() == 5);
   CHECK(rows[0] ==
-        "grain.friction,simulation.gravity,status,blocked,flow_rate_grains_per_s,residence_mean_s,residence_spread_s,fifo_index,"
+        "grain.friction,simulation.gravity,status,blocked,flow_rate_grains_per_s,residence_mean_s,residence_spread_s,"
+        "fifo_index,"
         "lacey_final,grains_placed,grains_exited,wall_s");
   std::vector<std::string> points(rows.begin() + 1, rows.end());
   std::sort(points.begin(), points.end());
@@ -145,7 +150,8 @@ TEST_CASE("dem sweep: 2 x 2 points on 2 jobs, resumed without rerunning finished
                                              "0.3,\"[0,-9.81,0]\",ok"};
   for (std::size_t k = 0; k < 4; ++k) CHECK(points[k].rfind(expected[k], 0) == 0);
   // Point 3 is the last values of both axes; its run folder has the child's log and outputs.
-  CHECK(slurp(out + "/runs/0003/log.txt").find("--set grain.friction=0.3 --set simulation.gravity=[0,-5,0]") != std::string::npos);
+  CHECK(slurp(out + "/runs/0003/log.txt").find("--set grain.friction=0.3 --set simulation.gravity=[0,-5,0]") !=
+        std::string::npos);
   CHECK(fs::exists(out + "/runs/0003/checkpoint.bin"));
   CHECK(slurp(out + "/runs/0003/log.txt").find("--threads 1") != std::string::npos);
   CHECK(slurp(out + "/sweep.json").find("\"values\": [\"[0,-9.81,0]\", \"[0,-5,0]\"]") != std::string::npos);
@@ -207,17 +213,19 @@ TEST_CASE("dem sweep: bad input is refused in one line before anything is writte
     std::string args;
     std::string message;
   };
-  for (const Case& c : {Case{"--out " + out, "at least one --set KEY=V1,V2,... is required"},
-                        Case{"--set grain.friction= --out " + out, "--set grain.friction=: no values after '='"},
-                        Case{"--set grain.friction=0.1,,0.3 --out " + out, "value 2 of 3 is empty"},
-                        Case{"--set grain.friction=0.1 --jobs -1 --out " + out, "--jobs must be >= 0 (0: one per core), got -1"},
-                        Case{"--set grain.friction=0.1", "--out DIR is required"},
-                        Case{"--set grain.friction=0.1,-1 --out " + out,
-                             "point 1 (grain.friction=-1): " + scene + ": grain.friction: must be >= 0, got -1 (from --set grain.friction=-1)"},
-                        Case{"--set wall.pipes.gap=0.1 --out " + out, "no [[wall]] named 'pipes'"},
-                        Case{"--set grain.friction=0.1 --emit-array pbs --out " + out, "--emit-array must be slurm, got 'pbs'"},
-                        Case{"--set grain.friction=0.1 --fidelity best --out " + out, "--fidelity must be"},
-                        Case{"--set grain.friction=0.1 --point 1 --out " + out, "--point 1: the sweep has 1 point (0..0)"}}) {
+  for (const Case& c :
+       {Case{"--out " + out, "at least one --set KEY=V1,V2,... is required"},
+        Case{"--set grain.friction= --out " + out, "--set grain.friction=: no values after '='"},
+        Case{"--set grain.friction=0.1,,0.3 --out " + out, "value 2 of 3 is empty"},
+        Case{"--set grain.friction=0.1 --jobs -1 --out " + out, "--jobs must be >= 0 (0: one per core), got -1"},
+        Case{"--set grain.friction=0.1", "--out DIR is required"},
+        Case{"--set grain.friction=0.1,-1 --out " + out,
+             "point 1 (grain.friction=-1): " + scene +
+                 ": grain.friction: must be >= 0, got -1 (from --set grain.friction=-1)"},
+        Case{"--set wall.pipes.gap=0.1 --out " + out, "no [[wall]] named 'pipes'"},
+        Case{"--set grain.friction=0.1 --emit-array pbs --out " + out, "--emit-array must be slurm, got 'pbs'"},
+        Case{"--set grain.friction=0.1 --fidelity best --out " + out, "--fidelity must be"},
+        Case{"--set grain.friction=0.1 --point 1 --out " + out, "--point 1: the sweep has 1 point (0..0)"}}) {
     auto r = runDem("sweep " + scene + " " + c.args);
     INFO(c.args);
     INFO(r.output);
@@ -259,12 +267,13 @@ TEST_CASE("dem sweep: SIGINT stops the children and keeps only finished rows", "
     const std::string log = dir + "/sweep.log";
     std::freopen(log.c_str(), "w", stdout);
     dup2(fileno(stdout), STDERR_FILENO);
-    execl(DEM_EXE, "dem", "sweep", scene.c_str(), "--set", "grain.friction=0.1,0.3", "--until", "100", "--out", out.c_str(),
-          static_cast<char*>(nullptr));
+    execl(DEM_EXE, "dem", "sweep", scene.c_str(), "--set", "grain.friction=0.1,0.3", "--until", "100", "--out",
+          out.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
   // Wait for the first child's log, then a moment for it to be stepping.
-  for (int k = 0; k < 200 && !fs::exists(out + "/runs/0000/log.txt"); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  for (int k = 0; k < 200 && !fs::exists(out + "/runs/0000/log.txt"); ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   kill(pid, SIGINT);
   int status = 0;
@@ -289,13 +298,14 @@ TEST_CASE("dem sweep --emit-array slurm: manifest and script, --point runs one, 
   const std::string dir = dem::test::scratchDir("sweep-slurm");
   const std::string scene = writeBox(dir);
   const std::string out = dir + "/sweep";
-  const std::string axes = " --set grain.friction=0.1,0.3 --set " + std::string(kGravity) + " --until 0.02 --out " + out;
+  const std::string axes =
+      " --set grain.friction=0.1,0.3 --set " + std::string(kGravity) + " --until 0.02 --out " + out;
   auto e = runDem("sweep " + scene + axes + " --emit-array slurm");
   INFO(e.output);
   REQUIRE(e.exitCode == 0);
-  CHECK(lines(out + "/manifest.tsv") ==
-        std::vector<std::string>{"index\tgrain.friction\tsimulation.gravity", "0\t0.1\t[0,-9.81,0]", "1\t0.1\t[0,-5,0]",
-                                 "2\t0.3\t[0,-9.81,0]", "3\t0.3\t[0,-5,0]"});
+  CHECK(lines(out + "/manifest.tsv") == std::vector<std::string>{"index\tgrain.friction\tsimulation.gravity",
+                                                                 "0\t0.1\t[0,-9.81,0]", "1\t0.1\t[0,-5,0]",
+                                                                 "2\t0.3\t[0,-9.81,0]", "3\t0.3\t[0,-5,0]"});
   const std::string script = slurp(out + "/sweep.sbatch");
   CHECK(script.find("#SBATCH --array=0-3\n") != std::string::npos);
   CHECK(script.find(" '--set' 'simulation.gravity=[0,-9.81,0],[0,-5,0]' ") != std::string::npos);

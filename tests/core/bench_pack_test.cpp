@@ -16,8 +16,16 @@ TEST_CASE("bench: packing throughput at small size, scalar vs SIMD, 1 vs 2 threa
     PackingOptions po;
     po.particles = 8000;
     po.friction = mu;
-    struct Case { KernelKind kind; int threads; double rate; std::uint64_t hash; };
-    Case cases[] = {{KernelKind::Scalar, 1, 0, 0}, {KernelKind::Simd, 1, 0, 0}, {KernelKind::Scalar, 2, 0, 0}, {KernelKind::Simd, 2, 0, 0}};
+    struct Case {
+      KernelKind kind;
+      int threads;
+      double rate;
+      std::uint64_t hash;
+    };
+    Case cases[] = {{KernelKind::Scalar, 1, 0, 0},
+                    {KernelKind::Simd, 1, 0, 0},
+                    {KernelKind::Scalar, 2, 0, 0},
+                    {KernelKind::Simd, 2, 0, 0}};
     for (Case& c : cases) {
       World w(packingScene(po));
       w.setKernel(c.kind);
@@ -30,10 +38,11 @@ TEST_CASE("bench: packing throughput at small size, scalar vs SIMD, 1 vs 2 threa
       c.rate = 400.0 * static_cast<double>(w.particles().size()) / s;
       c.hash = w.stateHash();
     }
-    std::printf("bench pack n=8000 friction=%.1f (arch %s): particle-steps/s scalar 1t %.3g, simd 1t %.3g (x%.2f), "
-                "scalar 2t %.3g, simd 2t %.3g (x%.2f vs simd 1t)\n",
-                mu, archName(), cases[0].rate, cases[1].rate, cases[1].rate / cases[0].rate, cases[2].rate, cases[3].rate,
-                cases[3].rate / cases[1].rate);
+    std::printf(
+        "bench pack n=8000 friction=%.1f (arch %s): particle-steps/s scalar 1t %.3g, simd 1t %.3g (x%.2f), "
+        "scalar 2t %.3g, simd 2t %.3g (x%.2f vs simd 1t)\n",
+        mu, archName(), cases[0].rate, cases[1].rate, cases[1].rate / cases[0].rate, cases[2].rate, cases[3].rate,
+        cases[3].rate / cases[1].rate);
     CHECK(cases[0].hash == cases[1].hash);
     CHECK(cases[1].hash == cases[2].hash);
     CHECK(cases[2].hash == cases[3].hash);

@@ -98,7 +98,9 @@ TEST_CASE("cell grid: neighbour list equals brute force on random sets", "[spati
     std::uniform_real_distribution<double> u(0.0, 0.1), r(0.002, 0.006);
     for (int k = 0; k < 600; ++k) {
       ParticleInit q;
-      q.x = u(rng); q.y = u(rng); q.z = 0.3 * u(rng);
+      q.x = u(rng);
+      q.y = u(rng);
+      q.z = 0.3 * u(rng);
       q.radius = static_cast<float>(r(rng));
       p.add(q);
     }
@@ -112,7 +114,9 @@ TEST_CASE("neighbour list check: a damaged list (as from a corrupt checkpoint) i
   std::uniform_real_distribution<double> u(0.0, 0.05);
   for (int k = 0; k < 200; ++k) {
     ParticleInit q;
-    q.x = u(rng); q.y = u(rng); q.z = u(rng);
+    q.x = u(rng);
+    q.y = u(rng);
+    q.z = u(rng);
     p.add(q);
   }
   CellGrid grid;
@@ -131,11 +135,14 @@ TEST_CASE("neighbour list check: a damaged list (as from a corrupt checkpoint) i
   };
   // A neighbour outside the columns; a neighbour after the row's end (offset 0); a neighbour of a
   // padding lane (200 grains: lanes 200-207 of the last block are padding).
-  CHECK(damaged([&](NeighborList& l) { l.near[first] = static_cast<std::int16_t>(-static_cast<std::ptrdiff_t>(i) - 1); }) == "neighbour offsets");
+  CHECK(damaged([&](NeighborList& l) {
+          l.near[first] = static_cast<std::int16_t>(-static_cast<std::ptrdiff_t>(i) - 1);
+        }) == "neighbour offsets");
   std::size_t g = 0;
   while (g < p.size() && good.depth(g) < good.neighbors(g) + 2) ++g;
   REQUIRE(g < p.size());
-  CHECK(damaged([&](NeighborList& l) { l.near[l.historySlot(g, l.neighbors(g) + 1)] = l.near[l.historySlot(g, 0)]; }) == "neighbour offsets");
+  CHECK(damaged([&](NeighborList& l) { l.near[l.historySlot(g, l.neighbors(g) + 1)] = l.near[l.historySlot(g, 0)]; }) ==
+        "neighbour offsets");
   REQUIRE(padded(p.size()) > p.size());
   CHECK(damaged([&](NeighborList& l) { l.near[l.historySlot(p.size(), 0)] = -1; }) == "neighbour offsets");
   // Blocks that do not add up, offsets that do not fill them, lists of another size.
@@ -156,7 +163,9 @@ TEST_CASE("cell grid: particles exactly on cell and domain edges", "[spatial]") 
   for (int i = 0; i <= 8; ++i)
     for (int j = 0; j <= 8; ++j) {
       ParticleInit q;
-      q.x = 0.006 * i; q.y = 0.006 * j; q.z = 0.012 * ((i + j) % 3);
+      q.x = 0.006 * i;
+      q.y = 0.006 * j;
+      q.z = 0.012 * ((i + j) % 3);
       q.radius = 0.005f;
       p.add(q);
     }
@@ -169,7 +178,9 @@ TEST_CASE("cell grid: 2D disks", "[spatial]") {
   Particles p;
   for (int k = 0; k < 500; ++k) {
     ParticleInit q;
-    q.x = u(rng); q.y = u(rng); q.z = 0.0;
+    q.x = u(rng);
+    q.y = u(rng);
+    q.z = 0.0;
     q.radius = 0.004f;
     p.add(q);
   }
@@ -180,11 +191,15 @@ TEST_CASE("cell grid: a stray particle far away does not blow up the grid", "[sp
   Particles p;
   for (int k = 0; k < 100; ++k) {
     ParticleInit q;
-    q.x = 0.011 * (k % 10); q.y = 0.011 * (k / 10); q.radius = 0.005f;
+    q.x = 0.011 * (k % 10);
+    q.y = 0.011 * (k / 10);
+    q.radius = 0.005f;
     p.add(q);
   }
   ParticleInit far;
-  far.x = 1000.0; far.y = -500.0; far.radius = 0.005f;
+  far.x = 1000.0;
+  far.y = -500.0;
+  far.radius = 0.005f;
   p.add(far);
   CellGrid grid;
   NeighborList list = sortAndBuild(p, grid);
@@ -196,7 +211,8 @@ TEST_CASE("cell grid: two grains at one point are refused by id", "[spatial]") {
   Particles p;
   for (int k = 0; k < 3; ++k) {
     ParticleInit q;
-    q.x = k == 2 ? 0.0 : 0.02 * k; q.radius = 0.005f;
+    q.x = k == 2 ? 0.0 : 0.02 * k;
+    q.radius = 0.005f;
     p.add(q);
   }
   CellGrid grid;
@@ -204,7 +220,8 @@ TEST_CASE("cell grid: two grains at one point are refused by id", "[spatial]") {
   grid.sortParticles(p, 0.012f, Dimension::Three, order);
   NeighborList list;
   CHECK_THROWS_WITH(grid.buildNeighbors(p, 0.012f, 0.002f, Dimension::Three, list),
-                    Catch::Contains("grains 0 and 2 are at the same position") || Catch::Contains("grains 2 and 0 are at the same position"));
+                    Catch::Contains("grains 0 and 2 are at the same position") ||
+                        Catch::Contains("grains 2 and 0 are at the same position"));
 }
 
 TEST_CASE("position frame: a power-of-two quantum, exact neighbour differences, exact reframing", "[spatial]") {
@@ -216,7 +233,8 @@ TEST_CASE("position frame: a power-of-two quantum, exact neighbour differences, 
   CHECK(double(f.quantum) * f.scale == 1.0);
   CHECK(f.wellFormed());
   PositionFrame bad = f;
-  bad.quantum = 3.0f; bad.scale = 1.0 / 3.0;  // not a power of two
+  bad.quantum = 3.0f;
+  bad.scale = 1.0 / 3.0;  // not a power of two
   CHECK_FALSE(bad.wellFormed());
   bad = f;
   bad.origin[1] += 0.5 * double(f.quantum);  // not whole quanta
@@ -292,7 +310,10 @@ TEST_CASE("particles: permute equals a gather, fixed points and cycles alike", "
   Particles p;
   for (int k = 0; k < 300; ++k) {
     ParticleInit q;
-    q.x = 0.001 * k; q.y = 0.002 * (k % 7); q.vx = k; q.radius = 0.005f;
+    q.x = 0.001 * k;
+    q.y = 0.002 * (k % 7);
+    q.vx = k;
+    q.radius = 0.005f;
     p.add(q);
   }
   // Mostly in place, as between two builds: a few swaps and one long cycle.

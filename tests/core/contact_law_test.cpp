@@ -35,8 +35,9 @@ radius = {r1}
 position = [{gap}, 0, 0]
 velocity = [{mv}, 0, 0]
 radius = {r2}
-)", fmt::arg("dt", dt), fmt::arg("e", restitution), fmt::arg("v", v), fmt::arg("mv", -v), fmt::arg("r1", r1),
-                     fmt::arg("r2", r2), fmt::arg("gap", r1 + r2 + 2e-4), fmt::arg("sim", sim));
+)",
+                     fmt::arg("dt", dt), fmt::arg("e", restitution), fmt::arg("v", v), fmt::arg("mv", -v),
+                     fmt::arg("r1", r1), fmt::arg("r2", r2), fmt::arg("gap", r1 + r2 + 2e-4), fmt::arg("sim", sim));
 }
 
 struct Collision {
@@ -79,7 +80,8 @@ TEST_CASE("binary collision: restitution and contact time match Eq. 3 within 1 %
     double muN = muNFromRestitution(e, 5.5e5, mEff);
     double tc = contactTime(5.5e5, muN, mEff);
     Collision c = collide(r, r, 0.5, e, tc / 50.0);
-    INFO(fmt::format("e = {}: measured e = {:.5f}, t_c = {:.5e} s (analytic {:.5e})", e, c.restitution, c.contactTime, tc));
+    INFO(fmt::format("e = {}: measured e = {:.5f}, t_c = {:.5e} s (analytic {:.5e})", e, c.restitution, c.contactTime,
+                     tc));
     CHECK(c.restitution == Approx(e).epsilon(0.01));
     CHECK(c.contactTime == Approx(tc).epsilon(0.01));
     CHECK(restitutionOf(5.5e5, muN, mEff) == Approx(e).epsilon(1e-12));
@@ -128,7 +130,8 @@ dt = 1e-5
 position = [0, 1.0, 0]
 velocity = [0.3, 2.0, 0]
 radius = 0.005
-)", "fall"));
+)",
+                     "fall"));
   w.advanceTo(0.3);
   const Particles& p = w.particles();
   double t = w.time();
@@ -162,7 +165,9 @@ normal = [0, 1, 0]
 position = [0, {}, 0]
 velocity = [1.0, 0, 0]
 radius = {}
-)", rest, r), "rolling"));
+)",
+                                 rest, r),
+                     "rolling"));
   REQUIRE(w.particles().hasRotation());
   w.advanceTo(0.25);  // sliding stops after 2 v0 / (7 mu g) = 0.097 s
   const Particles& p = w.particles();
@@ -226,16 +231,18 @@ TEST_CASE("a resting bed: the floor carries the total weight within 0.5 %", "[ph
       ++pairs;
     }
   double meanF = errF / pairs, meanD = errD / pairs, meanK = errK / pairs;
-  std::printf("precision (%d contacts, bed lifted to y = 1 m): mean overlap error %.2g m from fp32 absolute positions, "
-              "%.2g m from double positions with an fp32 difference, %.2g m from the kernels' fixed point (quantum %.2g m); "
-              "%.1f %%, %.3f %% and %.3f %% of a deep bed's 1e-6 m overlap\n",
-              pairs, meanF, meanD, meanK, double(frame.quantum), 100 * meanF / 1e-6, 100 * meanD / 1e-6, 100 * meanK / 1e-6);
+  std::printf(
+      "precision (%d contacts, bed lifted to y = 1 m): mean overlap error %.2g m from fp32 absolute positions, "
+      "%.2g m from double positions with an fp32 difference, %.2g m from the kernels' fixed point (quantum %.2g m); "
+      "%.1f %%, %.3f %% and %.3f %% of a deep bed's 1e-6 m overlap\n",
+      pairs, meanF, meanD, meanK, double(frame.quantum), 100 * meanF / 1e-6, 100 * meanD / 1e-6, 100 * meanK / 1e-6);
   CHECK(meanD < 1e-9);          // < 0.1 % of a deep bed's overlap
   CHECK(meanK < 1e-9);          // the kernels: as good, to within the quantum
   CHECK(meanF > 10.0 * meanK);  // what fp32 absolute coordinates would cost
 }
 
-TEST_CASE("rolling down an incline: a disk accelerates at 2/3 g sin(theta), a sphere at 5/7", "[physics][friction][disks]") {
+TEST_CASE("rolling down an incline: a disk accelerates at 2/3 g sin(theta), a sphere at 5/7",
+          "[physics][friction][disks]") {
   // A floor y = 0 under gravity tilted by theta = 20 degrees (the incline's frame). Rolling
   // without slip needs mu >= tan(theta) f/(1 + f), f = I/(m r^2): 0.121 (disk), 0.104 (sphere);
   // mu = 0.5. From rest, a = g sin(theta) / (1 + f); after 0.2 s v = a t, omega r = v, and the
@@ -263,14 +270,16 @@ normal = [0, 1, 0]
 [[particle]]
 position = [0, {}, 0]
 radius = {}
-)", dim, g * std::sin(theta), -g * std::cos(theta), rest, r), "incline"));
+)",
+                                   dim, g * std::sin(theta), -g * std::cos(theta), rest, r),
+                       "incline"));
     REQUIRE(w.particles().hasRotation());
     w.advanceTo(T);
     const Particles& p = w.particles();
     const double a = g * std::sin(theta) / (1.0 + f);
     const double v = p.vx[0], x = p.px(0), spin = -static_cast<double>(p.spin[0].wz) * r;
-    INFO(fmt::format("{}D: v = {:.6f} m/s (a t = {:.6f}), omega r = {:.6f} m/s, x = {:.6f} m (a t^2 / 2 = {:.6f})", dim, v,
-                     a * w.time(), spin, x, 0.5 * a * w.time() * w.time()));
+    INFO(fmt::format("{}D: v = {:.6f} m/s (a t = {:.6f}), omega r = {:.6f} m/s, x = {:.6f} m (a t^2 / 2 = {:.6f})", dim,
+                     v, a * w.time(), spin, x, 0.5 * a * w.time() * w.time()));
     // 0.1 % (measured: 4e-5 for the disk, 1e-5 for the sphere): the tangential spring starts
     // unstretched and rings for a few contact times before the grain rolls.
     CHECK(v == Approx(a * w.time()).epsilon(0.001));

@@ -29,7 +29,8 @@ max = [0.1, 0.1, 0.1]
 spacing = 1.1
 jitter = 0.05
 {}
-)", simulation, emitter);
+)",
+                     simulation, emitter);
 }
 
 World fill(const std::string& simulation, const std::string& emitter = "radius = 0.005") {
@@ -76,7 +77,9 @@ max = [{}, {}, {}]
 spacing = 1.05
 jitter = 0.02
 {}
-)", dim, sim, side, side, dim == 2 ? 0.0 : side, sizes), "sized"));
+)",
+                                      dim, sim, side, side, dim == 2 ? 0.0 : side, sizes),
+                          "sized"));
 }
 
 std::vector<double> radiiOf(const World& w) {
@@ -103,7 +106,10 @@ std::vector<Share> shares(const std::vector<double>& r, const std::vector<double
     while (k + 1 < bins && v >= edges[k + 1]) ++k;
     return k;
   };
-  for (double v : r) { y[binOf(v)] += std::pow(v, power); total += std::pow(v, power); }
+  for (double v : r) {
+    y[binOf(v)] += std::pow(v, power);
+    total += std::pow(v, power);
+  }
   std::vector<Share> out(bins);
   for (std::size_t k = 0; k < bins; ++k) out[k].share = y[k] / total;
   std::vector<double> var(bins, 0.0);
@@ -168,7 +174,9 @@ TEST_CASE("radius_min/radius_max, uniform_volume: each radius interval carries e
     CHECK(*std::max_element(r.begin(), r.end()) <= static_cast<double>(static_cast<float>(hi)));
     const std::vector<double> edges = evenEdges(lo, hi, 10);
     checkShares(shares(r, edges, d), std::vector<double>(10, 0.1));
-    auto F = [&](double x) { return (std::pow(lo, 1 - d) - std::pow(x, 1 - d)) / (std::pow(lo, 1 - d) - std::pow(hi, 1 - d)); };
+    auto F = [&](double x) {
+      return (std::pow(lo, 1 - d) - std::pow(x, 1 - d)) / (std::pow(lo, 1 - d) - std::pow(hi, 1 - d));
+    };
     std::vector<double> number;
     for (int k = 0; k < 10; ++k) number.push_back(F(lo + (hi - lo) * (k + 1) / 10) - F(lo + (hi - lo) * k / 10));
     checkShares(shares(r, edges, 0.0), number);
@@ -259,25 +267,29 @@ TEST_CASE("size fields: bad values are refused naming the field", "[emitters][si
   CHECK_THROWS_WITH(parse("radius_max = 0.002"), Contains("emitter[0].radius_min: is required with radius_max"));
   CHECK_THROWS_WITH(parse("radius = 0.003\nradius_min = 0.002\nradius_max = 0.004"),
                     Contains("emitter[0].radius_min: conflicts with radius: give one of"));
-  CHECK_THROWS_WITH(parse("radius = 0.003\nradii = [0.002]\nfractions = [1]"), Contains("emitter[0].radii: conflicts with radius"));
+  CHECK_THROWS_WITH(parse("radius = 0.003\nradii = [0.002]\nfractions = [1]"),
+                    Contains("emitter[0].radii: conflicts with radius"));
   CHECK_THROWS_WITH(parse("radius_min = 0.002\nradius_max = 0.004\nradii = [0.002]\nfractions = [1]"),
                     Contains("emitter[0].radii: conflicts with radius_min/radius_max"));
   CHECK_THROWS_WITH(parse("radius_min = 0.002\nradius_max = 0.004\ndistribution = \"normal\""),
                     Contains("emitter[0].distribution: must be uniform or uniform_volume, got 'normal'"));
-  CHECK_THROWS_WITH(parse("radius = 0.003\ndistribution = \"uniform\""), Contains("emitter[0].distribution: applies to"));
+  CHECK_THROWS_WITH(parse("radius = 0.003\ndistribution = \"uniform\""),
+                    Contains("emitter[0].distribution: applies to"));
   CHECK_THROWS_WITH(parse("radii = [0.002, 0.003]\nfractions = [0.5, 0.4]"),
                     Contains("emitter[0].fractions: sum to 0.9, not 1"));
   CHECK_THROWS_WITH(parse("radii = [0.002, 0.003]\nfractions = [1]"),
                     Contains("emitter[0].fractions: has 1 entries for 2 radii"));
   CHECK_THROWS_WITH(parse("radii = [0.002, -0.003]\nfractions = [0.5, 0.5]"),
                     Contains("emitter[0].radii: radii[1] must be > 0, got -0.003"));
-  CHECK_THROWS_WITH(parse("radii = [0.002, 0.003]\nfractions = [1, 0]"), Contains("emitter[0].fractions: fractions[1] must be > 0"));
+  CHECK_THROWS_WITH(parse("radii = [0.002, 0.003]\nfractions = [1, 0]"),
+                    Contains("emitter[0].fractions: fractions[1] must be > 0"));
   CHECK_THROWS_WITH(parse("radii = []\nfractions = []"), Contains("emitter[0].radii: must be a non-empty array"));
   CHECK_THROWS_WITH(parse("radii = [0.002]"), Contains("emitter[0].fractions: is required with radii"));
   CHECK_THROWS_WITH(parse("fractions = [1]"), Contains("emitter[0].radii: is required with fractions"));
   CHECK_THROWS_WITH(parse("radii = [0.002]\nfractions = [1]\nby = \"mass\""),
                     Contains("emitter[0].by: must be number or volume, got 'mass'"));
-  CHECK_THROWS_WITH(parse("radius = 0.003\nby = \"volume\""), Contains("emitter[0].by: applies to radii/fractions only"));
+  CHECK_THROWS_WITH(parse("radius = 0.003\nby = \"volume\""),
+                    Contains("emitter[0].by: applies to radii/fractions only"));
   CHECK_THROWS_WITH(parse(""), Contains("emitter[0].radius: is required"));
   // Within 1e-6 of 1 passes.
   CHECK_NOTHROW(parse("radii = [0.002, 0.003]\nfractions = [0.3333333, 0.6666667]"));

@@ -43,7 +43,8 @@ std::string impact(const std::string& grain, double dtSafety) {
 
 }  // namespace
 
-TEST_CASE("energy: an elastic impact's springs hold its energy at the peak, the account within (pi dt / t_c)^2 / 4", "[energy]") {
+TEST_CASE("energy: an elastic impact's springs hold its energy at the peak, the account within (pi dt / t_c)^2 / 4",
+          "[energy]") {
   // Restitution 1: the account's dissipated share is the integrator's error alone. At the peak
   // of a head-on impact of equal grains both are at rest: the springs hold all of it.
   for (const char* grain : {"kn = 5.5e5\nrestitution = 1.0",
@@ -145,10 +146,13 @@ TEST_CASE("energy: a drum's shell lifts its grains: the work shows, nothing is c
   World w = make(
       "[simulation]\ngravity = [0, -9.81, 0]\ndt_safety = 0.05\n[grain]\nkn = 2e5\nrestitution = 0.5\nfriction = 0.5\n"
       "[walls]\nkn = 2e5\nrestitution = 0.5\nfriction = 0.5\n"
-      "[[wall]]\ntype = \"cylinder\"\nname = \"drum\"\na = [0, 0, -0.02]\nb = [0, 0, 0.02]\nradius = 0.05\ninside = true\n"
+      "[[wall]]\ntype = \"cylinder\"\nname = \"drum\"\na = [0, 0, -0.02]\nb = [0, 0, 0.02]\nradius = 0.05\ninside = "
+      "true\n"
       "angular_velocity = [0, 0, 3]\n"
-      "[[wall]]\ntype = \"plane\"\nname = \"front\"\npoint = [0, 0, -0.02]\nnormal = [0, 0, 1]\nangular_velocity = [0, 0, 3]\n"
-      "[[wall]]\ntype = \"plane\"\nname = \"back\"\npoint = [0, 0, 0.02]\nnormal = [0, 0, -1]\nangular_velocity = [0, 0, 3]\n"
+      "[[wall]]\ntype = \"plane\"\nname = \"front\"\npoint = [0, 0, -0.02]\nnormal = [0, 0, 1]\nangular_velocity = [0, "
+      "0, 3]\n"
+      "[[wall]]\ntype = \"plane\"\nname = \"back\"\npoint = [0, 0, 0.02]\nnormal = [0, 0, -1]\nangular_velocity = [0, "
+      "0, 3]\n"
       "[[emitter]]\nmin = [-0.03, -0.03, -0.015]\nmax = [0.03, 0.0, 0.015]\nradius = 0.004\n");
   REQUIRE(w.grainCount() > 20);
   double highest = 0.0, fall = 0.0;
@@ -167,9 +171,11 @@ TEST_CASE("energy: a drum's shell lifts its grains: the work shows, nothing is c
 TEST_CASE("energy: EnergyWatch warns once when the account creates energy, naming the share", "[energy]") {
   EnergyWatch watch;
   EnergyBudget b;
-  b.inserted = 1.0; b.kinetic = 1.0;
+  b.inserted = 1.0;
+  b.kinetic = 1.0;
   CHECK_FALSE(watch.observe(0.0, b));
-  b.kinetic = 0.5; b.elastic = 0.1;  // 0.4 J dissipated
+  b.kinetic = 0.5;
+  b.elastic = 0.1;  // 0.4 J dissipated
   CHECK_FALSE(watch.observe(0.1, b));
   b.kinetic = 0.505;  // 0.005 J created: 0.36 % of the 1.4 J that moved
   CHECK_FALSE(watch.observe(0.2, b));
@@ -185,9 +191,7 @@ TEST_CASE("energy: EnergyWatch warns once when the account creates energy, namin
 TEST_CASE("energy: dem run writes the account and warns when a coarse step creates energy", "[energy][app]") {
   const std::string dir = dem::test::scratchDir("energy-run");
   const std::string scene = dir + "/impact.toml";
-  {
-    std::ofstream(scene) << impact("kn = 5.5e5\nrestitution = 0.5", 0.1) << "[output]\nseries_every = 0.0005\n";
-  }
+  { std::ofstream(scene) << impact("kn = 5.5e5\nrestitution = 0.5", 0.1) << "[output]\nseries_every = 0.0005\n"; }
   // At 0.92 of the stable limit (4.4e-5 s: the damped limit is lower) the impact gains energy.
   dem::test::RunResult coarse = dem::test::runDem("run " + scene + " --out " + dir + "/coarse --until 0.005 --dt 4e-5");
   CHECK(coarse.exitCode == 0);
@@ -196,6 +200,9 @@ TEST_CASE("energy: dem run writes the account and warns when a coarse step creat
   CHECK(fine.exitCode == 0);
   CHECK_THAT(fine.output, !Contains("energy balance"));
   const std::string series = readFile(dir + "/fine/series.csv");
-  CHECK_THAT(series, Contains("potential_energy_J,elastic_energy_J,wall_work_J,inserted_energy_J,removed_energy_J,dissipated_energy_J"));
+  CHECK_THAT(
+      series,
+      Contains(
+          "potential_energy_J,elastic_energy_J,wall_work_J,inserted_energy_J,removed_energy_J,dissipated_energy_J"));
   CHECK_THAT(readFile(dir + "/fine/run.json"), Contains("\"energy_created_share\": 0,"));
 }

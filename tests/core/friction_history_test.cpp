@@ -49,7 +49,8 @@ normal = [0, 1, 0]
 position = [0, {rest}, 0]
 velocity = [{v0}, 0, 0]
 radius = {r}
-)", fmt::arg("dim", dim), fmt::arg("gx", kG * std::sin(theta)), fmt::arg("gy", -kG * std::cos(theta)),
+)",
+                     fmt::arg("dim", dim), fmt::arg("gx", kG * std::sin(theta)), fmt::arg("gy", -kG * std::cos(theta)),
                      fmt::arg("history", history), fmt::arg("mu", mu), fmt::arg("kw", kw), fmt::arg("rest", rest),
                      fmt::arg("v0", v0), fmt::arg("r", r));
 }
@@ -63,7 +64,8 @@ Motion runTo(const std::string& scene, double t) {
   REQUIRE(w.particles().hasRotation());
   w.advanceTo(t);
   const Particles& p = w.particles();
-  return {static_cast<double>(p.vx[0]), -static_cast<double>(p.spin[0].wz) * static_cast<double>(p.rec[0].radius), w.timeStep().dt};
+  return {static_cast<double>(p.vx[0]), -static_cast<double>(p.spin[0].wz) * static_cast<double>(p.rec[0].radius),
+          w.timeStep().dt};
 }
 
 }  // namespace
@@ -76,10 +78,10 @@ TEST_CASE("history-free friction: a sliding sphere decelerates at mu g and ends 
   for (const char* history : {"full", "none"}) {
     const std::string scene = inclineScene(3, history, mu, 0.0, v0);
     const Motion sliding = runTo(scene, 0.05), rolling = runTo(scene, 0.25);
-    INFO(fmt::format("history {}: v(0.05 s) = {:.6f} m/s (v0 - mu g t = {:.6f}), omega r = {:.6f} (5/2 mu g t = {:.6f}); "
-                     "v(0.25 s) = {:.6f}, omega r = {:.6f}; t* = {:.4f} s",
-                     history, sliding.v, v0 - mu * kG * 0.05, sliding.spinR, 2.5 * mu * kG * 0.05, rolling.v,
-                     rolling.spinR, tStar));
+    INFO(fmt::format(
+        "history {}: v(0.05 s) = {:.6f} m/s (v0 - mu g t = {:.6f}), omega r = {:.6f} (5/2 mu g t = {:.6f}); "
+        "v(0.25 s) = {:.6f}, omega r = {:.6f}; t* = {:.4f} s",
+        history, sliding.v, v0 - mu * kG * 0.05, sliding.spinR, 2.5 * mu * kG * 0.05, rolling.v, rolling.spinR, tStar));
     // 0.2 %: while sliding the force is the Coulomb cap, exact in both forms.
     CHECK(sliding.v == Approx(v0 - mu * kG * 0.05).epsilon(0.002));
     CHECK(sliding.spinR == Approx(2.5 * mu * kG * 0.05).epsilon(0.002));
@@ -122,9 +124,10 @@ TEST_CASE("history-free friction: rolling down an incline at g sin / (1 + f), cr
     const Motion none = runTo(inclineScene(dim, "none", mu, theta), T);
     const double creep = force * none.dt / static_cast<double>(kStickRate);
     const double seenFull = full.v - full.spinR + 0.5 * full.dt * a, seenNone = none.v - none.spinR + 0.5 * none.dt * a;
-    INFO(fmt::format("{}D: v = {:.6f} (full) {:.6f} (none) m/s, a T = {:.6f}; contact point seen at {:.4g} (full) {:.4g} "
-                     "(none) m/s, predicted creep {:.4g}",
-                     dim, full.v, none.v, a * T, seenFull, seenNone, creep));
+    INFO(fmt::format(
+        "{}D: v = {:.6f} (full) {:.6f} (none) m/s, a T = {:.6f}; contact point seen at {:.4g} (full) {:.4g} "
+        "(none) m/s, predicted creep {:.4g}",
+        dim, full.v, none.v, a * T, seenFull, seenNone, creep));
     CHECK(full.v == Approx(a * T).epsilon(0.001));
     CHECK(none.v == Approx(a * T).epsilon(0.001));
     // With history the contact point sticks (the spring holds it); without, it creeps.
@@ -199,8 +202,8 @@ per_batch = 300
       m += 1.0 / static_cast<double>(p.rec[i].invMass);
     }
     const double scale = m * kG * 0.06;  // J: the pour's potential energy scale
-    INFO(fmt::format("history {}: kinetic energy {:.3g} J ({:.3g} of m g h), top {:.5f} m", k == 0 ? "full" : "none", ke,
-                     ke / scale, top[k]));
+    INFO(fmt::format("history {}: kinetic energy {:.3g} J ({:.3g} of m g h), top {:.5f} m", k == 0 ? "full" : "none",
+                     ke, ke / scale, top[k]));
     CHECK(std::isfinite(ke));
     CHECK(ke < 1e-5 * scale);
   }

@@ -21,9 +21,7 @@ std::string readBytes(const std::string& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-void writeBytes(const std::string& path, const std::string& bytes) {
-  std::ofstream(path, std::ios::binary) << bytes;
-}
+void writeBytes(const std::string& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
 
 // The seed checkpoint: a tiny scene written by `dem run` (tests/fuzz/corpus/checkpoint).
 const std::string kSeed = std::string(DEM_SOURCE_DIR) + "/tests/fuzz/corpus/checkpoint/tiny_box.bin";
@@ -36,9 +34,7 @@ bool restores(const std::string& dir, const std::string& bytes) {
   try {
     (void)dem::World::readCheckpoint(path).stateHash();
     return true;
-  } catch (const dem::Error&) {
-    return false;
-  }
+  } catch (const dem::Error&) { return false; }
 }
 
 template <class T>
@@ -60,7 +56,8 @@ TEST_CASE("fuzz regression: an array count beyond the file is refused before all
   std::string dir = dem::test::scratchDir("fuzz-count");
   const std::string bad = readBytes(kSeed).substr(0, 8) + bytesOf<std::uint64_t>(1ull << 33) + "name = \"x\"\n";
   writeBytes(dir + "/big.bin", bad);
-  CHECK_THROWS_WITH(dem::World::readCheckpoint(dir + "/big.bin"), Catch::Contains("corrupt (array of 8589934592 elements"));
+  CHECK_THROWS_WITH(dem::World::readCheckpoint(dir + "/big.bin"),
+                    Catch::Contains("corrupt (array of 8589934592 elements"));
 }
 
 TEST_CASE("fuzz regression: a grain count beyond the file is refused before allocating", "[fuzz]") {

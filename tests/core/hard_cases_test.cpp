@@ -47,7 +47,10 @@ struct Run {
 Run advance(World& w, std::uint64_t steps) {
   Run r;
   for (std::uint64_t k = 0; k < steps; ++k) {
-    if (any(w.step(), StepStatus::NonFinite)) { r.nonFinite = true; break; }
+    if (any(w.step(), StepStatus::NonFinite)) {
+      r.nonFinite = true;
+      break;
+    }
     ++r.steps;
     Diagnostics d = w.diagnostics();
     r.maxOverlap = std::max(r.maxOverlap, d.maxOverlap);
@@ -64,7 +67,8 @@ Run advance(World& w, std::uint64_t steps) {
 Run advanceFor(World& w, double t) { return advance(w, static_cast<std::uint64_t>(std::ceil(t / w.timeStep().dt))); }
 
 bool warned(const World& w, const std::string& what) {
-  return std::any_of(w.warnings().begin(), w.warnings().end(), [&](const std::string& s) { return s.find(what) != std::string::npos; });
+  return std::any_of(w.warnings().begin(), w.warnings().end(),
+                     [&](const std::string& s) { return s.find(what) != std::string::npos; });
 }
 
 const char* kFloor = "[[wall]]\ntype = \"plane\"\nname = \"floor\"\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n";
@@ -77,10 +81,13 @@ const char* kSides =
 // A bed at rest from the start: columns of 5 mm grains on a cubic lattice, each touching the one
 // below and the floor (measured: kinetic energy ~1e-13 J over 0.2 s). An fcc bed in this box
 // rearranges for ~0.2 s first (kinetic energy up to 3e-4 J at 0.05 s), too long for the suite.
-const char* kBed = "[[emitter]]\nmin = [0, 0, 0]\nmax = [0.05, 0.03, 0.05]\nradius = 0.005\nspacing = 1.0\njitter = 0\n";
+const char* kBed =
+    "[[emitter]]\nmin = [0, 0, 0]\nmax = [0.05, 0.03, 0.05]\nradius = 0.005\nspacing = 1.0\njitter = 0\n";
 // The same box filled as fcc layers: grains that slide into each other's hollows.
-const char* kFccBed = "[[emitter]]\nmin = [0, 0.001, 0]\nmax = [0.05, 0.031, 0.05]\nradius = 0.005\nlattice = \"fcc\"\nspacing = 1.0\njitter = 0\n";
-constexpr double kR = 0.005;                                      // m, the grains' radius
+const char* kFccBed =
+    "[[emitter]]\nmin = [0, 0.001, 0]\nmax = [0.05, 0.031, 0.05]\nradius = 0.005\nlattice = \"fcc\"\nspacing = "
+    "1.0\njitter = 0\n";
+constexpr double kR = 0.005;                                                // m, the grains' radius
 const double kMass = 1000.0 * 4.0 / 3.0 * 3.14159265358979 * kR * kR * kR;  // kg
 
 }  // namespace
@@ -136,8 +143,10 @@ TEST_CASE("hard: 30 % and 60 % overlaps at insertion", "[hard]") {
   // turning point loses (omega dt)^2 / 4 = 2.5 % at 10 steps per contact), and no NaN.
   for (double depth : {0.3, 0.6}) {
     const double delta = depth * kR;
-    World w = make(fmt::format("[simulation]\ngravity = [0, 0, 0]\n[[particle]]\nposition = [0, 0, 0]\nradius = 0.005\n"
-                               "[[particle]]\nposition = [{}, 0, 0]\nradius = 0.005\n", 2.0 * kR - delta));
+    World w =
+        make(fmt::format("[simulation]\ngravity = [0, 0, 0]\n[[particle]]\nposition = [0, 0, 0]\nradius = 0.005\n"
+                         "[[particle]]\nposition = [{}, 0, 0]\nradius = 0.005\n",
+                         2.0 * kR - delta));
     Run r = advanceFor(w, 2e-4);
     REQUIRE_FALSE(r.nonFinite);
     const double stored = 0.5 * 5.5e5 * delta * delta;
@@ -150,7 +159,9 @@ TEST_CASE("hard: a packed bed at 0.9x the single-contact limit is warned about",
   // Pass: at 0.9 x 2 sqrt(m_eff / k) the packed-bed guideline warning names itself; at the
   // guideline (0.17 sqrt(m / k)) nothing is said, and an fcc bed rearranging under gravity
   // there stays finite with no energy gain (KE + PE below its start) over 0.02 s.
-  const std::string scene = std::string("[simulation]\nuntil = 1\ndt = {}\n[walls]\nkn = 5.5e5\n[grain]\nrestitution = 0.5\n") + kFloor + kSides + kFccBed;
+  const std::string scene =
+      std::string("[simulation]\nuntil = 1\ndt = {}\n[walls]\nkn = 5.5e5\n[grain]\nrestitution = 0.5\n") + kFloor +
+      kSides + kFccBed;
   const double limit = 2.0 * std::sqrt(0.5 * kMass / 5.5e5), guideline = 0.17 * std::sqrt(kMass / 5.5e5);
   World fast = make(fmt::format(fmt::runtime(scene), 0.9 * limit));
   CHECK(fast.timeStep().dtStable == Approx(limit).epsilon(1e-6));
@@ -179,8 +190,8 @@ TEST_CASE("hard: very stiff walls under soft grains, and soft walls under stiff 
   // Pass (soft floor 100 N/m, stiff grains 1e8 N/m, restitution 0.3): a grain settles on the
   // floor at the static overlap m g / k within 2 %.
   {
-    World w = make(std::string("[simulation]\nuntil = 1\n[grain]\nkn = 1e8\n[walls]\nkn = 100\nrestitution = 0.3\n") + kFloor +
-                   "[[particle]]\nposition = [0, 0.005, 0]\nradius = 0.005\n");
+    World w = make(std::string("[simulation]\nuntil = 1\n[grain]\nkn = 1e8\n[walls]\nkn = 100\nrestitution = 0.3\n") +
+                   kFloor + "[[particle]]\nposition = [0, 0.005, 0]\nradius = 0.005\n");
     Run r = advanceFor(w, 0.2);
     REQUIRE_FALSE(r.nonFinite);
     const double sag = kR - w.particles().py(0);
@@ -222,9 +233,11 @@ TEST_CASE("hard: a resting bed's energy drift per 1e5 steps", "[hard]") {
 TEST_CASE("hard: a wall squeezing grains against the floor", "[hard]") {
   // Pass: a lid moving down at 0.05 m/s onto a row of grains for 2 ms (0.1 mm of travel) gives
   // no NaN and no overlap beyond the lid's travel (plus the weight's 1e-5 m).
-  World w = make(std::string("[simulation]\nuntil = 1\n[grain]\nrestitution = 0.5\n") + kFloor +
-                 "[[wall]]\ntype = \"plane\"\nname = \"lid\"\npoint = [0, 0.0101, 0]\nnormal = [0, -1, 0]\nvelocity = [0, -0.05, 0]\n"
-                 "[[emitter]]\nmin = [0, 0, 0]\nmax = [0.1, 0.0101, 0.0101]\nradius = 0.005\nspacing = 1.0\njitter = 0\n");
+  World w =
+      make(std::string("[simulation]\nuntil = 1\n[grain]\nrestitution = 0.5\n") + kFloor +
+           "[[wall]]\ntype = \"plane\"\nname = \"lid\"\npoint = [0, 0.0101, 0]\nnormal = [0, -1, 0]\nvelocity = [0, "
+           "-0.05, 0]\n"
+           "[[emitter]]\nmin = [0, 0, 0]\nmax = [0.1, 0.0101, 0.0101]\nradius = 0.005\nspacing = 1.0\njitter = 0\n");
   REQUIRE(w.particles().size() == 10);
   Run r = advanceFor(w, 0.002);
   CHECK_FALSE(r.nonFinite);
@@ -235,12 +248,13 @@ TEST_CASE("hard: a wall squeezing grains against the floor", "[hard]") {
 TEST_CASE("hard: grains dropped onto a prism's edge and vertex", "[hard]") {
   // Pass: grains landing exactly on a lozenge's top vertex and on a box's edge slide off with
   // no NaN, no energy gain (KE + PE below its start) and an overlap under 5 % of a radius.
-  World w = make(std::string("[simulation]\nuntil = 1\n[grain]\nrestitution = 0.5\n") + kFloor +
-                 "[[wall]]\ntype = \"prism\"\nname = \"lozenge\"\nvertices = [[0, 0.02], [0.02, 0.04], [0, 0.06], [-0.02, 0.04]]\n"
-                 "[[wall]]\ntype = \"box\"\nname = \"block\"\nmin = [0.05, 0, -0.02]\nmax = [0.07, 0.03, 0.02]\n"
-                 "[[particle]]\nposition = [0, 0.08, 0]\nradius = 0.005\n"
-                 "[[particle]]\nposition = [0.05, 0.05, 0]\nradius = 0.005\n"
-                 "[[particle]]\nposition = [0.07, 0.05, 0.02]\nradius = 0.005\n");
+  World w = make(
+      std::string("[simulation]\nuntil = 1\n[grain]\nrestitution = 0.5\n") + kFloor +
+      "[[wall]]\ntype = \"prism\"\nname = \"lozenge\"\nvertices = [[0, 0.02], [0.02, 0.04], [0, 0.06], [-0.02, 0.04]]\n"
+      "[[wall]]\ntype = \"box\"\nname = \"block\"\nmin = [0.05, 0, -0.02]\nmax = [0.07, 0.03, 0.02]\n"
+      "[[particle]]\nposition = [0, 0.08, 0]\nradius = 0.005\n"
+      "[[particle]]\nposition = [0.05, 0.05, 0]\nradius = 0.005\n"
+      "[[particle]]\nposition = [0.07, 0.05, 0.02]\nradius = 0.005\n");
   const double e0 = mechanicalEnergy(w);
   Run r = advanceFor(w, 0.1);
   CHECK_FALSE(r.nonFinite);
@@ -260,17 +274,20 @@ TEST_CASE("hard: a grain 1000 m from the rest is warned about by its quantum", "
 
 TEST_CASE("hard: coincident grains are refused by id", "[hard]") {
   // Pass: two grains at one point (no contact normal exists) are refused naming both.
-  CHECK_THROWS_WITH(make("[[particle]]\nposition = [0, 0, 0]\nradius = 0.005\n[[particle]]\nposition = [0, 0, 0]\nradius = 0.005\n"),
-                    Contains("grains 0 and 1 are at the same position") || Contains("grains 1 and 0 are at the same position"));
+  CHECK_THROWS_WITH(
+      make("[[particle]]\nposition = [0, 0, 0]\nradius = 0.005\n[[particle]]\nposition = [0, 0, 0]\nradius = 0.005\n"),
+      Contains("grains 0 and 1 are at the same position") || Contains("grains 1 and 0 are at the same position"));
 }
 
 TEST_CASE("hard: overdamped contacts are refused, just underdamped ones run", "[hard]") {
   // Pass: zeta >= 1 is refused naming the field and its bound; zeta = 0.98 (the normal dashpot
   // just under critical) runs a bed drop with no NaN and no energy gain.
   const std::string base = std::string("[simulation]\nuntil = 1\n") + kFloor + kSides + kBed;
-  CHECK_THROWS_WITH(make(base + "[grain]\ndamping = 1e7\n"), Contains("grain.damping = 10000000 1/s overdamps the normal contact"));
+  CHECK_THROWS_WITH(make(base + "[grain]\ndamping = 1e7\n"),
+                    Contains("grain.damping = 10000000 1/s overdamps the normal contact"));
   CHECK_THROWS_WITH(make(base + "[walls]\ndamping = 1e6\n"), Contains("wall 'floor' damping = 1000000 1/s overdamps"));
-  CHECK_THROWS_WITH(make(base + "[grain]\nfriction = 1\ntangential_damping = 1e6\n"), Contains("grain.tangential_damping"));
+  CHECK_THROWS_WITH(make(base + "[grain]\nfriction = 1\ntangential_damping = 1e6\n"),
+                    Contains("grain.tangential_damping"));
   World w = make(base + fmt::format("[grain]\ndamping = {}\n", 0.98 * 2.0 * std::sqrt(5.5e5 / (0.5 * kMass))));
   const double e0 = mechanicalEnergy(w);
   Run r = advanceFor(w, 0.01);
@@ -283,8 +300,11 @@ TEST_CASE("hard: friction 1 with heavy tangential damping", "[hard]") {
   // zeta_t = 0.9 never speeds up (KE + PE below its start), ends rolling at 5/7 of its speed or
   // slower, and stays finite.
   const double muS = 0.9 * 2.0 * std::sqrt(3e6 * 2.0 / 7.0 / kMass);
-  World w = make(fmt::format("[simulation]\nuntil = 1\n[walls]\nfriction = 1\ntangential_damping = {}\nrestitution = 0.5\n[grain]\nfriction = 1\n{}"
-                             "[[particle]]\nposition = [0, 0.0049999983, 0]\nvelocity = [1, 0, 0]\nradius = 0.005\n", muS, kFloor));  // resting: m g / k down
+  World w =
+      make(fmt::format("[simulation]\nuntil = 1\n[walls]\nfriction = 1\ntangential_damping = {}\nrestitution = "
+                       "0.5\n[grain]\nfriction = 1\n{}"
+                       "[[particle]]\nposition = [0, 0.0049999983, 0]\nvelocity = [1, 0, 0]\nradius = 0.005\n",
+                       muS, kFloor));  // resting: m g / k down
   const double e0 = mechanicalEnergy(w);
   Run r = advanceFor(w, 0.05);
   REQUIRE_FALSE(r.nonFinite);
@@ -296,8 +316,9 @@ TEST_CASE("hard: friction 1 with heavy tangential damping", "[hard]") {
 TEST_CASE("hard: friction 0 leaves a sliding grain's speed alone", "[hard]") {
   // Pass: on a frictionless floor a grain sliding at 1 m/s keeps vx = 1 exactly (no tangential
   // force exists) while it rests on the floor.
-  World w = make(std::string("[simulation]\nuntil = 1\n[walls]\nrestitution = 0.5\n") + kFloor +
-                 "[[particle]]\nposition = [0, 0.0049999983, 0]\nvelocity = [1, 0, 0]\nradius = 0.005\n");  // resting: m g / k down
+  World w = make(
+      std::string("[simulation]\nuntil = 1\n[walls]\nrestitution = 0.5\n") + kFloor +
+      "[[particle]]\nposition = [0, 0.0049999983, 0]\nvelocity = [1, 0, 0]\nradius = 0.005\n");  // resting: m g / k down
   REQUIRE_FALSE(advanceFor(w, 0.05).nonFinite);
   CHECK(w.particles().vx[0] == 1.0);
   CHECK(w.diagnostics().wallContacts == 1);
@@ -308,12 +329,15 @@ TEST_CASE("hard: 2D scenes refuse z input and settle a pile of disks", "[hard]")
   // loses energy (KE + PE below its start) and stays finite.
   CHECK_THROWS_WITH(make("[simulation]\ndimension = 2\n[[particle]]\nposition = [0, 0, 0.01]\nradius = 0.005\n"),
                     Contains("particle[0]: a 2D scene needs z = 0"));
-  CHECK_THROWS_WITH(make("[simulation]\ndimension = 2\n[[particle]]\nposition = [0, 0, 0]\nvelocity = [0, 0, 1]\nradius = 0.005\n"),
-                    Contains("particle[0]"));
-  World w = make(std::string("[simulation]\ndimension = 2\nuntil = 1\n[grain]\nrestitution = 0.5\n[walls]\nrestitution = 0.5\n") + kFloor +
-                 "[[wall]]\ntype = \"plane\"\nname = \"left\"\npoint = [0, 0, 0]\nnormal = [1, 0, 0]\n"
-                 "[[wall]]\ntype = \"plane\"\nname = \"right\"\npoint = [0.1, 0, 0]\nnormal = [-1, 0, 0]\n"
-                 "[[emitter]]\nmin = [0.001, 0.01, 0]\nmax = [0.099, 0.1, 0]\nradius = 0.005\n");  // clear of the walls with jitter
+  CHECK_THROWS_WITH(
+      make("[simulation]\ndimension = 2\n[[particle]]\nposition = [0, 0, 0]\nvelocity = [0, 0, 1]\nradius = 0.005\n"),
+      Contains("particle[0]"));
+  World w = make(
+      std::string("[simulation]\ndimension = 2\nuntil = 1\n[grain]\nrestitution = 0.5\n[walls]\nrestitution = 0.5\n") +
+      kFloor +
+      "[[wall]]\ntype = \"plane\"\nname = \"left\"\npoint = [0, 0, 0]\nnormal = [1, 0, 0]\n"
+      "[[wall]]\ntype = \"plane\"\nname = \"right\"\npoint = [0.1, 0, 0]\nnormal = [-1, 0, 0]\n"
+      "[[emitter]]\nmin = [0.001, 0.01, 0]\nmax = [0.099, 0.1, 0]\nradius = 0.005\n");  // clear of the walls with jitter
   REQUIRE(w.particles().size() > 50);
   const double e0 = mechanicalEnergy(w);
   Run r = advanceFor(w, 0.1);
@@ -342,19 +366,23 @@ TEST_CASE("hard: extreme numbers are refused by field, never run as NaN or hang"
   CHECK_THROWS_WITH(make(bed + "[grain]\nkn = 1e39\n"), Contains("grain.kn = 1e+39 is beyond the kernels' fp32 range"));
   CHECK_THROWS_WITH(make(bed + "[grain]\nkn = 1e30\n"), Contains("steps, more than 1e+12"));
   CHECK_THROWS_WITH(make("[simulation]\nuntil = 1e300\n" + std::string(kBed)), Contains("simulation.until = 1e+300 s"));
-  CHECK_THROWS_WITH(make(bed + "[[particle]]\nposition = [0, 1e300, 0]\nradius = 0.005\n"), Contains("is beyond 1e+06 m"));
-  CHECK_THROWS_WITH(make("[[emitter]]\nmin = [0, 0, 0]\nmax = [100, 100, 100]\nradius = 0.0005\n"), Contains("more than 1e+09"));
-  CHECK_THROWS_WITH(make("[[emitter]]\nmin = [0, 0, 0]\nmax = [1, 1, 1]\nradius = 0.005\nbatches = 30000\n[simulation]\nuntil = 1\n"),
+  CHECK_THROWS_WITH(make(bed + "[[particle]]\nposition = [0, 1e300, 0]\nradius = 0.005\n"),
+                    Contains("is beyond 1e+06 m"));
+  CHECK_THROWS_WITH(make("[[emitter]]\nmin = [0, 0, 0]\nmax = [100, 100, 100]\nradius = 0.0005\n"),
                     Contains("more than 1e+09"));
+  CHECK_THROWS_WITH(
+      make("[[emitter]]\nmin = [0, 0, 0]\nmax = [1, 1, 1]\nradius = 0.005\nbatches = 30000\n[simulation]\nuntil = 1\n"),
+      Contains("more than 1e+09"));
   World w = make(bed + "[[particle]]\nposition = [0.2, 0.2, 0.2]\nvelocity = [0, 1e30, 0]\nradius = 0.005\n");
   CHECK_THROWS_WITH(w.advanceTo(1e-4), Contains("grain id 0 ") && Contains("more than twice the skin"));
 }
 
 TEST_CASE("hard: a grain placed inside a wall or a pipe is named", "[hard]") {
   // Pass: the refusal names the particle and the wall, not the time step.
-  CHECK_THROWS_WITH(make("[[wall]]\ntype = \"lozenge_array\"\nname = \"pipes\"\norigin = [0, 0]\nhalf_diagonal = 0.025\ngap = 0.04\n"
-                         "rows = 1\ncolumns = 1\n[[particle]]\nposition = [0.0533, 0, 0]\nradius = 0.005\n"),
-                    Contains("particle[0]") && Contains("inside wall 'pipes[0,0]'"));
+  CHECK_THROWS_WITH(
+      make("[[wall]]\ntype = \"lozenge_array\"\nname = \"pipes\"\norigin = [0, 0]\nhalf_diagonal = 0.025\ngap = 0.04\n"
+           "rows = 1\ncolumns = 1\n[[particle]]\nposition = [0.0533, 0, 0]\nradius = 0.005\n"),
+      Contains("particle[0]") && Contains("inside wall 'pipes[0,0]'"));
 }
 
 TEST_CASE("hard: a lone grain with no walls is not limited by contacts that cannot occur", "[hard]") {
@@ -370,7 +398,8 @@ TEST_CASE("hard: dt past the damped limit warns with the damping ratio", "[hard]
   // Pass: restitution 0.1 (zeta 0.59) lowers a grain pair's 4.36e-5 s to 2.49e-5 s; dt = 3e-5 s
   // is accepted with the warning naming both.
   World w = make(std::string("[simulation]\ndt = 3e-5\n[grain]\nrestitution = 0.1\n") + kBed);
-  CHECK(w.timeStep().dtDamped == Approx(w.timeStep().dtStable * (std::sqrt(1.0 + 0.591 * 0.591) - 0.591)).epsilon(0.002));
+  CHECK(w.timeStep().dtDamped ==
+        Approx(w.timeStep().dtStable * (std::sqrt(1.0 + 0.591 * 0.591) - 0.591)).epsilon(0.002));
   CHECK(warned(w, "exceeds the limit 2.489e-05 s that damping (ratio 0.591)"));
 }
 
@@ -378,12 +407,15 @@ TEST_CASE("hard: Hertz-Mindlin grains bounce at the asked restitution and a bed 
   // Pass: a grain hitting a rigid floor at 1 m/s rebounds at e = 0.5 within 2 % at 50 steps per
   // contact (dt_safety 0.02; at the default 10 it measured 0.477, -4.5 %); a Hertz bed
   // with friction 0.5 drops without NaN or energy gain.
-  World w = make("[simulation]\ngravity = [0, 0, 0]\ndt_safety = 0.02\n[grain]\nmodel = \"hertz_mindlin\"\nyoung_modulus = 1e7\nrestitution = 0.5\n"
-                 "[walls]\nyoung_modulus = 0\nrestitution = 0.5\n" + std::string(kFloor) +
-                 "[[particle]]\nposition = [0, 0.0051, 0]\nvelocity = [0, -1, 0]\nradius = 0.005\n");
+  World w = make(
+      "[simulation]\ngravity = [0, 0, 0]\ndt_safety = 0.02\n[grain]\nmodel = \"hertz_mindlin\"\nyoung_modulus = "
+      "1e7\nrestitution = 0.5\n"
+      "[walls]\nyoung_modulus = 0\nrestitution = 0.5\n" +
+      std::string(kFloor) + "[[particle]]\nposition = [0, 0.0051, 0]\nvelocity = [0, -1, 0]\nradius = 0.005\n");
   REQUIRE_FALSE(advanceFor(w, 0.002).nonFinite);
   CHECK(w.particles().vy[0] == Approx(0.5).epsilon(0.02));
-  World bed = make(std::string("[simulation]\nuntil = 1\n[grain]\nmodel = \"hertz_mindlin\"\nyoung_modulus = 1e7\nrestitution = 0.5\nfriction = 0.5\n") +
+  World bed = make(std::string("[simulation]\nuntil = 1\n[grain]\nmodel = \"hertz_mindlin\"\nyoung_modulus = "
+                               "1e7\nrestitution = 0.5\nfriction = 0.5\n") +
                    kFloor + kSides + kBed);
   const double e0 = mechanicalEnergy(bed);
   Run r = advanceFor(bed, 0.01);
@@ -395,7 +427,8 @@ TEST_CASE("hard: a softened bed (softening 1000) settles with bounded overlap", 
   // Pass: every stiffness / 1000 keeps the restitution; the bed's largest overlap stays under
   // 5 % of a radius (three layers' weight on 550 N/m: 2.8e-5 m, 0.6 %; the first compression
   // overshoots) and it settles (kinetic energy below 1e-3 of the bed's m g d at 0.15 s).
-  World w = make(std::string("[simulation]\nuntil = 1\nsoftening = 1000\n[grain]\nrestitution = 0.5\n") + kFloor + kSides + kBed);
+  World w = make(std::string("[simulation]\nuntil = 1\nsoftening = 1000\n[grain]\nrestitution = 0.5\n") + kFloor +
+                 kSides + kBed);
   Run r = advanceFor(w, 0.15);
   REQUIRE_FALSE(r.nonFinite);
   CHECK(r.maxOverlap < 0.05 * kR);

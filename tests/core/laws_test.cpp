@@ -27,14 +27,16 @@ double mass(double r) { return 1000.0 * 4.0 / 3.0 * kPi * r * r * r; }
 // (relative speed 2v), no gravity. `grain` is the [grain] table's body, `extra` more tables.
 std::string impactScene(double r1, double r2, double v, double dt, const std::string& grain, bool wall = false,
                         const std::string& walls = "") {
-  std::string s = fmt::format("[simulation]\ngravity = [0, 0, 0]\n{}\n[grain]\n{}\n", dt > 0 ? fmt::format("dt = {}", dt) : "",
-                              grain);
+  std::string s = fmt::format("[simulation]\ngravity = [0, 0, 0]\n{}\n[grain]\n{}\n",
+                              dt > 0 ? fmt::format("dt = {}", dt) : "", grain);
   s += fmt::format("[[particle]]\nposition = [0, 0, 0]\nvelocity = [{}, 0, 0]\nradius = {}\n", v, r1);
   if (wall) {
-    s += fmt::format("[walls]\n{}\n[[wall]]\nname = \"target\"\ntype = \"plane\"\npoint = [{}, 0, 0]\nnormal = [-1, 0, 0]\n",
-                     walls, r1 + 1e-4);
+    s += fmt::format(
+        "[walls]\n{}\n[[wall]]\nname = \"target\"\ntype = \"plane\"\npoint = [{}, 0, 0]\nnormal = [-1, 0, 0]\n", walls,
+        r1 + 1e-4);
   } else {
-    s += fmt::format("[[particle]]\nposition = [{}, 0, 0]\nvelocity = [{}, 0, 0]\nradius = {}\n", r1 + r2 + 2e-4, -v, r2);
+    s += fmt::format("[[particle]]\nposition = [{}, 0, 0]\nvelocity = [{}, 0, 0]\nradius = {}\n", r1 + r2 + 2e-4, -v,
+                     r2);
   }
   return s;
 }
@@ -95,8 +97,8 @@ TEST_CASE("Hertz-Mindlin elastic impact: peak overlap, peak force and contact ti
     const double eStar = effectiveYoung(1e8, 0.3, 1e8, 0.3);
     const double tc = hertzContactTime(eStar, rStar, mStar, 2 * v);
     Impact m = impact(impactScene(r, r, v, tc / 50, kHertzGrain));
-    INFO(fmt::format("v {}: t_c {:.5e} (Hertz {:.5e}), peak overlap {:.5e} ({:.5e}), force {:.5e} ({:.5e}), e {:.6f}", 2 * v,
-                     m.contactTime, tc, m.peakOverlap, hertzPeakOverlap(eStar, rStar, mStar, 2 * v), m.peakForce,
+    INFO(fmt::format("v {}: t_c {:.5e} (Hertz {:.5e}), peak overlap {:.5e} ({:.5e}), force {:.5e} ({:.5e}), e {:.6f}",
+                     2 * v, m.contactTime, tc, m.peakOverlap, hertzPeakOverlap(eStar, rStar, mStar, 2 * v), m.peakForce,
                      hertzPeakForce(eStar, rStar, mStar, 2 * v), m.restitution));
     CHECK(m.contactTime == Approx(tc).epsilon(0.01));
     CHECK(m.peakOverlap == Approx(hertzPeakOverlap(eStar, rStar, mStar, 2 * v)).epsilon(0.01));
@@ -109,7 +111,8 @@ TEST_CASE("restitution per pair: both laws give the asked e within 1-2 % for equ
           "[physics][hertz]") {
   for (bool hertz : {false, true})
     for (double e : {0.9, 0.5, 0.2})
-      for (auto [r1, r2, wall] : {std::tuple{0.005, 0.005, false}, std::tuple{0.005, 0.01, false}, std::tuple{0.005, 0.005, true}}) {
+      for (auto [r1, r2, wall] :
+           {std::tuple{0.005, 0.005, false}, std::tuple{0.005, 0.01, false}, std::tuple{0.005, 0.005, true}}) {
         const std::string law = hertz ? std::string(kHertzGrain) : "kn = 5.5e5\n";
         const std::string grain = law + fmt::format("restitution = {}\n", e);
         const std::string walls = fmt::format("restitution = {}\n", e) + (hertz ? "young_modulus = 2e8\n" : "");
@@ -120,8 +123,8 @@ TEST_CASE("restitution per pair: both laws give the asked e within 1-2 % for equ
         spec.simulation.impactSpeed = wall ? 0.5 : 1.0;
         World w(spec);
         Impact m = measure(w, wall);
-        INFO(fmt::format("{} e {} r {} {} {}: measured {:.5f}, t_c {:.4e}, dt {:.4e}", hertz ? "hertz" : "linear", e, r1, r2,
-                         wall ? "wall" : "pair", m.restitution, m.contactTime, w.timeStep().dt));
+        INFO(fmt::format("{} e {} r {} {} {}: measured {:.5f}, t_c {:.4e}, dt {:.4e}", hertz ? "hertz" : "linear", e,
+                         r1, r2, wall ? "wall" : "pair", m.restitution, m.contactTime, w.timeStep().dt));
         // e = 0.2 under the linear law: within 2 % (the last step's dashpot pull, see the phase test).
         CHECK(m.restitution == Approx(e).epsilon(!hertz && e < 0.3 ? 0.02 : 0.01));
       }
@@ -175,8 +178,9 @@ TEST_CASE("knobs: friction_history = none drops the slip columns, and needs fric
   CHECK(wn.effects().has(Effect::Friction));
   CHECK(wf.historyBytes() > 0);
   CHECK(wn.historyBytes() == 0);
-  CHECK_THROWS_WITH(applyKnob(none, "friction_history", "partial"),
-                    Catch::Contains("friction_history") && Catch::Contains("full or none") && Catch::Contains("partial"));
+  CHECK_THROWS_WITH(applyKnob(none, "friction_history", "partial"), Catch::Contains("friction_history") &&
+                                                                        Catch::Contains("full or none") &&
+                                                                        Catch::Contains("partial"));
   // A frictionless scene has no history to drop: refused by field, not ignored.
   SceneSpec smooth = parseScene(impactScene(0.005, 0.005, 0.5, 2e-6, "kn = 5.5e5\nrestitution = 0.5\n"), "impact");
   applyKnob(smooth, "friction_history", "none");
@@ -208,7 +212,8 @@ TEST_CASE("fidelity presets set their knobs, and the scene's own knob fields win
   World wr(ref);
   CHECK(wr.timeStep().dt <= 1e-5);
   CHECK(wr.timeStep().dt == Approx(std::min(1e-5, 0.04 * wr.timeStep().contactTime)));
-  CHECK_THROWS_WITH(parseScene("[simulation]\nfidelity = \"quick\"\n" + body, "f"), Catch::Contains("fidelity") && Catch::Contains("quick"));
+  CHECK_THROWS_WITH(parseScene("[simulation]\nfidelity = \"quick\"\n" + body, "f"),
+                    Catch::Contains("fidelity") && Catch::Contains("quick"));
   CHECK_THROWS_WITH(parseScene("[grain]\nmodel = \"hertz_mindlin\"\n" + body, "f"), Catch::Contains("young_modulus"));
 }
 

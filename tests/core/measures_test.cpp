@@ -50,7 +50,8 @@ TEST_CASE("measures: the FIFO index is 1 for exits in fill order, -1 reversed, a
   CHECK(random.outOfOrder == Approx(0.5).margin(0.04));
 }
 
-TEST_CASE("measures: the steady flow rate is the exits between the 10th and 90th percentile over their span", "[measures]") {
+TEST_CASE("measures: the steady flow rate is the exits between the 10th and 90th percentile over their span",
+          "[measures]") {
   std::vector<double> t;
   for (int k = 0; k < 200; ++k) t.push_back(1.0 + 0.01 * k);  // 100 grains/s
   t.push_back(50.0);                                          // a straggler does not move it
@@ -143,13 +144,15 @@ action = "remove"
 
 }  // namespace
 
-TEST_CASE("measures: grains falling freely leave in fill order, each after sqrt(2 h / g), timed to the step", "[measures]") {
+TEST_CASE("measures: grains falling freely leave in fill order, each after sqrt(2 h / g), timed to the step",
+          "[measures]") {
   // One grain per batch every 0.05 s (it has fallen 12 mm, clear of the site, when the next
   // comes) at y = 0 (the region's bottom plus a radius), no floor, the outlet h below.
   const double h = 0.3, interval = 0.05, dt = 1e-5;
   const int batches = 12;
-  const std::string emitter = fmt::format("min = [-0.0055, -0.005, 0]\nmax = [0.0055, 0.005, 0]\nbatches = {}\ninterval = {}\nper_batch = 1",
-                                          batches, interval);
+  const std::string emitter =
+      fmt::format("min = [-0.0055, -0.005, 0]\nmax = [0.0055, 0.005, 0]\nbatches = {}\ninterval = {}\nper_batch = 1",
+                  batches, interval);
   const std::string site = fmt::format("[outlet]\ny = {}\n[output]\nmeasures = true\njam_window = 0.1\n", -h);
   World w(parseScene(scene2d("column", 0.5 + batches * interval, emitter, site), "column"));
   w.advanceTo(w.spec().simulation.until);
@@ -171,7 +174,8 @@ TEST_CASE("measures: grains falling freely leave in fill order, each after sqrt(
   CHECK(std::abs(w.exits().front().x) < 0.001);
 }
 
-TEST_CASE("measures: a bed held on a floor above the outlet is reported blocked, with the wall that holds it", "[measures]") {
+TEST_CASE("measures: a bed held on a floor above the outlet is reported blocked, with the wall that holds it",
+          "[measures]") {
   const std::string emitter = "min = [-0.04, 0, 0]\nmax = [0.04, 0.03, 0]";
   const std::string rest = R"([[wall]]
 name = "floor"
@@ -240,7 +244,8 @@ mixing_every = 0.05
   }
 }
 
-TEST_CASE("measures: the radial spread ratio is the ring's radius over the core's, about 1 mixed", "[measures][segregation]") {
+TEST_CASE("measures: the radial spread ratio is the ring's radius over the core's, about 1 mixed",
+          "[measures][segregation]") {
   // Small grains (label 0) on a circle of radius 1 about (3, 2), large ones (1) on radius 2.
   std::vector<double> x, y;
   std::vector<std::uint8_t> label;
@@ -265,7 +270,8 @@ TEST_CASE("measures: the radial spread ratio is the ring's radius over the core'
   CHECK(std::isnan(radialSpreadRatio(x, y, label)));
 }
 
-TEST_CASE("measures: mixing_by = size labels every grain by its radius, and needs two sizes", "[measures][segregation]") {
+TEST_CASE("measures: mixing_by = size labels every grain by its radius, and needs two sizes",
+          "[measures][segregation]") {
   // A 2D bed of two sizes at rest on a floor, no release: labels by size count every grain from
   // t = 0, and the large ones are those above the midpoint radius.
   auto bed = [](const std::string& sizes, const std::string& by) {
@@ -293,7 +299,8 @@ measures = true
 mixing_by = "{}"
 mixing_every = 0.05
 mixing_cell = 0.04
-)", sizes, by);
+)",
+                       sizes, by);
   };
   const std::string two = "radii = [0.004, 0.008]\nfractions = [0.5, 0.5]";
   World w(parseScene(bed(two, "size"), "sizes"));
@@ -317,8 +324,9 @@ mixing_cell = 0.04
   World same(parseScene(bed("radius = 0.005", "size"), "one"));
   CHECK_THROWS_WITH(MixingProbe(same, 0.05, 0.02, OutputSpec::MixingLabel::Size),
                     Catch::Contains("output.mixing_by") && Catch::Contains("two sizes"));
-  CHECK_THROWS_WITH(parseScene(bed(two, "sizes"), "bad"),
-                    Catch::Contains("output.mixing_by") && Catch::Contains("halves or size") && Catch::Contains("'sizes'"));
+  CHECK_THROWS_WITH(parseScene(bed(two, "sizes"), "bad"), Catch::Contains("output.mixing_by") &&
+                                                              Catch::Contains("halves or size") &&
+                                                              Catch::Contains("'sizes'"));
 }
 
 TEST_CASE("the segregation demo: two sizes in the drum, measured by size", "[measures][segregation][scene]") {
@@ -331,15 +339,17 @@ TEST_CASE("the segregation demo: two sizes in the drum, measured by size", "[mea
   CHECK(w.warnings().empty());  // no packed-bed or stiffness warning: the demo runs clean
 }
 
-TEST_CASE("measures: the 2D study section blocks at d = 20 mm with friction on grains and pipes, not without", "[measures][scene]") {
+TEST_CASE("measures: the 2D study section blocks at d = 20 mm with friction on grains and pipes, not without",
+          "[measures][scene]") {
   // gap_2d.toml (the blockage study's 2D section, L = 40 mm) at d/L = 1/2: friction 0.3 on grains
   // and pipes holds an arch on a pipe (docs/STUDY.md: 3 of 3 seeds, about 30 % out); with the
   // pipes frictionless it flows on (96 % out by the end over 3 seeds; this seed 92 %).
   const std::string text = dem::test::sourceFile("assets/scenes/study/gap_2d.toml");
   for (const double wallFriction : {0.3, 0.0}) {
     INFO("walls.friction = " << wallFriction);
-    World w(parseScene(text, "gap_2d", {{"emitter.radius", "0.01"}, {"grain.friction", "0.3"},
-                                        {"walls.friction", fmt::format("{}", wallFriction)}}));
+    World w(parseScene(
+        text, "gap_2d",
+        {{"emitter.radius", "0.01"}, {"grain.friction", "0.3"}, {"walls.friction", fmt::format("{}", wallFriction)}}));
     w.advanceTo(w.spec().simulation.until);
     const DischargeMeasures m = measureDischarge(w, w.spec().output.jamWindow);
     if (wallFriction > 0.0) {

@@ -34,14 +34,16 @@ using Points = std::vector<Eigen::Vector3d>;
 // The unit cube [0, 1]^3 (times `size`, from `at`), 12 triangles wound counter-clockwise seen
 // from outside.
 void cube(Points& v, Faces& f, double size = 1.0, const Eigen::Vector3d& at = Eigen::Vector3d::Zero()) {
-  v.clear(); f.clear();
+  v.clear();
+  f.clear();
   for (int k = 0; k < 8; ++k) v.push_back(at + size * Eigen::Vector3d(k & 1, (k >> 1) & 1, (k >> 2) & 1));
   const Eigen::Vector3d centre = at + Eigen::Vector3d::Constant(0.5 * size);
   // Each face as its four corners in a cycle, then two triangles turned to face outwards.
   const int quads[6][4] = {{0, 1, 3, 2}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 3, 7, 5}};
   for (const auto& q : quads)
-    for (const std::array<std::uint32_t, 3> t : {std::array<std::uint32_t, 3>{std::uint32_t(q[0]), std::uint32_t(q[1]), std::uint32_t(q[2])},
-                                                 std::array<std::uint32_t, 3>{std::uint32_t(q[0]), std::uint32_t(q[2]), std::uint32_t(q[3])}}) {
+    for (const std::array<std::uint32_t, 3> t :
+         {std::array<std::uint32_t, 3>{std::uint32_t(q[0]), std::uint32_t(q[1]), std::uint32_t(q[2])},
+          std::array<std::uint32_t, 3>{std::uint32_t(q[0]), std::uint32_t(q[2]), std::uint32_t(q[3])}}) {
       const Eigen::Vector3d n = (v[t[1]] - v[t[0]]).cross(v[t[2]] - v[t[0]]);
       f.push_back(n.dot(v[t[0]] - centre) > 0 ? t : std::array<std::uint32_t, 3>{t[0], t[2], t[1]});
     }
@@ -50,7 +52,8 @@ void cube(Points& v, Faces& f, double size = 1.0, const Eigen::Vector3d& at = Ei
 // A flat floor y = 0 over [-L, L] x [-L, L] in z, n x n squares split along alternating
 // diagonals with the inner vertices jittered in the plane, wound to face +y.
 void floorMesh(Points& v, Faces& f, double L, int n, std::uint32_t seed) {
-  v.clear(); f.clear();
+  v.clear();
+  f.clear();
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> jitter(-0.25, 0.25);
   const double h = 2 * L / n;
@@ -64,8 +67,13 @@ void floorMesh(Points& v, Faces& f, double L, int n, std::uint32_t seed) {
     for (int i = 0; i < n; ++i) {
       const std::uint32_t a = at(i, j), b = at(i + 1, j), c = at(i + 1, j + 1), d = at(i, j + 1);
       // Seen from +y, (x, z) runs clockwise: a, d, c is counter-clockwise about +y.
-      if ((i + j) % 2 == 0) { f.push_back({a, d, c}); f.push_back({a, c, b}); }
-      else { f.push_back({a, d, b}); f.push_back({b, d, c}); }
+      if ((i + j) % 2 == 0) {
+        f.push_back({a, d, c});
+        f.push_back({a, c, b});
+      } else {
+        f.push_back({a, d, b});
+        f.push_back({b, d, c});
+      }
     }
 }
 
@@ -74,7 +82,8 @@ void writeAscii(const std::string& path, const Points& v, const Faces& f) {
   out << "solid test\n";
   for (const auto& t : f) {
     out << "  facet normal 0 0 0\n    outer loop\n";
-    for (std::uint32_t k : t) out << fmt::format("      vertex {:.17g} {:.17g} {:.17g}\n", v[k].x(), v[k].y(), v[k].z());
+    for (std::uint32_t k : t)
+      out << fmt::format("      vertex {:.17g} {:.17g} {:.17g}\n", v[k].x(), v[k].y(), v[k].z());
     out << "    endloop\n  endfacet\n";
   }
   out << "endsolid test\n";
@@ -134,7 +143,8 @@ WallKernel boxKernel() {
 TEST_CASE("mesh cube: the signed distance and normal of a box, faces, edges and corners", "[mesh][geometry]") {
   // A box prism's distance is exact (faces, edges, corners outside; the nearest face inside):
   // the closed mesh of the same cube must give the same, signed by its pseudonormals.
-  Points v; Faces f;
+  Points v;
+  Faces f;
   cube(v, f);
   const WallKernel mesh = meshKernel(makeTriangleMesh(v, f, "cube"));
   const WallKernel box = boxKernel();
@@ -177,7 +187,8 @@ TEST_CASE("mesh distance is continuous: across a floor's shared edges and over a
   // at an edge between faces would be a jump in force. Walked in steps of 1e-5 m.
   const double h = 1e-5;
   SECTION("a flat floor of jittered triangles: the height, exactly, and the normal +y") {
-    Points v; Faces f;
+    Points v;
+    Faces f;
     floorMesh(v, f, 0.05, 10, 3);
     const WallKernel w = meshKernel(makeTriangleMesh(v, f, "floor"));
     int faces = 0;
@@ -218,7 +229,8 @@ TEST_CASE("mesh distance is continuous: across a floor's shared edges and over a
 
 TEST_CASE("STL files: ASCII and binary read the same mesh, scaled, offset and flipped", "[mesh][io]") {
   const std::string dir = test::scratchDir("mesh_stl");
-  Points v; Faces f;
+  Points v;
+  Faces f;
   cube(v, f);  // corners at 0 and 1: exact in float
   writeAscii(dir + "/cube_ascii.stl", v, f);
   writeBinary(dir + "/cube_binary.stl", v, f);
@@ -243,7 +255,8 @@ TEST_CASE("STL files: ASCII and binary read the same mesh, scaled, offset and fl
 
 TEST_CASE("STL files: what cannot be read is refused, naming the file and the cause", "[mesh][io][errors]") {
   const std::string dir = test::scratchDir("mesh_stl_bad");
-  Points v; Faces f;
+  Points v;
+  Faces f;
   cube(v, f);
   auto refused = [&](const std::string& name, const std::string& cause) {
     INFO(name);
@@ -269,13 +282,17 @@ TEST_CASE("STL files: what cannot be read is refused, naming the file and the ca
   Points flat = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}};
   writeAscii(dir + "/sliver.stl", flat, {{0, 1, 2}});
   refused("sliver.stl", "no triangle of non-zero area");
-  { std::ofstream(dir + "/nan.stl") << "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 nan\nvertex 1 0 0\nvertex 0 1 0\n"
-                                       "endloop\nendfacet\nendsolid\n"; }
+  {
+    std::ofstream(dir + "/nan.stl")
+        << "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 nan\nvertex 1 0 0\nvertex 0 1 0\n"
+           "endloop\nendfacet\nendsolid\n";
+  }
   refused("nan.stl", "non-finite");
 }
 
 TEST_CASE("mesh parts: a box holding grains splits at its creases, a solid and a floor do not", "[mesh][geometry]") {
-  Points v; Faces f;
+  Points v;
+  Faces f;
   cube(v, f);
   const TriangleMesh solid = makeTriangleMesh(v, f, "cube");
   CHECK(meshParts(solid, 30 * std::numbers::pi / 180).size() == 1);  // convex seen from outside
@@ -314,7 +331,8 @@ friction = 0.3
 position = [-0.04, 0.00495, 0.011]
 velocity = [0.25, 0, 0.05]
 radius = 0.005
-)", floor);
+)",
+                     floor);
 }
 
 }  // namespace
@@ -324,11 +342,13 @@ TEST_CASE("a grain sliding over a triangulated floor feels the same force as on 
   // some 15 edges, each a change of the face that holds the contact. The force (normal and
   // the tangential spring carried across) must follow the plane's step for step.
   const std::string dir = test::scratchDir("mesh_slide");
-  Points v; Faces f;
+  Points v;
+  Faces f;
   floorMesh(v, f, 0.06, 10, 11);
   writeBinary(dir + "/floor.stl", v, f);  // float coordinates: the jitter rounds, the plane y = 0 stays
-  World plane(parseScene(slideScene("[[wall]]\nname = \"floor\"\ntype = \"plane\"\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n"),
-                         "plane floor"));
+  World plane(
+      parseScene(slideScene("[[wall]]\nname = \"floor\"\ntype = \"plane\"\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n"),
+                 "plane floor"));
   World mesh(parseScene(slideScene("[[wall]]\nname = \"floor\"\ntype = \"mesh\"\nfile = \"" + dir + "/floor.stl\"\n"),
                         "mesh floor"));
   double worst = 0.0, peak = 0.0;
@@ -357,7 +377,8 @@ TEST_CASE("a grain in a mesh box's corner rests where it rests in a box of plane
   // A closed cube flipped to hold its grains splits into six faces, so a sphere pushed into a
   // corner by gravity along the diagonal feels the three faces there, as with three planes.
   const std::string dir = test::scratchDir("mesh_corner");
-  Points v; Faces f;
+  Points v;
+  Faces f;
   cube(v, f, 0.05);
   writeAscii(dir + "/box.stl", v, f);
   const std::string body = R"(
@@ -391,7 +412,8 @@ normal = [0, 0, 1]
 )";
   World a(parseScene(fmt::format(fmt::runtime(body), planes), "planes"));
   World b(sceneFile(dir + "/scene.toml",
-                    fmt::format(fmt::runtime(body), "[[wall]]\nname = \"box\"\ntype = \"mesh\"\ninside = true\nfile = \"box.stl\"\n")));
+                    fmt::format(fmt::runtime(body),
+                                "[[wall]]\nname = \"box\"\ntype = \"mesh\"\ninside = true\nfile = \"box.stl\"\n")));
   CHECK(b.walls().size() == 6);
   for (World* w : {&a, &b})
     while (w->time() < 0.5) REQUIRE(sound(w->step()));
@@ -407,12 +429,14 @@ normal = [0, 0, 1]
 
 TEST_CASE("mesh wall fields: a relative file is the scene's, errors name the field", "[mesh][scene][errors]") {
   const std::string dir = test::scratchDir("mesh_fields");
-  Points v; Faces f;
+  Points v;
+  Faces f;
   cube(v, f, 0.02, Eigen::Vector3d(-0.01, 0.0, -0.01));
   writeAscii(dir + "/peg.stl", v, f);
   const std::string scene = dir + "/scene.toml";
   auto wall = [&](const std::string& fields) {
-    return "[[wall]]\nname = \"peg\"\ntype = \"mesh\"\n" + fields + "\n[[particle]]\nposition = [0, 0.05, 0]\nradius = 0.004\n";
+    return "[[wall]]\nname = \"peg\"\ntype = \"mesh\"\n" + fields +
+           "\n[[particle]]\nposition = [0, 0.05, 0]\nradius = 0.004\n";
   };
   const SceneSpec s = sceneFile(scene, wall("file = \"peg.stl\"\nscale = 2.0\noffset = [0, 0.01, 0]"));
   REQUIRE(s.walls.size() == 1);
@@ -433,7 +457,8 @@ TEST_CASE("mesh wall fields: a relative file is the scene's, errors name the fie
 
 TEST_CASE("a run with a mesh wall restarts bit for bit from a checkpoint read elsewhere", "[mesh][checkpoint]") {
   const std::string dir = test::scratchDir("mesh_restart");
-  Points v; Faces f;
+  Points v;
+  Faces f;
   floorMesh(v, f, 0.06, 6, 5);
   writeAscii(dir + "/floor.stl", v, f);
   std::string text = slideScene("[[wall]]\nname = \"floor\"\ntype = \"mesh\"\nfile = \"floor.stl\"\n");

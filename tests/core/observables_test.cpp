@@ -9,13 +9,16 @@
 
 using namespace dem;
 
-TEST_CASE("accuracy probe: the discharge curve counts grains whose exit time is at or before each sample time", "[accuracy]") {
-  const std::vector<ExitRecord> exits = {{0, 0, 0.30, 0, 0}, {1, 0, 0.10, 0, 0}, {2, 1, 0.20, 0, 0}, {3, 1, 0.20, 0, 0}};
+TEST_CASE("accuracy probe: the discharge curve counts grains whose exit time is at or before each sample time",
+          "[accuracy]") {
+  const std::vector<ExitRecord> exits = {
+      {0, 0, 0.30, 0, 0}, {1, 0, 0.10, 0, 0}, {2, 1, 0.20, 0, 0}, {3, 1, 0.20, 0, 0}};
   CHECK(dischargeCurve(exits, {0.0, 0.1, 0.15, 0.2, 0.5}) == std::vector<std::size_t>{0, 1, 1, 3, 4});
   CHECK(dischargeCurve({}, {0.0, 1.0}) == std::vector<std::size_t>{0, 0});
 }
 
-TEST_CASE("accuracy probe: residence times per batch are exit time minus the batch's fill time, per batch and pooled", "[accuracy]") {
+TEST_CASE("accuracy probe: residence times per batch are exit time minus the batch's fill time, per batch and pooled",
+          "[accuracy]") {
   EmitterSpec e;
   e.batches = 3;
   e.start = 0.5;
@@ -41,7 +44,8 @@ TEST_CASE("accuracy probe: residence times per batch are exit time minus the bat
   CHECK(r.unmatched == 1);  // tag 9: no emitter made it
 }
 
-TEST_CASE("accuracy probe: the discharge error is the largest count difference over the reference's final count", "[accuracy]") {
+TEST_CASE("accuracy probe: the discharge error is the largest count difference over the reference's final count",
+          "[accuracy]") {
   FlowObservables ref, v;
   ref.discharged = {0, 2, 10};
   v.discharged = {0, 4, 9};

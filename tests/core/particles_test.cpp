@@ -27,7 +27,9 @@ friction = 0.5
 [[particle]]
 position = [0, 0, 0]
 radius = {}
-)", dimension, extra, r), "one grain"));
+)",
+                                      dimension, extra, r),
+                          "one grain"));
 }
 
 }  // namespace
@@ -65,7 +67,8 @@ TEST_CASE("a disk has mass rho pi r^2 t and inertia m r^2 / 2, a sphere rho 4/3 
 }
 
 TEST_CASE("simulation.thickness: > 0, and 2D only", "[particles][input]") {
-  CHECK_THROWS_WITH(oneGrain(2, "thickness = 0", 0.005), Contains("simulation.thickness") && Contains("must be > 0, got 0"));
+  CHECK_THROWS_WITH(oneGrain(2, "thickness = 0", 0.005),
+                    Contains("simulation.thickness") && Contains("must be > 0, got 0"));
   CHECK_THROWS_WITH(oneGrain(2, "thickness = -1", 0.005), Contains("simulation.thickness"));
   CHECK_THROWS_WITH(oneGrain(3, "thickness = 0.01", 0.005),
                     Contains("simulation.thickness") && Contains("0.01") && Contains("2D disks only"));
@@ -88,7 +91,9 @@ radius = 0.005
 [[particle]]
 position = [0.02, 0, 0]
 radius = 0.005
-)", dim, extra), "pair"));
+)",
+                                   dim, extra),
+                       "pair"));
     return w.timeStep();
   };
   const double r = 0.005, sphere = sphereMass(1000.0, r), disk = 1000.0 * std::numbers::pi * r * r;

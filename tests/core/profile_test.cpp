@@ -73,8 +73,11 @@ TEST_CASE("profile: the front of a bed ignores a few grains thrown far ahead", "
 
 TEST_CASE("scene: peg_array places a triangle or full staggered rows, divider_array the bins", "[profile][scene]") {
   const std::string head = "[simulation]\ndimension = 2\n[grain]\nkn = 1e4\n";
-  SceneSpec tri = parseScene(head + "[[wall]]\nname = \"peg\"\ntype = \"peg_array\"\ntop = [0, 1]\npitch = 0.02\nrows = 3\n"
-                             "radius = 0.003\n", "tri");
+  SceneSpec tri =
+      parseScene(head +
+                     "[[wall]]\nname = \"peg\"\ntype = \"peg_array\"\ntop = [0, 1]\npitch = 0.02\nrows = 3\n"
+                     "radius = 0.003\n",
+                 "tri");
   REQUIRE(tri.walls.size() == 6);  // 1 + 2 + 3
   CHECK(tri.walls[0].name == "peg[0,0]");
   CHECK(cylinderOf(tri.walls[1]).a.x() == Approx(-0.01));  // row 1: +-pitch/2
@@ -82,29 +85,38 @@ TEST_CASE("scene: peg_array places a triangle or full staggered rows, divider_ar
   CHECK(cylinderOf(tri.walls[5]).a.y() == Approx(1.0 - 2.0 * 0.02 * std::sqrt(3.0) / 2.0));
   CHECK(cylinderOf(tri.walls[0]).radius == 0.003);
 
-  SceneSpec full = parseScene(head + "[[wall]]\nname = \"peg\"\ntype = \"peg_array\"\ntop = [0, 1]\npitch = 0.02\nrows = 2\n"
-                              "columns = 3\nradius = 0.003\nrow_spacing = 0.015\n", "full");
-  REQUIRE(full.walls.size() == 7);  // 3 + 4
+  SceneSpec full =
+      parseScene(head +
+                     "[[wall]]\nname = \"peg\"\ntype = \"peg_array\"\ntop = [0, 1]\npitch = 0.02\nrows = 2\n"
+                     "columns = 3\nradius = 0.003\nrow_spacing = 0.015\n",
+                 "full");
+  REQUIRE(full.walls.size() == 7);                          // 3 + 4
   CHECK(cylinderOf(full.walls[3]).a.x() == Approx(-0.03));  // odd rows' outer pegs on x = +-columns p / 2
   CHECK(cylinderOf(full.walls[6]).a.x() == Approx(0.03));
   CHECK(cylinderOf(full.walls[6]).a.y() == Approx(0.985));
 
-  SceneSpec bins = parseScene(head + "[[wall]]\nname = \"bin\"\ntype = \"divider_array\"\nx = [-0.2, 0.2]\ny = [0, 0.1]\n"
-                              "bins = 4\nthickness = 0.002\n", "bins");
+  SceneSpec bins = parseScene(head +
+                                  "[[wall]]\nname = \"bin\"\ntype = \"divider_array\"\nx = [-0.2, 0.2]\ny = [0, 0.1]\n"
+                                  "bins = 4\nthickness = 0.002\n",
+                              "bins");
   REQUIRE(bins.walls.size() == 3);
   const Prism& mid = std::get<Prism>(bins.walls[1].shape);
   CHECK(mid.polygon[0].x() == Approx(-0.001));  // the middle plate at x = 0
   CHECK(mid.polygon[2].y() == Approx(0.1));
 
-  CHECK_THROWS_WITH(parseScene(head + "[[wall]]\ntype = \"peg_array\"\ntop = [0, 1]\npitch = 0.02\nrows = 2\nradius = 0.01\n", "s"),
-                    Catch::Contains("wall[0].radius") && Catch::Contains("would touch"));
-  CHECK_THROWS_WITH(parseScene(head + "[[wall]]\ntype = \"divider_array\"\nx = [0, 0.1]\ny = [0, 1]\nbins = 10\nthickness = 0.02\n", "s"),
-                    Catch::Contains("wall[0].thickness"));
-  CHECK_THROWS_WITH(parseScene(head + "[output]\nhistogram = [0, 1]\n", "s"), Catch::Contains("output.histogram") &&
-                    Catch::Contains("measures = true"));
+  CHECK_THROWS_WITH(
+      parseScene(head + "[[wall]]\ntype = \"peg_array\"\ntop = [0, 1]\npitch = 0.02\nrows = 2\nradius = 0.01\n", "s"),
+      Catch::Contains("wall[0].radius") && Catch::Contains("would touch"));
+  CHECK_THROWS_WITH(
+      parseScene(head + "[[wall]]\ntype = \"divider_array\"\nx = [0, 0.1]\ny = [0, 1]\nbins = 10\nthickness = 0.02\n",
+                 "s"),
+      Catch::Contains("wall[0].thickness"));
+  CHECK_THROWS_WITH(parseScene(head + "[output]\nhistogram = [0, 1]\n", "s"),
+                    Catch::Contains("output.histogram") && Catch::Contains("measures = true"));
 }
 
-TEST_CASE("galton: a bead dropped right of a peg's top lands in the right bin, left of it in the left", "[profile][galton]") {
+TEST_CASE("galton: a bead dropped right of a peg's top lands in the right bin, left of it in the left",
+          "[profile][galton]") {
   // One peg of radius 3 mm at y = 0.05 over two bins split at x = 0; a 2 mm bead dropped from
   // 5 cm, 1 mm off the peg's axis, slides off the side it is on: the known answer of one row.
   for (double side : {-1.0, 1.0}) {

@@ -24,7 +24,8 @@ double grainMass(int dim, double r) { return dim == 2 ? 1000.0 * kPi * r * r : 1
 
 // One grain on a floor y = 0 (or a plane of normal n through the origin), friction 0.5 against
 // it, the floor's rolling friction mu_r; dt = t_c / 50 of the grain-wall contact.
-std::string floorScene(int dim, double muR, double x, double y, double v0, double w0, double nx = 0.0, double ny = 1.0) {
+std::string floorScene(int dim, double muR, double x, double y, double v0, double w0, double nx = 0.0,
+                       double ny = 1.0) {
   return fmt::format(R"(
 [simulation]
 dimension = {dim}
@@ -47,8 +48,9 @@ position = [{x}, {y}, 0]
 velocity = [{v0}, 0, 0]
 angular_velocity = [0, 0, {w0}]
 radius = 0.005
-)", fmt::arg("dim", dim), fmt::arg("muR", muR), fmt::arg("x", x), fmt::arg("y", y), fmt::arg("v0", v0), fmt::arg("w0", w0),
-                     fmt::arg("nx", nx), fmt::arg("ny", ny));
+)",
+                     fmt::arg("dim", dim), fmt::arg("muR", muR), fmt::arg("x", x), fmt::arg("y", y), fmt::arg("v0", v0),
+                     fmt::arg("w0", w0), fmt::arg("nx", nx), fmt::arg("ny", ny));
 }
 
 }  // namespace
@@ -70,8 +72,10 @@ TEST_CASE("rolling resistance: a sphere rolling on a wall stops after v0^2 / (2a
     w.advanceTo(1.3);  // and it stays: a second at rest
     const Particles& p = w.particles();
     const double x2 = p.px(0);
-    INFO(fmt::format("{}D: stopped after {:.6f} m (v0^2 / 2a = {:.6f} m), crept {:.3g} m in 1 s, v = {:.3g} m/s, "
-                     "omega = {:.3g} rad/s", dim, x1, stop, x2 - x1, p.vx[0], double(p.spin[0].wz)));
+    INFO(
+        fmt::format("{}D: stopped after {:.6f} m (v0^2 / 2a = {:.6f} m), crept {:.3g} m in 1 s, v = {:.3g} m/s, "
+                    "omega = {:.3g} rad/s",
+                    dim, x1, stop, x2 - x1, p.vx[0], double(p.spin[0].wz)));
     // 3 % (measured: 2e-6 sphere, 2.5e-5 disk): the last steps, at the one-step cap, brake
     // less than mu_r r |F_n|, and the tangential spring rings for a few contact times.
     CHECK(x1 == Approx(stop).epsilon(0.03));
@@ -123,15 +127,18 @@ radius = {r}
 [[particle]]
 position = [{xa}, 0, 0]
 radius = {r}
-)", fmt::arg("kn", kn), fmt::arg("mu", mu), fmt::arg("kw", kw), fmt::arg("mw", -wall), fmt::arg("w", wall),
-                       fmt::arg("mxa", -xa), fmt::arg("xa", xa), fmt::arg("w0", w0), fmt::arg("r", r));
+)",
+                       fmt::arg("kn", kn), fmt::arg("mu", mu), fmt::arg("kw", kw), fmt::arg("mw", -wall),
+                       fmt::arg("w", wall), fmt::arg("mxa", -xa), fmt::arg("xa", xa), fmt::arg("w0", w0),
+                       fmt::arg("r", r));
   };
   World with(parseScene(scene(muR), "pair")), without(parseScene(scene(0.0), "pair"));
   REQUIRE(with.effects().has(Effect::RollingResistance));
   REQUIRE_FALSE(without.effects().has(Effect::RollingResistance));
   auto byId = [](const Particles& p, std::uint32_t id) { return p.id[0] == id ? 0u : 1u; };
   // The first forces: the same state, so the torques differ by the rolling torque alone.
-  with.step(); without.step();
+  with.step();
+  without.step();
   const Particles& p = with.particles();
   const Particles& q = without.particles();
   const double ma = double(p.tz[byId(p, 0)]) - double(q.tz[byId(q, 0)]);
@@ -168,8 +175,9 @@ radius = {r}
   CHECK(worst < 1e-3 * w0);
 }
 
-TEST_CASE("rolling resistance: a sphere holds on an incline with tan(theta) < mu_r, rolls at 5/7 g (sin - mu_r cos) past it",
-          "[physics][rolling]") {
+TEST_CASE(
+    "rolling resistance: a sphere holds on an incline with tan(theta) < mu_r, rolls at 5/7 g (sin - mu_r cos) past it",
+    "[physics][rolling]") {
   // A plane of normal (sin theta, cos theta, 0): downhill is +x. At rest the friction force m g
   // sin(theta) acts at the contact, and holding needs its torque r m g sin(theta) <= mu_r r m g
   // cos(theta): tan(theta) <= mu_r (model A's criterion, here too). Past it, the sphere rolls
@@ -224,7 +232,9 @@ rolling_friction = 0.2
 [[particle]]
 position = [0, 0.1, 0]
 radius = 0.005
-)", "s")), Catch::Contains("wall 'floor' rolling_friction = 0.2 needs friction"));
+)",
+                                     "s")),
+                    Catch::Contains("wall 'floor' rolling_friction = 0.2 needs friction"));
 }
 
 namespace {
@@ -280,12 +290,14 @@ batches = 25
 interval = 0.04
 spacing = 1.2
 jitter = 0.1
-)", muR);
+)",
+                     muR);
 }
 
 }  // namespace
 
-TEST_CASE("rolling resistance: poured grains stand in a heap at rest, without it they spread", "[physics][rolling][heap]") {
+TEST_CASE("rolling resistance: poured grains stand in a heap at rest, without it they spread",
+          "[physics][rolling][heap]") {
   const double r = 0.005, T = 2.4;
   World with(parseScene(heapScene(0.1), "heap")), without(parseScene(heapScene(0.0), "heap"));
   with.advanceTo(T);
@@ -295,8 +307,10 @@ TEST_CASE("rolling resistance: poured grains stand in a heap at rest, without it
   const double n = static_cast<double>(with.particles().size());
   const double ke1 = with.diagnostics().kineticEnergy / n, ke0 = without.diagnostics().kineticEnergy / n;
   const double mgr = grainMass(3, r) * kG * r;  // 2.6e-5 J
-  INFO(fmt::format("mu_r 0.1: angle {:.1f} deg, height {:.4f} m, KE {:.3g} J a grain; mu_r 0: angle {:.1f} deg, "
-                   "height {:.4f} m, KE {:.3g} J a grain ({} grains)", a1, h1, ke1, a0, h0, ke0, n));
+  INFO(
+      fmt::format("mu_r 0.1: angle {:.1f} deg, height {:.4f} m, KE {:.3g} J a grain; mu_r 0: angle {:.1f} deg, "
+                  "height {:.4f} m, KE {:.3g} J a grain ({} grains)",
+                  a1, h1, ke1, a0, h0, ke0, n));
   REQUIRE(n > 200);
   // A heap of repose angle 20-35 degrees (measured 28.2), at rest: kinetic energy below 1e-5 of
   // m g r a grain (a grain at ~1 mm/s; measured 3.5e-8, what is left is the creep of the

@@ -50,9 +50,7 @@ dem::SceneSpec with(const std::vector<std::string>& sets) { return dem::parseSce
 std::string refusal(const std::vector<std::string>& sets) {
   try {
     with(sets);
-  } catch (const dem::Error& e) {
-    return e.what();
-  }
+  } catch (const dem::Error& e) { return e.what(); }
   return "";
 }
 
@@ -117,7 +115,8 @@ TEST_CASE("the serialised text of every asset scene builds the same world", "[sc
 }
 
 TEST_CASE("scene override refusals name the option, the key, the value and the cause", "[scene][set]") {
-  CHECK(refusal({"wall.pipes.gap=0.05"}) == "--set wall.pipes.gap=0.05: no [[wall]] named 'pipes' (walls: left, right)");
+  CHECK(refusal({"wall.pipes.gap=0.05"}) ==
+        "--set wall.pipes.gap=0.05: no [[wall]] named 'pipes' (walls: left, right)");
   CHECK(refusal({"emitter.3.radius=0.004"}) == "--set emitter.3.radius=0.004: the scene has 2 [[emitter]]");
   CHECK(refusal({"particle.radius=0.004"}) == "--set particle.radius=0.004: the scene has no [[particle]]");
   CHECK(refusal({"emitter.1=0.004"}).find("emitter.1 names a whole [[emitter]]") != std::string::npos);
@@ -125,14 +124,14 @@ TEST_CASE("scene override refusals name the option, the key, the value and the c
   CHECK(refusal({"simulation.gravity=[0, -9.81"}).find("--set simulation.gravity=[0, -9.81: not a TOML value") == 0);
   // The parser's own checks, with the override that caused them.
   CHECK(refusal({"grain.frcition=0.3"}) == "s.toml: grain.frcition: unknown field (from --set grain.frcition=0.3)");
-  CHECK(refusal({"emitter.radius=-1"}) == "s.toml: emitter[0].radius: must be > 0, got -1 (from --set emitter.radius=-1)");
-  CHECK(refusal({"simulation.dimension=4"}) == "s.toml: simulation.dimension: must be 2 or 3, got 4 (from --set simulation.dimension=4)");
+  CHECK(refusal({"emitter.radius=-1"}) ==
+        "s.toml: emitter[0].radius: must be > 0, got -1 (from --set emitter.radius=-1)");
+  CHECK(refusal({"simulation.dimension=4"}) ==
+        "s.toml: simulation.dimension: must be 2 or 3, got 4 (from --set simulation.dimension=4)");
   auto bad = [](const std::string& arg) {
     try {
       dem::parseFieldOverride(arg);
-    } catch (const dem::Error& e) {
-      return std::string(e.what());
-    }
+    } catch (const dem::Error& e) { return std::string(e.what()); }
     return std::string();
   };
   CHECK(bad("grain.friction") == "--set grain.friction: expected KEY=VALUE");
@@ -148,9 +147,7 @@ TEST_CASE("sweep axes: values split at top-level commas, the product in a fixed 
   auto bad = [](const std::string& arg) {
     try {
       dem::parseSweepAxis(arg);
-    } catch (const dem::Error& e) {
-      return std::string(e.what());
-    }
+    } catch (const dem::Error& e) { return std::string(e.what()); }
     return std::string();
   };
   CHECK(bad("grain.friction") == "--set grain.friction: expected KEY=V1,V2,...");
@@ -158,8 +155,8 @@ TEST_CASE("sweep axes: values split at top-level commas, the product in a fixed 
   CHECK(bad("grain.friction=0.1,,0.2") == "--set grain.friction=0.1,,0.2: value 2 of 3 is empty");
   CHECK(bad("grain.friction=0.1,0.1") == "--set grain.friction=0.1,0.1: the value '0.1' is given twice");
 
-  dem::SweepPlan plan({dem::parseSweepAxis("grain.friction=0.1,0.3"), dem::parseSweepAxis("emitter.radius=0.004,0.005,0.006"),
-                       dem::seedAxis(1)});
+  dem::SweepPlan plan({dem::parseSweepAxis("grain.friction=0.1,0.3"),
+                       dem::parseSweepAxis("emitter.radius=0.004,0.005,0.006"), dem::seedAxis(1)});
   REQUIRE(plan.size() == 6);
   CHECK(plan.values(0) == V{"0.1", "0.004", "0"});
   CHECK(plan.values(1) == V{"0.1", "0.005", "0"});
@@ -169,8 +166,9 @@ TEST_CASE("sweep axes: values split at top-level commas, the product in a fixed 
   CHECK(plan.columns() == V{"grain.friction", "emitter.radius", "seed", "status", "blocked", "flow_rate_grains_per_s",
                             "residence_mean_s", "residence_spread_s", "fifo_index", "lacey_final", "grains_placed",
                             "grains_exited", "wall_s"});
-  CHECK_THROWS_WITH(dem::SweepPlan({dem::parseSweepAxis("grain.friction=0.1"), dem::parseSweepAxis("grain.friction=0.2")}),
-                    "--set grain.friction: the field is swept twice");
+  CHECK_THROWS_WITH(
+      dem::SweepPlan({dem::parseSweepAxis("grain.friction=0.1"), dem::parseSweepAxis("grain.friction=0.2")}),
+      "--set grain.friction: the field is swept twice");
 }
 
 TEST_CASE("sweep tables: CSV cells read back, measures.json keys are read by name", "[scene][sweep]") {
@@ -190,6 +188,7 @@ TEST_CASE("sweep tables: CSV cells read back, measures.json keys are read by nam
   CHECK(m.count("name") == 0);
   CHECK(m.count("nested") == 0);
   CHECK(dem::flatJsonNumbers("{}", "m").empty());
-  CHECK_THROWS_WITH(dem::flatJsonNumbers(R"({"a": 1 "b": 2})", "m.json"), Catch::Contains("m.json: not a flat JSON object"));
+  CHECK_THROWS_WITH(dem::flatJsonNumbers(R"({"a": 1 "b": 2})", "m.json"),
+                    Catch::Contains("m.json: not a flat JSON object"));
   CHECK_THROWS_WITH(dem::flatJsonNumbers(R"({"a": x1})", "m.json"), Catch::Contains("expected a number"));
 }

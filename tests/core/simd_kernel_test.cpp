@@ -34,10 +34,12 @@ struct Fixture {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     const double diam = 0.01, pitch = 0.99 * diam;
-    int side = d == Dimension::Three ? static_cast<int>(std::ceil(std::cbrt(double(n)))) : static_cast<int>(std::ceil(std::sqrt(double(n))));
+    int side = d == Dimension::Three ? static_cast<int>(std::ceil(std::cbrt(double(n))))
+                                     : static_cast<int>(std::ceil(std::sqrt(double(n))));
     for (std::size_t k = 0; k < n; ++k) {
       ParticleInit q;
-      int ix = static_cast<int>(k % side), iy = static_cast<int>((k / side) % side), iz = static_cast<int>(k / side / side);
+      int ix = static_cast<int>(k % side), iy = static_cast<int>((k / side) % side),
+          iz = static_cast<int>(k / side / side);
       // Offset far from the origin (a tall tower) so the double differences matter.
       q.x = 0.3 + ix * pitch + 0.01 * diam * u(rng);
       q.y = 1.0 + iy * pitch + 0.01 * diam * u(rng);
@@ -51,16 +53,22 @@ struct Fixture {
     grid.buildNeighbors(p, 0.012f, 0.002f, d, list);
     for (std::size_t i = 0; i < n; ++i) {
       // The records take u = v at the start of a run (context().kick is off).
-      p.vx[i] = static_cast<float>(0.1 * u(rng)); p.vy[i] = static_cast<float>(0.1 * u(rng));
+      p.vx[i] = static_cast<float>(0.1 * u(rng));
+      p.vy[i] = static_cast<float>(0.1 * u(rng));
       p.vz[i] = d == Dimension::Three ? static_cast<float>(0.1 * u(rng)) : 0.0f;
-      p.spin[i].wx = static_cast<float>(10 * u(rng)); p.spin[i].wy = static_cast<float>(10 * u(rng)); p.spin[i].wz = static_cast<float>(10 * u(rng));
+      p.spin[i].wx = static_cast<float>(10 * u(rng));
+      p.spin[i].wy = static_cast<float>(10 * u(rng));
+      p.spin[i].wz = static_cast<float>(10 * u(rng));
     }
     std::size_t slots = list.historySlots();
-    list.sx.assign(slots, 0.0f); list.sy.assign(slots, 0.0f); list.sz.assign(slots, 0.0f);
+    list.sx.assign(slots, 0.0f);
+    list.sy.assign(slots, 0.0f);
+    list.sz.assign(slots, 0.0f);
     for (std::size_t i = 0; i < n; ++i)
       for (std::size_t k = 0; k < list.neighbors(i); ++k) {
         std::size_t h = list.historySlot(i, k);
-        list.sx[h] = static_cast<float>(2e-6 * u(rng)); list.sy[h] = static_cast<float>(2e-6 * u(rng));
+        list.sx[h] = static_cast<float>(2e-6 * u(rng));
+        list.sy[h] = static_cast<float>(2e-6 * u(rng));
         list.sz[h] = static_cast<float>(2e-6 * u(rng));
       }
     wallStart.assign(1, 0);  // no wall grains
@@ -88,7 +96,11 @@ bool sameBits(const C& a, const C& b, std::size_t n) {
 
 ContactCoefficients paperCoefficients() {
   ContactCoefficients k;
-  k.kn = 5.5e5f; k.ks = 5.5e5f; k.muN = 600.0f; k.muS = 300.0f; k.friction = 0.5f;
+  k.kn = 5.5e5f;
+  k.ks = 5.5e5f;
+  k.muN = 600.0f;
+  k.muS = 300.0f;
+  k.friction = 0.5f;
   // Read only with Effect::RollingResistance. The fixture's spins (10 rad/s) put most contacts'
   // rolling torque at its one-step cap and those barely touching at mu_r R_eff |F_n|.
   k.rolling = 0.1f;
@@ -118,8 +130,8 @@ std::vector<ContactCoefficients> everyLaw() {
 }
 
 // Runs one kernel on a copy of the fixture and returns the copy.
-Fixture run(const Fixture& f0, EffectSet e, KernelKind kind, const ContactCoefficients& k, ForceTotals* totals = nullptr,
-            int threads = 1) {
+Fixture run(const Fixture& f0, EffectSet e, KernelKind kind, const ContactCoefficients& k,
+            ForceTotals* totals = nullptr, int threads = 1) {
   Fixture f = f0;
   StepContext c = f.context(k, threads);
   ForceTotals t = kernelFor(e, kind, k.law).forces(c);
@@ -149,27 +161,28 @@ TEST_CASE("simd kernel equals the scalar reference bit for bit, every law and ef
     for (std::size_t n : {std::size_t(1), std::size_t(37), std::size_t(1000), std::size_t(5003)}) {
       Fixture f(n, d, 7u + static_cast<unsigned>(n));
       for (std::size_t index = 0; index < kKernelVariants; ++index)
-      for (const ContactCoefficients& k : everyLaw()) {
-        // Every table entry; one whose rolling bit needs friction names the entry without it.
-        const std::uint32_t bits = kernelBits(index);
-        EffectSet e{bits};
-        if (e.has(Effect::Planar2D) != (d == Dimension::Two)) continue;
-        INFO("n " << n << " effects " << bits << " law " << lawName(k.law) << " clip " << k.clipNormal);
-        ForceTotals ts, tv;
-        Fixture a = run(f, e, KernelKind::Scalar, k, &ts);
-        Fixture b = run(f, e, KernelKind::Simd, k, &tv);
-        checkSame(a, b, e.has(Effect::Friction));
-        CHECK(ts.pairSlots == tv.pairSlots);
-        CHECK(ts.maxOverlap == tv.maxOverlap);
-        if (n >= 37) CHECK(ts.pairSlots > n);  // the fixture really has contacts
-        if (n >= 37 && e.has(Effect::RollingResistance)) {
-          // The rolling torque is there: the torques differ from friction's alone.
-          Fixture plain = run(f, EffectSet{bits & ~static_cast<std::uint32_t>(Effect::RollingResistance)}, KernelKind::Simd, k);
-          CHECK_FALSE(sameBits(plain.p.tz, b.p.tz, n));
+        for (const ContactCoefficients& k : everyLaw()) {
+          // Every table entry; one whose rolling bit needs friction names the entry without it.
+          const std::uint32_t bits = kernelBits(index);
+          EffectSet e{bits};
+          if (e.has(Effect::Planar2D) != (d == Dimension::Two)) continue;
+          INFO("n " << n << " effects " << bits << " law " << lawName(k.law) << " clip " << k.clipNormal);
+          ForceTotals ts, tv;
+          Fixture a = run(f, e, KernelKind::Scalar, k, &ts);
+          Fixture b = run(f, e, KernelKind::Simd, k, &tv);
+          checkSame(a, b, e.has(Effect::Friction));
+          CHECK(ts.pairSlots == tv.pairSlots);
+          CHECK(ts.maxOverlap == tv.maxOverlap);
+          if (n >= 37) CHECK(ts.pairSlots > n);  // the fixture really has contacts
+          if (n >= 37 && e.has(Effect::RollingResistance)) {
+            // The rolling torque is there: the torques differ from friction's alone.
+            Fixture plain =
+                run(f, EffectSet{bits & ~static_cast<std::uint32_t>(Effect::RollingResistance)}, KernelKind::Simd, k);
+            CHECK_FALSE(sameBits(plain.p.tz, b.p.tz, n));
+          }
+          // Padding lanes stay inert.
+          for (std::size_t i = n; i < a.p.paddedSize(); ++i) CHECK(b.p.fx[i] == 0.0f);
         }
-        // Padding lanes stay inert.
-        for (std::size_t i = n; i < a.p.paddedSize(); ++i) CHECK(b.p.fx[i] == 0.0f);
-      }
     }
   }
 }
@@ -201,8 +214,9 @@ TEST_CASE("simd specialisations equal the all-effects kernel with zeroed coeffic
   for (Dimension d : {Dimension::Three, Dimension::Two}) {
     Fixture f(1000, d, 3u);
     const std::uint32_t dim = d == Dimension::Two ? static_cast<std::uint32_t>(Effect::Planar2D) : 0u;
-    const EffectSet all{dim | static_cast<std::uint32_t>(Effect::Gravity) | static_cast<std::uint32_t>(Effect::NormalDamping) |
-                        static_cast<std::uint32_t>(Effect::Friction) | static_cast<std::uint32_t>(Effect::RollingResistance)};
+    const EffectSet all{
+        dim | static_cast<std::uint32_t>(Effect::Gravity) | static_cast<std::uint32_t>(Effect::NormalDamping) |
+        static_cast<std::uint32_t>(Effect::Friction) | static_cast<std::uint32_t>(Effect::RollingResistance)};
     const std::uint32_t friction = static_cast<std::uint32_t>(Effect::Friction);
     for (std::uint32_t extra : {0u, static_cast<std::uint32_t>(Effect::NormalDamping), friction,
                                 friction | static_cast<std::uint32_t>(Effect::RollingResistance)}) {
@@ -210,7 +224,11 @@ TEST_CASE("simd specialisations equal the all-effects kernel with zeroed coeffic
       ContactCoefficients k = paperCoefficients();
       // Zero what e lacks: a specialisation is the general kernel with its terms switched off.
       if (!e.has(Effect::NormalDamping)) k.muN = 0.0f;
-      if (!e.has(Effect::Friction)) { k.ks = 0.0f; k.muS = 0.0f; k.friction = 0.0f; }
+      if (!e.has(Effect::Friction)) {
+        k.ks = 0.0f;
+        k.muS = 0.0f;
+        k.friction = 0.0f;
+      }
       if (!e.has(Effect::RollingResistance)) k.rolling = 0.0f;
       INFO("effects " << e.bits);
       for (KernelKind kind : {KernelKind::Scalar, KernelKind::Simd}) {
@@ -244,7 +262,8 @@ TEST_CASE("simd kernel: 1 and 2 threads give the same forces and the same state 
     std::vector<SpinRecord> spin[3];
     std::vector<float> torque[3];
     int k = 0;
-    for (auto [kind, threads] : {std::pair{KernelKind::Scalar, 1}, std::pair{KernelKind::Simd, 1}, std::pair{KernelKind::Simd, 2}}) {
+    for (auto [kind, threads] :
+         {std::pair{KernelKind::Scalar, 1}, std::pair{KernelKind::Simd, 1}, std::pair{KernelKind::Simd, 2}}) {
       World w(packingScene(po));
       w.setKernel(kind);
       w.setThreads(threads);
@@ -263,7 +282,8 @@ TEST_CASE("simd kernel: 1 and 2 threads give the same forces and the same state 
     REQUIRE((mu > 0) == !spin[0].empty());
     for (int run = 1; run < 3; ++run) {
       REQUIRE(spin[run].size() == spin[0].size());
-      CHECK((spin[0].empty() || std::memcmp(spin[0].data(), spin[run].data(), spin[0].size() * sizeof(SpinRecord)) == 0));
+      CHECK(
+          (spin[0].empty() || std::memcmp(spin[0].data(), spin[run].data(), spin[0].size() * sizeof(SpinRecord)) == 0));
       CHECK(torque[run] == torque[0]);
     }
     if (mu > 0) {  // the spins did turn: the comparison is not of zeros
@@ -282,7 +302,8 @@ TEST_CASE("the drift's record stores equal a repack from the columns, tails incl
     for (std::size_t n : {std::size_t(37), std::size_t(1000), std::size_t(5003)}) {
       Fixture f(n, d, 5u + static_cast<unsigned>(n));
       for (bool friction : {false, true}) {
-        std::uint32_t bits = static_cast<std::uint32_t>(Effect::Gravity) | static_cast<std::uint32_t>(Effect::NormalDamping);
+        std::uint32_t bits =
+            static_cast<std::uint32_t>(Effect::Gravity) | static_cast<std::uint32_t>(Effect::NormalDamping);
         if (friction) bits |= static_cast<std::uint32_t>(Effect::Friction);
         if (d == Dimension::Two) bits |= static_cast<std::uint32_t>(Effect::Planar2D);
         EffectSet e{bits};
@@ -308,24 +329,26 @@ TEST_CASE("the fp64 reference kernel agrees with the fp32 kernels to fp32's roun
   // 0.01 m centre distances, so fp32's relative error in a force is ~1e-7 / 1e-2 of the distance
   // over the overlap, ~1e-5; the bound is 1e-4 of the largest force.
   Fixture f(1000, Dimension::Three, 5u);
-  const EffectSet friction{static_cast<std::uint32_t>(Effect::NormalDamping) | static_cast<std::uint32_t>(Effect::Friction)};
+  const EffectSet friction{static_cast<std::uint32_t>(Effect::NormalDamping) |
+                           static_cast<std::uint32_t>(Effect::Friction)};
   for (const EffectSet e : {friction, friction.with(Effect::RollingResistance)})
-  for (const ContactCoefficients& k : everyLaw()) {
-    Fixture a = run(f, e, KernelKind::Simd, k), b = run(f, e, KernelKind::ScalarFp64, k);
-    double worst = 0.0, largest = 0.0, worstT = 0.0, largestT = 0.0;
-    for (std::size_t i = 0; i < f.p.size(); ++i) {
-      largest = std::max(largest, std::abs(static_cast<double>(b.p.fx[i])));
-      worst = std::max(worst, std::abs(static_cast<double>(a.p.fx[i]) - static_cast<double>(b.p.fx[i])));
-      largestT = std::max(largestT, std::abs(static_cast<double>(b.p.tz[i])));
-      worstT = std::max(worstT, std::abs(static_cast<double>(a.p.tz[i]) - static_cast<double>(b.p.tz[i])));
+    for (const ContactCoefficients& k : everyLaw()) {
+      Fixture a = run(f, e, KernelKind::Simd, k), b = run(f, e, KernelKind::ScalarFp64, k);
+      double worst = 0.0, largest = 0.0, worstT = 0.0, largestT = 0.0;
+      for (std::size_t i = 0; i < f.p.size(); ++i) {
+        largest = std::max(largest, std::abs(static_cast<double>(b.p.fx[i])));
+        worst = std::max(worst, std::abs(static_cast<double>(a.p.fx[i]) - static_cast<double>(b.p.fx[i])));
+        largestT = std::max(largestT, std::abs(static_cast<double>(b.p.tz[i])));
+        worstT = std::max(worstT, std::abs(static_cast<double>(a.p.tz[i]) - static_cast<double>(b.p.tz[i])));
+      }
+      INFO("effects " << e.bits << " law " << lawName(k.law) << ": largest |f| " << largest
+                      << " N, largest fp32 - fp64 " << worst << " N; largest |t_z| " << largestT
+                      << " N m, largest fp32 - fp64 " << worstT << " N m");
+      CHECK(largest > 0.0);
+      CHECK(worst < 1e-4 * largest);
+      CHECK(worst > 0.0);  // the two arithmetics really differ
+      // Torques, the rolling torque's included, to the same bound.
+      CHECK(largestT > 0.0);
+      CHECK(worstT < 1e-4 * largestT);
     }
-    INFO("effects " << e.bits << " law " << lawName(k.law) << ": largest |f| " << largest << " N, largest fp32 - fp64 "
-                    << worst << " N; largest |t_z| " << largestT << " N m, largest fp32 - fp64 " << worstT << " N m");
-    CHECK(largest > 0.0);
-    CHECK(worst < 1e-4 * largest);
-    CHECK(worst > 0.0);  // the two arithmetics really differ
-    // Torques, the rolling torque's included, to the same bound.
-    CHECK(largestT > 0.0);
-    CHECK(worstT < 1e-4 * largestT);
-  }
 }

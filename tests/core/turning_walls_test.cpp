@@ -76,7 +76,8 @@ angular_velocity = [0, {}, 0]
 [[particle]]
 position = [{}, {}, 0]
 radius = {}
-)", kSoftMaterial, omega, r0, r, r);
+)",
+                                       kSoftMaterial, omega, r0, r, r);
   World w(parseScene(text, "turntable"));
   REQUIRE(w.effects().has(Effect::MovingWalls));
   const Eigen::Vector3d axis(0, omega, 0), n(0, 1, 0);
@@ -123,7 +124,8 @@ angular_velocity = [0, 0, {}]
 [[particle]]
 position = [0, {}, 0]
 radius = {}
-)", kSoftMaterial, R, omega, -R + r, r);
+)",
+                                       kSoftMaterial, R, omega, -R + r, r);
   World w(parseScene(text, "drum"));
   for (int k = 0; k < 5; ++k) w.step();
   const Diagnostics d = w.diagnostics();
@@ -166,7 +168,8 @@ inside = true
 [[particle]]
 position = [0, 0.02, 0]
 radius = {}
-)", kn, R, r);
+)",
+                                       kn, R, r);
   World w(parseScene(text, "drum2d"));
   double deepest = 0.0;
   while (w.time() < 1.0) {
@@ -182,7 +185,8 @@ radius = {}
   CHECK(std::abs(position(w, 0).x()) < 1e-9);
 }
 
-TEST_CASE("rebuild trigger: a fast paddle turning onto a grain hits it, as with a rebuild every step", "[turn][physics]") {
+TEST_CASE("rebuild trigger: a fast paddle turning onto a grain hits it, as with a rebuild every step",
+          "[turn][physics]") {
   // A paddle 0.1 m long turning at 20 rad/s about its end (tip 2 m/s) sweeps onto a grain at
   // rest 0.06 m from the pivot, far beyond the skin when the list was built. Only the turn can
   // trigger a rebuild here (no gravity, the grain still): about arc / skin of them, each
@@ -210,7 +214,8 @@ angular_velocity = [0, 0, 20]
 [[particle]]
 position = [0, 0.06, 0]
 radius = 0.005
-)", skin > 0.0 ? fmt::format("skin = {}", skin) : "");
+)",
+                                         skin > 0.0 ? fmt::format("skin = {}", skin) : "");
     World w(parseScene(text, "paddle"));
     deepest = 0.0;
     while (w.time() < 0.1) {
@@ -334,13 +339,15 @@ radius = 0.005
   CHECK(s.walls[0].angularVelocity.norm() == 0.0);
   CHECK_FALSE(s.walls[0].pivot.has_value());
   // --set reaches the new fields by the wall's name.
-  SceneSpec set = parseScene(base, "drum", {parseFieldOverride("wall.drum.angular_velocity=[0, 0, 1.5]"),
-                                            parseFieldOverride("wall.drum.pivot=[0, 0, 0.001]")});
+  SceneSpec set = parseScene(base, "drum",
+                             {parseFieldOverride("wall.drum.angular_velocity=[0, 0, 1.5]"),
+                              parseFieldOverride("wall.drum.pivot=[0, 0, 0.001]")});
   CHECK(set.walls[0].angularVelocity == Eigen::Vector3d(0, 0, 1.5));
   CHECK(*set.walls[0].pivot == Eigen::Vector3d(0, 0, 0.001));
   CHECK_NOTHROW(World(set));  // spins about its axis with the pivot on it
-  CHECK_THROWS_WITH(World(parseScene(base, "drum", {parseFieldOverride("wall.drum.pivot=[0.01, 0, 0]"),
-                                                    parseFieldOverride("wall.drum.angular_velocity=[0, 0, 1]")})),
+  CHECK_THROWS_WITH(World(parseScene(base, "drum",
+                                     {parseFieldOverride("wall.drum.pivot=[0.01, 0, 0]"),
+                                      parseFieldOverride("wall.drum.angular_velocity=[0, 0, 1]")})),
                     Catch::Contains("'drum'") && Catch::Contains("own axis"));
   // Refusals name the field.
   const std::string plane = R"(
@@ -350,10 +357,12 @@ type = "plane"
 point = [0, 0, 0]
 normal = [0, 1, 0]
 )";
-  CHECK_THROWS_WITH(parseScene(plane + "inside = true\n", "p"), Catch::Contains("wall[0].inside") && Catch::Contains("cylinders and meshes only"));
+  CHECK_THROWS_WITH(parseScene(plane + "inside = true\n", "p"),
+                    Catch::Contains("wall[0].inside") && Catch::Contains("cylinders and meshes only"));
   CHECK_THROWS_WITH(parseScene(plane + "angular_velocity = [0, nan, 0]\n", "p"),
                     Catch::Contains("wall[0].angular_velocity") && Catch::Contains("finite"));
-  CHECK_THROWS_WITH(parseScene(plane + "angular_velocity = [0, 1]\n", "p"), Catch::Contains("wall[0].angular_velocity"));
+  CHECK_THROWS_WITH(parseScene(plane + "angular_velocity = [0, 1]\n", "p"),
+                    Catch::Contains("wall[0].angular_velocity"));
   const std::string disks = R"(
 [simulation]
 dimension = 2
@@ -363,8 +372,9 @@ radius = 0.005
 )";
   CHECK_THROWS_WITH(World(parseScene(disks + plane + "angular_velocity = [0, 1, 0]\n", "p")),
                     Catch::Contains("'floor'") && Catch::Contains("about z only"));
-  CHECK_THROWS_WITH(World(parseScene(disks.substr(0, disks.find("dimension")) + disks.substr(disks.find("[[particle")) + plane +
-                                         "angular_velocity = [1, 0, 0]\n", "p")),
+  CHECK_THROWS_WITH(World(parseScene(disks.substr(0, disks.find("dimension")) + disks.substr(disks.find("[[particle")) +
+                                         plane + "angular_velocity = [1, 0, 0]\n",
+                                     "p")),
                     Catch::Contains("'floor'") && Catch::Contains("other than its normal"));
   // A wall that turns and translates is fine.
   const std::string both = R"(
@@ -407,7 +417,8 @@ TEST_CASE("the drum demo: a turning hollow shell in the rolling regime, its grai
   }
 }
 
-TEST_CASE("turntable: rolling resistance brakes a grain's spin relative to the table, not to the ground", "[turn][rolling][physics]") {
+TEST_CASE("turntable: rolling resistance brakes a grain's spin relative to the table, not to the ground",
+          "[turn][rolling][physics]") {
   // A grain co-rotating with a turntable (v = Omega x r, w = Omega) is at rest on it: no
   // rolling torque may act. Braking its spin against the ground instead would stop its y spin
   // in ~2 ms (mu_r r m g / I = 490 rad/s^2 here).
@@ -428,7 +439,8 @@ position = [{}, {}, 0]
 velocity = [0, 0, {}]
 angular_velocity = [0, {}, 0]
 radius = {}
-)", kSoftMaterial, omega, r0, r, -omega * r0, omega, r, r);
+)",
+                                       kSoftMaterial, omega, r0, r, -omega * r0, omega, r, r);
   World w(parseScene(text, "turntable_rolling"));
   REQUIRE(w.effects().has(Effect::RollingResistance));
   w.advanceTo(0.3);

@@ -134,7 +134,8 @@ clip_x = [0, 0.319706]
 [[particle]]
 position = [0.1, 0.5, 0.0]
 radius = 0.005
-)", "array");
+)",
+                           "array");
   REQUIRE(s.walls.size() == 7);  // 3 + 4, the outer two of row 1 halved
   const auto& full = std::get<Prism>(s.walls[0].shape).polygon;
   const auto& half = std::get<Prism>(s.walls[3].shape).polygon;
@@ -149,7 +150,8 @@ radius = 0.005
   CHECK(minGap == Approx(0.04).epsilon(1e-9));
 }
 
-TEST_CASE("wall culls are exact: the box gap bounds the distance, the cutoff keeps every distance below it", "[geometry]") {
+TEST_CASE("wall culls are exact: the box gap bounds the distance, the cutoff keeps every distance below it",
+          "[geometry]") {
   // Random points around every shape kind, in 3D and 2D depth modes, with the walls displaced:
   // the rebuild skips a wall when the box gap exceeds the reach, the step passes r as cutoff,
   // so both must agree with the exact distance wherever it decides a contact.
@@ -206,7 +208,9 @@ TEST_CASE("wall culls are exact: the box gap bounds the distance, the cutoff kee
   std::uniform_real_distribution<double> u(-0.06, 0.06);
   int culled[2] = {0, 0}, early = 0;
   for (WallKernel& w : walls) {
-    w.disp[0] = 0.003; w.disp[1] = -0.002; w.disp[2] = 0.001;
+    w.disp[0] = 0.003;
+    w.disp[1] = -0.002;
+    w.disp[2] = 0.001;
     for (DepthMode depth : {DepthMode::Use, DepthMode::Ignore}) {
       if (depth == DepthMode::Ignore && w.depthFree && w.rotating && (w.axis[0] != 0.0 || w.axis[1] != 0.0)) continue;
       for (int k = 0; k < 4000; ++k) {
@@ -214,8 +218,10 @@ TEST_CASE("wall culls are exact: the box gap bounds the distance, the cutoff kee
         SurfaceDistance exact = surfaceDistance(w, x, y, z, depth);
         double gap = boxGap(w, x, y, z, depth);
         // Outside, the gap is a lower bound; inside the solid, the point is inside the box.
-        if (exact.dist > 0.0) CHECK(gap <= exact.dist + 1e-15);
-        else CHECK(gap == 0.0);
+        if (exact.dist > 0.0)
+          CHECK(gap <= exact.dist + 1e-15);
+        else
+          CHECK(gap == 0.0);
         if (gap > 0.007) ++culled[depth == DepthMode::Use ? 0 : 1];
         const double cutoff = 0.005;
         SurfaceDistance cut = surfaceDistance(w, x, y, z, depth, cutoff);
@@ -299,7 +305,8 @@ TEST_CASE("wall bins: a grain's bin keeps every wall candidate of the full searc
         walls.push_back(makeWallKernel(shapes[w], {}));
         for (int a = 0; a < 3; ++a) {
           walls.back().disp[a] = s(rng);
-          shift.push_back(trial % 2 == 0 ? walls.back().disp[a] : walls.back().disp[a] + s(rng));  // moved since, or not
+          shift.push_back(trial % 2 == 0 ? walls.back().disp[a]
+                                         : walls.back().disp[a] + s(rng));  // moved since, or not
         }
       }
       const bool flat = depth == DepthMode::Ignore;
@@ -404,7 +411,8 @@ TEST_CASE("turning prism: its distance at an angle is the hand-turned prism's, n
   const WallKernel im = kernelOf(image);
   for (int k = 0; k < 5000; ++k) {
     const double x = u(rng), y = u(rng), z = u(rng);
-    const SurfaceDistance a = surfaceDistance(b, x, y, z, DepthMode::Use), c = surfaceDistance(im, x, y, z, DepthMode::Use);
+    const SurfaceDistance a = surfaceDistance(b, x, y, z, DepthMode::Use),
+                          c = surfaceDistance(im, x, y, z, DepthMode::Use);
     REQUIRE(a.dist == Approx(c.dist).margin(1e-12));
     checkNormal(a, c.nx, c.ny, c.nz, 1e-9);
   }
@@ -414,7 +422,8 @@ TEST_CASE("turning prism: its distance at an angle is the hand-turned prism's, n
   checkNormal(top, 0, 0, 1);
 }
 
-TEST_CASE("invariant turns: a cylinder about its axis, a plane about its normal, keep their distances", "[geometry][turn]") {
+TEST_CASE("invariant turns: a cylinder about its axis, a plane about its normal, keep their distances",
+          "[geometry][turn]") {
   Wall still;
   still.name = "rod";
   still.shape = Cylinder{{0.01, -0.02, 0.0}, {0.03, 0.01, 0.05}, 0.012};

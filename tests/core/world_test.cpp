@@ -19,7 +19,8 @@ namespace {
 
 // The dryer scene with one field of [grain] replaced.
 std::string withGrainFriction(std::string text, double mu) {
-  return std::regex_replace(text, std::regex(R"(\[grain\]([^\[]*?)friction = 0\.0)"), fmt::format("[grain]$1friction = {}", mu));
+  return std::regex_replace(text, std::regex(R"(\[grain\]([^\[]*?)friction = 0\.0)"),
+                            fmt::format("[grain]$1friction = {}", mu));
 }
 
 // A scene text with friction_history = "none" in its [simulation] table.
@@ -153,8 +154,8 @@ interval = 0.02
   REQUIRE(at != std::string::npos);
   bytes.replace(at, 15, "thickness = 2.0");
   { std::ofstream(other, std::ios::binary) << bytes; }
-  CHECK_THROWS_WITH(World::readCheckpoint(other), Catch::Contains(other) && Catch::Contains("sphere's mass") &&
-                                                      Catch::Contains("disk 2 m thick"));
+  CHECK_THROWS_WITH(World::readCheckpoint(other),
+                    Catch::Contains(other) && Catch::Contains("sphere's mass") && Catch::Contains("disk 2 m thick"));
 }
 
 TEST_CASE("checkpoint reader refuses files that are not checkpoints", "[checkpoint]") {
@@ -182,7 +183,7 @@ TEST_CASE("checkpoint reader refuses files that are not checkpoints", "[checkpoi
 
 TEST_CASE("small scenes use fewer threads: one per three chunks of 1024 grains", "[threads]") {
   CHECK(threadsFor(0, 4) == 1);
-  CHECK(threadsFor(4500, 2) == 1);   // the dryer: a second thread cost more than it gained
+  CHECK(threadsFor(4500, 2) == 1);  // the dryer: a second thread cost more than it gained
   CHECK(threadsFor(6144, 2) == 2);
   CHECK(threadsFor(10000, 16) == 3);
   CHECK(threadsFor(50000, 16) == 16);
@@ -225,7 +226,8 @@ vertices = [[0.05, 0.03], [0.07, 0.05], [0.05, 0.07], [0.03, 0.05]]
 min = [0, 0.1, -1]
 max = [0.1, 0.2, 1]
 radius = 0.005
-)", "disks"));
+)",
+                     "disks"));
   CHECK(w.effects().has(Effect::Planar2D));
   w.advanceTo(0.1);
   const Particles& p = w.particles();
@@ -261,7 +263,8 @@ TEST_CASE("dryer: fills in coloured batches, releases, and grains leave through 
   }
 }
 
-TEST_CASE("a grain jumping past two skins in one step stops the run: it could leave the position frame", "[physics][input]") {
+TEST_CASE("a grain jumping past two skins in one step stops the run: it could leave the position frame",
+          "[physics][input]") {
   // Skin 0.2 d = 2 mm; 1000 m/s moves 5 mm in a 5e-6 s step. The fixed-point frame has room for
   // two skins past the build's positions, so the step is refused as non-finite, not wrapped.
   const std::string scene = R"(
@@ -285,5 +288,5 @@ radius = 0.005
   CHECK(slow.rebuilds() > 3);
   const Particles& p = slow.particles();
   const std::size_t fast = p.id[0] == 0 ? 0 : 1;  // the storage order is the sort's
-  CHECK(std::abs(p.px(fast) - 0.02) < 1e-9);  // 100 m/s for 2e-4 s
+  CHECK(std::abs(p.px(fast) - 0.02) < 1e-9);      // 100 m/s for 2e-4 s
 }

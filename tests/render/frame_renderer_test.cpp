@@ -11,8 +11,8 @@
 #include "render_test_util.hpp"
 
 using namespace dem::render;
-using dem::render::test::TinyScene;
 using dem::render::test::px;
+using dem::render::test::TinyScene;
 
 namespace {
 
@@ -62,8 +62,8 @@ TEST_CASE("spheres at known places show their colour at the centre and backgroun
       Eigen::Vector2d c = project(cam, scene.x[k], scene.y[k]);
       int cx = static_cast<int>(c.x()), cy = static_cast<int>(c.y());
       const std::uint8_t* p = px(image, cx, cy);
-      INFO("sphere " << k << " at pixel " << cx << "," << cy << " path " << renderer.lastPath() << " rgb "
-                     << int{p[0]} << "," << int{p[1]} << "," << int{p[2]});
+      INFO("sphere " << k << " at pixel " << cx << "," << cy << " path " << renderer.lastPath() << " rgb " << int{p[0]}
+                     << "," << int{p[1]} << "," << int{p[2]});
       if (k == 0) CHECK((p[0] > 150 && p[1] < 90 && p[2] < 90));
       if (k == 1) CHECK((p[2] > 130 && p[0] < 90));
       if (k == 2) CHECK((p[0] > 180 && p[1] > 130 && p[2] < 90));
@@ -152,8 +152,8 @@ TEST_CASE("walls: lozenge pipes and edge-on side walls are drawn, the front wall
     w.shape = pl;
     scene.walls.push_back(w);
   };
-  plane({0, 0, 0}, {1, 0, 0});       // left side wall, edge-on
-  plane({0, 0, 0.1}, {0, 0, -1});    // front wall: would hide everything
+  plane({0, 0, 0}, {1, 0, 0});     // left side wall, edge-on
+  plane({0, 0, 0.1}, {0, 0, -1});  // front wall: would hide everything
   dem::Wall removed = scene.walls[0];
   removed.active = false;
   removed.displacement = {0.1, 0, 0};

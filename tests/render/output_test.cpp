@@ -83,7 +83,8 @@ TEST_CASE("a short video reopens with the right codec, size, frame count and dur
     codec = video.codecName();
     for (int k = 0; k < 45; ++k) {
       Image frame = pattern(160, 120);
-      for (std::size_t i = 0; i < frame.rgba.size(); i += 4) frame.rgba[i] = static_cast<std::uint8_t>(frame.rgba[i] + 4 * k);
+      for (std::size_t i = 0; i < frame.rgba.size(); i += 4)
+        frame.rgba[i] = static_cast<std::uint8_t>(frame.rgba[i] + 4 * k);
       video.addFrame(frame);
     }
     CHECK(fs::exists(path + ".part"));
@@ -105,11 +106,12 @@ TEST_CASE("a short video reopens with the right codec, size, frame count and dur
   for (auto [x, y] : {std::pair{8, 8}, std::pair{150, 10}, std::pair{20, 110}, std::pair{80, 60}}) {
     const std::uint8_t* a = source.at(x, y);
     const std::uint8_t* b = info.firstFrame.at(x, y);
-    INFO("pixel " << x << "," << y << ": " << int{a[0]} << "," << int{a[1]} << "," << int{a[2]} << " decoded as " << int{b[0]} << ","
-                  << int{b[1]} << "," << int{b[2]});
+    INFO("pixel " << x << "," << y << ": " << int{a[0]} << "," << int{a[1]} << "," << int{a[2]} << " decoded as "
+                  << int{b[0]} << "," << int{b[1]} << "," << int{b[2]});
     for (int c = 0; c < 3; ++c) CHECK(std::abs(int{a[c]} - int{b[c]}) <= 24);  // seen: <= 15
   }
-  CHECK_THROWS_WITH(VideoWriter((dir / "odd.mp4").string(), VideoOptions{161, 120, 30, 23, "veryfast"}), Catch::Contains("161x120"));
+  CHECK_THROWS_WITH(VideoWriter((dir / "odd.mp4").string(), VideoOptions{161, 120, 30, 23, "veryfast"}),
+                    Catch::Contains("161x120"));
   CHECK_THROWS_WITH(probeVideo((dir / "none.mp4").string()), Catch::Contains("none.mp4"));
   {
     VideoWriter abandoned((dir / "abandoned.mp4").string(), o);

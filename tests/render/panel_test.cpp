@@ -65,8 +65,10 @@ TEST_CASE("the histogram panel's bars are as tall as their counts, and only the 
   for (int y = 0; y < a.height; ++y)
     for (int x = 0; x < a.width; ++x) {
       const bool same = std::equal(a.at(x, y), a.at(x, y) + 4, b.at(x, y));
-      if (insideBox(l, x, y)) inside += !same;
-      else outside += !same;
+      if (insideBox(l, x, y))
+        inside += !same;
+      else
+        outside += !same;
     }
   CHECK(outside == 0);
   CHECK(inside > l.plotW * l.plotH / 10);  // bars, axes, labels, and the box over the grains

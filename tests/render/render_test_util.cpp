@@ -46,7 +46,8 @@ std::string compareWithBaseline(const Image& actual, const std::string& name) {
   if (mean <= 1.5 && badShare <= 0.005) return "";
   writePng(actualPath, actual, 1);
   char msg[512];
-  std::snprintf(msg, sizeof msg, "differs from %s: mean |diff| %.3f (limit 1.5), %.3f %% pixels off by > 48 (limit 0.5 %%); actual: %s",
+  std::snprintf(msg, sizeof msg,
+                "differs from %s: mean |diff| %.3f (limit 1.5), %.3f %% pixels off by > 48 (limit 0.5 %%); actual: %s",
                 baseline.c_str(), mean, 100 * badShare, actualPath.c_str());
   return msg;
 }

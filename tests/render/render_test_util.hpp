@@ -33,8 +33,8 @@ struct TinyScene {
   }
   FrameInput frame(double time = 0.0) const {
     FrameInput f;
-    f.spheres = {x.data(), y.data(), z.data(), radius.data(), tag.data(), id.data(),
-                 vx.data(), vy.data(), vz.data(), x.size()};
+    f.spheres = {x.data(),  y.data(),  z.data(),  radius.data(), tag.data(),
+                 id.data(), vx.data(), vy.data(), vz.data(),     x.size()};
     f.walls = walls;
     f.bounds = bounds;
     f.time = time;

@@ -50,7 +50,8 @@ TEST_CASE("a turned prism is drawn at its angle about its pivot, with its transl
   CHECK(still.max().x() == Approx(0.14).margin(1e-6));
 }
 
-TEST_CASE("a drum is a tube: vertices on its radius and just outside, its inner face towards the axis", "[render][drum]") {
+TEST_CASE("a drum is a tube: vertices on its radius and just outside, its inner face towards the axis",
+          "[render][drum]") {
   Wall drum;
   drum.name = "drum";
   drum.shape = Cylinder{{0.0, 0.0, -0.02}, {0.0, 0.0, 0.02}, 0.1, true};
