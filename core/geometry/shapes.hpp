@@ -111,6 +111,12 @@ inline Eigen::Vector3d wallPivot(const Wall& w) {
   return {cx / (3.0 * area), cy / (3.0 * area), z};
 }
 
+/// Grows box (the scene's extent so far: emitters, earlier walls) to hold wall w at rest: a
+/// prism's polygon over its z range (an unbounded depth takes the box's own), a cylinder's ends
+/// (a drum's whole shell), a plane's point, a mesh part's vertices (World::bounds, the camera's
+/// frame).
+void extendBounds(const Wall& w, Eigen::AlignedBox3d& box);
+
 /// Wall w's turn now (rest frame to world): `angle` about angularVelocity's direction; the
 /// identity for a wall that does not turn.
 inline Eigen::Matrix3d wallRotation(const Wall& w) {
