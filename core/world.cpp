@@ -355,7 +355,10 @@ void World::setThreads(int n) {
 
 void World::refreshWallKernels() {
   wallKernels_.clear();
-  for (std::size_t w = 0; w < walls_.size(); ++w) wallKernels_.push_back(makeWallKernel(walls_[w], wallCoeff_[w]));
+  // The reach sizes a mesh's grid: the step asks within a radius, the list build within radius plus skin.
+  const double reach = static_cast<double>(maxRadius_) + static_cast<double>(skin_);
+  for (std::size_t w = 0; w < walls_.size(); ++w)
+    wallKernels_.push_back(makeWallKernel(walls_[w], wallCoeff_[w], reach));
 }
 
 int World::batchCount() const { return emitters_.batchCount(); }

@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """Writes a conical funnel as an ASCII STL, wound to face its axis (grains inside):
 a cylinder of radius R from y = top down to y = 0, then a cone down to the outlet radius r0 at
-the given slope from the horizontal, both open. Usage:
-  scripts/funnel_stl.py OUT.stl [--radius 0.05] [--outlet 0.015] [--slope 55] [--top 0.15] [--segments 48]"""
+the given slope from the horizontal, both open; with --outlet-y the whole funnel is shifted so
+that the outlet lies at that height instead. Usage:
+  scripts/funnel_stl.py OUT.stl [--radius 0.05] [--outlet 0.015] [--slope 55] [--top 0.15]
+                                [--segments 48] [--outlet-y Y]"""
 import argparse
 import math
 
@@ -15,11 +17,13 @@ def main():
     ap.add_argument("--slope", type=float, default=55.0, help="degrees from the horizontal")
     ap.add_argument("--top", type=float, default=0.15, help="m, the cylinder's top (its bottom is y = 0)")
     ap.add_argument("--segments", type=int, default=48, help="facets around")
+    ap.add_argument("--outlet-y", type=float, default=None, help="m, the outlet's height (shifts the funnel)")
     a = ap.parse_args()
     if not (0 < a.outlet < a.radius) or not (0 < a.slope < 90) or a.top <= 0 or a.segments < 3:
         ap.error("need 0 < outlet < radius, 0 < slope < 90, top > 0, segments >= 3")
     bottom = -(a.radius - a.outlet) * math.tan(math.radians(a.slope))
-    rings = [(a.outlet, bottom), (a.radius, 0.0), (a.radius, a.top)]
+    shift = 0.0 if a.outlet_y is None else a.outlet_y - bottom
+    rings = [(a.outlet, bottom + shift), (a.radius, shift), (a.radius, a.top + shift)]
     tris = []
     for (r0, y0), (r1, y1) in zip(rings, rings[1:]):
         for k in range(a.segments):

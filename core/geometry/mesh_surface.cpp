@@ -80,14 +80,14 @@ SurfaceDistance signedDistance(const MeshTriangle& t, const Closest& c, const do
 
 }  // namespace
 
-MeshSurface::MeshSurface(const Mesh& part) {
+MeshSurface::MeshSurface(const Mesh& part, double reach) {
   const TriangleMesh& m = *part.mesh;
   tris_.reserve(part.faces.size());
   for (int a = 0; a < 3; ++a) {
     lo_[a] = kInf;
     hi_[a] = -kInf;
   }
-  double extent = 0.0;
+  double area = 0.0;
   for (std::uint32_t f : part.faces) {
     MeshTriangle t;
     const auto& face = m.faces[f];
@@ -106,20 +106,22 @@ MeshSurface::MeshSurface(const Mesh& part) {
       lo_[k] = std::min(lo_[k], t.lo[k]);
       hi_[k] = std::max(hi_[k], t.hi[k]);
     }
-    extent += std::max({t.hi[0] - t.lo[0], t.hi[1] - t.lo[1], t.hi[2] - t.lo[2]});
+    area += 0.5 * (b - a).cross(c - a).norm();
     tris_.push_back(t);
   }
   if (tris_.empty()) {
     start_.assign(2, 0);
     return;
   }
-  // Cells of about a triangle's size, at most 64 along the longest side; a cell lists the
-  // triangles within one cell edge of it, so a query whose cutoff is within that edge (a grain's
-  // radius and skin against triangles of its size or smaller) reads one cell.
+  // A cell lists the triangles within the margin of it, so a query whose cutoff is within the
+  // margin reads one cell. The margin is the step's reach where it is known (then cells of twice
+  // it: on the funnel demo a cell lists about 6 of its 192 faces), else about a triangle's size;
+  // at most 128 cells along the longest side.
   const double side = std::max({hi_[0] - lo_[0], hi_[1] - lo_[1], hi_[2] - lo_[2]});
-  cell_ = std::max(side / 64.0, extent / static_cast<double>(tris_.size()));
+  const double typical = std::sqrt(area / static_cast<double>(tris_.size()));
+  margin_ = reach > 0.0 ? reach : std::max(side / 64.0, typical);
+  cell_ = std::max(side / 128.0, reach > 0.0 ? 2.0 * reach : margin_);
   inv_ = 1.0 / cell_;
-  margin_ = cell_;
   std::size_t cells = 1;
   for (int a = 0; a < 3; ++a) {
     dims_[a] = static_cast<std::uint32_t>(std::max(1.0, std::ceil((hi_[a] - lo_[a]) * inv_)));

@@ -24,8 +24,10 @@ struct MeshTriangle {
 /// A mesh part's triangles and the grid that finds those near a point.
 class MeshSurface {
  public:
-  /// The part's faces (m); a part with no face is refused by the caller.
-  explicit MeshSurface(const Mesh& part);
+  /// The part's faces (m); a part with no face is refused by the caller. `reach` (m): the
+  /// largest cutoff the step will ask with (the largest radius plus the skin), which sets the
+  /// grid's margin; 0: not known, a margin of about a triangle's size.
+  MeshSurface(const Mesh& part, double reach);
 
   /// Signed distance from point c (m, in the mesh's rest frame) to the part and the normal
   /// from the closest point towards c (away from the surface when c is behind it). Exact

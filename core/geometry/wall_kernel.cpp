@@ -228,7 +228,7 @@ void setTurn(WallKernel& w, const Wall& wall) {
 
 }  // namespace
 
-WallKernel makeWallKernel(const Wall& wall, const ContactCoefficients& coeff) {
+WallKernel makeWallKernel(const Wall& wall, const ContactCoefficients& coeff, double reach) {
   WallKernel w;
   w.coeff = coeff;
   w.active = wall.active;
@@ -291,7 +291,7 @@ WallKernel makeWallKernel(const Wall& wall, const ContactCoefficients& coeff) {
     w.kind = WallKernel::Kind::Mesh;
     if (!me->mesh || me->faces.empty())
       throw Error(fmt::format("wall '{}': a mesh part needs at least one face", wall.name));
-    w.mesh = std::make_shared<const MeshSurface>(*me);
+    w.mesh = std::make_shared<const MeshSurface>(*me, reach);
     for (int a = 0; a < 3; ++a) {
       w.lo[a] = w.mesh->lo()[a];
       w.hi[a] = w.mesh->hi()[a];

@@ -64,7 +64,8 @@ struct WallKernel {
 /// the wall on a bad shape (non-convex or clockwise polygon, zero normal, non-positive radius)
 /// or a turn no finite box bounds (an unbounded plane about another axis than its normal, an
 /// inside cylinder about another axis than its own).
-WallKernel makeWallKernel(const Wall& wall, const ContactCoefficients& coeff);
+/// `reach` (m, the largest radius plus the skin; 0 when not known) sizes a mesh's grid.
+WallKernel makeWallKernel(const Wall& wall, const ContactCoefficients& coeff, double reach = 0.0);
 
 /// Sets a turning wall's rotation to `angle` (rad) about its axis: the same matrix
 /// makeWallKernel builds from Wall::angle (wallRotation).
