@@ -182,6 +182,37 @@ TEST_CASE("mesh cube: the signed distance and normal of a box, faces, edges and 
   CHECK(corner.dist == Approx(std::sqrt(0.01 + 0.04 + 0.09)).epsilon(1e-14));
 }
 
+TEST_CASE("a turning mesh cube is where the turning box prism is", "[mesh][geometry][turn]") {
+  // Both turn about z through their centre (each shape's default pivot): the mesh is measured
+  // in its rest frame like any turning shape, so the distances must agree with the prism's.
+  Points v;
+  Faces f;
+  cube(v, f);
+  Wall mesh, box;
+  mesh.name = "mesh";
+  std::vector<std::uint32_t> all(f.size());
+  for (std::uint32_t k = 0; k < all.size(); ++k) all[k] = k;
+  mesh.shape = Mesh{std::make_shared<const TriangleMesh>(makeTriangleMesh(v, f, "cube")), all};
+  box.name = "box";
+  box.shape = Prism{{{0, 0}, {1, 0}, {1, 1}, {0, 1}}, 0.0, 1.0};
+  for (Wall* w : {&mesh, &box}) {
+    w->angularVelocity = Eigen::Vector3d(0, 0, 2.0);
+    w->angle = 0.7;
+    w->displacement = Eigen::Vector3d(0.1, -0.2, 0.05);
+  }
+  CHECK(wallPivot(mesh).isApprox(wallPivot(box), 1e-15));
+  const WallKernel m = makeWallKernel(mesh, {}), b = makeWallKernel(box, {});
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.8, 1.8);
+  for (int k = 0; k < 2000; ++k) {
+    const double x = u(rng), y = u(rng), z = u(rng);
+    const SurfaceDistance dm = surfaceDistance(m, x, y, z, DepthMode::Use),
+                          db = surfaceDistance(b, x, y, z, DepthMode::Use);
+    CHECK(dm.dist == Approx(db.dist).margin(1e-12));
+    if (db.dist > 0) CHECK(dm.nx == Approx(db.nx).margin(1e-9));
+  }
+}
+
 TEST_CASE("mesh distance is continuous: across a floor's shared edges and over a ridge", "[mesh][geometry]") {
   // The distance to a surface is 1-Lipschitz, and the contact force is k (r - d): a jump in d
   // at an edge between faces would be a jump in force. Walked in steps of 1e-5 m.
