@@ -53,9 +53,10 @@ Corners readBinary(const std::string& bytes) {
   return out;
 }
 
-// ASCII STL: "facet normal ... outer loop vertex x y z (x3) endloop endfacet", repeated. Only
-// the vertices matter (the winding gives the normal); the keywords are checked so a text file
-// that is not an STL is refused rather than read as nothing.
+// ASCII STL: "facet normal ... outer loop vertex x y z (x3) endloop endfacet", repeated, in one
+// or more "solid NAME ... endsolid" blocks (CAD exports write a block per body: all are read).
+// Only the vertices matter (the winding gives the normal); the keywords are checked so a text
+// file that is not an STL is refused rather than read as nothing.
 Corners readAscii(const std::string& bytes, const std::string& path) {
   std::istringstream in(bytes);
   std::string word;
@@ -75,7 +76,15 @@ Corners readAscii(const std::string& bytes, const std::string& path) {
   std::getline(in, word);  // the solid's name
   ++line;
   while (next(word)) {
-    if (word == "endsolid") return out;
+    if (word == "endsolid") {
+      std::getline(in, word);  // the name again, if any
+      ++line;
+      if (!next(word)) return out;
+      if (word != "solid") fail(fmt::format("'{}' after 'endsolid' where only another 'solid' may follow", word));
+      std::getline(in, word);
+      ++line;
+      continue;
+    }
     if (word != "facet") fail(fmt::format("'{}' where 'facet' or 'endsolid' was expected", word));
     std::getline(in, word);  // normal ni nj nk
     ++line;

@@ -274,6 +274,18 @@ TEST_CASE("STL files: ASCII and binary read the same mesh, scaled, offset and fl
   CHECK(a.faces == b.faces);
   const std::size_t top = farCorner(a.vertices);
   CHECK(a.vertices[top].isApprox(Eigen::Vector3d(0.51, -0.24, 2.01), 1e-15));
+  // A file of two solids (a CAD export of two bodies) reads both: the cube's halves.
+  {
+    std::ifstream in(dir + "/cube_ascii.stl");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::size_t cut = 0;
+    for (int k = 0; k < 7; ++k) cut = text.find("  facet", cut + 1);  // the 7th facet starts the second solid
+    REQUIRE(cut != std::string::npos);
+    std::ofstream(dir + "/two_solids.stl") << text.substr(0, cut) << "endsolid a\nsolid b\n" << text.substr(cut);
+  }
+  const TriangleMesh two = readStl(dir + "/two_solids.stl", 0.01, offset, false);
+  CHECK(two.faces == a.faces);
+  CHECK(two.vertices == a.vertices);
   // Closed: every edge and vertex has a pseudonormal; the corner's points out along the diagonal.
   CHECK(a.vertexNormal[top].isApprox(Eigen::Vector3d::Constant(1 / std::sqrt(3.0)), 1e-12));
   // Flipped, the normals point in: a point at the centre is in front of every face.
