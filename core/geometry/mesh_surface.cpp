@@ -127,8 +127,9 @@ MeshSurface::MeshSurface(const Mesh& part, double reach) {
     dims_[a] = static_cast<std::uint32_t>(std::max(1.0, std::ceil((hi_[a] - lo_[a]) * inv_)));
     cells *= dims_[a];
   }
-  std::vector<std::vector<std::uint32_t>> lists(cells);
-  for (std::uint32_t i = 0; i < tris_.size(); ++i) {
+  // The cells within the margin of triangle i's box, visited in order; counted, then filled
+  // (two passes: no list per cell, so a large grid costs its start offsets and entries only).
+  auto cover = [&](std::uint32_t i, auto&& visit) {
     std::uint32_t from[3], to[3];
     for (int a = 0; a < 3; ++a) {
       auto clampCell = [&](double v) {
@@ -140,12 +141,15 @@ MeshSurface::MeshSurface(const Mesh& part, double reach) {
     }
     for (std::uint32_t z = from[2]; z <= to[2]; ++z)
       for (std::uint32_t y = from[1]; y <= to[1]; ++y)
-        for (std::uint32_t x = from[0]; x <= to[0]; ++x) lists[(z * dims_[1] + y) * dims_[0] + x].push_back(i);
-  }
+        for (std::uint32_t x = from[0]; x <= to[0]; ++x)
+          visit((static_cast<std::size_t>(z) * dims_[1] + y) * dims_[0] + x);
+  };
   start_.assign(cells + 1, 0);
-  for (std::size_t c = 0; c < cells; ++c) start_[c + 1] = start_[c] + static_cast<std::uint32_t>(lists[c].size());
-  entries_.reserve(start_.back());
-  for (const auto& l : lists) entries_.insert(entries_.end(), l.begin(), l.end());
+  for (std::uint32_t i = 0; i < tris_.size(); ++i) cover(i, [&](std::size_t c) { ++start_[c + 1]; });
+  for (std::size_t c = 0; c < cells; ++c) start_[c + 1] += start_[c];
+  entries_.resize(start_.back());
+  std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+  for (std::uint32_t i = 0; i < tris_.size(); ++i) cover(i, [&](std::size_t c) { entries_[fill[c]++] = i; });
 }
 
 SurfaceDistance MeshSurface::distance(double cx, double cy, double cz, double cutoff) const {
