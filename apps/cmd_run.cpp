@@ -425,21 +425,19 @@ void info(const std::string& path, const std::vector<std::string>& sets, bool js
   std::printf("scene        %s (%s)\n", spec.name.c_str(), path.c_str());
   std::printf("particles    %zu planned (%zu in the first batches)\n", planned, w.particles().size());
   std::printf("walls        %zu\n", w.walls().size());
-  // A mesh wall is one part per wall (split at its creases): say how the file came apart.
-  for (std::size_t k = 0; k < w.walls().size(); ++k) {
-    const auto* m = std::get_if<Mesh>(&w.walls()[k].shape);
-    if (!m || (k > 0 && std::holds_alternative<Mesh>(w.walls()[k - 1].shape) &&
-               std::get<Mesh>(w.walls()[k - 1].shape).mesh == m->mesh))
-      continue;
-    std::size_t parts = 0;
-    for (std::size_t j = k; j < w.walls().size(); ++j) {
-      const auto* n = std::get_if<Mesh>(&w.walls()[j].shape);
-      if (!n || n->mesh != m->mesh) break;
+  // A mesh wall is one wall per part (split at its creases), its parts in a row: one line per mesh.
+  const std::vector<Wall>& walls = w.walls();
+  for (std::size_t k = 0; k < walls.size();) {
+    const auto* m = std::get_if<Mesh>(&walls[k].shape);
+    std::size_t parts = 1;
+    while (m && k + parts < walls.size() && std::holds_alternative<Mesh>(walls[k + parts].shape) &&
+           std::get<Mesh>(walls[k + parts].shape).mesh == m->mesh)
       ++parts;
-    }
-    std::printf("mesh         '%s': %s, %zu triangles, %zu vertices, %zu part%s\n", w.walls()[k].name.c_str(),
-                m->mesh->file.c_str(), m->mesh->faces.size(), m->mesh->vertices.size(), parts,
-                parts == 1 ? "" : "s (split at concave creases)");
+    if (m)
+      std::printf("mesh         '%s': %s, %zu triangles, %zu vertices, %zu part%s\n", walls[k].name.c_str(),
+                  m->mesh->file.c_str(), m->mesh->faces.size(), m->mesh->vertices.size(), parts,
+                  parts == 1 ? "" : "s (split at concave creases)");
+    k += parts;
   }
   std::printf("effects      %s\n", list.empty() ? "(none)" : list.c_str());
   const std::string shape =

@@ -32,6 +32,10 @@ struct StepLimits {
   std::string packedBy;
 };
 
+// The farthest a grain's list build looks for walls, m: the largest radius plus the skin. Also
+// what a mesh's grid is sized for, so the build's queries read one cell.
+double listReach(float maxRadius, float skin) { return static_cast<double>(maxRadius) + static_cast<double>(skin); }
+
 }  // namespace
 
 World::World(SceneSpec spec, const Comm* comm) : World(std::move(spec), RestoreTag{}, comm) {
@@ -356,7 +360,7 @@ void World::setThreads(int n) {
 void World::refreshWallKernels() {
   wallKernels_.clear();
   // The reach sizes a mesh's grid: the step asks within a radius, the list build within radius plus skin.
-  const double reach = static_cast<double>(maxRadius_) + static_cast<double>(skin_);
+  const double reach = listReach(maxRadius_, skin_);
   for (std::size_t w = 0; w < walls_.size(); ++w)
     wallKernels_.push_back(makeWallKernel(walls_[w], wallCoeff_[w], reach));
 }
@@ -592,8 +596,8 @@ double World::findWallCandidates(std::size_t begin, std::size_t end) {
   // 0.13 ms binned (finer bins, 1 or 2 grains a bin, were slower: 0.21 and 0.17 ms).
   double lo[3], hi[3];
   grid_.buildBounds(lo, hi);
-  wallBins_.build(wallKernels_, wallDisp0_.data(), lo, hi, static_cast<double>(maxRadius_) + static_cast<double>(skin_),
-                  static_cast<double>(cellSize_), (end - begin) / 8 + 64, depth);
+  wallBins_.build(wallKernels_, wallDisp0_.data(), lo, hi, listReach(maxRadius_, skin_), static_cast<double>(cellSize_),
+                  (end - begin) / 8 + 64, depth);
   for (std::size_t i = begin; i < end; ++i) {
     const std::size_t had = wallIndex_.size();
     double reach = static_cast<double>(p_.rec[i].radius) + static_cast<double>(skin_);

@@ -78,6 +78,13 @@ SurfaceDistance signedDistance(const MeshTriangle& t, const Closest& c, const do
   return {side * d, side * v[0] / d, side * v[1] / d, side * v[2] / d};
 }
 
+// The grid cell of coordinate v on an axis starting at lo: floored and clamped onto the grid's
+// `dims` cells (a point off the grid falls into its edge cell).
+std::uint32_t cellOn(double v, double lo, double inv, std::uint32_t dims) {
+  const double c = std::floor((v - lo) * inv);
+  return static_cast<std::uint32_t>(std::clamp(c, 0.0, static_cast<double>(dims - 1)));
+}
+
 }  // namespace
 
 MeshSurface::MeshSurface(const Mesh& part, double reach) {
@@ -132,12 +139,8 @@ MeshSurface::MeshSurface(const Mesh& part, double reach) {
   auto cover = [&](std::uint32_t i, auto&& visit) {
     std::uint32_t from[3], to[3];
     for (int a = 0; a < 3; ++a) {
-      auto clampCell = [&](double v) {
-        const double c = std::floor((v - lo_[a]) * inv_);
-        return static_cast<std::uint32_t>(std::clamp(c, 0.0, static_cast<double>(dims_[a] - 1)));
-      };
-      from[a] = clampCell(tris_[i].lo[a] - margin_);
-      to[a] = clampCell(tris_[i].hi[a] + margin_);
+      from[a] = cellOn(tris_[i].lo[a] - margin_, lo_[a], inv_, dims_[a]);
+      to[a] = cellOn(tris_[i].hi[a] + margin_, lo_[a], inv_, dims_[a]);
     }
     for (std::uint32_t z = from[2]; z <= to[2]; ++z)
       for (std::uint32_t y = from[1]; y <= to[1]; ++y)
@@ -173,10 +176,7 @@ SurfaceDistance MeshSurface::distance(double cx, double cy, double cz, double cu
     // The point's cell (clamped onto the grid: a point within the cutoff of the box is within
     // the margin of its edge cell) lists every triangle within the cutoff of it.
     std::uint32_t cell[3];
-    for (int a = 0; a < 3; ++a) {
-      const double c = std::floor((p[a] - lo_[a]) * inv_);
-      cell[a] = static_cast<std::uint32_t>(std::clamp(c, 0.0, static_cast<double>(dims_[a] - 1)));
-    }
+    for (int a = 0; a < 3; ++a) cell[a] = cellOn(p[a], lo_[a], inv_, dims_[a]);
     const std::size_t k = (static_cast<std::size_t>(cell[2]) * dims_[1] + cell[1]) * dims_[0] + cell[0];
     for (std::uint32_t e = start_[k]; e < start_[k + 1]; ++e) consider(entries_[e]);
     if (!(bestC.d2 < cutoff * cutoff)) return {std::max(cutoff, std::sqrt(bestC.d2)), 0.0, 1.0, 0.0};

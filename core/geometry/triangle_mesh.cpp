@@ -4,8 +4,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <map>
 #include <numeric>
 #include <sstream>
@@ -15,24 +13,11 @@
 #include <fmt/format.h>
 
 #include "core/error.hpp"
+#include "core/io/files.hpp"
 
 namespace dem {
 
 namespace {
-
-// The file's bytes; throws naming it when it cannot be read.
-std::string readBytes(const std::string& path) {
-  // A device or a pipe (/dev/zero) would read without end; a folder reads as nothing.
-  std::error_code ec;
-  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
-    throw Error(fmt::format("{}: not a regular file (a mesh file must be an STL file)", path));
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(fmt::format("{}: cannot open mesh file ({})", path, std::strerror(errno)));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw Error(fmt::format("{}: reading the mesh file failed", path));
-  return ss.str();
-}
 
 // Triangles as loose corners, three per triangle, before welding.
 using Corners = std::vector<Eigen::Vector3d>;
@@ -188,7 +173,7 @@ TriangleMesh makeTriangleMesh(std::vector<Eigen::Vector3d> vertices, std::vector
 }
 
 TriangleMesh readStl(const std::string& path, double scale, const Eigen::Vector3d& offset, bool flip) {
-  const std::string bytes = readBytes(path);
+  const std::string bytes = readFile(path, "mesh file");
   // Binary when the size matches the header's triangle count (binary files may start with
   // "solid" too); else ASCII, which must start with "solid".
   Corners corners;

@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include <fmt/format.h>
 
@@ -20,6 +22,19 @@ void writeFileAtomically(const std::string& path, const std::string& text) {
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) throw Error(fmt::format("{}: cannot rename into place: {}", path, ec.message()));
+}
+
+std::string readFile(const std::string& path, std::string_view what) {
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (std::filesystem::is_directory(st) || std::filesystem::is_character_file(st) || std::filesystem::is_block_file(st))
+    throw Error(fmt::format("{}: not a regular file (a {} must be a file)", path, what));
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(fmt::format("{}: cannot open {} ({})", path, what, std::strerror(errno)));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw Error(fmt::format("{}: reading the {} failed", path, what));
+  return ss.str();
 }
 
 }  // namespace dem

@@ -17,6 +17,7 @@
 
 #include "core/error.hpp"
 #include "core/geometry/triangle_mesh.hpp"
+#include "core/io/files.hpp"
 #include "core/scenes/fidelity.hpp"
 
 namespace dem {
@@ -925,13 +926,7 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
   return s;
 }
 
-std::string readSceneText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(fmt::format("{}: cannot open scene file", path));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string readSceneText(const std::string& path) { return readFile(path, "scene file"); }
 
 SceneSpec loadScene(const std::string& path, const std::vector<FieldOverride>& overrides) {
   return parseScene(readSceneText(path), path, overrides);

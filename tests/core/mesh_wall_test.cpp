@@ -122,14 +122,17 @@ SceneSpec sceneFile(const std::string& path, const std::string& text) {
   return loadScene(path);
 }
 
-WallKernel meshKernel(const TriangleMesh& m) {
+// A wall of all of m's faces as one part.
+Wall meshWall(const TriangleMesh& m) {
   Wall w;
   w.name = "mesh";
   std::vector<std::uint32_t> all(m.faces.size());
   for (std::uint32_t k = 0; k < all.size(); ++k) all[k] = k;
   w.shape = Mesh{std::make_shared<const TriangleMesh>(m), all};
-  return makeWallKernel(w, {});
+  return w;
 }
+
+WallKernel meshKernel(const TriangleMesh& m) { return makeWallKernel(meshWall(m), {}); }
 
 WallKernel boxKernel() {
   Wall w;
@@ -188,11 +191,7 @@ TEST_CASE("a turning mesh cube is where the turning box prism is", "[mesh][geome
   Points v;
   Faces f;
   cube(v, f);
-  Wall mesh, box;
-  mesh.name = "mesh";
-  std::vector<std::uint32_t> all(f.size());
-  for (std::uint32_t k = 0; k < all.size(); ++k) all[k] = k;
-  mesh.shape = Mesh{std::make_shared<const TriangleMesh>(makeTriangleMesh(v, f, "cube")), all};
+  Wall mesh = meshWall(makeTriangleMesh(v, f, "cube")), box;
   box.name = "box";
   box.shape = Prism{{{0, 0}, {1, 0}, {1, 1}, {0, 1}}, 0.0, 1.0};
   for (Wall* w : {&mesh, &box}) {
