@@ -401,15 +401,19 @@ void info(const std::string& path, const std::vector<std::string>& sets, bool js
   const double rMin = smallestRadius(spec), rMax = largestRadius(spec);
   const double mMin = body.mass(spec.grain.density, rMin), mMax = body.mass(spec.grain.density, rMax);
   if (json) {
-    std::string list;
+    std::string list, periodic;
     for (std::size_t k = 0; k < names.size(); ++k) list += fmt::format("{}\"{}\"", k ? ", " : "", names[k]);
+    for (int a = 0; a < 3; ++a)
+      if (const SimulationSpec::Period& per = spec.simulation.periodic[a]; per.on)
+        periodic += fmt::format("{}\"{}\": [{}, {}]", periodic.empty() ? "" : ", ", "xyz"[a], jsonNumber(per.lo),
+                                jsonNumber(per.hi));
     std::printf(
         "{\"scene\": %s, \"particles\": %zu, \"effects\": [%s], \"dt\": %.6g, \"dt_stable\": %s, \"dt_damped\": %s, "
         "\"dt_packed\": %s, "
         "\"contact_time\": %s, \"walls\": %zu, \"dimension\": %d, \"arch\": \"%s\", \"threads\": %d, "
         "\"bytes_per_particle\": %.1f, \"memory_bytes\": %.0f, \"rotation_columns\": %s, \"law\": \"%s\", "
         "\"fidelity\": \"%s\", \"softening\": %g, \"grain_body\": \"%s\", \"thickness\": %s, "
-        "\"grain_mass_min\": %s, \"grain_mass_max\": %s}\n",
+        "\"grain_mass_min\": %s, \"grain_mass_max\": %s, \"periodic\": {%s}}\n",
         jsonString(spec.name).c_str(), planned, list.c_str(), ts.dt, jsonNumber(ts.dtStable).c_str(),
         jsonNumber(ts.dtDamped).c_str(), jsonNumber(ts.dtPacked).c_str(), jsonNumber(ts.contactTime).c_str(),
         w.walls().size(), static_cast<int>(spec.simulation.dimension), archName(), w.threads(), perParticle,
@@ -417,7 +421,7 @@ void info(const std::string& path, const std::vector<std::string>& sets, bool js
         fidelityName(spec.simulation.fidelity), spec.simulation.softening,
         body.kind == GrainBody::Kind::Disk ? "disk" : "sphere",
         body.kind == GrainBody::Kind::Disk ? jsonNumber(body.thickness).c_str() : "null", jsonNumber(mMin).c_str(),
-        jsonNumber(mMax).c_str());
+        jsonNumber(mMax).c_str(), periodic.c_str());
     return;
   }
   std::string list;
@@ -440,6 +444,10 @@ void info(const std::string& path, const std::vector<std::string>& sets, bool js
     k += parts;
   }
   std::printf("effects      %s\n", list.empty() ? "(none)" : list.c_str());
+  for (int a = 0; a < 3; ++a)
+    if (const SimulationSpec::Period& per = spec.simulation.periodic[a]; per.on)
+      std::printf("periodic     %c over [%g, %g] m (period %g m; walls are not repeated across it)\n", "xyz"[a], per.lo,
+                  per.hi, per.hi - per.lo);
   const std::string shape =
       body.kind == GrainBody::Kind::Disk ? fmt::format("disks {:g} m thick", body.thickness) : "spheres";
   if (rMin == rMax)

@@ -309,6 +309,27 @@ void World::setup() {
   skin_ = static_cast<float>(sim.skin > 0.0 ? sim.skin : 0.4 * rMax);
   requirePositive(static_cast<double>(skin_), "simulation.skin");
   cellSize_ = 2.0f * maxRadius_ + skin_;
+  periodSlack_ = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    const SimulationSpec::Period& per = sim.periodic[a];
+    if (!per.on) continue;
+    const std::string field = fmt::format("simulation.periodic_{}", "xyz"[a]);
+    const double length = per.hi - per.lo, cutoff = static_cast<double>(cellSize_);
+    if (!(std::abs(per.lo) <= kMaxCoordinate && std::abs(per.hi) <= kMaxCoordinate) || !(length > 0.0))
+      throw Error(fmt::format("{} = [{}, {}] m must be an interval within {:g} m of the origin", field, per.lo, per.hi,
+                              kMaxCoordinate));
+    // One image of a partner within reach, not two: the period at least twice the cutoff.
+    if (!(length >= 2.0 * cutoff))
+      throw Error(
+          fmt::format("{} = [{}, {}] m: the period {:.4g} m must be at least twice the neighbour cutoff "
+                      "2 r_max + skin = {:.4g} m (two images of a grain would touch it)",
+                      field, per.lo, per.hi, length, cutoff));
+    if (distributed())
+      throw Error(fmt::format("{}: periodic boundaries run on one process (run without mpirun, or -np 1)", field));
+    p_.setPeriod(a, per.lo, per.hi);
+    // The list's fp32 images are off by the period's rounding to fp32 (the subtraction is exact).
+    periodSlack_ = std::max(periodSlack_, std::abs(static_cast<double>(static_cast<float>(length)) - length));
+  }
   emitters_ = Emitters(spec_.emitters, g.density, sim.dimension == Dimension::Two, sim.seed);
   wallDisp0_.assign(walls_.size() * 3, 0.0);
   wallAngle0_.assign(walls_.size(), 0.0);
@@ -502,7 +523,7 @@ void World::rebuild() {
   // pair may close that much before it has moved at all.
   std::size_t n = p_.size();
   const double rounding2 = findWallCandidates(0, n);
-  moved_ = std::sqrt(rounding2);
+  moved_ = std::sqrt(rounding2) + periodSlack_;
 
   if (history) {
     std::size_t slots = list_.historySlots(), wslots = wallIndex_.size();
@@ -987,7 +1008,9 @@ double World::grainElastic(std::size_t i) const {
       if (off == 0) break;
       const auto j = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(i) + off);
       const double rj = p_.rec[j].radius, mj = 1.0 / static_cast<double>(p_.rec[j].invMass);
-      const double dx = p_.px(j) - xi, dy = p_.py(j) - yi, dz = p_.pz(j) - zi;
+      const PositionFrame& f = p_.frame();
+      const double dx = f.nearestImage(p_.px(j) - xi, 0), dy = f.nearestImage(p_.py(j) - yi, 1),
+                   dz = f.nearestImage(p_.pz(j) - zi, 2);
       const double overlap = ri + rj - std::sqrt(dx * dx + dy * dy + dz * dz);
       if (overlap <= 0.0) continue;
       const float s[3] = {history ? list_.sx[h] : 0.0f, history ? list_.sy[h] : 0.0f, history ? list_.sz[h] : 0.0f};

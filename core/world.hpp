@@ -322,6 +322,7 @@ class World {
   std::vector<std::uint32_t> outletWatch_;  // indices checked every step (watchOutlet)
   float cellSize_ = 0.0f;
   float skin_ = 0.0f;
+  double periodSlack_ = 0.0;  // m, the periods' rounding to fp32 (the list's images; 0: none periodic)
   float maxRadius_ = 0.0f;
   // Bound on any grain's displacement since the last build: the sum of each drift's largest
   // step, m (what the rebuild trigger compares with the skin).

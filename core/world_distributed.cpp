@@ -352,6 +352,12 @@ void World::rebuildDistributed() {
 void World::distribute(const Comm* comm) {
   comm_ = comm;
   if (!distributed()) return;
+  for (int a = 0; a < 3; ++a)
+    if (spec_.simulation.periodic[a].on)
+      throw Error(
+          fmt::format("simulation.periodic_{}: periodic boundaries run on one process (run without mpirun, "
+                      "or -np 1)",
+                      "xyz"[a]));
   const std::size_t R = static_cast<std::size_t>(comm_->size()), me = static_cast<std::size_t>(comm_->rank());
   const std::size_t n = p_.size();
   const bool history = keepsHistory(effects_);

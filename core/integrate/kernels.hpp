@@ -150,7 +150,7 @@ double kickDrift(StepContext& c) {
   // overwrites it.
   PairRecord* rec = p.rec.data();
   if (c.list && (!c.list->packed || c.list->packedN != p.size())) packRecords<E>(c);
-  const double qs = p.frame().scale;
+  const double qsx = p.frame().scaleOn(0), qsy = p.frame().scaleOn(1), qsz = p.frame().scaleOn(2);
   // Raw restrict pointers, a sub-chunk buffer for the displacement and `omp simd`: with the
   // max/NaN test and the record stores inside it, GCC kept this loop scalar (22 % of a SIMD step
   // on the settled 50k pack, perf); split and marked, the arithmetic loop vectorises (lanes are
@@ -196,8 +196,8 @@ double kickDrift(StepContext& c) {
       vx[i] += h * ax;
       vy[i] += h * ay;
       const double sx = dt * vx[i], sy = dt * vy[i];  // this step's displacement, m
-      advanceFixed(qxb[i - c0], rx[i], sx * qs);
-      advanceFixed(qyb[i - c0], ry[i], sy * qs);
+      advanceFixed(qxb[i - c0], rx[i], sx * qsx);
+      advanceFixed(qyb[i - c0], ry[i], sy * qsy);
       uxb[i - c0] = static_cast<float>(vx[i] + h * ax);
       uyb[i - c0] = static_cast<float>(vy[i] + h * ay);
       uzb[i - c0] = static_cast<float>(vz[i]);
@@ -205,7 +205,7 @@ double kickDrift(StepContext& c) {
       if constexpr (!E.has(Effect::Planar2D)) {
         vz[i] += h * az;
         const double sz = dt * vz[i];
-        advanceFixed(qzb[i - c0], rz[i], sz * qs);
+        advanceFixed(qzb[i - c0], rz[i], sz * qsz);
         uzb[i - c0] = static_cast<float>(vz[i] + h * az);
         d2 += sz * sz;
       }
@@ -611,7 +611,11 @@ ForceTotals computeForcesOver(StepContext& c, const Off* off) {
   c.partials->resize(chunks);  // reuses its capacity: no allocation once warm
   ForceTotals* part = c.partials->data();
   const float dt = static_cast<float>(c.dt);
-  const float quantum = p.frame().quantum;
+  // Per axis: a periodic axis has a quantum of its own (PositionFrame::period).
+  const PositionFrame& frame = p.frame();
+  const float qxq = static_cast<float>(frame.quantumOn(0)), qyq = static_cast<float>(frame.quantumOn(1)),
+              qzq = static_cast<float>(frame.quantumOn(2));
+  const double qxd = frame.quantumOn(0), qyd = frame.quantumOn(1), qzd = frame.quantumOn(2);
   const PairRecord* rec = p.rec.data();
   const SpinRecord* spin = p.spin.data();
   const int threads = threadsFor(n, c.threads);
@@ -642,13 +646,13 @@ ForceTotals computeForcesOver(StepContext& c, const Off* off) {
           // reference keeps them exact.
           R dx, dy, dz;
           if constexpr (std::is_same_v<R, float>) {
-            dx = fixedDifference(me.qx, o.qx, quantum);
-            dy = fixedDifference(me.qy, o.qy, quantum);
-            dz = fixedDifference(me.qz, o.qz, quantum);
+            dx = fixedDifference(me.qx, o.qx, qxq);
+            dy = fixedDifference(me.qy, o.qy, qyq);
+            dz = fixedDifference(me.qz, o.qz, qzq);
           } else {
-            dx = fixedDifference64(me.qx, o.qx, quantum);
-            dy = fixedDifference64(me.qy, o.qy, quantum);
-            dz = fixedDifference64(me.qz, o.qz, quantum);
+            dx = fixedDifference64(me.qx, o.qx, qxd);
+            dy = fixedDifference64(me.qy, o.qy, qyd);
+            dz = fixedDifference64(me.qz, o.qz, qzd);
           }
           const R rj = R(o.radius);
           R rs = ri + rj;
@@ -734,7 +738,10 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
   c.partials->resize(chunks);
   ForceTotals* part = c.partials->data();
   const float dtf = static_cast<float>(c.dt);
-  const W dt(dtf), zero(0.0f), quantum(p.frame().quantum);
+  const W dt(dtf), zero(0.0f);
+  // Per axis: a periodic axis has a quantum of its own (PositionFrame::period).
+  const W qxq(static_cast<float>(p.frame().quantumOn(0))), qyq(static_cast<float>(p.frame().quantumOn(1))),
+      qzq(static_cast<float>(p.frame().quantumOn(2)));
   // A local copy: the history stores (float*) could alias c.pp's floats, which would make
   // every row reload and re-broadcast the coefficients.
   const ContactCoefficients pp = c.pp;
@@ -790,9 +797,9 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
             I qxj, qyj, qzj;
             W rj, imj, uxj, uyj, uzj;
             loadRecords<W, I>(recBase, row, qxj, qyj, qzj, rj, imj, uxj, uyj, uzj);
-            W dx = fixedDifference(qxi, qxj, quantum);
-            W dy = fixedDifference(qyi, qyj, quantum);
-            W dz = fixedDifference(qzi, qzj, quantum);
+            W dx = fixedDifference(qxi, qxj, qxq);
+            W dy = fixedDifference(qyi, qyj, qyq);
+            W dz = fixedDifference(qzi, qzj, qzq);
             W rs = ri + rj;
             W d2 = dx * dx + dy * dy + dz * dz;
             auto on = andLanes(d2 > zero, d2 < rs * rs);  // d2 = 0: the padding's self-pairs

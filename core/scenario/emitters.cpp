@@ -201,7 +201,7 @@ void Emitters::emitBatch(std::size_t k, int batch, Particles& p, const std::vect
   std::unordered_map<std::int64_t, std::vector<std::uint32_t>> occupied;
   for (std::size_t i = 0; i < p.size(); ++i)
     occupied[cellKey(p.px(i), p.py(i), p.pz(i))].push_back(static_cast<std::uint32_t>(i));
-  auto freeOfGrains = [&](const ParticleInit& q, double r) {
+  auto freeAt = [&](const ParticleInit& q, double r) {
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
@@ -212,6 +212,22 @@ void Emitters::emitBatch(std::size_t k, int batch, Particles& p, const std::vect
             double rs = r + static_cast<double>(p.rec[j].radius);
             if (ddx * ddx + ddy * ddy + ddz * ddz < rs * rs) return false;
           }
+        }
+    return true;
+  };
+  // Across a periodic seam too: the site's images one period on either side (grains are kept
+  // in the period, so a site within it meets a grain across the seam only there).
+  const PositionFrame& frame = p.frame();
+  auto freeOfGrains = [&](const ParticleInit& q, double r) {
+    const int sx = frame.periodic(0) ? 1 : 0, sy = frame.periodic(1) ? 1 : 0, sz = frame.periodic(2) ? 1 : 0;
+    for (int ix = -sx; ix <= sx; ++ix)
+      for (int iy = -sy; iy <= sy; ++iy)
+        for (int iz = -sz; iz <= sz; ++iz) {
+          ParticleInit image = q;
+          image.x += ix * frame.period[0];
+          image.y += iy * frame.period[1];
+          image.z += iz * frame.period[2];
+          if (!freeAt(image, r)) return false;
         }
     return true;
   };

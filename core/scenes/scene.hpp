@@ -56,6 +56,14 @@ struct SimulationSpec {
   /// another seed gives another valid fill of the same scene; 0 gives the fill of the scenes
   /// written before the seed existed.
   std::uint64_t seed = 0;
+  /// Periodic boundaries ([simulation] periodic_x / _y / _z = [lo, hi], m): along such an axis a
+  /// grain leaving at hi comes back at lo and grains near the two ends touch across the seam
+  /// (docs/MODEL.md, Periodic boundaries). Walls are not repeated across it.
+  struct Period {
+    bool on = false;
+    double lo = 0.0, hi = 0.0;
+  };
+  Period periodic[3];
 };
 
 /// Grain material and the particle-particle contact family (paper Table 1: k_np, k_sp, mu_p).

@@ -741,7 +741,8 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
 
   Fields sim = top.sub("simulation");
   sim.only({"dimension", "dt", "dt_safety", "until", "gravity", "skin", "threads", "softening", "clip", "impact_speed",
-            "fidelity", "precision", "seed", "thickness", "friction_history"});
+            "fidelity", "precision", "seed", "thickness", "friction_history", "periodic_x", "periodic_y",
+            "periodic_z"});
   int dim = sim.integer("dimension", 3);
   if (dim != 2 && dim != 3) sim.fail("dimension", fmt::format("must be 2 or 3, got {}", dim));
   s.simulation.dimension = dim == 2 ? Dimension::Two : Dimension::Three;
@@ -767,6 +768,15 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
         parseFrictionHistory(sim.string("friction_history", ""), sim.name("friction_history"));
   if (s.simulation.threads < 0) sim.fail("threads", fmt::format("must be >= 0, got {}", s.simulation.threads));
   s.simulation.seed = sim.natural("seed", 0);
+  for (int a = 0; a < 3; ++a) {
+    const std::string key = fmt::format("periodic_{}", "xyz"[a]);
+    if (!sim.has(key)) continue;
+    const std::vector<double> span = sim.numbers(key, 2);
+    if (!(span[1] > span[0])) sim.fail(key, fmt::format("[{}, {}]: hi must exceed lo", span[0], span[1]));
+    if (a == 2 && s.simulation.dimension == Dimension::Two)
+      sim.fail(key, "a 2D scene has no depth to wrap (disks move in the xy plane)");
+    s.simulation.periodic[a] = {true, span[0], span[1]};
+  }
 
   Fields g = top.sub("grain");
   g.only({"density", "kn", "ks", "damping", "restitution", "tangential_damping", "friction", "model", "young_modulus",

@@ -105,9 +105,9 @@ inline float maxWide(float a, float b) { return a > b ? a : b; }
 inline double maxWide(double a, double b) { return a > b ? a : b; }
 inline double selectLanes(bool m, double a, double b) { return m ? a : b; }
 /// The contact difference in double: the exact integer difference times the quantum (exact).
-inline double fixedDifference64(std::int32_t a, std::int32_t b, float quantum) {
+inline double fixedDifference64(std::int32_t a, std::int32_t b, double quantum) {
   auto d = static_cast<std::int32_t>(static_cast<std::uint32_t>(a) - static_cast<std::uint32_t>(b));
-  return static_cast<double>(d) * static_cast<double>(quantum);
+  return static_cast<double>(d) * quantum;
 }
 template <class T>
 inline T maxWide(const T& a, const T& b) {

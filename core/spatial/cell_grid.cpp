@@ -45,21 +45,33 @@ std::string NeighborList::layoutError(std::size_t n) {
   return "";
 }
 
-GridGeometry GridGeometry::fit(const float lo[3], const float hi[3], std::size_t n, float cellSize, Dimension dim) {
+GridGeometry GridGeometry::fit(const float lo[3], const float hi[3], std::size_t n, float cellSize, Dimension dim,
+                               const float period[3]) {
   DEM_ASSERT(cellSize > 0.0f);
   GridGeometry g;
   int axes = dim == Dimension::Three ? 3 : 2;
+  const auto periodic = [&](int a) { return period && period[a] > 0.0f; };
+  // Cells along axis a at size h: a periodic axis's tile the period (the last one wider).
+  const auto along = [&](int a, double h) {
+    return periodic(a) ? std::max(1.0, std::floor(static_cast<double>(period[a]) / h))
+                       : std::floor(static_cast<double>(hi[a] - lo[a]) / h) + 1.0;
+  };
   double h = static_cast<double>(cellSize);
   for (;;) {
     double cells = 1.0;
-    for (int a = 0; a < axes; ++a) cells *= std::floor(static_cast<double>(hi[a] - lo[a]) / h) + 1.0;
+    for (int a = 0; a < axes; ++a) cells *= along(a, h);
     if (cells <= kMaxCellsPerParticle * static_cast<double>(n) + 64.0) break;
     h *= 1.5;
   }
   g.inv = static_cast<float>(1.0 / h);
   for (int a = 0; a < 3; ++a) {
     g.origin[a] = lo[a];
-    g.dims[a] = a < axes ? static_cast<std::int32_t>(std::floor((hi[a] - lo[a]) * g.inv)) + 1 : 1;
+    if (a >= axes)
+      g.dims[a] = 1;
+    else if (periodic(a))
+      g.dims[a] = std::max(1, static_cast<std::int32_t>(std::floor(period[a] * g.inv)));
+    else
+      g.dims[a] = static_cast<std::int32_t>(std::floor((hi[a] - lo[a]) * g.inv)) + 1;
   }
   int slow = axes - 1;
   for (int a = axes - 2; a >= 0; --a)
@@ -100,6 +112,15 @@ void CellGrid::layout(const Particles& p, float cellSize, Dimension dim) {
       hi[2] = std::max(hi[2], bz_[i]);
     }
   }
+  // A periodic axis: the grid spans the period, wherever the grains are in it.
+  const PositionFrame& frame = p.frame();
+  for (int a = 0; a < 3; ++a) {
+    period_[a] = frame.periodic(a) ? static_cast<float>(frame.period[a]) : 0.0f;
+    if (frame.periodic(a)) {
+      lo[a] = static_cast<float>(frame.periodCentre[a] - 0.5 * frame.period[a]);
+      hi[a] = static_cast<float>(frame.periodCentre[a] + 0.5 * frame.period[a]);
+    }
+  }
   std::size_t count = n;
   if (shared_) {
     for (int a = 0; a < 3; ++a) {
@@ -112,7 +133,7 @@ void CellGrid::layout(const Particles& p, float cellSize, Dimension dim) {
     lo_[a] = static_cast<double>(lo[a]);
     hi_[a] = static_cast<double>(hi[a]);
   }
-  geom_ = GridGeometry::fit(lo, hi, count, cellSize, dim);
+  geom_ = GridGeometry::fit(lo, hi, count, cellSize, dim, period_);
   for (int a = 0; a < 3; ++a) dims_[a] = geom_.dims[geom_.keyAxis[a]];
   firstPlane_ = 0;
   if (shared_) {
@@ -196,13 +217,17 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
   // |j - i| before any pair is searched.
   // In key order (c below: the cell along keyAxis[0]; y, z: keyAxis[1], keyAxis[2]); an axis
   // one cell deep (z in 2D) adds no plane or row.
-  const std::size_t w = (dims_[2] > 1 ? static_cast<std::size_t>(dims_[0]) * dims_[1] : 0) +
-                        (dims_[1] > 1 ? static_cast<std::size_t>(dims_[0]) : 0) + 1;
+  // Round a periodic seam the window spans that axis's every cell (c - 1 is the last one).
+  bool wraps[3];  // in key order
+  for (int k = 0; k < 3; ++k) wraps[k] = period_[geom_.keyAxis[k]] > 0.0f && dims_[k] > 1;
+  const std::size_t plane = static_cast<std::size_t>(dims_[0]) * dims_[1];
+  const std::size_t w = (dims_[2] > 1 ? plane * (wraps[2] ? dims_[2] - 1 : 1) : 0) +
+                        (dims_[1] > 1 ? static_cast<std::size_t>(dims_[0]) * (wraps[1] ? dims_[1] - 1 : 1) : 0) +
+                        (wraps[0] ? dims_[0] - 1 : 1);
   // Split over processes, the span of the own cells (their windows lie in the own and ghost
   // planes held here), the widest over every process: the width one process would choose.
   std::size_t span = 0, c0 = 0, c1 = cells;
   if (shared_) {
-    const std::size_t plane = static_cast<std::size_t>(dims_[0]) * dims_[1];
     c0 = static_cast<std::size_t>(std::clamp(shared_->ownFirst - firstPlane_, 0, dims_[2])) * plane;
     c1 = static_cast<std::size_t>(std::clamp(shared_->ownLast - firstPlane_, 0, dims_[2])) * plane;
   }
@@ -248,7 +273,32 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
   // The index ranges of the rows around the last key (cells x-1 .. x+1 of a row are
   // consecutive keys, so their grains are one range, in the same order as cell by cell): the
   // grains of a cell share them, and sorted by key they come one after another.
-  std::uint32_t rowBegin[9], rowEnd[9], rows = 0, rowsKey = std::numeric_limits<std::uint32_t>::max();
+  // Round a periodic seam a row may be two ranges (x - 1 is the last cell), and the rows no
+  // longer come in index order: they are sorted, so the hits still ascend in j.
+  const bool periodic = wraps[0] || wraps[1] || wraps[2];
+  std::uint32_t rowBegin[18], rowEnd[18], rows = 0, rowsKey = std::numeric_limits<std::uint32_t>::max();
+  // The cells c - 1, c, c + 1 along key axis k: clipped to the grid, or round the seam (each
+  // once, however few cells the axis has).
+  const auto around = [&](int k, std::int32_t c, std::int32_t out[3]) {
+    int m = 0;
+    for (int d = -1; d <= 1; ++d) {
+      std::int32_t v = c + d;
+      if (wraps[k]) v = (v + dims_[k]) % dims_[k];
+      if (v < 0 || v >= dims_[k]) continue;
+      bool seen = false;
+      for (int e = 0; e < m; ++e) seen = seen || out[e] == v;
+      if (!seen) out[m++] = v;
+    }
+    return m;
+  };
+  // The minimum image of fp32 differences on the periodic axes (x, y, z order, 0: free).
+  const float px = period_[0], py = period_[1], pz = period_[2];
+  const auto image = [](V d, float period) {
+    if (period == 0.0f) return d;
+    const V half(0.5f * period), full(period);
+    d = selectLanes(d > half, d - full, d);
+    return selectLanes(d < V(0.0f) - half, d + full, d);
+  };
   for (std::size_t b = 0; b < blocks; ++b) {
     // The block's neighbours per particle, then laid out slot-major (padding: offset 0).
     std::size_t depth = 0;
@@ -264,17 +314,50 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
         const std::int32_t cx = static_cast<std::int32_t>(key % dims_[0]);
         const std::int32_t cy = static_cast<std::int32_t>((key / dims_[0]) % dims_[1]);
         const std::int32_t cz = static_cast<std::int32_t>(key / dims_[0] / dims_[1]);
-        for (int dz = -1; dz <= 1; ++dz) {
-          const std::int32_t z = cz + dz;
-          if (z < 0 || z >= dims_[2]) continue;
-          for (int dy = -1; dy <= 1; ++dy) {
-            const std::int32_t y = cy + dy;
-            if (y < 0 || y >= dims_[1]) continue;
-            const std::size_t row = (static_cast<std::size_t>(z) * dims_[1] + y) * dims_[0];
-            rowBegin[rows] = cellStart_[row + static_cast<std::size_t>(std::max(cx - 1, 0))];
-            rowEnd[rows] = cellStart_[row + static_cast<std::size_t>(std::min(cx + 1, dims_[0] - 1)) + 1];
-            ++rows;
+        if (!periodic) {
+          for (int dz = -1; dz <= 1; ++dz) {
+            const std::int32_t z = cz + dz;
+            if (z < 0 || z >= dims_[2]) continue;
+            for (int dy = -1; dy <= 1; ++dy) {
+              const std::int32_t y = cy + dy;
+              if (y < 0 || y >= dims_[1]) continue;
+              const std::size_t row = (static_cast<std::size_t>(z) * dims_[1] + y) * dims_[0];
+              rowBegin[rows] = cellStart_[row + static_cast<std::size_t>(std::max(cx - 1, 0))];
+              rowEnd[rows] = cellStart_[row + static_cast<std::size_t>(std::min(cx + 1, dims_[0] - 1)) + 1];
+              ++rows;
+            }
           }
+        } else {
+          std::int32_t zs[3], ys[3], xs[3];
+          const int nz = around(2, cz, zs), ny = around(1, cy, ys), nx = around(0, cx, xs);
+          // The x cells as runs of consecutive cells (one range each).
+          std::int32_t runFirst[3], runLast[3];
+          int runs = 0;
+          for (int e = 1; e < nx; ++e)  // at most three: an insertion sort
+            for (int m = e; m > 0 && xs[m - 1] > xs[m]; --m) std::swap(xs[m - 1], xs[m]);
+          for (int e = 0; e < nx; ++e) {
+            if (runs > 0 && xs[e] == runLast[runs - 1] + 1)
+              runLast[runs - 1] = xs[e];
+            else {
+              runFirst[runs] = runLast[runs] = xs[e];
+              ++runs;
+            }
+          }
+          for (int a = 0; a < nz; ++a)
+            for (int b2 = 0; b2 < ny; ++b2) {
+              const std::size_t row = (static_cast<std::size_t>(zs[a]) * dims_[1] + ys[b2]) * dims_[0];
+              for (int r = 0; r < runs; ++r) {
+                rowBegin[rows] = cellStart_[row + static_cast<std::size_t>(runFirst[r])];
+                rowEnd[rows] = cellStart_[row + static_cast<std::size_t>(runLast[r]) + 1];
+                ++rows;
+              }
+            }
+          // In index order (the ranges are disjoint: distinct cells).
+          for (std::uint32_t a = 1; a < rows; ++a)
+            for (std::uint32_t m = a; m > 0 && rowBegin[m - 1] > rowBegin[m]; --m) {
+              std::swap(rowBegin[m - 1], rowBegin[m]);
+              std::swap(rowEnd[m - 1], rowEnd[m]);
+            }
         }
       }
       float xi = x0[i], yi = y0[i], zi = z0[i], ri = rad[i] + skin;
@@ -286,8 +369,13 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
         if (out.size() < cnt + (je - jb) + kL) out.resize(2 * (cnt + (je - jb) + kL));
         std::uint32_t* o = out.data();
         for (std::uint32_t j = jb; j < je; j += static_cast<std::uint32_t>(kL)) {
-          const V ddx = xv - loadLanesUnaligned<V>(x0 + j), ddy = yv - loadLanesUnaligned<V>(y0 + j),
-                  ddz = zv - loadLanesUnaligned<V>(z0 + j);
+          V ddx = xv - loadLanesUnaligned<V>(x0 + j), ddy = yv - loadLanesUnaligned<V>(y0 + j),
+            ddz = zv - loadLanesUnaligned<V>(z0 + j);
+          if (periodic) {
+            ddx = image(ddx, px);
+            ddy = image(ddy, py);
+            ddz = image(ddz, pz);
+          }
           const V cut = rv + loadLanesUnaligned<V>(rad + j);
           const V d2 = ddx * ddx + ddy * ddy + ddz * ddz;
           std::uint32_t live = je - j >= kL ? kAll : (1u << (je - j)) - 1u;

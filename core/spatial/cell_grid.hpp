@@ -175,7 +175,11 @@ struct GridGeometry {
   int keyAxis[3] = {0, 1, 2};
   /// The axis the keys run slowest along (and a domain is split along).
   int slabAxis() const { return keyAxis[2]; }
-  static GridGeometry fit(const float lo[3], const float hi[3], std::size_t n, float cellSize, Dimension dim);
+  /// period[a] > 0: axis a is periodic over [lo[a], lo[a] + period[a]) (hi[a] ignored): its cells
+  /// tile the period, the last one wider than the rest (up to twice), so cells c - 1 .. c + 1
+  /// taken round the seam hold every partner (period >= 2 * the cutoff; World checks it).
+  static GridGeometry fit(const float lo[3], const float hi[3], std::size_t n, float cellSize, Dimension dim,
+                          const float period[3] = nullptr);
   /// The cell of build coordinate v on axis a (clamped to the grid).
   std::int32_t cell(float v, int a) const {
     const auto c = static_cast<std::int32_t>((v - origin[a]) * inv);
@@ -246,6 +250,7 @@ class CellGrid {
   std::vector<std::uint32_t> cellStart_;
   std::vector<std::uint32_t> scratch_[kBlock];    // one block's neighbours while it is laid out
   double lo_[3] = {0, 0, 0}, hi_[3] = {0, 0, 0};  // bounds of the build positions at the last layout
+  float period_[3] = {0, 0, 0};                   // per axis, fp32 (0: free), from the particles' frame
   // The positions a build measures, rounded to fp32 once: only while it runs (12 bytes a grain
   // that the state no longer keeps; the rebuild trigger bounds displacements instead).
   Column<float> bx_, by_, bz_;

@@ -79,7 +79,14 @@ void Particles::frameFor(double x, double y, double z) {
   reframe(PositionFrame::covering(lo, hi, std::max(extent, 0.05)));
 }
 
-void Particles::reframe(const PositionFrame& f) {
+void Particles::setPeriod(int axis, double lo, double hi) {
+  DEM_ASSERT(count_ == 0 && hi > lo);
+  frame_.setPeriod(axis, lo, hi);
+}
+
+void Particles::reframe(const PositionFrame& fitted) {
+  PositionFrame f = fitted;
+  f.keepPeriods(frame_);
   if (f.quantum == frame_.quantum) {
     // The usual build (the extent rarely crosses a power of two): reencode reduces to adding
     // a whole number of quanta to q, which this does without its 128-bit arithmetic and two

@@ -114,9 +114,14 @@ class Particles {
   void permute(std::span<const ParticleIndex> order);
   /// Replaces the frame without re-expressing positions (checkpoints restore it with them).
   void restoreFrame(const PositionFrame& f) {
+    const PositionFrame old = frame_;
     frame_ = f;
+    frame_.keepPeriods(old);
     framed_ = true;
   }
+  /// Makes `axis` periodic over [lo, hi): every position is kept in it and every difference
+  /// is the nearest image's (PositionFrame::period). Before the first grain is added.
+  void setPeriod(int axis, double lo, double hi);
   /// The next id add() will hand out (stored in checkpoints).
   std::uint32_t nextId() const { return nextId_; }
   void setNextId(std::uint32_t next) { nextId_ = next; }

@@ -29,6 +29,40 @@ struct PositionFrame {
   double origin[3] = {0, 0, 0};  ///< m (about 2^30 quanta below the centre of the covered box)
   double scale = 1.0;            ///< 1 / quantum, 1/m
   float quantum = 1.0f;          ///< m
+  /// Periodic axes: the period, m (0: the axis is free), and the period's centre, m. On such an
+  /// axis one period is the whole int32 range (the quantum is period / 2^32, not a power of two,
+  /// and q = 0 at the centre), so the wrapping int32 difference of two grains' quanta is the
+  /// nearest image's with no test in the kernels, and a drift across the seam wraps q by
+  /// itself: the position is in [centre - period / 2, centre + period / 2) always. origin,
+  /// scale and quantum are the free axes'; a change of frame leaves a periodic axis as it is.
+  double period[3] = {0, 0, 0};
+  double periodCentre[3] = {0, 0, 0};
+
+  bool periodic(int axis) const { return period[axis] > 0.0; }
+  /// The quantum on `axis`, m, and its inverse (the free axes': quantum, scale).
+  double quantumOn(int axis) const {
+    return periodic(axis) ? period[axis] * kResidualUnit : static_cast<double>(quantum);
+  }
+  double scaleOn(int axis) const { return periodic(axis) ? kResidualScale / period[axis] : scale; }
+  /// Where q = 0 lies on `axis`, m.
+  double originOn(int axis) const { return periodic(axis) ? periodCentre[axis] : origin[axis]; }
+  /// d (a difference of two coordinates on `axis`, m) as the nearest image's: d itself on a free
+  /// axis.
+  double nearestImage(double d, int axis) const {
+    return periodic(axis) ? d - period[axis] * std::nearbyint(d / period[axis]) : d;
+  }
+  /// Makes `axis` periodic over [lo, hi) (hi > lo).
+  void setPeriod(int axis, double lo, double hi) {
+    period[axis] = hi - lo;
+    periodCentre[axis] = 0.5 * (lo + hi);
+  }
+  /// Takes the periodic axes of `from` (a frame fitted to a box knows none).
+  void keepPeriods(const PositionFrame& from) {
+    for (int a = 0; a < 3; ++a) {
+      period[a] = from.period[a];
+      periodCentre[a] = from.periodCentre[a];
+    }
+  }
 
   /// The frame whose int32 range covers [lo, hi] widened by `margin` on every side with room
   /// to spare (q within 2^30 of 2^30 inside it), at the finest power-of-two quantum that does.
@@ -60,13 +94,25 @@ struct PositionFrame {
     }
     return true;
   }
-  /// Whether v on `axis` lies inside the int32 range with `room` quanta to spare at each end.
+  /// Whether v on `axis` lies inside the int32 range with `room` quanta to spare at each end
+  /// (a periodic axis holds every v).
   bool holds(double v, int axis, double room) const {
+    if (periodic(axis)) return true;
     const double t = (v - origin[axis]) * scale;
     return t >= room && t <= 2147483647.0 - room;
   }
   /// The whole and residual quanta of v on `axis` (v inside the frame: holds()).
   void encode(double v, int axis, std::int32_t& q, std::int32_t& r) const {
+    if (periodic(axis)) {
+      // Into one period first: t in [-2^31, 2^31) quanta about the centre.
+      double t = (v - periodCentre[axis]) * scaleOn(axis);
+      t -= kResidualScale * std::floor((t + 0.5 * kResidualScale) * kResidualUnit);
+      double k = std::nearbyint(t);
+      r = clampedInt((t - k) * kResidualScale);
+      if (k >= 0.5 * kResidualScale) k -= kResidualScale;  // 2^31 is -2^31 one period on
+      q = clampedInt(k);
+      return;
+    }
     const double t = (v - origin[axis]) * scale;
     const double k = std::nearbyint(t);
     q = clampedInt(k);
@@ -80,13 +126,13 @@ struct PositionFrame {
   }
   /// The position of (q, r) on `axis`, m (rounded to double).
   double decode(std::int32_t q, std::int32_t r, int axis) const {
-    return origin[axis] +
-           (static_cast<double>(q) + static_cast<double>(r) * kResidualUnit) * static_cast<double>(quantum);
+    return originOn(axis) + (static_cast<double>(q) + static_cast<double>(r) * kResidualUnit) * quantumOn(axis);
   }
   /// (q, r) of frame `from` re-expressed in this frame: exact where this quantum is as fine or
   /// finer, rounded down to 2^-32 of this quantum where it is coarser. Both origins are whole
   /// quanta of their frames, so everything is an integer in units of 2^-32 of the finer quantum.
   void reencode(const PositionFrame& from, int axis, std::int32_t& q, std::int32_t& r) const {
+    if (periodic(axis)) return;  // the same period in both (keepPeriods)
     int ea = 0, eb = 0;
     std::frexp(static_cast<double>(from.quantum), &ea);
     std::frexp(static_cast<double>(quantum), &eb);
@@ -106,6 +152,7 @@ struct PositionFrame {
   /// quanta reencode shifts nothing, so its fixed value is ((w_from - w_this + q) << 32) + r
   /// with r in [-2^31, 2^31), and its rounding to whole quanta returns w_from - w_this + q.
   std::uint32_t quantaShift(const PositionFrame& from, int axis) const {
+    if (periodic(axis)) return 0;
     return static_cast<std::uint32_t>(from.wholeQuanta(axis)) - static_cast<std::uint32_t>(wholeQuanta(axis));
   }
   /// The origin on `axis` in quanta (exact: the origin is a whole number of them).

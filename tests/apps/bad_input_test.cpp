@@ -159,6 +159,13 @@ TEST_CASE("dem info --json has the documented keys", "[input]") {
   INFO(r.output);
   for (const char* key : {"\"grain_body\": \"disk\"", "\"thickness\": 1,", "\"grain_mass_min\": 0.0785398"})
     CHECK(r.output.find(key) != std::string::npos);
+  CHECK(r.output.find("\"periodic\": {}") != std::string::npos);
+  // The periodic slice names its axis and interval, in both forms.
+  r = runDem("info " + std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer_periodic.toml --json");
+  INFO(r.output);
+  CHECK(r.output.find("\"periodic\": {\"z\": [0, 0.04]}") != std::string::npos);
+  r = runDem("info " + std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer_periodic.toml");
+  CHECK(r.output.find("periodic     z over [0, 0.04] m") != std::string::npos);
 }
 
 TEST_CASE("bad input: --dt and --until take positive numbers only, -1 included", "[input][stability]") {
