@@ -105,8 +105,8 @@ void printMeasures(const DischargeMeasures& m, const MixingProbe* mixing, const 
   std::printf("\n");
   if (mixingLost)
     std::printf(
-        "note: mixing.csv is not continued past the release on a restart (the halves fixed at the release are not in "
-        "the checkpoint)\n");
+        "note: mixing.csv is not continued: the checkpoint was written without the mixing measure, after the release "
+        "that fixed its halves\n");
   if (m.blocked)
     std::printf(
         "blocked: no grain left after t = %.4g s (window %.3g s) with %zu grains above the outlet; the lowest at x = "
@@ -175,14 +175,22 @@ void run(const RunOptions& o) {
     // instead of killing the run with SIGPIPE.
     signal(SIGPIPE, SIG_IGN);
   }
-  // The halves' labels are fixed at the release and not kept in checkpoints: a restart past
-  // the release continues the discharge measures but not mixing.csv. Labels by size need no
-  // memory, so they continue.
+  // Checkpoints keep the mixing measure's labels and samples, so a restart continues
+  // mixing.csv. A checkpoint that kept none (written without the measure) past the release
+  // cannot recover the halves fixed there: mixing is left out then.
   const OutputSpec& os = w.spec().output;
   std::unique_ptr<MixingProbe> mixing;
-  const bool mixingLost =
-      os.measures && restarted && os.mixingBy == OutputSpec::MixingLabel::Halves && w.time() > w.releaseTime();
-  if (os.measures && !mixingLost) mixing = std::make_unique<MixingProbe>(w, os.mixingEvery, os.mixingCell, os.mixingBy);
+  bool mixingLost = false;
+  if (os.measures) {
+    mixing = std::make_unique<MixingProbe>(w, os.mixingEvery, os.mixingCell, os.mixingBy);
+    if (restarted && !w.restoreProbe(*mixing) && os.mixingBy == OutputSpec::MixingLabel::Halves &&
+        w.time() > w.releaseTime()) {
+      mixingLost = true;
+      mixing.reset();
+    }
+  }
+  std::vector<const Probe*> kept;
+  if (mixing) kept.push_back(mixing.get());
   std::error_code ec;
   const bool fresh = !std::filesystem::exists(out, ec);
   if (lead) prepareOutputDir(out, o.out.empty());
@@ -234,7 +242,7 @@ void run(const RunOptions& o) {
       ++vtkCount;
     }
     if (double k = due(os.checkpointEvery, t); os.checkpointEvery > 0.0 && k > lastCkpt) {
-      w.writeCheckpoint(out + "/checkpoint.bin");
+      w.writeCheckpoint(out + "/checkpoint.bin", kept);
       lastCkpt = k;
     }
   };
@@ -294,7 +302,7 @@ void run(const RunOptions& o) {
       if (pacer) waitFor(pacer->sleepFor(w.time()));
     });
   } catch (const FramesFailed&) {
-    w.writeCheckpoint(out + "/checkpoint.bin");
+    w.writeCheckpoint(out + "/checkpoint.bin", kept);
     try {
       std::rethrow_exception(framesError);
     } catch (const Error& e) {
@@ -311,7 +319,7 @@ void run(const RunOptions& o) {
   const double simWall = timed.wall, particleSteps = timed.particleSteps;
   // The checkpoint before the video's end: a viewer gone from a --video - pipe fails the
   // video's last writes, and the run can still be continued.
-  w.writeCheckpoint(out + "/checkpoint.bin");
+  w.writeCheckpoint(out + "/checkpoint.bin", kept);
   if (frames) {
     frames->last(w);
     frames->finish();

@@ -212,9 +212,13 @@ class World {
   void setKernel(KernelKind k) { kernel_ = k; }
 
   /// Writes the whole state so that restarting continues bit for bit.
-  void writeCheckpoint(const std::string& path) const;
+  /// With `probes`, their states too (Probe::stateName; split over processes, rank 0's).
+  void writeCheckpoint(const std::string& path, const std::vector<const Probe*>& probes = {}) const;
   /// Restores a world from writeCheckpoint's file.
   static World readCheckpoint(const std::string& path);
+  /// After readCheckpoint: gives `probe` the state the checkpoint kept under its name; false
+  /// where it kept none (the probe starts afresh). Throws dem::Error where the state is damaged.
+  bool restoreProbe(Probe& probe) const;
 
  private:
   struct RestoreTag {};
@@ -316,7 +320,9 @@ class World {
   std::uint64_t rebuilds_ = 0;
   Emitters emitters_;           // the fill (scenario)
   std::vector<Probe*> probes_;  // measurements fed after every step (not owned)
-  Release release_;             // the discharge event (scenario)
+  // Probe states a checkpoint kept (readCheckpoint), by name, for restoreProbe.
+  std::vector<std::pair<std::string, std::vector<std::byte>>> probeStates_;
+  Release release_;  // the discharge event (scenario)
   std::vector<ExitRecord> exits_;
   std::vector<std::uint8_t> exited_;        // by id: crossed the outlet plane already
   std::vector<std::uint32_t> outletWatch_;  // indices checked every step (watchOutlet)

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <type_traits>
 
 #include <fmt/format.h>
 
@@ -162,6 +164,100 @@ void MixingProbe::sample(const World& w) {
     s.rows.push_back(laceyIndex(ones, totals, kMinGrains));
   }
   samples_.push_back(std::move(s));
+}
+
+namespace {
+// The probe state's bytes: values in native order, counts as uint64 before what they count.
+class StateOut {
+ public:
+  template <class T>
+  void put(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    const std::size_t at = bytes.size();
+    bytes.resize(at + sizeof(T));
+    std::memcpy(bytes.data() + at, &v, sizeof(T));
+  }
+  void put(const LaceyResult& r) {
+    put(r.index);
+    put(static_cast<std::uint64_t>(r.grains));
+    put(static_cast<std::uint64_t>(r.cells));
+  }
+  std::vector<std::byte> bytes;
+};
+class StateIn {
+ public:
+  explicit StateIn(const std::vector<std::byte>& b) : b_(b) {}
+  template <class T>
+  T get() {
+    static_assert(std::is_trivially_copyable_v<T>);
+    if (b_.size() - at_ < sizeof(T)) damaged("cut short");
+    T v;
+    std::memcpy(&v, b_.data() + at_, sizeof(T));
+    at_ += sizeof(T);
+    return v;
+  }
+  /// A count of items of at least `each` bytes: no more than the bytes left hold.
+  std::size_t count(std::size_t each) {
+    const auto n = get<std::uint64_t>();
+    if (n > (b_.size() - at_) / each) damaged(fmt::format("a count of {}", n));
+    return static_cast<std::size_t>(n);
+  }
+  LaceyResult lacey() {
+    LaceyResult r;
+    r.index = get<double>();
+    r.grains = static_cast<std::size_t>(get<std::uint64_t>());
+    r.cells = static_cast<std::size_t>(get<std::uint64_t>());
+    return r;
+  }
+  bool done() const { return at_ == b_.size(); }
+  [[noreturn]] static void damaged(const std::string& what) {
+    throw Error(fmt::format("checkpoint is corrupt (the mixing measure's state: {})", what));
+  }
+
+ private:
+  const std::vector<std::byte>& b_;
+  std::size_t at_ = 0;
+};
+constexpr std::size_t kLaceyBytes = 24;
+}  // namespace
+
+std::vector<std::byte> MixingProbe::saveState() const {
+  StateOut out;
+  out.put(next_);
+  out.put(static_cast<std::uint64_t>(label_.size()));
+  for (std::uint8_t l : label_) out.put(l);
+  out.put(static_cast<std::uint64_t>(samples_.size()));
+  for (const MixingSample& s : samples_) {
+    out.put(s.time);
+    out.put(s.all);
+    out.put(s.spreadRatio);
+    out.put(static_cast<std::uint64_t>(s.rows.size()));
+    for (const LaceyResult& r : s.rows) out.put(r);
+  }
+  return std::move(out.bytes);
+}
+
+void MixingProbe::restoreState(const std::vector<std::byte>& bytes) {
+  StateIn in(bytes);
+  const auto next = in.get<double>();
+  if (!std::isfinite(next) || next < start_) StateIn::damaged(fmt::format("next sample at {} s", next));
+  std::vector<std::uint8_t> label(in.count(1));
+  for (std::uint8_t& l : label) {
+    l = in.get<std::uint8_t>();
+    if (l != 0 && l != 1 && l != 255) StateIn::damaged(fmt::format("label {}", l));
+  }
+  std::vector<MixingSample> samples(in.count(8 + kLaceyBytes + 8 + 8));
+  for (MixingSample& s : samples) {
+    s.time = in.get<double>();
+    s.all = in.lacey();
+    s.spreadRatio = in.get<double>();
+    s.rows.resize(in.count(kLaceyBytes));
+    for (LaceyResult& r : s.rows) r = in.lacey();
+  }
+  if (!in.done()) StateIn::damaged("bytes past its end");
+  next_ = next;
+  label_ = std::move(label);
+  samples_ = std::move(samples);
 }
 
 }  // namespace dem

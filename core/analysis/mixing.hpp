@@ -6,6 +6,7 @@
 /// grain's size instead (small or large), so the index measures size segregation.
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "core/analysis/observables.hpp"
@@ -84,6 +85,11 @@ class MixingProbe : public Probe {
   /// Whether the labels were fixed (false: the release was not reached; always true by size).
   bool labelled() const { return by_ == OutputSpec::MixingLabel::Size || !label_.empty(); }
   OutputSpec::MixingLabel labelledBy() const { return by_; }
+  /// Checkpoints keep the schedule, the halves' labels and the samples so far: a restart
+  /// continues mixing.csv where the run stopped (Probe::stateName).
+  std::string stateName() const override { return "mixing"; }
+  std::vector<std::byte> saveState() const override;
+  void restoreState(const std::vector<std::byte>& bytes) override;
 
  private:
   void sample(const World& w);

@@ -27,8 +27,9 @@ namespace {
 // live in the records only, '6' since positions are fixed point (quanta in the records), '7'
 // since the list stores no neighbour counts, '8' since tags are 16-bit, '9' since exit records
 // carry the exit's x and the grain's mass, 'A' since walls turn (each wall's angle and the
-// angles at the last build), 'B' since the energy account's sums are kept.
-constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', 'B'};
+// angles at the last build), 'B' since the energy account's sums are kept, 'C' since probes'
+// states (the mixing measure's labels and samples) are kept after them.
+constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', 'C'};
 
 class Writer {
  public:
@@ -98,10 +99,10 @@ class Reader {
 
 }  // namespace
 
-void World::writeCheckpoint(const std::string& path) const {
+void World::writeCheckpoint(const std::string& path, const std::vector<const Probe*>& probes) const {
   if (distributed()) {
     // Split over processes: rank 0 writes the whole world, as one process would have.
-    if (std::optional<World> whole = gathered()) whole->writeCheckpoint(path);
+    if (std::optional<World> whole = gathered()) whole->writeCheckpoint(path, probes);
     return;
   }
   if (spec_.source.empty())
@@ -163,6 +164,14 @@ void World::writeCheckpoint(const std::string& path) const {
     w.pod(placedElastic_.fixed);
     w.pod(inserted_.fixed);
     w.pod(removed_.fixed);
+    std::uint64_t kept = 0;
+    for (const Probe* probe : probes) kept += !probe->stateName().empty();
+    w.pod(kept);
+    for (const Probe* probe : probes)
+      if (!probe->stateName().empty()) {
+        w.str(probe->stateName());
+        w.vec(probe->saveState());
+      }
     w.close();
     if (!w.ok()) throw Error(fmt::format("{}: writing checkpoint failed: {}", tmp, std::strerror(errno)));
   }
@@ -274,8 +283,29 @@ World World::readCheckpoint(const std::string& path) {
   r.pod(w.placedElastic_.fixed);
   r.pod(w.inserted_.fixed);
   r.pod(w.removed_.fixed);
+  std::uint64_t kept = 0;
+  r.pod(kept);
+  // Each state is at least its two counts: more than the bytes left is a damaged file.
+  if (kept > r.left() / 16)
+    throw Error(fmt::format("{}: checkpoint is corrupt ({} probe states, {} bytes left)", path, kept, r.left()));
+  w.probeStates_.resize(kept);
+  for (auto& [name, bytes] : w.probeStates_) {
+    r.str(name);
+    r.vec(bytes);
+  }
   w.needRebuild_ = false;
   return w;
+}
+
+bool World::restoreProbe(Probe& probe) const {
+  const std::string name = probe.stateName();
+  if (name.empty()) return false;
+  for (const auto& [kept, bytes] : probeStates_)
+    if (kept == name) {
+      probe.restoreState(bytes);
+      return true;
+    }
+  return false;
 }
 
 std::string World::layoutError(bool history) {

@@ -34,6 +34,25 @@ TEST_CASE("dem run --restart continues bit for bit: the final checkpoints are by
   CHECK(slurp(dir + "/straight/series.csv") == slurp(dir + "/first/series.csv"));
 }
 
+TEST_CASE("dem run --restart continues the mixing measure: mixing.csv as the straight run's", "[checkpoint][cli]") {
+  // dryer_small releases at 0.2 s, where the halves are fixed; the checkpoint at 0.27 s is past it.
+  std::string dir = dem::test::scratchDir("cli-restart-mixing");
+  std::string scene = std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer_small.toml";
+  const std::string measures = " --set output.measures=true --set output.mixing_every=0.02";
+  REQUIRE(runDem("run " + scene + measures + " --until 0.34 --out " + dir + "/straight").exitCode == 0);
+  REQUIRE(runDem("run " + scene + measures + " --until 0.27 --out " + dir + "/first").exitCode == 0);
+  auto c = runDem("run --restart " + dir + "/first/checkpoint.bin --until 0.34 --out " + dir + "/first");
+  INFO(c.output);
+  REQUIRE(c.exitCode == 0);
+  CHECK(c.output.find("not continued") == std::string::npos);
+  const std::string straight = slurp(dir + "/straight/mixing.csv");
+  // Rows from 0.2 s every 0.02 s, then the end: the halves were labelled and mixed some.
+  CHECK(std::count(straight.begin(), straight.end(), '\n') >= 8);
+  CHECK(straight == slurp(dir + "/first/mixing.csv"));
+  CHECK(slurp(dir + "/straight/mixing_rows.csv") == slurp(dir + "/first/mixing_rows.csv"));
+  CHECK(slurp(dir + "/straight/checkpoint.bin") == slurp(dir + "/first/checkpoint.bin"));
+}
+
 TEST_CASE("dem bench pack --json prints the documented keys", "[cli][bench]") {
   auto r = runDem("bench pack --n 500 --steps 50 --repeat 1 --settle 0.001 --json");
   INFO(r.output);

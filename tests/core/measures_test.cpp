@@ -363,3 +363,40 @@ TEST_CASE("measures: the 2D study section blocks at d = 20 mm with friction on g
     }
   }
 }
+
+TEST_CASE("a checkpoint keeps the mixing measure's labels and samples, and refuses a damaged state",
+          "[measures][checkpoint]") {
+  const std::string dir = dem::test::scratchDir("mixing-checkpoint");
+  World w(parseScene(dem::test::sourceFile("assets/scenes/dryer_small.toml"), "dryer_small"));
+  MixingProbe m(w, 0.02, 0.0, OutputSpec::MixingLabel::Halves);
+  w.addProbe(m);
+  w.advanceTo(0.27);  // past the release at 0.2 s: the halves are fixed
+  w.removeProbe(m);
+  REQUIRE(m.labelled());
+  REQUIRE(m.samples().size() >= 3);
+  w.writeCheckpoint(dir + "/with.bin", {&m});
+  w.writeCheckpoint(dir + "/without.bin");
+  World a = World::readCheckpoint(dir + "/with.bin");
+  MixingProbe ma(a, 0.02, 0.0, OutputSpec::MixingLabel::Halves);
+  CHECK(a.restoreProbe(ma));
+  CHECK(ma.labelled());
+  REQUIRE(ma.samples().size() == m.samples().size());
+  for (std::size_t k = 0; k < m.samples().size(); ++k) {
+    CHECK(ma.samples()[k].time == m.samples()[k].time);
+    CHECK(ma.samples()[k].all.grains == m.samples()[k].all.grains);
+    CHECK(ma.samples()[k].rows.size() == m.samples()[k].rows.size());
+  }
+  CHECK(ma.saveState() == m.saveState());
+  // Without the measure's state the probe starts afresh (the run says the halves are lost).
+  World b = World::readCheckpoint(dir + "/without.bin");
+  MixingProbe mb(b, 0.02, 0.0, OutputSpec::MixingLabel::Halves);
+  CHECK_FALSE(b.restoreProbe(mb));
+  CHECK_FALSE(mb.labelled());
+  // Cut short, or a label that is not 0, 1 or 255: refused by name.
+  std::vector<std::byte> bytes = m.saveState();
+  std::vector<std::byte> cut(bytes.begin(), bytes.end() - 5);
+  CHECK_THROWS_WITH(mb.restoreState(cut), Catch::Contains("the mixing measure's state"));
+  std::vector<std::byte> bad = bytes;
+  bad[16] = std::byte{7};  // the first label, after the next sample's time and the label count
+  CHECK_THROWS_WITH(mb.restoreState(bad), Catch::Contains("label 7"));
+}
