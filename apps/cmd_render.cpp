@@ -3,6 +3,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "core/error.hpp"
@@ -84,6 +85,8 @@ std::function<render::ViewOptions()> addViewOptions(CLI::App& cmd) {
   };
 }
 
+void addComposeCommand(CLI::App& app);
+
 void addRenderCommands(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("render", "Render a checkpoint to one PNG (front view by default)");
   auto checkpoint = std::make_shared<std::string>();
@@ -96,6 +99,36 @@ void addRenderCommands(CLI::App& app) {
   cmd->callback([=]() {
     render::ViewOptions v = view();
     renderPlugin().renderCheckpoint(*checkpoint, v, *png, *level);
+  });
+  addComposeCommand(app);
+}
+
+void addComposeCommand(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand(
+      "compose", "Videos side by side in one (an A/B comparison): dem compose A.mp4 B.mp4 --out AB.mp4");
+  auto inputs = std::make_shared<std::vector<std::string>>();
+  auto out = std::make_shared<std::string>();
+  auto labels = std::make_shared<std::string>();
+  auto preset = std::make_shared<std::string>("veryfast");
+  auto crf = std::make_shared<int>(23);
+  cmd->add_option("videos", *inputs, "Two videos or more, of one height and frame rate, left to right")->required();
+  cmd->add_option("--out", *out, "The video to write (.mp4, .mkv, .ts; - streams MPEG-TS to stdout)")->required();
+  cmd->add_option("--labels", *labels, "Comma-separated labels, one per video, drawn at each tile's bottom left");
+  cmd->add_option("--preset", *preset, "x264 preset (default veryfast)");
+  cmd->add_option("--crf", *crf, "x264 CRF 0..51 (default 23)");
+  cmd->callback([=]() {
+    if (*crf < 0 || *crf > 51) throw Error("--crf: " + std::to_string(*crf) + " must be in 0..51");
+    std::vector<std::string> names;
+    if (!labels->empty()) {
+      std::size_t from = 0;
+      for (;;) {
+        const std::size_t comma = labels->find(',', from);
+        names.push_back(labels->substr(from, comma == std::string::npos ? std::string::npos : comma - from));
+        if (comma == std::string::npos) break;
+        from = comma + 1;
+      }
+    }
+    renderPlugin().composeVideos(*inputs, names, *out, *preset, *crf);
   });
 }
 

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "core/world.hpp"
+#include "render/compose.hpp"
 #include "render/recorder.hpp"
 #include "world_frame.hpp"
 
@@ -27,7 +28,18 @@ void benchRender(const render::BenchOptions& o, bool json) {
   std::fputs((json ? render::toJson(r) + "\n" : render::toText(r)).c_str(), stdout);
 }
 
-constexpr RenderPluginApi kApi{kRenderPluginVersion, &makeHooks, &renderCheckpoint, &benchRender};
+void composeVideos(const std::vector<std::string>& inputs, const std::vector<std::string>& labels,
+                   const std::string& output, const std::string& preset, int crf) {
+  render::VideoOptions o;
+  o.preset = preset;
+  o.crf = crf;
+  // A stream on standard output carries the video alone: the report goes to stderr then.
+  const render::ComposeResult r = render::composeVideos(inputs, labels, output, o);
+  std::fprintf(output == "-" ? stderr : stdout, "wrote %s: %ld frames, %dx%d at %g frames/s (%s)\n", output.c_str(),
+               r.frames, r.width, r.height, r.fps, r.codec.c_str());
+}
+
+constexpr RenderPluginApi kApi{kRenderPluginVersion, &makeHooks, &renderCheckpoint, &benchRender, &composeVideos};
 
 }  // namespace
 }  // namespace dem::app

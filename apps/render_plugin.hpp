@@ -6,6 +6,7 @@
 /// binary, exports one table of entry points; both sides are built from this tree together.
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "frame_hooks.hpp"
 #include "render/bench.hpp"
@@ -22,8 +23,11 @@ struct RenderPluginApi {
                            int level);
   /// `dem bench render`: prints the figures (JSON or text).
   void (*benchRender)(const render::BenchOptions& o, bool json);
+  /// `dem compose`: videos side by side into one; prints what it wrote.
+  void (*composeVideos)(const std::vector<std::string>& inputs, const std::vector<std::string>& labels,
+                        const std::string& output, const std::string& preset, int crf);
 };
-inline constexpr int kRenderPluginVersion = 3;
+inline constexpr int kRenderPluginVersion = 4;
 
 /// The entry point the plugin exports (extern "C", so dlsym finds it by this name).
 inline constexpr const char* kRenderPluginSymbol = "dem_render_plugin";

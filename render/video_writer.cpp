@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <vector>
 
 extern "C" {
 #include <libavcodec/avcodec.h>
@@ -219,68 +220,127 @@ void VideoWriter::finish() {
     throw Error("video " + m.path + ": cannot rename " + m.partPath + ": " + std::strerror(errno));
 }
 
-VideoInfo probeVideo(const std::string& path) {
+struct VideoReader::Impl {
+  std::string path;
+  std::unique_ptr<AVFormatContext, void (*)(AVFormatContext*)> format{nullptr, [](AVFormatContext* f) {
+                                                                        if (f) avformat_close_input(&f);
+                                                                      }};
+  std::unique_ptr<AVCodecContext, CodecContextDeleter> codec;
+  std::unique_ptr<AVPacket, PacketDeleter> packet;
+  std::unique_ptr<AVFrame, FrameDeleter> frame;
+  std::unique_ptr<SwsContext, SwsDeleter> toRgb;
+  const AVCodec* decoder = nullptr;
+  AVStream* stream = nullptr;
+  int index = -1;
+  bool flushed = false, ended = false;
+  std::vector<std::uint8_t> scratch;  // sws_scale's padded RGBA rows
+  void check(int ret, const char* call) const {
+    if (ret < 0) throw Error("video " + path + ": " + call + ": " + avError(ret));
+  }
+};
+
+VideoReader::VideoReader(const std::string& path) : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.path = path;
   av_log_set_callback(recordLog);
   lastLogLine[0] = '\0';
-  auto check = [&](int ret, const char* call) {
-    if (ret < 0) throw Error("video " + path + ": " + call + ": " + avError(ret));
-  };
   AVFormatContext* raw = nullptr;
-  check(avformat_open_input(&raw, path.c_str(), nullptr, nullptr), "avformat_open_input");
-  struct InputCloser {
-    void operator()(AVFormatContext* f) const { avformat_close_input(&f); }
-  };
-  std::unique_ptr<AVFormatContext, InputCloser> format(raw);
-  check(avformat_find_stream_info(format.get(), nullptr), "avformat_find_stream_info");
-  const AVCodec* decoder = nullptr;
-  int index = av_find_best_stream(format.get(), AVMEDIA_TYPE_VIDEO, -1, -1, &decoder, 0);
-  check(index, "av_find_best_stream");
-  AVStream* stream = format->streams[index];
-  std::unique_ptr<AVCodecContext, CodecContextDeleter> codec(avcodec_alloc_context3(decoder));
-  if (!codec) throw Error("video " + path + ": avcodec_alloc_context3: out of memory");
-  check(avcodec_parameters_to_context(codec.get(), stream->codecpar), "avcodec_parameters_to_context");
-  check(avcodec_open2(codec.get(), decoder, nullptr), "avcodec_open2");
-  std::unique_ptr<AVPacket, PacketDeleter> packet(av_packet_alloc());
-  std::unique_ptr<AVFrame, FrameDeleter> frame(av_frame_alloc());
-  if (!packet || !frame) throw Error("video " + path + ": av_packet_alloc: out of memory");
-  VideoInfo info;
-  auto drain = [&]() {
+  m.check(avformat_open_input(&raw, path.c_str(), nullptr, nullptr), "avformat_open_input");
+  m.format.reset(raw);
+  m.check(avformat_find_stream_info(m.format.get(), nullptr), "avformat_find_stream_info");
+  m.index = av_find_best_stream(m.format.get(), AVMEDIA_TYPE_VIDEO, -1, -1, &m.decoder, 0);
+  m.check(m.index, "av_find_best_stream");
+  m.stream = m.format->streams[m.index];
+  m.codec.reset(avcodec_alloc_context3(m.decoder));
+  if (!m.codec) throw Error("video " + path + ": avcodec_alloc_context3: out of memory");
+  m.check(avcodec_parameters_to_context(m.codec.get(), m.stream->codecpar), "avcodec_parameters_to_context");
+  m.check(avcodec_open2(m.codec.get(), m.decoder, nullptr), "avcodec_open2");
+  m.packet.reset(av_packet_alloc());
+  m.frame.reset(av_frame_alloc());
+  if (!m.packet || !m.frame) throw Error("video " + path + ": av_packet_alloc: out of memory");
+}
+
+VideoReader::~VideoReader() = default;
+
+int VideoReader::width() const { return impl_->stream->codecpar->width; }
+int VideoReader::height() const { return impl_->stream->codecpar->height; }
+double VideoReader::fps() const {
+  const AVRational r = impl_->stream->avg_frame_rate;
+  return r.den != 0 ? av_q2d(r) : 0.0;
+}
+
+bool VideoReader::next(Image& rgba) {
+  Impl& m = *impl_;
+  while (!m.ended) {
+    const int ret = avcodec_receive_frame(m.codec.get(), m.frame.get());
+    if (ret == 0) {
+      AVFrame* f = m.frame.get();
+      m.toRgb.reset(sws_getCachedContext(m.toRgb.release(), f->width, f->height, static_cast<AVPixelFormat>(f->format),
+                                         f->width, f->height, AV_PIX_FMT_RGBA, SWS_BILINEAR, nullptr, nullptr,
+                                         nullptr));
+      if (!m.toRgb) throw Error("video " + m.path + ": sws_getContext: cannot convert the decoded frame to RGBA");
+      // Into rows of a 64-byte multiple with a spare row: swscale's vector code writes past a
+      // row's end at widths that are not a multiple of its lanes (a 302 px frame corrupted the
+      // heap written straight into the image), then row by row into the image.
+      const int stride = (f->width * 4 + 63) / 64 * 64;
+      m.scratch.resize(static_cast<std::size_t>(stride) * static_cast<std::size_t>(f->height + 1) + 64);
+      std::uint8_t* dst[1] = {m.scratch.data()};
+      const int dstStride[1] = {stride};
+      m.check(sws_scale(m.toRgb.get(), f->data, f->linesize, 0, f->height, dst, dstStride), "sws_scale");
+      rgba.resize(f->width, f->height);
+      for (int y = 0; y < f->height; ++y)
+        std::memcpy(rgba.at(0, y), m.scratch.data() + static_cast<std::size_t>(y) * stride,
+                    static_cast<std::size_t>(f->width) * 4);
+      return true;
+    }
+    if (ret == AVERROR_EOF) {
+      m.ended = true;
+      break;
+    }
+    if (ret != AVERROR(EAGAIN)) m.check(ret, "avcodec_receive_frame");
+    // The decoder wants input: the next packet of the stream, or the flush at the file's end.
+    if (m.flushed) {
+      m.ended = true;
+      break;
+    }
     for (;;) {
-      int ret = avcodec_receive_frame(codec.get(), frame.get());
-      if (ret == AVERROR(EAGAIN) || ret == AVERROR_EOF) return;
-      check(ret, "avcodec_receive_frame");
-      if (info.frames == 0) {
-        std::unique_ptr<SwsContext, SwsDeleter> toRgb(
-            sws_getContext(frame->width, frame->height, static_cast<AVPixelFormat>(frame->format), frame->width,
-                           frame->height, AV_PIX_FMT_RGBA, SWS_BILINEAR, nullptr, nullptr, nullptr));
-        if (!toRgb) throw Error("video " + path + ": sws_getContext: cannot convert the decoded frame to RGBA");
-        info.firstFrame.resize(frame->width, frame->height);
-        std::uint8_t* dst[1] = {info.firstFrame.rgba.data()};
-        const int dstStride[1] = {frame->width * 4};
-        check(sws_scale(toRgb.get(), frame->data, frame->linesize, 0, frame->height, dst, dstStride), "sws_scale");
+      const int got = av_read_frame(m.format.get(), m.packet.get());
+      if (got == AVERROR_EOF) {
+        m.check(avcodec_send_packet(m.codec.get(), nullptr), "avcodec_send_packet (flush)");
+        m.flushed = true;
+        break;
       }
-      ++info.frames;
+      m.check(got, "av_read_frame");
+      const bool ours = m.packet->stream_index == m.index;
+      if (ours) m.check(avcodec_send_packet(m.codec.get(), m.packet.get()), "avcodec_send_packet");
+      av_packet_unref(m.packet.get());
+      if (ours) break;
     }
-  };
-  for (;;) {
-    int ret = av_read_frame(format.get(), packet.get());
-    if (ret == AVERROR_EOF) break;
-    check(ret, "av_read_frame");
-    if (packet->stream_index == index) {
-      check(avcodec_send_packet(codec.get(), packet.get()), "avcodec_send_packet");
-      drain();
-    }
-    av_packet_unref(packet.get());
   }
-  check(avcodec_send_packet(codec.get(), nullptr), "avcodec_send_packet (flush)");
-  drain();
-  info.codec = decoder->name;
-  const char* pf = av_get_pix_fmt_name(static_cast<AVPixelFormat>(stream->codecpar->format));
+  return false;
+}
+
+VideoInfo VideoReader::info() const {
+  const Impl& m = *impl_;
+  VideoInfo info;
+  info.codec = m.decoder->name;
+  const char* pf = av_get_pix_fmt_name(static_cast<AVPixelFormat>(m.stream->codecpar->format));
   info.pixelFormat = pf ? pf : "?";
-  info.width = stream->codecpar->width;
-  info.height = stream->codecpar->height;
-  if (format->duration != AV_NOPTS_VALUE) info.durationS = static_cast<double>(format->duration) / AV_TIME_BASE;
-  if (stream->avg_frame_rate.den != 0) info.fps = av_q2d(stream->avg_frame_rate);
+  info.width = width();
+  info.height = height();
+  if (m.format->duration != AV_NOPTS_VALUE) info.durationS = static_cast<double>(m.format->duration) / AV_TIME_BASE;
+  info.fps = fps();
+  return info;
+}
+
+VideoInfo probeVideo(const std::string& path) {
+  VideoReader reader(path);
+  VideoInfo info = reader.info();
+  Image frame;
+  while (reader.next(frame)) {
+    if (info.frames == 0) info.firstFrame = frame;
+    ++info.frames;
+  }
   return info;
 }
 

@@ -61,4 +61,25 @@ struct VideoInfo {
 /// naming the file and av_strerror's text.
 VideoInfo probeVideo(const std::string& path);
 
+/// Decodes the best video stream of a file frame by frame, as RGBA (dem compose). Errors are
+/// dem::Error naming the file.
+class VideoReader {
+ public:
+  explicit VideoReader(const std::string& path);
+  ~VideoReader();
+  VideoReader(const VideoReader&) = delete;
+  VideoReader& operator=(const VideoReader&) = delete;
+  /// The next frame into `rgba` (resized to the frame); false past the last one.
+  bool next(Image& rgba);
+  int width() const;
+  int height() const;
+  double fps() const;  ///< average frame rate (0: the container does not say)
+  /// The stream's codec, pixel format, size, duration and frame rate (frames: 0, not counted).
+  VideoInfo info() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 }  // namespace dem::render

@@ -120,3 +120,17 @@ TEST_CASE("dem loads the renderer only to draw: without the plugin, runs and ben
   CHECK(video.output.find("libdem_render.so") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir + "/video"));
 }
+
+TEST_CASE("dem compose refuses one video, a missing one and a bad --crf by name", "[cli][video]") {
+  std::string dir = dem::test::scratchDir("cli-compose");
+  auto one = runDem("compose " + dir + "/a.mp4 --out " + dir + "/ab.mp4");
+  CHECK(one.exitCode == 1);
+  CHECK(one.output.find("two videos or more") != std::string::npos);
+  auto missing = runDem("compose " + dir + "/a.mp4 " + dir + "/b.mp4 --out " + dir + "/ab.mp4");
+  CHECK(missing.exitCode == 1);
+  CHECK(missing.output.find(dir + "/a.mp4") != std::string::npos);
+  auto crf = runDem("compose " + dir + "/a.mp4 " + dir + "/b.mp4 --crf 99 --out " + dir + "/ab.mp4");
+  CHECK(crf.exitCode == 1);
+  CHECK(crf.output.find("--crf: 99") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir + "/ab.mp4"));
+}

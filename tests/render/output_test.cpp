@@ -6,6 +6,7 @@
 
 #include "core/error.hpp"
 #include "render/colour.hpp"
+#include "render/compose.hpp"
 #include "render/options.hpp"
 #include "render/overlay.hpp"
 #include "render/png_io.hpp"
@@ -289,4 +290,63 @@ TEST_CASE("the overlay draws text and a legend", "[render][overlay]") {
   for (int y = 0; y < 60; ++y)
     for (int x = 200; x < 320; ++x) red = red || (image.at(x, y)[0] == 255 && image.at(x, y)[1] == 0);
   CHECK(red);  // the first swatch
+}
+
+namespace {
+// A video of `frames` frames of one colour, w x h at `fps`.
+void solidVideo(const std::string& path, int w, int h, int frames, Rgb c, int fps = 30) {
+  VideoOptions o{w, h, fps, 23, "veryfast"};
+  VideoWriter v(path, o);
+  Image f;
+  f.resize(w, h);
+  for (std::size_t i = 0; i < f.rgba.size(); i += 4) {
+    f.rgba[i] = c.r;
+    f.rgba[i + 1] = c.g;
+    f.rgba[i + 2] = c.b;
+    f.rgba[i + 3] = 255;
+  }
+  for (int k = 0; k < frames; ++k) v.addFrame(f);
+  v.finish();
+}
+bool near(const std::uint8_t* px, Rgb c) {
+  return std::abs(int{px[0]} - c.r) <= 24 && std::abs(int{px[1]} - c.g) <= 24 && std::abs(int{px[2]} - c.b) <= 24;
+}
+}  // namespace
+
+TEST_CASE("dem compose: videos side by side, the shorter holding its last frame, labels drawn", "[render][video]") {
+  const fs::path dir = freshDir("compose");
+  const std::string a = (dir / "a.mp4").string(), b = (dir / "b.mp4").string(), ab = (dir / "ab.mp4").string();
+  const Rgb red{200, 30, 30}, blue{30, 30, 200};
+  solidVideo(a, 160, 120, 12, red);
+  solidVideo(b, 102, 120, 5, blue);  // not a multiple of swscale's lanes
+  const ComposeResult r = composeVideos({a, b}, {"", "blue"}, ab, VideoOptions{});
+  CHECK(r.frames == 12);
+  CHECK(r.width == 262);
+  CHECK(r.height == 120);
+  const VideoInfo info = probeVideo(ab);
+  CHECK(info.frames == 12);
+  CHECK(info.width == 262);
+  CHECK(info.height == 120);
+  CHECK(info.fps == Approx(30).margin(0.01));
+  const Image& f = info.firstFrame;
+  CHECK(near(f.at(80, 20), red));
+  CHECK(near(f.at(200, 20), blue));
+  CHECK(near(f.at(20, 110), red));          // no label on the first tile
+  CHECK_FALSE(near(f.at(163, 110), blue));  // the second tile's label box at its bottom left
+  // One height and one frame rate, two videos at least, inputs that exist: refused by name,
+  // no output left.
+  const std::string tall = (dir / "tall.mp4").string(), slow = (dir / "slow.mp4").string();
+  solidVideo(tall, 160, 160, 3, red);
+  solidVideo(slow, 160, 120, 3, red, 25);
+  const std::string out = (dir / "bad.mp4").string();
+  CHECK_THROWS_WITH(composeVideos({a, tall}, {}, out, VideoOptions{}),
+                    Catch::Contains("tall.mp4") && Catch::Contains("one height"));
+  CHECK_THROWS_WITH(composeVideos({a, slow}, {}, out, VideoOptions{}),
+                    Catch::Contains("slow.mp4") && Catch::Contains("one frame rate"));
+  CHECK_THROWS_WITH(composeVideos({a}, {}, out, VideoOptions{}), Catch::Contains("two videos or more"));
+  CHECK_THROWS_WITH(composeVideos({a, (dir / "none.mp4").string()}, {}, out, VideoOptions{}),
+                    Catch::Contains("none.mp4"));
+  CHECK_THROWS_WITH(composeVideos({a, b}, {"x", "y", "z"}, out, VideoOptions{}), Catch::Contains("--labels"));
+  CHECK_FALSE(fs::exists(out));
+  CHECK_FALSE(anyTemporary(dir));
 }
