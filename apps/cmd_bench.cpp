@@ -15,6 +15,7 @@
 #include "commands.hpp"
 #include "core/error.hpp"
 #include "core/scenes/packing.hpp"
+#include "core/simd/arch.hpp"
 #include "core/world.hpp"
 #include "process_comm.hpp"
 #include "run_loop.hpp"

@@ -22,6 +22,7 @@
 #include "core/analysis/discharge.hpp"
 #include "core/analysis/energy.hpp"
 #include "core/analysis/mixing.hpp"
+#include "core/simd/arch.hpp"
 #include "core/contact/families.hpp"
 #include "core/error.hpp"
 #include "core/io/files.hpp"

@@ -11,25 +11,9 @@
 #include <immintrin.h>
 #endif
 
+#include "core/state/column.hpp"
+
 namespace dem {
-
-/// Every SoA column is padded to a multiple of this many elements (inert padding lanes).
-inline constexpr std::size_t kPadding = 16;
-/// Alignment of every SoA column in bytes (one cache line, enough for AVX-512).
-inline constexpr std::size_t kAlignment = 64;
-
-/// An aligned, SIMD-padded column of one quantity.
-template <class T>
-using Column = std::vector<T, xsimd::aligned_allocator<T, kAlignment>>;
-
-/// Frees a vector's memory (clear() keeps the capacity): for buffers rebuilt from scratch.
-template <class V>
-inline void releaseMemory(V& v) {
-  V().swap(v);
-}
-
-/// Rounds n up to the column padding.
-constexpr std::size_t padded(std::size_t n) { return (n + kPadding - 1) / kPadding * kPadding; }
 
 #if defined(DEM_SIMD_SCALAR)
 /// Scalar build: one lane.
@@ -82,8 +66,5 @@ inline std::size_t appendLaneIndices(std::uint32_t* out, std::uint32_t bits, std
   return k;
 #endif
 }
-
-/// Name of the architecture the kernels were compiled for ("avx512bw", "avx2", "sse2", "scalar").
-inline const char* archName() { return Arch::name(); }
 
 }  // namespace dem

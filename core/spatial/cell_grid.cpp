@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "core/error.hpp"
+#include "core/simd/records.hpp"
 
 namespace dem {
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "core/simd/records.hpp"
+#include "core/state/column.hpp"
 #include "core/state/particles.hpp"
 
 namespace dem {

@@ -7,7 +7,7 @@
 #include <span>
 #include <vector>
 
-#include "core/simd/wide.hpp"
+#include "core/state/column.hpp"
 #include "core/state/position_frame.hpp"
 
 namespace dem {

@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 
 #include "core/scenes/packing.hpp"
+#include "core/simd/arch.hpp"
 #include "core/world.hpp"
 #include "support/helpers.hpp"
 

@@ -7,6 +7,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "core/simd/records.hpp"
 #include "core/spatial/cell_grid.hpp"
 
 using namespace dem;
