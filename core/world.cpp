@@ -324,8 +324,6 @@ void World::setup() {
           fmt::format("{} = [{}, {}] m: the period {:.4g} m must be at least twice the neighbour cutoff "
                       "2 r_max + skin = {:.4g} m (two images of a grain would touch it)",
                       field, per.lo, per.hi, length, cutoff));
-    if (distributed())
-      throw Error(fmt::format("{}: periodic boundaries run on one process (run without mpirun, or -np 1)", field));
     p_.setPeriod(a, per.lo, per.hi);
     // The list's fp32 images are off by the period's rounding to fp32 (the subtraction is exact).
     periodSlack_ = std::max(periodSlack_, std::abs(static_cast<double>(static_cast<float>(length)) - length));
@@ -336,6 +334,7 @@ void World::setup() {
   setThreads(sim.threads);
   if (sim.fp64) kernel_ = KernelKind::ScalarFp64;
   refreshWallKernels();
+  refuseSplitPeriodic();
   if (distributed()) shareHooks();
 }
 

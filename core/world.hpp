@@ -229,6 +229,8 @@ class World {
   /// new ghosts, then the same sort, list and wall candidates as one process.
   void rebuildDistributed();
   /// The emitters' and the frame's collectives (distributed()).
+  /// Throws dem::Error naming the field where a periodic scene is split over processes.
+  void refuseSplitPeriodic() const;
   void shareHooks();
   /// Sizes the ghost refresh's buffers for ghostSend_ and ghostRecv_.
   void sizeGhostBuffers();

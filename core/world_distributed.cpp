@@ -349,8 +349,7 @@ void World::rebuildDistributed() {
   DEM_VALIDATE(layoutSound());
 }
 
-void World::distribute(const Comm* comm) {
-  comm_ = comm;
+void World::refuseSplitPeriodic() const {
   if (!distributed()) return;
   for (int a = 0; a < 3; ++a)
     if (spec_.simulation.periodic[a].on)
@@ -358,6 +357,12 @@ void World::distribute(const Comm* comm) {
           fmt::format("simulation.periodic_{}: periodic boundaries run on one process (run without mpirun, "
                       "or -np 1)",
                       "xyz"[a]));
+}
+
+void World::distribute(const Comm* comm) {
+  comm_ = comm;
+  if (!distributed()) return;
+  refuseSplitPeriodic();
   const std::size_t R = static_cast<std::size_t>(comm_->size()), me = static_cast<std::size_t>(comm_->rank());
   const std::size_t n = p_.size();
   const bool history = keepsHistory(effects_);

@@ -274,8 +274,10 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
   // The index ranges of the rows around the last key (cells x-1 .. x+1 of a row are
   // consecutive keys, so their grains are one range, in the same order as cell by cell): the
   // grains of a cell share them, and sorted by key they come one after another.
-  // Round a periodic seam a row may be two ranges (x - 1 is the last cell), and the rows no
-  // longer come in index order: they are sorted, so the hits still ascend in j.
+  // The rows of cells c - 1 .. c + 1 along the two slower key axes, each a range of the cells
+  // x - 1 .. x + 1 (consecutive keys). Round a periodic seam a row may be two ranges (x - 1 is
+  // the last cell), and the rows no longer come in index order: they are sorted, so the hits
+  // still ascend in j.
   const bool periodic = wraps[0] || wraps[1] || wraps[2];
   std::uint32_t rowBegin[18], rowEnd[18], rows = 0, rowsKey = std::numeric_limits<std::uint32_t>::max();
   // The cells c - 1, c, c + 1 along key axis k: clipped to the grid, or round the seam (each
@@ -315,51 +317,38 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
         const std::int32_t cx = static_cast<std::int32_t>(key % dims_[0]);
         const std::int32_t cy = static_cast<std::int32_t>((key / dims_[0]) % dims_[1]);
         const std::int32_t cz = static_cast<std::int32_t>(key / dims_[0] / dims_[1]);
-        if (!periodic) {
-          for (int dz = -1; dz <= 1; ++dz) {
-            const std::int32_t z = cz + dz;
-            if (z < 0 || z >= dims_[2]) continue;
-            for (int dy = -1; dy <= 1; ++dy) {
-              const std::int32_t y = cy + dy;
-              if (y < 0 || y >= dims_[1]) continue;
-              const std::size_t row = (static_cast<std::size_t>(z) * dims_[1] + y) * dims_[0];
-              rowBegin[rows] = cellStart_[row + static_cast<std::size_t>(std::max(cx - 1, 0))];
-              rowEnd[rows] = cellStart_[row + static_cast<std::size_t>(std::min(cx + 1, dims_[0] - 1)) + 1];
+        std::int32_t zs[3], ys[3], xs[3];
+        const int nz = around(2, cz, zs), ny = around(1, cy, ys), nx = around(0, cx, xs);
+        // The x cells as runs of consecutive cells (one range each).
+        std::int32_t runFirst[3], runLast[3];
+        int runs = 0;
+        for (int e = 1; e < nx; ++e)  // at most three: an insertion sort
+          for (int m = e; m > 0 && xs[m - 1] > xs[m]; --m) std::swap(xs[m - 1], xs[m]);
+        for (int e = 0; e < nx; ++e) {
+          if (runs > 0 && xs[e] == runLast[runs - 1] + 1)
+            runLast[runs - 1] = xs[e];
+          else {
+            runFirst[runs] = runLast[runs] = xs[e];
+            ++runs;
+          }
+        }
+        for (int a = 0; a < nz; ++a)
+          for (int b2 = 0; b2 < ny; ++b2) {
+            const std::size_t row = (static_cast<std::size_t>(zs[a]) * dims_[1] + ys[b2]) * dims_[0];
+            for (int r = 0; r < runs; ++r) {
+              rowBegin[rows] = cellStart_[row + static_cast<std::size_t>(runFirst[r])];
+              rowEnd[rows] = cellStart_[row + static_cast<std::size_t>(runLast[r]) + 1];
               ++rows;
             }
           }
-        } else {
-          std::int32_t zs[3], ys[3], xs[3];
-          const int nz = around(2, cz, zs), ny = around(1, cy, ys), nx = around(0, cx, xs);
-          // The x cells as runs of consecutive cells (one range each).
-          std::int32_t runFirst[3], runLast[3];
-          int runs = 0;
-          for (int e = 1; e < nx; ++e)  // at most three: an insertion sort
-            for (int m = e; m > 0 && xs[m - 1] > xs[m]; --m) std::swap(xs[m - 1], xs[m]);
-          for (int e = 0; e < nx; ++e) {
-            if (runs > 0 && xs[e] == runLast[runs - 1] + 1)
-              runLast[runs - 1] = xs[e];
-            else {
-              runFirst[runs] = runLast[runs] = xs[e];
-              ++runs;
-            }
-          }
-          for (int a = 0; a < nz; ++a)
-            for (int b2 = 0; b2 < ny; ++b2) {
-              const std::size_t row = (static_cast<std::size_t>(zs[a]) * dims_[1] + ys[b2]) * dims_[0];
-              for (int r = 0; r < runs; ++r) {
-                rowBegin[rows] = cellStart_[row + static_cast<std::size_t>(runFirst[r])];
-                rowEnd[rows] = cellStart_[row + static_cast<std::size_t>(runLast[r]) + 1];
-                ++rows;
-              }
-            }
-          // In index order (the ranges are disjoint: distinct cells).
+        // In index order (the ranges are disjoint: distinct cells). Without a seam they come
+        // in it already: planes, then rows, ascending.
+        if (periodic)
           for (std::uint32_t a = 1; a < rows; ++a)
             for (std::uint32_t m = a; m > 0 && rowBegin[m - 1] > rowBegin[m]; --m) {
               std::swap(rowBegin[m - 1], rowBegin[m]);
               std::swap(rowEnd[m - 1], rowEnd[m]);
             }
-        }
       }
       float xi = x0[i], yi = y0[i], zi = z0[i], ri = rad[i] + skin;
       const V xv(xi), yv(yi), zv(zi), rv(ri);

@@ -234,6 +234,11 @@ TEST_CASE("mpi: dem run refuses, by name, what a split run does not do yet", "[m
       mpiDem(2, "run " + scene + " --set output.measures=false --until 0.01 --realtime --out " + dir + "/r");
   CHECK(paced.exitCode != 0);
   CHECK(paced.output.find("--realtime") != std::string::npos);
+  // A periodic scene: its seam's partners would be ghosts of the process's own grains.
+  const std::string periodic = std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer_periodic.toml";
+  RunResult wrapped = mpiDem(2, "run " + periodic + " --set output.measures=false --until 0.01 --out " + dir + "/p");
+  CHECK(wrapped.exitCode != 0);
+  CHECK(wrapped.output.find("simulation.periodic_z: periodic boundaries run on one process") != std::string::npos);
 #endif
 }
 
