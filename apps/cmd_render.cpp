@@ -27,7 +27,7 @@ struct ViewFlags {
   bool noOverlay = false;
   double halvesAt = -1;
   std::string panel = "none";
-  int aa = 1;
+  std::string aa = "1";
 };
 
 template <class E>
@@ -58,8 +58,7 @@ std::function<render::ViewOptions()> addViewOptions(CLI::App& cmd) {
   cmd.add_option(
       "--panel", flags->panel,
       "Plot panel, bottom right: none (default) | auto | histogram | discharge | speed (see dem run --help)");
-  cmd.add_option("--aa", flags->aa,
-                 "Anti-aliasing: draw N times the size, average N x N blocks down (1 default, 2 or 4)");
+  cmd.add_option("--aa", flags->aa, render::kAaHelp);
   return [flags]() {
     render::ViewOptions v;
     render::parseSize(flags->size, v.width, v.height, "--size");
@@ -80,7 +79,7 @@ std::function<render::ViewOptions()> addViewOptions(CLI::App& cmd) {
     v.overlay = flags->noOverlay ? render::Overlay::Off : render::Overlay::On;
     if (flags->halvesAt >= 0) v.halvesTime = flags->halvesAt;
     v.panel = render::parsePanelKind(flags->panel, "--panel");
-    v.aa = render::checkAa(flags->aa, "--aa");
+    render::parseAa(flags->aa, v, "--aa");
     return v;
   };
 }

@@ -28,7 +28,7 @@ struct FrameOptions {
   std::string preset = "veryfast";  ///< x264 preset
   int crf = 23;                     ///< x264 constant rate factor (lower: better, bigger)
   std::string panel = "auto";       ///< plot panel: none|auto|histogram|discharge|speed
-  int aa = 1;                       ///< supersampling factor: 1, 2 or 4
+  std::string aa = "1";             ///< anti-aliasing: 1, 2, 4, 8 samples per pixel, or edge
 };
 
 /// When a run's pictures are due: video and PNG frames every `interval` s of simulated time

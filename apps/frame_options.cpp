@@ -28,7 +28,7 @@ render::ViewOptions viewOf(const FrameOptions& o) {
   else if (o.view != "front")
     throw Error(fmt::format("--view must be front or orbit, got '{}'", o.view));
   v.panel = render::parsePanelKind(o.panel, "--panel");
-  v.aa = render::checkAa(o.aa, "--aa");
+  render::parseAa(o.aa, v, "--aa");
   return v;
 }
 
@@ -76,9 +76,7 @@ void addFrameOptions(CLI::App& run, FrameOptions& o) {
       "Plot panel at the bottom right of the video and PNG frames: none, auto (default: histogram when the "
       "scene has [output] histogram, else discharge when it has an outlet, else none), histogram (grains per "
       "x-bin against the binomial), discharge (grains out against time) or speed (mean speed against time)");
-  run.add_option("--aa", o.aa,
-                 "Anti-aliasing: draw at N times the size and average N x N blocks down (1 default, 2 or 4; 2 costs "
-                 "about 4x the drawing)");
+  run.add_option("--aa", o.aa, render::kAaHelp);
   run.add_option("--figures", o.figuresDir, "Write Fig. 3 (layers) and Fig. 4 (halves) style PNGs into this folder");
 }
 

@@ -202,7 +202,8 @@ BenchResult runRenderBench(const BenchOptions& o) {
   r.depth = o.view.depth == DepthMode::Exact ? "exact" : "flat";
   r.culling = o.view.culling == Culling::On ? "on" : "off";
   r.view = o.view.view == ViewKind::Orbit ? "orbit" : "front";
-  r.aa = o.view.aa;
+  r.aa = o.view.edgeAa ? "edge" : std::to_string(o.view.aa);
+  r.samples = renderer.samples();
   return r;
 }
 
@@ -214,10 +215,10 @@ std::string toJson(const BenchResult& r) {
       "\"ms_per_frame\": %.2f, \"min_ms_per_frame\": %.2f, \"prep_ms\": %.2f, \"cull_ms\": %.2f, \"draw_ms\": %.2f, "
       "\"readback_ms\": %.2f, \"overlay_ms\": %.2f, \"encode_ms\": %.2f, \"png_ms\": %.2f, "
       "\"warmup_ms\": %.1f, \"submitted\": %.0f, \"path\": \"%s\", \"depth\": \"%s\", "
-      "\"culling\": \"%s\", \"view\": \"%s\", \"aa\": %d, \"codec\": \"%s\", \"gl\": \"%s\"}",
+      "\"culling\": \"%s\", \"view\": \"%s\", \"aa\": \"%s\", \"samples\": %d, \"codec\": \"%s\", \"gl\": \"%s\"}",
       r.spheres, r.width, r.height, r.frames, r.msPerFrame, r.minMsPerFrame, r.prepMs, r.cullMs, r.drawMs, r.readbackMs,
       r.overlayMs, r.encodeMs, r.pngMs, r.warmupMs, r.submitted, r.path.c_str(), r.depth.c_str(), r.culling.c_str(),
-      r.view.c_str(), r.aa, r.codec.c_str(), r.gl.c_str());
+      r.view.c_str(), r.aa.c_str(), r.samples, r.codec.c_str(), r.gl.c_str());
   return buf;
 }
 
@@ -227,10 +228,11 @@ std::string toText(const BenchResult& r) {
                 "render bench: %zu spheres, %dx%d, %d frames after 1 warm-up (%.0f ms), medians\n"
                 "  ms_per_frame %.2f (min %.2f) = prep %.2f (cull %.2f) + draw %.2f + readback %.2f + overlay %.2f\n"
                 "  encode_ms %.2f (%s)  png_ms %.2f\n"
-                "  submitted %.0f of %zu (culling %s), path %s, depth %s, aa %d\n  %s\n",
+                "  submitted %.0f of %zu (culling %s), path %s, depth %s, aa %s (%d samples)\n  %s\n",
                 r.spheres, r.width, r.height, r.frames, r.warmupMs, r.msPerFrame, r.minMsPerFrame, r.prepMs, r.cullMs,
                 r.drawMs, r.readbackMs, r.overlayMs, r.encodeMs, r.codec.empty() ? "off" : r.codec.c_str(), r.pngMs,
-                r.submitted, r.spheres, r.culling.c_str(), r.path.c_str(), r.depth.c_str(), r.aa, r.gl.c_str());
+                r.submitted, r.spheres, r.culling.c_str(), r.path.c_str(), r.depth.c_str(), r.aa.c_str(), r.samples,
+                r.gl.c_str());
   return buf;
 }
 

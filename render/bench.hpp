@@ -56,7 +56,8 @@ struct BenchResult {
   double warmupMs = 0;   // first frame, shader compile included
   double submitted = 0;  // median spheres submitted after culling
   std::string path, codec, gl, depth, culling, view;
-  int aa = 1;  // supersampling factor
+  std::string aa = "1";  // --aa: samples per pixel asked for, or edge
+  int samples = 1;       // samples per pixel GL gave
 };
 
 /// Runs the benchmark. Throws dem::Error like the renderer does.

@@ -25,10 +25,15 @@ inline bool rowSpan(const ScreenSphere& s, float r, int j, int width, int& i0, i
 }  // namespace
 
 void OcclusionCuller::cull(const std::vector<ScreenSphere>& spheres, int width, int height,
-                           std::vector<std::uint32_t>& keep) {
+                           std::vector<std::uint32_t>& keep, const std::vector<float>& sampleOffsets, float grow) {
   const std::size_t n = spheres.size();
   if (n == 0) return;
-  nearest_.assign(static_cast<std::size_t>(width) * height, -std::numeric_limits<float>::infinity());
+  // One plane of nearest depths per sample point: pixel centres, or multisampling's samples.
+  const std::vector<float> centre = {0.0f, 0.0f};
+  const std::vector<float>& offsets = sampleOffsets.empty() ? centre : sampleOffsets;
+  const int planes = static_cast<int>(offsets.size() / 2);
+  const std::size_t plane = static_cast<std::size_t>(width) * height;
+  nearest_.assign(plane * planes, -std::numeric_limits<float>::infinity());
   // The GPU evaluates the same disk in float with another formula; these margins (px) absorb
   // the rounding: occluders claim a hair less, tests look a hair further.
   constexpr float kShrink = 0.02f, kGrow = 0.02f;
@@ -64,36 +69,45 @@ void OcclusionCuller::cull(const std::vector<ScreenSphere>& spheres, int width, 
     const int rowLo = height * b / bands, rowHi = height * (b + 1) / bands - 1;
     std::uint8_t* flags = flags_.data() + static_cast<std::size_t>(b) * n;
     for (std::size_t q = 0; q < n; ++q) {
-      const ScreenSphere& s = spheres[order_[q]];
-      // Test: is some pixel centre of the disk not yet covered by a nearer surface?
-      const float rt = s.rpx + kGrow;
-      const float front = s.depth + s.radius;
-      const int j0 = std::max(rowLo, static_cast<int>(std::ceil(s.sy - rt - 0.5f)));
-      const int j1 = std::min(rowHi, static_cast<int>(std::floor(s.sy + rt - 0.5f)));
-      if (j0 > j1) continue;
+      const ScreenSphere& c = spheres[order_[q]];
       bool visible = false;
-      for (int j = j0; j <= j1 && !visible; ++j) {
-        int i0, i1;
-        if (!rowSpan(s, rt, j, width, i0, i1)) continue;
-        const float* row = nearest_.data() + static_cast<std::size_t>(j) * width;
-        for (int i = i0; i <= i1; ++i)
-          if (row[i] <= front) {
-            visible = true;
-            break;
-          }
+      for (int k = 0; k < planes && !visible; ++k) {
+        ScreenSphere s = c;  // in the frame of sample k's points, which sit at (i + 0.5, j + 0.5)
+        s.sx -= offsets[2 * k];
+        s.sy -= offsets[2 * k + 1];
+        // Test: is some sample point of the disk not yet covered by a nearer surface?
+        const float rt = s.rpx + kGrow + grow;
+        const float front = s.depth + s.radius;
+        const int j0 = std::max(rowLo, static_cast<int>(std::ceil(s.sy - rt - 0.5f)));
+        const int j1 = std::min(rowHi, static_cast<int>(std::floor(s.sy + rt - 0.5f)));
+        for (int j = j0; j <= j1 && !visible; ++j) {
+          int i0, i1;
+          if (!rowSpan(s, rt, j, width, i0, i1)) continue;
+          const float* row = nearest_.data() + plane * k + static_cast<std::size_t>(j) * width;
+          for (int i = i0; i <= i1; ++i)
+            if (row[i] <= front) {
+              visible = true;
+              break;
+            }
+        }
       }
-      if (!visible) continue;  // hidden here, or no pixel centre in this band
+      if (!visible) continue;  // hidden here, or no sample point in this band
       flags[q] = 1;
-      // Occlude: the disk's pixel centres are at least as near as the centre depth.
-      const float r = s.rocc - kShrink;
+      // Occlude: the disk's sample points are at least as near as the centre depth.
+      const float r = c.rocc - kShrink;
       if (r <= 0) continue;
-      const int o0 = std::max(rowLo, static_cast<int>(std::ceil(s.sy - r - 0.5f)));
-      const int o1 = std::min(rowHi, static_cast<int>(std::floor(s.sy + r - 0.5f)));
-      for (int j = o0; j <= o1; ++j) {
-        int i0, i1;
-        if (!rowSpan(s, r, j, width, i0, i1)) continue;
-        float* row = nearest_.data() + static_cast<std::size_t>(j) * width;
-        for (int i = i0; i <= i1; ++i) row[i] = std::max(row[i], s.depth);
+      for (int k = 0; k < planes; ++k) {
+        ScreenSphere s = c;
+        s.sx -= offsets[2 * k];
+        s.sy -= offsets[2 * k + 1];
+        const int o0 = std::max(rowLo, static_cast<int>(std::ceil(s.sy - r - 0.5f)));
+        const int o1 = std::min(rowHi, static_cast<int>(std::floor(s.sy + r - 0.5f)));
+        for (int j = o0; j <= o1; ++j) {
+          int i0, i1;
+          if (!rowSpan(s, r, j, width, i0, i1)) continue;
+          float* row = nearest_.data() + plane * k + static_cast<std::size_t>(j) * width;
+          for (int i = i0; i <= i1; ++i) row[i] = std::max(row[i], s.depth);
+        }
       }
     }
   }

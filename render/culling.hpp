@@ -33,11 +33,15 @@ struct ScreenSphere {
 class OcclusionCuller {
  public:
   /// Appends to `keep` the indices of spheres that may be visible; the others are hidden or
-  /// off screen. Pixel (i, j) has its centre at (i + 0.5, j + 0.5).
-  void cull(const std::vector<ScreenSphere>& spheres, int width, int height, std::vector<std::uint32_t>& keep);
+  /// off screen. Pixel (i, j) has its centre at (i + 0.5, j + 0.5); with multisampling the
+  /// points tested are the samples instead, `sampleOffsets` (x, y per sample, px from the centre).
+  /// `grow` (px) widens each sphere's disk where it is tested, not where it occludes: a fringe
+  /// drawn past the silhouette (edge anti-aliasing).
+  void cull(const std::vector<ScreenSphere>& spheres, int width, int height, std::vector<std::uint32_t>& keep,
+            const std::vector<float>& sampleOffsets = {}, float grow = 0.0f);
 
  private:
-  std::vector<float> nearest_;  // per pixel, largest occluder depth
+  std::vector<float> nearest_;  // per sample point (a plane per sample), largest occluder depth
   std::vector<std::uint32_t> count_, order_;
   std::vector<std::uint8_t> flags_;  // per band and depth-ordered sphere: kept
 };

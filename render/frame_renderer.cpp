@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,7 @@ constexpr const char* kSphereVs = R"(
 uniform mat4 uView;
 uniform mat4 uProj;
 uniform float uPixelsPerMetre;
+uniform float uFocalPx;  // perspective: px per unit of tan off the axis
 #if POINTS
 layout(location = 0) in vec4 aSphere;
 layout(location = 1) in vec4 aColour;
@@ -83,6 +85,10 @@ void main() {
 #else
   const vec2 corners[6] = vec2[6](vec2(-1, -1), vec2(1, -1), vec2(1, 1), vec2(-1, -1), vec2(1, 1), vec2(-1, 1));
   vec2 q = corners[k];
+#if EDGE
+  // Edge anti-aliasing draws a fringe outside the silhouette (up to ~0.6 px): the quad a pixel larger.
+  q *= ORTHO == 1 ? 1.0 + 1.0 / max(r * uPixelsPerMetre, 1e-6) : 1.0 + length(c) / max(r * uFocalPx, 1e-6);
+#endif
 #if ORTHO
   vLocal = q;
   vEye = vec3(0.0);
@@ -103,11 +109,23 @@ void main() {
 }
 )";
 
+// Edge anti-aliasing: the pixel's coverage from the signed distance to the silhouette,
+// f / |grad f| px (f > 0 inside), and the way out of it (-grad f); the read-back blends such a
+// pixel with its neighbour that way (resolveEdges). Derivatives are taken before any discard.
+constexpr const char* kEdgeCover =
+    "#define EDGE_COVER vec2 g = vec2(dFdx(f), dFdy(f)); "
+    "float cover = clamp(0.5 + f / max(length(g), 1e-12), 0.0, 1.0); "
+    "if (cover <= 0.0) discard;\n";
+
 constexpr const char* kSphereFs = R"(
 uniform mat4 uProj;
 uniform float uNear;
 uniform float uFar;
 uniform vec3 uLight;
+#if SAMPLES > 1
+// Each sample's offset from the pixel centre, in px (glGetMultisamplefv's positions - 0.5).
+uniform vec2 uSampleOffset[SAMPLES];
+#endif
 flat in vec3 vColour;
 flat in vec4 vCentre;
 #if POINTS
@@ -126,8 +144,31 @@ void main() {
   vec2 q = vLocal;
 #endif
   float rr = dot(q, q);
+#if EDGE
+  float f = 1.0 - rr;  // > 0 inside the disk
+  EDGE_COVER
+#endif
+#if SAMPLES > 1
+  // Multisampling: the shader runs once per pixel and says which samples the disk covers;
+  // shading and depth are those of the nearest point of the disk to the pixel centre.
+  vec2 qx = dFdx(q), qy = dFdy(q);
+  int mask = 0;
+  for (int k = 0; k < SAMPLES; ++k) {
+    vec2 p = q + qx * uSampleOffset[k].x + qy * uSampleOffset[k].y;
+    if (dot(p, p) <= 1.0) mask |= 1 << k;
+  }
+  if (mask == 0) discard;
+  gl_SampleMask[0] = mask;
+#endif
+#if SAMPLES > 1 || EDGE
+  if (rr > 1.0) {
+    q *= inversesqrt(rr);
+    rr = 1.0;
+  }
+#else
   if (rr > 1.0) discard;
-  vec3 n = vec3(q, sqrt(1.0 - rr));
+#endif
+  vec3 n = vec3(q, sqrt(max(1.0 - rr, 0.0)));
 #if EXACT
   gl_FragDepth = (-(vCentre.z + vCentre.w * n.z) - uNear) / (uFar - uNear);
 #endif
@@ -137,7 +178,26 @@ void main() {
   vec3 c = vCentre.xyz;
   float b = dot(d, c);
   float disc = b * b - dot(c, c) + vCentre.w * vCentre.w;
+#if EDGE
+  float f = disc;  // > 0 inside the silhouette
+  EDGE_COVER
+#endif
+#if SAMPLES > 1
+  vec3 ex = dFdx(vEye), ey = dFdy(vEye);
+  int mask = 0;
+  for (int k = 0; k < SAMPLES; ++k) {
+    vec3 dk = normalize(vEye + ex * uSampleOffset[k].x + ey * uSampleOffset[k].y);
+    float bk = dot(dk, c);
+    if (bk * bk - dot(c, c) + vCentre.w * vCentre.w >= 0.0) mask |= 1 << k;
+  }
+  if (mask == 0) discard;
+  gl_SampleMask[0] = mask;
+#endif
+#if SAMPLES > 1 || EDGE
+  disc = max(disc, 0.0);
+#else
   if (disc < 0.0) discard;
+#endif
   vec3 hit = d * (b - sqrt(disc));
   vec3 n = (hit - c) / vCentre.w;
   vec4 clip = uProj * vec4(hit, 1.0);
@@ -146,7 +206,26 @@ void main() {
 #endif
   float diffuse = max(dot(n, uLight), 0.0);
   float spec = pow(max(dot(n, normalize(uLight + toEye)), 0.0), 40.0);
-  fragColour = vec4(vColour * (0.3 + 0.7 * diffuse) + vec3(0.22 * spec), 1.0);
+  vec3 colour = vColour * (0.3 + 0.7 * diffuse) + vec3(0.22 * spec);
+#if EDGE
+  float alpha = 1.0;
+  // Alpha carries both: 1 for a covered pixel, else (16 octant + level) / 255, level 0..15.
+  if (cover < 31.0 / 32.0) {
+    // The octant of -g, counted anticlockwise from +x: 0.41421 is tan(22.5 degrees).
+    vec2 o = -g;
+    float ax = abs(o.x), ay = abs(o.y), octant;
+    if (ay < 0.41421356 * ax)
+      octant = o.x > 0.0 ? 0.0 : 4.0;
+    else if (ax < 0.41421356 * ay)
+      octant = o.y > 0.0 ? 2.0 : 6.0;
+    else
+      octant = o.x > 0.0 ? (o.y > 0.0 ? 1.0 : 7.0) : (o.y > 0.0 ? 3.0 : 5.0);
+    alpha = (16.0 * octant + min(floor(cover * 16.0), 15.0)) / 255.0;
+  }
+  fragColour = vec4(colour, alpha);
+#else
+  fragColour = vec4(colour, 1.0);
+#endif
 }
 )";
 
@@ -213,48 +292,71 @@ GLuint link(const std::string& defines, const char* vs, const char* fs, const ch
   return program;
 }
 
+// Edge anti-aliasing's resolve: a pixel whose alpha holds an octant and a coverage level (the
+// sphere shader's fringe and rim) is blended with its neighbour in that octant, as drawn: what
+// lies behind the silhouette there. Window y is the image's row. Rows y - 1 and y are kept as
+// drawn (`rows`) while row y is blended; row y + 1 is not touched yet.
+void resolveEdges(Image& image, std::vector<std::uint8_t>& rows) {
+  static constexpr int kDx[8] = {1, 1, 0, -1, -1, -1, 0, 1}, kDy[8] = {0, 1, 1, 1, 0, -1, -1, -1};
+  const int w = image.width, h = image.height;
+  const std::size_t stride = static_cast<std::size_t>(w) * 4;
+  rows.resize(2 * stride);
+  std::uint8_t* drawn[2] = {rows.data(), rows.data() + stride};  // rows y - 1 and y as drawn
+  for (int y = 0; y < h; ++y) {
+    std::uint8_t* row = image.rgba.data() + y * stride;
+    std::swap(drawn[0], drawn[1]);
+    std::memcpy(drawn[1], row, stride);
+    for (int x = 0; x < w; ++x) {
+      if ((x & 7) == 0 && x + 8 <= w) {  // skip 8 covered pixels at once
+        std::uint32_t all = ~0u;
+        for (int k = 0; k < 8; ++k) {
+          std::uint32_t p;
+          std::memcpy(&p, drawn[1] + 4 * static_cast<std::size_t>(x + k), 4);
+          all &= p;
+        }
+        if ((all >> 24) == 255) {  // little-endian RGBA: alpha is the top byte
+          x += 7;
+          continue;
+        }
+      }
+      const unsigned a = drawn[1][4 * x + 3];
+      if (a == 255) continue;
+      const unsigned octant = (a >> 4) & 7, weight = 2 * (a & 15) + 1;  // coverage in 32nds
+      const int nx = std::clamp(x + kDx[octant], 0, w - 1), ny = std::clamp(y + kDy[octant], 0, h - 1);
+      const std::uint8_t* behind = (ny == y  ? drawn[1]
+                                    : ny < y ? drawn[0]
+                                             : image.rgba.data() + ny * stride) +
+                                   4 * static_cast<std::size_t>(nx);
+      const std::uint8_t* front = drawn[1] + 4 * static_cast<std::size_t>(x);
+      std::uint8_t* out = row + 4 * static_cast<std::size_t>(x);
+      for (int c = 0; c < 3; ++c)
+        out[c] = static_cast<std::uint8_t>((weight * front[c] + (32 - weight) * behind[c] + 16) >> 5);
+      out[3] = 255;
+    }
+  }
+}
+
 void setMatrix(GLuint program, const char* name, const Eigen::Matrix4d& m) {
   Eigen::Matrix4f f = m.cast<float>();
   glUniformMatrix4fv(glGetUniformLocation(program, name), 1, GL_FALSE, f.data());
-}
-
-// The options GL draws with: the frame's size times the supersampling factor.
-ViewOptions drawnOptions(const ViewOptions& o) {
-  ViewOptions d = o;
-  d.width = o.width * checkAa(o.aa, "render: aa");
-  d.height = o.height * o.aa;
-  return d;
-}
-
-// Each aa x aa block of `big` averaged (rounded) into one pixel of `out`.
-void downsample(const Image& big, int aa, Image& out) {
-  const int n = aa * aa;
-  for (int y = 0; y < out.height; ++y)
-    for (int x = 0; x < out.width; ++x) {
-      int sum[4] = {n / 2, n / 2, n / 2, n / 2};
-      for (int j = 0; j < aa; ++j) {
-        const std::uint8_t* p = big.at(x * aa, y * aa + j);
-        for (int i = 0; i < aa; ++i, p += 4)
-          for (int c = 0; c < 4; ++c) sum[c] += p[c];
-      }
-      std::uint8_t* q = out.at(x, y);
-      for (int c = 0; c < 4; ++c) q[c] = static_cast<std::uint8_t>(sum[c] / n);
-    }
 }
 
 }  // namespace
 
 struct FrameRenderer::Impl {
   ViewOptions options;
-  ViewOptions drawn;  // options at the size GL draws (times aa)
   GlContext context;
   Colourer colourer;
   OcclusionCuller culler;
   PlotPanel panel;
-  Image image, big;  // the frame; with aa > 1, the supersampled drawing
+  Image image;
   const char* lastPath = "points";
 
   GLuint fbo = 0, colourRb = 0, depthRb = 0;
+  // Multisampling (aa > 1): drawn into msFbo, resolved into fbo by a blit.
+  GLuint msFbo = 0, msColourRb = 0, msDepthRb = 0;
+  int samples = 1;                   // per pixel, as GL gave them (at least aa)
+  std::vector<float> sampleOffsets;  // x, y per sample: its position in the pixel - 0.5
   GLuint vao = 0, sphereBuf = 0, colourBuf = 0, wallBuf = 0, wallVao = 0;
   GLuint sphereTex = 0, colourTex = 0;
   GLuint programs[2][2][2] = {};  // [points][ortho][exact], built on first use
@@ -266,17 +368,17 @@ struct FrameRenderer::Impl {
   std::vector<float> packed;
   std::vector<ScreenSphere> screen;
   std::vector<WallVertex> wallVertices;
+  std::vector<std::uint8_t> drawnRows;  // edge anti-aliasing: two rows as drawn, for resolveEdges
 
-  explicit Impl(const ViewOptions& view) : options(view), drawn(drawnOptions(view)), colourer(view), panel(view.panel) {
+  explicit Impl(const ViewOptions& view) : options(view), colourer(view), panel(view.panel) {
     if (view.width <= 0 || view.height <= 0 || view.width > 16384 || view.height > 16384)
       throw Error("render: size " + std::to_string(view.width) + "x" + std::to_string(view.height) +
                   " not in 1..16384");
-    if (drawn.width > 16384 || drawn.height > 16384)
-      throw Error("render: size " + std::to_string(view.width) + "x" + std::to_string(view.height) + " with aa " +
-                  std::to_string(view.aa) + " is over 16384 px drawn");
+    checkAa(view.aa, "render: aa");
+    if (view.edgeAa && view.aa > 1)
+      throw Error("render: edge anti-aliasing and aa " + std::to_string(view.aa) + " samples exclude each other");
     image.resize(view.width, view.height);
-    if (view.aa > 1) big.resize(drawn.width, drawn.height);
-    const ViewOptions& o = drawn;
+    const ViewOptions& o = view;
     glGenFramebuffers(1, &fbo);
     glBindFramebuffer(GL_FRAMEBUFFER, fbo);
     glGenRenderbuffers(1, &colourRb);
@@ -291,6 +393,7 @@ struct FrameRenderer::Impl {
     if (status != GL_FRAMEBUFFER_COMPLETE)
       throw Error("OpenGL: framebuffer " + std::to_string(o.width) + "x" + std::to_string(o.height) +
                   " incomplete (status " + std::to_string(status) + ")");
+    if (view.aa > 1) multisample(view.aa);
     glViewport(0, 0, o.width, o.height);
 
     glGenVertexArrays(1, &vao);
@@ -344,16 +447,56 @@ struct FrameRenderer::Impl {
     glDeleteBuffers(3, buffers);
     glDeleteVertexArrays(1, &vao);
     glDeleteVertexArrays(1, &wallVao);
-    glDeleteRenderbuffers(1, &colourRb);
-    glDeleteRenderbuffers(1, &depthRb);
-    glDeleteFramebuffers(1, &fbo);
+    GLuint renderbuffers[] = {colourRb, depthRb, msColourRb, msDepthRb};
+    glDeleteRenderbuffers(4, renderbuffers);
+    GLuint framebuffers[] = {fbo, msFbo};
+    glDeleteFramebuffers(2, framebuffers);
+  }
+
+  /// The multisampled framebuffer, its sample count and the samples' places in a pixel.
+  void multisample(int aa) {
+    GLint maxSamples = 1;
+    glGetIntegerv(GL_MAX_SAMPLES, &maxSamples);
+    if (aa > maxSamples)
+      throw Error("render: aa " + std::to_string(aa) + " is more samples than this OpenGL offers (" +
+                  std::to_string(maxSamples) + ")");
+    const ViewOptions& o = options;
+    glGenFramebuffers(1, &msFbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, msFbo);
+    glGenRenderbuffers(1, &msColourRb);
+    glBindRenderbuffer(GL_RENDERBUFFER, msColourRb);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, aa, GL_RGBA8, o.width, o.height);
+    glGetRenderbufferParameteriv(GL_RENDERBUFFER, GL_RENDERBUFFER_SAMPLES, &samples);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, msColourRb);
+    glGenRenderbuffers(1, &msDepthRb);
+    glBindRenderbuffer(GL_RENDERBUFFER, msDepthRb);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH_COMPONENT24, o.width, o.height);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, msDepthRb);
+    GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (status != GL_FRAMEBUFFER_COMPLETE || samples < aa || samples > 32)
+      throw Error("OpenGL: multisampled framebuffer " + std::to_string(o.width) + "x" + std::to_string(o.height) +
+                  " with " + std::to_string(aa) + " samples incomplete (status " + std::to_string(status) +
+                  ", samples " + std::to_string(samples) + ")");
+    sampleOffsets.resize(2 * static_cast<std::size_t>(samples));
+    for (int k = 0; k < samples; ++k) {
+      GLfloat pos[2] = {0.5f, 0.5f};
+      glGetMultisamplefv(GL_SAMPLE_POSITION, static_cast<GLuint>(k), pos);
+      sampleOffsets[2 * k] = pos[0] - 0.5f;
+      sampleOffsets[2 * k + 1] = pos[1] - 0.5f;
+    }
+    glEnable(GL_MULTISAMPLE);
+    checkGl("multisampled framebuffer");
   }
 
   GLuint sphereProgram(bool points, bool ortho, bool exact) {
     GLuint& p = programs[points][ortho][exact];
     if (!p) {
       std::string defs = std::string("#define POINTS ") + (points ? "1" : "0") + "\n#define ORTHO " +
-                         (ortho ? "1" : "0") + "\n#define EXACT " + (exact ? "1" : "0") + "\n";
+                         (ortho ? "1" : "0") + "\n#define EXACT " + (exact ? "1" : "0") + "\n#define SAMPLES " +
+                         std::to_string(samples) + "\n#define EDGE " + (options.edgeAa ? "1" : "0") + "\n";
+      if (options.edgeAa) defs += kEdgeCover;
+      // gl_SampleMask is GLSL 4.00's, or 3.30's with this extension.
+      if (samples > 1) defs = "#extension GL_ARB_sample_shading : require\n" + defs;
       p = link(defs, kSphereVs, kSphereFs, points ? "spheres (points)" : "spheres (quads)");
     }
     return p;
@@ -367,7 +510,7 @@ struct FrameRenderer::Impl {
   /// (F: pixels per unit of tan). The GPU's ray-sphere test runs in fp32, where b^2 - |c|^2 + r^2
   /// loses about 6e-8 d^2 / r^2 of the silhouette: the disks give way by that much again.
   void perspectiveSpheres(const Camera& cam, const SphereView& s, std::vector<ScreenSphere>& out) const {
-    const double w = drawn.width, h = drawn.height;
+    const double w = options.width, h = options.height;
     const double fx = cam.proj(0, 0) * 0.5 * w, fy = cam.proj(1, 1) * 0.5 * h;  // fy < 0: the flip
     const double fMax = std::max(std::abs(fx), std::abs(fy)), fMin = std::min(std::abs(fx), std::abs(fy));
     const Eigen::Matrix4d& v = cam.view;
@@ -412,7 +555,7 @@ struct FrameRenderer::Impl {
     // Camera from the bounds; the largest radius pads the depth range.
     float maxRadius = 0;
     for (std::size_t i = 0; i < n; ++i) maxRadius = std::max(maxRadius, s.radius[i]);
-    const Camera cam = frameCamera(drawn, frame.bounds, maxRadius);
+    const Camera cam = frameCamera(options, frame.bounds, maxRadius);
     const bool ortho = cam.ortho;
 
     // Colours, then the spheres that may be seen, packed relative to the camera origin.
@@ -438,7 +581,9 @@ struct FrameRenderer::Impl {
       } else {
         perspectiveSpheres(cam, s, screen);
       }
-      culler.cull(screen, drawn.width, drawn.height, keep);
+      // With multisampling a sphere may show at a sample and not at the pixel's centre.
+      // Edge anti-aliasing's fringe reaches ~0.6 px past the silhouette.
+      culler.cull(screen, options.width, options.height, keep, sampleOffsets, options.edgeAa ? 0.7f : 0.0f);
       local.cullMs = msSince(tc);
     } else {
       keep.resize(n);
@@ -462,7 +607,9 @@ struct FrameRenderer::Impl {
     // 70k 132/83, 100k 183/114. So Auto takes points up to 50k submitted spheres.
     const bool fitsPoint =
         2.0 * static_cast<double>(maxRadius) * cam.pixelsPerMetre + 3.0 <= static_cast<double>(maxPointSize);
-    const bool points = ortho && fitsPoint &&
+    // With multisampling llvmpipe's gl_PointCoord sits ~0.6 px off the pixel centre (a rim
+    // test against edge anti-aliasing showed it), so samples take the quads.
+    const bool points = ortho && fitsPoint && samples == 1 &&
                         (options.path == SpherePath::Points || (options.path == SpherePath::Auto && m <= kPointsUpTo));
     lastPath = points ? "points" : "quads";
 
@@ -472,7 +619,7 @@ struct FrameRenderer::Impl {
       if (w.active) active.push_back(&w);
     wallVertices.clear();
     Eigen::AlignedBox3d box = frame.bounds.isEmpty() ? Eigen::AlignedBox3d(cam.origin, cam.origin) : frame.bounds;
-    double thickness = ortho ? 2.0 * drawn.aa / cam.pixelsPerMetre : 2e-3 * box.sizes().norm();
+    double thickness = ortho ? 2.0 / cam.pixelsPerMetre : 2e-3 * box.sizes().norm();
     appendWallMeshes(active, box, cam.origin, cam.eye, ortho, thickness, wallVertices);
 
     glBindBuffer(GL_ARRAY_BUFFER, sphereBuf);
@@ -487,8 +634,8 @@ struct FrameRenderer::Impl {
 
     // Draw.
     auto t1 = Clock::now();
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-    glViewport(0, 0, drawn.width, drawn.height);
+    glBindFramebuffer(GL_FRAMEBUFFER, samples > 1 ? msFbo : fbo);
+    glViewport(0, 0, options.width, options.height);
     glClearColor(1, 1, 1, 1);
     glClearDepth(1.0);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
@@ -501,9 +648,13 @@ struct FrameRenderer::Impl {
       setMatrix(p, "uView", cam.view);
       setMatrix(p, "uProj", cam.proj);
       glUniform1f(glGetUniformLocation(p, "uPixelsPerMetre"), static_cast<float>(cam.pixelsPerMetre));
+      glUniform1f(glGetUniformLocation(p, "uFocalPx"),
+                  static_cast<float>(std::max(std::abs(cam.proj(0, 0)) * 0.5 * options.width,
+                                              std::abs(cam.proj(1, 1)) * 0.5 * options.height)));
       glUniform1f(glGetUniformLocation(p, "uNear"), static_cast<float>(cam.nearPlane));
       glUniform1f(glGetUniformLocation(p, "uFar"), static_cast<float>(cam.farPlane));
       glUniform3fv(glGetUniformLocation(p, "uLight"), 1, lightF.data());
+      if (samples > 1) glUniform2fv(glGetUniformLocation(p, "uSampleOffset"), samples, sampleOffsets.data());
       glBindVertexArray(vao);
       if (points) {
         glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(m));
@@ -536,13 +687,19 @@ struct FrameRenderer::Impl {
     glFinish();
     local.drawMs = msSince(t1);
 
-    // Read back (rows come top first: the projection is flipped), then average the
-    // supersampled blocks down; the overlay and panel are drawn at the frame's own size.
+    // Resolve the samples (their mean) and read back; rows come top first (the projection is
+    // flipped). The overlay and panel are drawn on the frame afterwards, unsampled.
     auto t2 = Clock::now();
-    Image& target = options.aa > 1 ? big : image;
-    glReadPixels(0, 0, drawn.width, drawn.height, GL_RGBA, GL_UNSIGNED_BYTE, target.rgba.data());
+    if (samples > 1) {
+      glBindFramebuffer(GL_READ_FRAMEBUFFER, msFbo);
+      glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);
+      glBlitFramebuffer(0, 0, options.width, options.height, 0, 0, options.width, options.height, GL_COLOR_BUFFER_BIT,
+                        GL_NEAREST);
+      glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    }
+    glReadPixels(0, 0, options.width, options.height, GL_RGBA, GL_UNSIGNED_BYTE, image.rgba.data());
     checkGl("draw and glReadPixels");
-    if (options.aa > 1) downsample(big, options.aa, image);
+    if (options.edgeAa) resolveEdges(image, drawnRows);
     local.readbackMs = msSince(t2);
 
     auto t3 = Clock::now();
@@ -562,5 +719,6 @@ const Image& FrameRenderer::render(const FrameInput& frame, FrameTimings* timing
 const ViewOptions& FrameRenderer::options() const { return impl_->options; }
 const char* FrameRenderer::lastPath() const { return impl_->lastPath; }
 const std::string& FrameRenderer::glDescription() const { return impl_->context.description(); }
+int FrameRenderer::samples() const { return impl_->samples; }
 
 }  // namespace dem::render

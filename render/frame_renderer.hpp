@@ -46,6 +46,8 @@ class FrameRenderer {
   const char* lastPath() const;
   /// GL renderer and version string.
   const std::string& glDescription() const;
+  /// Samples per pixel GL draws with: 1, or at least the options' aa.
+  int samples() const;
 
  private:
   struct Impl;

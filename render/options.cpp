@@ -29,8 +29,23 @@ PanelKind parsePanelKind(const std::string& value, const std::string& option) {
 }
 
 int checkAa(int aa, const std::string& option) {
-  if (aa != 1 && aa != 2 && aa != 4) throw Error(option + ": " + std::to_string(aa) + " is not 1, 2 or 4");
+  if (aa != 1 && aa != 2 && aa != 4 && aa != 8)
+    throw Error(option + ": " + std::to_string(aa) + " is not 1, 2, 4 or 8");
   return aa;
+}
+
+void parseAa(const std::string& value, ViewOptions& view, const std::string& option) {
+  if (value == "edge") {
+    view.aa = 1;
+    view.edgeAa = true;
+    return;
+  }
+  view.edgeAa = false;
+  if (value == "1" || value == "2" || value == "4" || value == "8") {
+    view.aa = std::stoi(value);
+    return;
+  }
+  throw Error(option + ": '" + value + "' is not one of 1, 2, 4, 8 (samples per pixel) or edge");
 }
 
 void parseSize(const std::string& value, int& width, int& height, const std::string& option) {

@@ -68,8 +68,14 @@ struct ViewOptions {
   Culling culling = Culling::On;
   Overlay overlay = Overlay::On;
   PanelKind panel = PanelKind::None;
-  /// Supersampling: drawn at aa times the size, each aa x aa block averaged down (1, 2 or 4).
+  /// Anti-aliasing: samples per pixel by GL multisampling (1, 2, 4 or 8; GL may give more than
+  /// asked, llvmpipe 4 for 2). The sphere shader runs once per pixel and sets the samples its
+  /// disk covers, so the cost is in sample memory, not in shading.
   int aa = 1;
+  /// Edge anti-aliasing (with aa 1): each sphere's shader works out how much of a pixel on its
+  /// rim its disk covers, and the read-back blends that pixel with the neighbour outside it.
+  /// Walls and crossings of spheres stay as drawn. Costs a few percent.
+  bool edgeAa = false;
 };
 
 /// Video and PNG frame output of a run.
@@ -89,8 +95,15 @@ struct RecorderOptions {
 ColourScheme parseColourScheme(const std::string& value, const std::string& option = "--color");
 /// Parses "none|auto|histogram|discharge|speed"; throws dem::Error naming `option` and the value.
 PanelKind parsePanelKind(const std::string& value, const std::string& option = "--panel");
-/// Checks a supersampling factor (1, 2 or 4); throws dem::Error naming `option` and the value.
+/// Checks a sample count (1, 2, 4 or 8); throws dem::Error naming `option` and the value.
 int checkAa(int aa, const std::string& option = "--aa");
+/// The --aa option's help, shared by the commands that draw.
+inline constexpr const char* kAaHelp =
+    "Anti-aliasing: 1 (none, default), edge (sphere rims blended by their coverage: a few percent), or 2, 4, 8 "
+    "samples per pixel by GL multisampling (llvmpipe gives 4 for 2; about 3x the frame)";
+/// Parses "1|2|4|8" (multisampling's samples per pixel) or "edge" (edge anti-aliasing) into
+/// view.aa and view.edgeAa; throws dem::Error naming `option` and the value.
+void parseAa(const std::string& value, ViewOptions& view, const std::string& option = "--aa");
 /// Parses "WxH" (both positive and even); throws dem::Error naming `option` and the value.
 void parseSize(const std::string& value, int& width, int& height, const std::string& option = "--size");
 /// The largest frame `autoFrameSize` gives.

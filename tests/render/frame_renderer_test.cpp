@@ -121,6 +121,34 @@ TEST_CASE("culling and the point path leave a dense packing's frame unchanged", 
   CHECK(countDifferent(ref, culledQuads.render(in)) == 0);
 }
 
+TEST_CASE("anti-aliased culling keeps every sphere a sample or a rim sees", "[render][aa]") {
+  // A sphere may cover a sample and no pixel centre, or reach a pixel centre only with its
+  // edge anti-aliasing fringe: the culler tests the samples, and a disk grown by the fringe.
+  SyntheticPacking pack(4000, 8);
+  FrameInput in = pack.frame(0.5, 0.0);
+  for (const auto& [kind, edge] : {std::pair{ViewKind::Front, false}, std::pair{ViewKind::Orbit, false},
+                                   std::pair{ViewKind::Front, true}, std::pair{ViewKind::Orbit, true}}) {
+    ViewOptions v = smallView(320, 240);
+    v.view = kind;
+    v.orbitYaw = 35.0;
+    v.orbitPitch = 25.0;
+    v.aa = edge ? 1 : 4;
+    v.edgeAa = edge;
+    v.culling = Culling::Off;
+    FrameRenderer reference(v);
+    Image ref = reference.render(in);
+    v.culling = Culling::On;
+    FrameRenderer culled(v);
+    FrameTimings t;
+    const Image& image = culled.render(in, &t);
+    INFO((kind == ViewKind::Front ? "front" : "orbit")
+         << (edge ? ", edge" : ", 4 samples") << ": submitted " << t.submitted << " of " << pack.x.size());
+    CHECK(culled.samples() >= (edge ? 1 : 4));
+    CHECK(countDifferent(ref, image) == 0);
+    CHECK(t.submitted < pack.x.size() * 3 / 4);
+  }
+}
+
 TEST_CASE("flat depth differs from exact depth only at sphere intersections", "[render]") {
   SyntheticPacking pack(3000, 6);
   FrameInput in = pack.frame(0.5, 0.0);

@@ -1,9 +1,10 @@
 // The plot panel (bars against known counts, a series' last point against its value, the
-// frame outside the panel unchanged) and supersampling (intermediate colours at the edges).
+// frame outside the panel unchanged) and anti-aliasing (intermediate colours at the edges).
 #include <catch2/catch.hpp>
 
 #include <cmath>
 
+#include "render/camera.hpp"
 #include "render/frame_renderer.hpp"
 #include "render/panel.hpp"
 #include "render_test_util.hpp"
@@ -120,9 +121,15 @@ TEST_CASE("auto picks the histogram, then the outlet, else no panel", "[render][
   CHECK(parsePanelKind("discharge") == PanelKind::Discharge);
   CHECK_THROWS_WITH(parsePanelKind("bars"), Catch::Contains("--panel") && Catch::Contains("bars"));
   CHECK_THROWS_WITH(checkAa(3), Catch::Contains("--aa") && Catch::Contains("3"));
+  ViewOptions v;
+  parseAa("edge", v);
+  CHECK((v.edgeAa && v.aa == 1));
+  parseAa("4", v);
+  CHECK((!v.edgeAa && v.aa == 4));
+  CHECK_THROWS_WITH(parseAa("ssaa", v), Catch::Contains("--aa") && Catch::Contains("ssaa"));
 }
 
-TEST_CASE("aa 2 gives intermediate colours at a sphere's edge where aa 1 has none", "[render][aa]") {
+TEST_CASE("multisampling gives intermediate colours at a sphere's edge where aa 1 has none", "[render][aa]") {
   // A red sphere (214, 39, 40) on white: lit, its green and blue stay below ~100 (highlight
   // included), so a pale pixel (every channel >= 130, not white) is a blend with the background.
   TinyScene scene;
@@ -148,4 +155,46 @@ TEST_CASE("aa 2 gives intermediate colours at a sphere's edge where aa 1 has non
   const std::uint8_t* pa = a.at(a.width / 2, a.height / 2);
   const std::uint8_t* pb = b.at(b.width / 2, b.height / 2);
   for (int c = 0; c < 3; ++c) CHECK(std::abs(pa[c] - pb[c]) <= 6);
+}
+
+TEST_CASE("edge anti-aliasing blends only a sphere's rim and as far as multisampling does", "[render][aa]") {
+  // The red sphere of the case above, ~55 px in radius. Edge anti-aliasing may change
+  // a pixel only within 1.5 px of the silhouette; there it should agree with 4x multisampling
+  // (the same coverage, measured in quarters) to within a tenth of the way to white, on average.
+  TinyScene scene;
+  scene.add(0.2, 0.15, 0.05, 0.05f, 0);
+  ViewOptions v = view(PanelKind::None);
+  FrameRenderer plain(v);
+  v.edgeAa = true;
+  FrameRenderer edge(v);
+  v.edgeAa = false;
+  v.aa = 4;
+  FrameRenderer msaa(v);
+  const Image a = plain.render(scene.frame());
+  const Image e = edge.render(scene.frame());
+  const Image& m = msaa.render(scene.frame());
+  const Camera cam = frameCamera(view(PanelKind::None), scene.bounds, 0.05);
+  const double cx = (0.2 - cam.origin.x() - cam.left) * cam.pixelsPerMetre;
+  const double cy = (cam.top - (0.15 - cam.origin.y())) * cam.pixelsPerMetre;
+  const double r = 0.05 * cam.pixelsPerMetre;
+  int changed = 0, offRim = 0, rim = 0;
+  double diff = 0;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) {
+      const double d = std::hypot(x + 0.5 - cx, y + 0.5 - cy) - r;
+      const std::uint8_t *pa = a.at(x, y), *pe = e.at(x, y), *pm = m.at(x, y);
+      const bool differs = pa[0] != pe[0] || pa[1] != pe[1] || pa[2] != pe[2];
+      changed += differs;
+      offRim += differs && std::abs(d) > 1.5;
+      if (std::abs(d) < 1.0) {
+        ++rim;
+        diff += std::abs(pe[1] - pm[1]);  // green: the sphere's ~40-100, the background 255
+      }
+    }
+  INFO("changed " << changed << ", off the rim " << offRim << ", rim pixels " << rim << ", mean |edge - msaa| "
+                  << diff / rim);
+  CHECK(r > 40);
+  CHECK(changed > 200);
+  CHECK(offRim == 0);
+  CHECK(diff / rim < 0.1 * 200);
 }
