@@ -44,7 +44,10 @@ void resolveFrameSize(FrameOptions& o, const World& world) {
 
 void resolveColour(FrameOptions& o, const World& world) {
   if (o.color != "auto") return;
-  o.color = world.spec().output.mixingBy == OutputSpec::MixingLabel::Size ? "size" : "layers";
+  // Without gravity there are no layers to fall through: the speeds are what changes.
+  o.color = world.spec().output.mixingBy == OutputSpec::MixingLabel::Size ? "size"
+            : world.spec().simulation.gravity.isZero(0.0)                 ? "speed"
+                                                                          : "layers";
 }
 
 void addFrameOptions(CLI::App& run, FrameOptions& o) {
@@ -62,7 +65,7 @@ void addFrameOptions(CLI::App& run, FrameOptions& o) {
       "fills the height (front view; orbit: 1280x720)");
   run.add_option("--color", o.color,
                  "Colour scheme: layers|halves|speed|age|size, or auto (default): size where the scene sets "
-                 "output.mixing_by = \"size\", else layers");
+                 "output.mixing_by = \"size\", speed where it has no gravity, else layers");
   run.add_flag("--colorblind", o.colorBlind, "Colour-blind safe palette (Okabe-Ito, viridis)");
   run.add_option("--palette", o.palette, "standard|colorblind (as dem render; --colorblind is the same)");
   run.add_option("--view", o.view, "Camera: front (orthographic, the paper's view) or orbit");
@@ -74,7 +77,8 @@ void addFrameOptions(CLI::App& run, FrameOptions& o) {
   run.add_option(
       "--panel", o.panel,
       "Plot panel at the bottom right of the video and PNG frames: none, auto (default: histogram when the "
-      "scene has [output] histogram, else discharge when it has an outlet, else none), histogram (grains per "
+      "scene has [output] histogram, else discharge when it has an outlet, else speed when it has no gravity, "
+      "else none), histogram (grains per "
       "x-bin against the binomial), discharge (grains out against time) or speed (mean speed against time)");
   run.add_option("--aa", o.aa, render::kAaHelp);
   run.add_option("--figures", o.figuresDir, "Write Fig. 3 (layers) and Fig. 4 (halves) style PNGs into this folder");

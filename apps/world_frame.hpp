@@ -42,6 +42,7 @@ class WorldFrame {
     panel_.histogramX1 = out.histogramX1;
     panel_.histogramBins = out.histogramBins;
     panel_.outlet = w.spec().outlet.enabled;
+    panel_.weightless = w.spec().simulation.gravity.isZero(0.0);
     exited_ = static_cast<long>(w.exits().size());
   }
   WorldFrame(WorldFrame&&) = default;

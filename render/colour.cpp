@@ -77,6 +77,7 @@ Rgb Colourer::ramp(double t) const {
 
 double Colourer::speedMax(const FrameInput& frame) const {
   if (options_.speedMax > 0) return options_.speedMax;
+  if (weightlessTop_ > 0) return weightlessTop_;
   double h = frame.bounds.isEmpty() ? 1.0 : frame.bounds.sizes().y();
   return std::max(1e-6, std::sqrt(2.0 * kGravity * h));
 }
@@ -132,6 +133,14 @@ void Colourer::colour(const FrameInput& frame, std::span<std::uint32_t> out) {
       require(s.vx, "vx", options_.colour);
       require(s.vy, "vy", options_.colour);
       require(s.vz, "vz", options_.colour);
+      if (frame.panel.weightless && !(options_.speedMax > 0) && !(weightlessTop_ > 0)) {
+        // No fall to scale by: twice the first frame's mean speed, kept, so a cooling gas's
+        // colours cool.
+        double sum = 0.0;
+        for (std::size_t i = 0; i < s.count; ++i)
+          sum += std::sqrt(s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i] + s.vz[i] * s.vz[i]);
+        if (s.count > 0 && sum > 0.0) weightlessTop_ = 2.0 * sum / static_cast<double>(s.count);
+      }
       const double scale = 1.0 / speedMax(frame);
       std::uint32_t lut[256];
       for (int k = 0; k < 256; ++k) lut[k] = packRgba(ramp(k / 255.0));

@@ -54,6 +54,7 @@ class Colourer {
   std::vector<std::uint8_t> side_;  // per id: 0 unknown, 1 left, 2 right
   bool sidesFixed_ = false;
   std::vector<double> firstSeen_;  // per id, s; NaN = not seen yet
+  double weightlessTop_ = 0.0;     // m/s: the speed ramp's top without gravity, from the first frame
 };
 
 }  // namespace dem::render

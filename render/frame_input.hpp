@@ -32,7 +32,8 @@ struct SphereView {
 struct PanelSpec {
   double histogramX0 = 0.0, histogramX1 = 0.0;  // m, the scene's [output] histogram range
   int histogramBins = 0;
-  bool outlet = false;  // the scene has an outlet
+  bool outlet = false;      // the scene has an outlet
+  bool weightless = false;  // the scene has no gravity (a gas: the mean speed is the measure)
 };
 
 /// One frame's worth of state.

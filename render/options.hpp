@@ -61,7 +61,8 @@ struct ViewOptions {
   /// s: left/right are fixed per particle id at the first frame with time >= this;
   /// NaN means at FrameInput::releaseTime. Before it, halves follow the current x.
   double halvesTime = std::numeric_limits<double>::quiet_NaN();
-  double speedMax = 0.0;  // m/s, top of the speed ramp; 0 = sqrt(2 g H) of the bounds' height
+  double speedMax = 0.0;  // m/s, top of the speed ramp; 0 = sqrt(2 g H) of the bounds' height, or without
+                          // gravity (PanelSpec::weightless) twice the first frame's mean speed
   double ageMax = 0.0;    // s, top of the age ramp; 0 = time since release
   DepthMode depth = DepthMode::Exact;
   SpherePath path = SpherePath::Auto;

@@ -87,11 +87,12 @@ PanelKind resolvePanel(PanelKind kind, const PanelSpec& spec) {
   if (kind != PanelKind::Auto) return kind;
   if (spec.histogramBins > 0 && spec.histogramX1 > spec.histogramX0) return PanelKind::Histogram;
   if (spec.outlet) return PanelKind::Discharge;
+  if (spec.weightless) return PanelKind::Speed;
   return PanelKind::None;
 }
 
 double niceCeil(double v) {
-  if (!(v > 1.0)) return 1.0;
+  if (!(v > 0.0) || !std::isfinite(v)) return 1.0;
   const double p = std::pow(10.0, std::floor(std::log10(v)));
   for (double m : {1.0, 2.0, 5.0, 10.0})
     if (m * p >= v * (1 - 1e-12)) return m * p;

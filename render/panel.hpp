@@ -24,9 +24,9 @@ struct PanelLayout {
 /// pixels wide), at most half the height, bottom right.
 PanelLayout panelLayout(int width, int height);
 /// The kind Auto stands for with this scene: Histogram when it has one, else Discharge when it
-/// has an outlet, else None. Other kinds are returned as they are.
+/// has an outlet, else Speed when it has no gravity, else None. Other kinds are returned as they are.
 PanelKind resolvePanel(PanelKind kind, const PanelSpec& spec);
-/// The top of a plot's value axis: the smallest 1, 2 or 5 x 10^k at or above v (1 for v <= 1).
+/// The top of a plot's value axis: the smallest 1, 2 or 5 x 10^k at or above v (1 for v <= 0).
 double niceCeil(double v);
 /// Grains per bin of x over [x0, x1) in `bins` equal bins (grains outside are not counted).
 std::vector<double> histogramCounts(const SphereView& spheres, double x0, double x1, int bins);

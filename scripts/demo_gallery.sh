@@ -9,7 +9,7 @@ out=${2:-out/gallery}
 mkdir -p "$out" docs/demos
 # name, time of the still (s), size, view, colour scheme (default layers)
 stills=("galton 9.5 224x384 front" "hopper 1.4 288x384 front" "drum 5 384x384 front" "collapse 1.2 448x224 front"
-        "cradle 0.25 448x256 orbit" "segregation 12 384x384 front size")
+        "cradle 0.25 448x256 orbit" "segregation 12 384x384 front size" "gas 3 256x256 front speed")
 [[ -f assets/scenes/demos/heap.toml ]] && stills+=("heap 3 448x256 orbit")
 for s in "${stills[@]}"; do
   read -r name t size view colour <<< "$s"

@@ -137,6 +137,15 @@ void Emitters::forEachSite(std::size_t k, int batch, const std::vector<WallKerne
         pi.vx = e.velocity.x();
         pi.vy = e.velocity.y();
         pi.vz = planar ? 0.0 : e.velocity.z();
+        if (e.randomSpeed > 0.0) {
+          // A direction uniform on the sphere (the circle in 2D): z uniform in [-1, 1], the
+          // azimuth uniform (Archimedes).
+          const double phi = 2.0 * M_PI * hashUnit(key, seed_ ^ 5);
+          const double cz = planar ? 0.0 : 2.0 * hashUnit(key, seed_ ^ 6) - 1.0, s = std::sqrt(1.0 - cz * cz);
+          pi.vx += e.randomSpeed * s * std::cos(phi);
+          pi.vy += e.randomSpeed * s * std::sin(phi);
+          pi.vz += e.randomSpeed * cz;
+        }
         pi.radius = static_cast<float>(ri);
         pi.density = static_cast<float>(density_);
         pi.tag = e.firstTag + batch;

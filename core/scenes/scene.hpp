@@ -124,6 +124,7 @@ struct EmitterSpec {
   double spacing = 1.05;              // nearest-site distance in largest diameters (> 1: no initial overlap)
   double jitter = 0.02;               // random offset in largest diameters (keeps the pack from being a crystal)
   Eigen::Vector3d velocity{0, 0, 0};  // m/s, initial
+  double randomSpeed = 0.0;           // m/s added to velocity in a direction drawn per grain (a gas)
   int firstTag = 0;                   // tag of the first batch
 };
 

@@ -822,7 +822,7 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
   int nextTag = 0;
   for (const Fields& e : tablesOf(top, "emitter")) {
     e.only({"min", "max", "radius", "radius_min", "radius_max", "distribution", "radii", "fractions", "by", "batches",
-            "start", "interval", "per_batch", "lattice", "spacing", "jitter", "velocity", "first_tag"});
+            "start", "interval", "per_batch", "lattice", "spacing", "jitter", "velocity", "random_speed", "first_tag"});
     EmitterSpec em;
     em.min = e.vec3("min");
     em.max = e.vec3("max");
@@ -844,6 +844,7 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
     if (!(em.spacing >= 1.0)) e.fail("spacing", fmt::format("must be >= 1 (diameters), got {}", em.spacing));
     em.jitter = e.nonNegative("jitter", std::min(em.jitter, 0.5 * (em.spacing - 1.0)));
     em.velocity = e.vec3("velocity", em.velocity);
+    em.randomSpeed = e.nonNegative("random_speed", 0.0);
     em.firstTag = e.integer("first_tag", nextTag);
     nextTag = em.firstTag + em.batches;
     s.emitters.push_back(em);

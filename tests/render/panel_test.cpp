@@ -115,7 +115,8 @@ TEST_CASE("auto picks the histogram, then the outlet, else no panel", "[render][
   s.histogramX1 = 1.0;
   CHECK(resolvePanel(PanelKind::Auto, s) == PanelKind::Histogram);
   CHECK(resolvePanel(PanelKind::Speed, s) == PanelKind::Speed);
-  CHECK(niceCeil(0.3) == 1.0);
+  CHECK(niceCeil(0.3) == 0.5);
+  CHECK(niceCeil(0.0) == 1.0);
   CHECK(niceCeil(37) == 50.0);
   CHECK(niceCeil(101) == 200.0);
   CHECK(parsePanelKind("discharge") == PanelKind::Discharge);
