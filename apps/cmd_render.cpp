@@ -57,7 +57,8 @@ std::function<render::ViewOptions()> addViewOptions(CLI::App& cmd) {
   cmd.add_flag("--no-overlay", flags->noOverlay, "No time or legend");
   cmd.add_option(
       "--panel", flags->panel,
-      "Plot panel, bottom right: none (default) | auto | histogram | discharge | speed (see dem run --help)");
+      "Plot panel, bottom right: none (default) | auto | histogram | discharge | speed | surface (see dem run "
+      "--help)");
   cmd.add_option("--aa", flags->aa, render::kAaHelp);
   return [flags]() {
     render::ViewOptions v;

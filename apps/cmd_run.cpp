@@ -22,6 +22,7 @@
 #include "core/analysis/discharge.hpp"
 #include "core/analysis/energy.hpp"
 #include "core/analysis/mixing.hpp"
+#include "core/analysis/surface.hpp"
 #include "core/simd/arch.hpp"
 #include "core/contact/families.hpp"
 #include "core/error.hpp"
@@ -93,7 +94,8 @@ void checkTimeOptions(const RunOptions& o) {
 }
 
 /// The measures' summary: discharge, residence, FIFO, mixing, and a stall or blockage.
-void printMeasures(const DischargeMeasures& m, const MixingProbe* mixing, const std::string& out, bool mixingLost) {
+void printMeasures(const DischargeMeasures& m, const MixingProbe* mixing, const SurfaceProbe* surface,
+                   const std::string& out, bool mixingLost) {
   std::printf("measures: %zu of %zu grains discharged", m.exited, m.placed);
   if (std::isfinite(m.flowRate)) std::printf(", %.4g grains/s (%.4g kg/s)", m.flowRate, m.massFlowRate);
   if (m.residence.all.count > 0)
@@ -103,6 +105,9 @@ void printMeasures(const DischargeMeasures& m, const MixingProbe* mixing, const 
                 100.0 * m.fifo.outOfOrder);
   if (mixing && !mixing->samples().empty() && std::isfinite(mixing->samples().back().all.index))
     std::printf(", Lacey %.3f at the end", mixing->samples().back().all.index);
+  if (surface && std::isfinite(surface->meanDeg()))
+    std::printf(", surface at %.1f +- %.1f degrees (%zu samples)", surface->meanDeg(), surface->spreadDeg(),
+                surface->samples().size());
   std::printf("\n");
   if (mixingLost)
     std::printf(
@@ -117,8 +122,8 @@ void printMeasures(const DischargeMeasures& m, const MixingProbe* mixing, const 
   else if (!m.stalls.empty())
     std::printf("stalls: %zu stretches of %.3g s or more without an exit (the first from t = %.4g s)\n",
                 m.stalls.size(), m.jamWindow, m.stalls.front().start);
-  std::printf("wrote %s/exits.csv, residence.csv,%s measures.json\n", out.c_str(),
-              mixing ? " mixing.csv, mixing_rows.csv," : "");
+  std::printf("wrote %s/exits.csv, residence.csv,%s%s measures.json\n", out.c_str(),
+              mixing ? " mixing.csv, mixing_rows.csv," : "", surface ? " surface.csv," : "");
 }
 
 void run(const RunOptions& o) {
@@ -190,8 +195,14 @@ void run(const RunOptions& o) {
       mixing.reset();
     }
   }
+  std::unique_ptr<SurfaceProbe> surface;
+  if (os.measures && os.surfaceEvery > 0.0) {
+    surface = std::make_unique<SurfaceProbe>(w, os.surfaceEvery, os.surfaceFrom, os.surfaceColumn);
+    if (restarted) w.restoreProbe(*surface);
+  }
   std::vector<const Probe*> kept;
   if (mixing) kept.push_back(mixing.get());
+  if (surface) kept.push_back(surface.get());
   std::error_code ec;
   const bool fresh = !std::filesystem::exists(out, ec);
   if (lead) prepareOutputDir(out, o.out.empty());
@@ -211,13 +222,24 @@ void run(const RunOptions& o) {
   // Split over processes the probe samples the world gathered to rank 0 when a sample is due
   // (in the step loop below); the others keep its schedule.
   if (mixing && !w.distributed()) w.addProbe(*mixing);
+  if (surface && !w.distributed()) w.addProbe(*surface);
   auto sampleSplit = [&](StepStatus st) {
-    if (!mixing || !w.distributed() || !mixing->due(w)) return;
+    if (!w.distributed()) return;
+    const bool mixingDue = mixing && mixing->due(w), surfaceDue = surface && surface->due(w);
+    if (!mixingDue && !surfaceDue) return;
     const std::optional<World> whole = w.gathered();
-    if (whole)
-      mixing->afterStep(*whole, st);
-    else
-      mixing->skip(w);
+    if (mixingDue) {
+      if (whole)
+        mixing->afterStep(*whole, st);
+      else
+        mixing->skip(w);
+    }
+    if (surfaceDue) {
+      if (whole)
+        surface->afterStep(*whole, st);
+      else
+        surface->skip(w);
+    }
   };
   // Every process takes the rows' reductions; rank 0 writes them.
   SeriesWriter series(lead ? out + "/series.csv" : "", restarted);
@@ -336,9 +358,10 @@ void run(const RunOptions& o) {
       if (m) mixing->finish(*m);
       if (!w.distributed()) w.removeProbe(*mixing);
     }
+    if (surface && !w.distributed()) w.removeProbe(*surface);
     if (m) {
       measures = measureDischarge(*m, os.jamWindow);
-      writeMeasures(out, *m, *measures, mixing.get());
+      writeMeasures(out, *m, *measures, mixing.get(), surface.get());
     }
   }
   double wall = nowSeconds() - t0;
@@ -368,7 +391,7 @@ void run(const RunOptions& o) {
   std::printf("wrote %s/series.csv, %d VTK snapshots (%s/snapshot_*.%s), %s/checkpoint.bin\n", out.c_str(), vtkCount,
               out.c_str(), w.distributed() ? "pvtp, a .vtp piece per process" : "vtp", out.c_str());
   if (frames) frames->printOutputs();
-  if (measures) printMeasures(*measures, mixing.get(), out, mixingLost);
+  if (measures) printMeasures(*measures, mixing.get(), surface.get(), out, mixingLost);
   // What this run cost, for dem bench demos and scripts: run.json beside series.csv, with the
   // state hash (equal states, equal hashes: whatever the threads and processes).
   auto n = [](double v) { return jsonNumber(v, 6); };

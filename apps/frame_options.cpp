@@ -74,12 +74,12 @@ void addFrameOptions(CLI::App& run, FrameOptions& o) {
       "Simulated seconds between frames (0: ~10 s of video; with --realtime, 1/fps: the video plays in real time)");
   run.add_option("--preset", o.preset, "x264 preset (ultrafast .. veryslow; default veryfast)");
   run.add_option("--crf", o.crf, "x264 quality, 0..51 (lower: better and bigger; default 23)");
-  run.add_option(
-      "--panel", o.panel,
-      "Plot panel at the bottom right of the video and PNG frames: none, auto (default: histogram when the "
-      "scene has [output] histogram, else discharge when it has an outlet, else speed when it has no gravity, "
-      "else none), histogram (grains per "
-      "x-bin against the binomial), discharge (grains out against time) or speed (mean speed against time)");
+  run.add_option("--panel", o.panel,
+                 "Plot panel at the bottom right of the video and PNG frames: none, auto (default: histogram when the "
+                 "scene has [output] histogram, else discharge when it has an outlet, else surface when it samples its "
+                 "surface, else speed when it has no gravity, else none), histogram (grains per x-bin against the "
+                 "binomial), discharge (grains out against time), speed (mean speed against time) or surface (the free "
+                 "surface's angle against time; a drum's Froude number in the title)");
   run.add_option("--aa", o.aa, render::kAaHelp);
   run.add_option("--figures", o.figuresDir, "Write Fig. 3 (layers) and Fig. 4 (halves) style PNGs into this folder");
 }

@@ -43,6 +43,14 @@ class WorldFrame {
     panel_.histogramBins = out.histogramBins;
     panel_.outlet = w.spec().outlet.enabled;
     panel_.weightless = w.spec().simulation.gravity.isZero(0.0);
+    if (out.measures && out.surfaceEvery > 0.0)
+      panel_.surfaceColumn = out.surfaceColumn > 0.0 ? out.surfaceColumn : 4.0 * largestRadius(w.spec());
+    // A drum: a turning hollow cylinder's Froude number omega^2 R / g.
+    const double g = w.spec().simulation.gravity.norm();
+    for (const Wall& wall : w.walls())
+      if (const auto* c = std::get_if<Cylinder>(&wall.shape);
+          c && c->inside && g > 0.0 && !wall.angularVelocity.isZero(0.0))
+        panel_.froude = wall.angularVelocity.squaredNorm() * c->radius / g;
     exited_ = static_cast<long>(w.exits().size());
   }
   WorldFrame(WorldFrame&&) = default;

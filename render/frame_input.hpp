@@ -3,6 +3,7 @@
 /// the caller each frame. The renderer never writes through them.
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <span>
 
 #include <Eigen/Geometry>
@@ -32,8 +33,10 @@ struct SphereView {
 struct PanelSpec {
   double histogramX0 = 0.0, histogramX1 = 0.0;  // m, the scene's [output] histogram range
   int histogramBins = 0;
-  bool outlet = false;      // the scene has an outlet
-  bool weightless = false;  // the scene has no gravity (a gas: the mean speed is the measure)
+  bool outlet = false;         // the scene has an outlet
+  bool weightless = false;     // the scene has no gravity (a gas: the mean speed is the measure)
+  double surfaceColumn = 0.0;  // m, > 0: the scene samples its surface's angle in columns this wide
+  double froude = std::numeric_limits<double>::quiet_NaN();  // a turning drum's omega^2 R / g
 };
 
 /// One frame's worth of state.

@@ -25,7 +25,8 @@ PanelKind parsePanelKind(const std::string& value, const std::string& option) {
   if (value == "histogram") return PanelKind::Histogram;
   if (value == "discharge") return PanelKind::Discharge;
   if (value == "speed") return PanelKind::Speed;
-  throw Error(option + ": '" + value + "' is not one of none|auto|histogram|discharge|speed");
+  if (value == "surface") return PanelKind::Surface;
+  throw Error(option + ": '" + value + "' is not one of none|auto|histogram|discharge|speed|surface");
 }
 
 int checkAa(int aa, const std::string& option) {
@@ -126,6 +127,8 @@ const char* toString(PanelKind kind) {
       return "discharge";
     case PanelKind::Speed:
       return "speed";
+    case PanelKind::Surface:
+      return "surface";
   }
   return "?";
 }

@@ -42,10 +42,12 @@ enum class Overlay { On, Off };
 /// Which plot the panel at the bottom right draws from the frame's own grains (render/panel.hpp).
 enum class PanelKind {
   None,       ///< no panel
-  Auto,       ///< Histogram when the scene has one, else Discharge when it has an outlet, else None
+  Auto,       ///< Histogram when the scene has one, else Discharge when it has an outlet, else Surface when it
+              ///< samples its surface, else Speed without gravity, else None
   Histogram,  ///< grains per x-bin over the scene's histogram range, with the binomial C(n,k)/2^n
   Discharge,  ///< grains that crossed the outlet against time
   Speed,      ///< mean grain speed against time
+  Surface,    ///< the free surface's angle seen along z against time (a drum's dynamic angle)
 };
 
 /// Everything that decides what one frame looks like.

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/analysis/profile.hpp"
+#include "core/analysis/surface.hpp"
 #include "render/overlay.hpp"
 
 namespace dem::render {
@@ -87,6 +88,7 @@ PanelKind resolvePanel(PanelKind kind, const PanelSpec& spec) {
   if (kind != PanelKind::Auto) return kind;
   if (spec.histogramBins > 0 && spec.histogramX1 > spec.histogramX0) return PanelKind::Histogram;
   if (spec.outlet) return PanelKind::Discharge;
+  if (spec.surfaceColumn > 0.0) return PanelKind::Surface;
   if (spec.weightless) return PanelKind::Speed;
   return PanelKind::None;
 }
@@ -149,6 +151,14 @@ void PlotPanel::draw(Image& image, const FrameInput& frame) {
   double v = 0.0;
   if (kind_ == PanelKind::Discharge) {
     v = static_cast<double>(frame.exited);
+  } else if (kind_ == PanelKind::Surface) {
+    // The probe's own fit (surface.csv samples the same), drawn as 0 before there is a surface.
+    const SphereView& g = frame.spheres;
+    const double column = frame.panel.surfaceColumn > 0.0 ? frame.panel.surfaceColumn : 0.0;
+    if (g.x && g.y && g.radius && g.count > 0 && column > 0.0) {
+      const SurfaceLine line = fitSurface({g.x, g.count}, {g.y, g.count}, {g.radius, g.count}, column);
+      if (std::isfinite(line.angleDeg)) v = std::abs(line.angleDeg);
+    }
   } else {
     const SphereView& g = frame.spheres;
     if (g.vx && g.vy && g.vz && g.count > 0) {
@@ -161,8 +171,11 @@ void PlotPanel::draw(Image& image, const FrameInput& frame) {
   values_.push_back(v);
   const double top = niceCeil(*std::max_element(values_.begin(), values_.end()));
   const double t0 = times_.front(), t1 = times_.back();
-  frameAndLabels(image, l, kind_ == PanelKind::Discharge ? "grains out" : "mean speed m/s", top, label(t0) + " s",
-                 label(t1) + " s");
+  std::string title = kind_ == PanelKind::Discharge ? "grains out"
+                      : kind_ == PanelKind::Surface ? "angle deg"
+                                                    : "mean speed m/s";
+  if (std::isfinite(frame.panel.froude)) title += ", Fr " + label(frame.panel.froude);
+  frameAndLabels(image, l, title, top, label(t0) + " s", label(t1) + " s");
   const double span = t1 > t0 ? t1 - t0 : 1.0;
   auto colOf = [&](double t) { return l.plotX + static_cast<int>(std::lround((t - t0) / span * (l.plotW - 1))); };
   const int th = std::max(2, s);

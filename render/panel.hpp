@@ -24,7 +24,8 @@ struct PanelLayout {
 /// pixels wide), at most half the height, bottom right.
 PanelLayout panelLayout(int width, int height);
 /// The kind Auto stands for with this scene: Histogram when it has one, else Discharge when it
-/// has an outlet, else Speed when it has no gravity, else None. Other kinds are returned as they are.
+/// has an outlet, else Surface when it samples its surface, else Speed when it has no gravity,
+/// else None. Other kinds are returned as they are.
 PanelKind resolvePanel(PanelKind kind, const PanelSpec& spec);
 /// The top of a plot's value axis: the smallest 1, 2 or 5 x 10^k at or above v (1 for v <= 0).
 double niceCeil(double v);

@@ -43,7 +43,8 @@ std::string histogramJson(const std::optional<PositionHistogram>& h) {
 
 }  // namespace
 
-std::string measuresJson(const World& w, const DischargeMeasures& d, const MixingProbe* mixing) {
+std::string measuresJson(const World& w, const DischargeMeasures& d, const MixingProbe* mixing,
+                         const SurfaceProbe* surface) {
   auto n = [](double v) { return jsonNumber(v, 9); };
   std::string batches;
   for (const ResidenceStats& b : d.residence.batches)
@@ -72,15 +73,18 @@ std::string measuresJson(const World& w, const DischargeMeasures& d, const Mixin
       "{}, "
       "\"residence_batches\": [{}], \"fifo_index\": {}, \"fifo_out_of_order\": {}, \"fifo_rank_correlation\": {}, "
       "\"lacey_final\": {}, "
-      "\"large_over_small_distance_final\": {}, \"front_x_m\": {}, \"histogram\": {}}}\n",
+      "\"large_over_small_distance_final\": {}, \"front_x_m\": {}, \"histogram\": {}, \"surface_angle_deg\": {}, "
+      "\"surface_angle_spread_deg\": {}, \"surface_samples\": {}}}\n",
       jsonString(w.spec().name), n(w.time()), d.placed, d.exited, d.above, d.blocked ? 1 : 0, d.blockedGrains, held,
       n(d.jamWindow), n(d.watchStart), stalls, n(d.flowRate), n(d.massFlowRate),
       hasResidence ? n(d.residence.all.mean) : "null", hasResidence ? n(d.residence.all.stddev) : "null", batches,
       n(d.fifo.gamma), n(d.fifo.outOfOrder), n(d.fifo.rankCorrelation), n(laceyFinal), n(spreadFinal),
-      n(frontX(w.particles())), histogramJson(sceneHistogram(w)));
+      n(frontX(w.particles())), histogramJson(sceneHistogram(w)), surface ? n(surface->meanDeg()) : "null",
+      surface ? n(surface->spreadDeg()) : "null", surface ? surface->samples().size() : 0);
 }
 
-void writeMeasures(const std::string& dir, const World& w, const DischargeMeasures& d, const MixingProbe* mixing) {
+void writeMeasures(const std::string& dir, const World& w, const DischargeMeasures& d, const MixingProbe* mixing,
+                   const SurfaceProbe* surface) {
   std::string exits = "id,tag,fill_time_s,exit_time_s,exit_x_m\n";
   for (const ExitRecord& e : w.exits())
     exits +=
@@ -122,7 +126,13 @@ void writeMeasures(const std::string& dir, const World& w, const DischargeMeasur
                          num(in ? static_cast<double>(hx.counts[k]) / static_cast<double>(in) : kNaN), num(b[k]));
     writeFileAtomically(dir + "/histogram.csv", csv);
   }
-  writeFileAtomically(dir + "/measures.json", measuresJson(w, d, mixing));
+  if (surface) {
+    std::string csv = "time_s,angle_deg,columns\n";
+    for (const SurfaceSample& s : surface->samples())
+      csv += fmt::format("{},{},{}\n", num(s.time), num(s.line.angleDeg), s.line.columns);
+    writeFileAtomically(dir + "/surface.csv", csv);
+  }
+  writeFileAtomically(dir + "/measures.json", measuresJson(w, d, mixing, surface));
 }
 
 }  // namespace dem

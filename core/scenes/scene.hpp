@@ -167,6 +167,10 @@ struct OutputSpec {
   /// (histogram.csv, measures.json). 0 bins: no histogram.
   double histogramX0 = 0.0, histogramX1 = 0.0;  // m
   int histogramBins = 0;
+  /// The free surface's angle seen along z (core/analysis/surface.hpp), with the measures:
+  /// sampled every surfaceEvery s (0: not sampled) from surfaceFrom on, in columns surfaceColumn
+  /// wide (0: two of the largest grain diameters); surface.csv, measures.json.
+  double surfaceEvery = 0.0, surfaceFrom = 0.0, surfaceColumn = 0.0;
 };
 
 /// The body the scene's grains are: disks of simulation.thickness in 2D, else solid spheres.

@@ -898,7 +898,7 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
   }
   Fields out = top.sub("output");
   out.only({"series_every", "vtk_every", "checkpoint_every", "measures", "mixing_every", "mixing_cell", "mixing_by",
-            "jam_window", "histogram", "histogram_bins"});
+            "jam_window", "histogram", "histogram_bins", "surface_every", "surface_from", "surface_column"});
   s.output.seriesEvery = out.positive("series_every", s.output.seriesEvery);
   s.output.vtkEvery = out.nonNegative("vtk_every", s.output.vtkEvery);
   s.output.checkpointEvery = out.nonNegative("checkpoint_every", 0.0);
@@ -913,6 +913,11 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
   else
     out.fail("mixing_by", fmt::format("must be halves or size, got '{}'", mixingBy));
   s.output.jamWindow = out.positive("jam_window", s.output.jamWindow);
+  s.output.surfaceEvery = out.nonNegative("surface_every", 0.0);
+  s.output.surfaceFrom = out.nonNegative("surface_from", 0.0);
+  s.output.surfaceColumn = out.nonNegative("surface_column", 0.0);
+  if (s.output.surfaceEvery > 0.0 && !s.output.measures)
+    out.fail("surface_every", "is one of the measures: set measures = true");
   if (out.has("histogram") || out.has("histogram_bins")) {
     if (!out.has("histogram")) out.fail("histogram_bins", "needs histogram = [x0, x1] (m)");
     auto h = out.numbers("histogram", 2);

@@ -34,11 +34,14 @@ TEST_CASE("dem run --restart continues bit for bit: the final checkpoints are by
   CHECK(slurp(dir + "/straight/series.csv") == slurp(dir + "/first/series.csv"));
 }
 
-TEST_CASE("dem run --restart continues the mixing measure: mixing.csv as the straight run's", "[checkpoint][cli]") {
+TEST_CASE("dem run --restart continues the sampled measures: mixing.csv and surface.csv as the straight run's",
+          "[checkpoint][cli]") {
   // dryer_small releases at 0.2 s, where the halves are fixed; the checkpoint at 0.27 s is past it.
   std::string dir = dem::test::scratchDir("cli-restart-mixing");
   std::string scene = std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer_small.toml";
-  const std::string measures = " --set output.measures=true --set output.mixing_every=0.02";
+  const std::string measures =
+      " --set output.measures=true --set output.mixing_every=0.02 --set output.surface_every=0.02 --set "
+      "output.surface_from=0.1";
   REQUIRE(runDem("run " + scene + measures + " --until 0.34 --out " + dir + "/straight").exitCode == 0);
   REQUIRE(runDem("run " + scene + measures + " --until 0.27 --out " + dir + "/first").exitCode == 0);
   auto c = runDem("run --restart " + dir + "/first/checkpoint.bin --until 0.34 --out " + dir + "/first");
@@ -50,6 +53,9 @@ TEST_CASE("dem run --restart continues the mixing measure: mixing.csv as the str
   CHECK(std::count(straight.begin(), straight.end(), '\n') >= 8);
   CHECK(straight == slurp(dir + "/first/mixing.csv"));
   CHECK(slurp(dir + "/straight/mixing_rows.csv") == slurp(dir + "/first/mixing_rows.csv"));
+  const std::string surface = slurp(dir + "/straight/surface.csv");
+  CHECK(std::count(surface.begin(), surface.end(), '\n') == 14);  // the header and 13 samples, 0.1 to 0.34 s
+  CHECK(surface == slurp(dir + "/first/surface.csv"));
   CHECK(slurp(dir + "/straight/checkpoint.bin") == slurp(dir + "/first/checkpoint.bin"));
 }
 

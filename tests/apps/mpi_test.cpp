@@ -251,7 +251,7 @@ TEST_CASE("mpi: the measures of a split run are one process's, byte for byte", "
   // the discharge measures from the gathered exits and end state.
   const std::string scene = std::string(DEM_SOURCE_DIR) + "/assets/scenes/demos/hopper.toml";
   const std::string dir = scratchDir("mpi_measures");
-  const std::string args = " --until 2 --set output.vtk_every=1 --out ";
+  const std::string args = " --until 2 --set output.vtk_every=1 --set output.surface_every=0.25 --out ";
   RunResult one = runDem("run " + scene + args + dir + "/one");
   REQUIRE(one.exitCode == 0);
   REQUIRE(one.output.find("measures: ") != std::string::npos);
@@ -261,7 +261,8 @@ TEST_CASE("mpi: the measures of a split run are one process's, byte for byte", "
   INFO(split.output);
   REQUIRE(split.exitCode == 0);
   sameFiles(dir + "/one", dir + "/two",
-            {"/series.csv", "/measures.json", "/exits.csv", "/residence.csv", "/mixing.csv", "/mixing_rows.csv"});
+            {"/series.csv", "/measures.json", "/exits.csv", "/residence.csv", "/mixing.csv", "/mixing_rows.csv",
+             "/surface.csv"});
 #endif
 }
 

@@ -1,0 +1,158 @@
+#include "core/analysis/surface.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+#include "core/world.hpp"
+
+namespace dem {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr int kMinGrains = 4;  // a column with fewer has no top to speak of
+}  // namespace
+
+SurfaceLine fitSurface(std::span<const double> x, std::span<const double> y, std::span<const float> radius,
+                       double column, double middle) {
+  SurfaceLine line{kNaN, 0};
+  const std::size_t n = std::min({x.size(), y.size(), radius.size()});
+  if (n == 0 || !(column > 0.0)) return line;
+  const auto [lo, hi] = std::minmax_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(n));
+  const double x0 = *lo;
+  const std::size_t columns = static_cast<std::size_t>((*hi - x0) / column) + 1;
+  std::vector<std::vector<double>> tops(columns);
+  const double reach =
+      4.0 * static_cast<double>(*std::max_element(radius.begin(), radius.begin() + static_cast<std::ptrdiff_t>(n)));
+  for (std::size_t i = 0; i < n; ++i)
+    tops[std::min(columns - 1, static_cast<std::size_t>((x[i] - x0) / column))].push_back(y[i] + radius[i]);
+  std::vector<std::size_t> occupied;
+  for (std::size_t c = 0; c < columns; ++c)
+    if (tops[c].size() >= kMinGrains) occupied.push_back(c);
+  const std::size_t m = occupied.size();
+  const std::size_t skip = static_cast<std::size_t>(std::floor(0.5 * (1.0 - middle) * static_cast<double>(m)));
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int k = 0;
+  for (std::size_t j = skip; j + skip < m; ++j) {
+    // The highest top with two more within `reach` below it: the bed's, not a grain in flight's.
+    std::vector<double>& t = tops[occupied[j]];
+    std::sort(t.begin(), t.end(), std::greater<>());
+    std::size_t at = 0;
+    while (at + 2 < t.size() && t[at] - t[at + 2] > reach) ++at;
+    const double cx = x0 + (static_cast<double>(occupied[j]) + 0.5) * column, cy = t[at];
+    sx += cx;
+    sy += cy;
+    sxx += cx * cx;
+    sxy += cx * cy;
+    ++k;
+  }
+  line.columns = k;
+  if (k < 3) return line;
+  const double slope = (k * sxy - sx * sy) / (k * sxx - sx * sx);
+  line.angleDeg = std::atan(slope) * 180.0 / M_PI;
+  return line;
+}
+
+SurfaceProbe::SurfaceProbe(const World& w, double every, double from, double column)
+    : every_(every), from_(from), column_(column) {
+  if (!(every > 0.0) || !std::isfinite(every))
+    throw Error(fmt::format("output.surface_every must be > 0 s, got {}", every));
+  if (!(from >= 0.0) || !std::isfinite(from))
+    throw Error(fmt::format("output.surface_from must be >= 0 s, got {}", from));
+  if (!(column >= 0.0) || !std::isfinite(column))
+    throw Error(fmt::format("output.surface_column must be >= 0 m, got {}", column));
+  if (column_ == 0.0) column_ = 4.0 * largestRadius(w.spec());
+  if (!(column_ > 0.0)) throw Error("output.surface_column: the scene places no grains, so give the column width (m)");
+  next_ = from_;
+}
+
+bool SurfaceProbe::due(const World& w) const { return w.time() + 0.5 * w.timeStep().dt >= next_; }
+
+void SurfaceProbe::skip(const World& w) {
+  next_ = from_ + (std::floor((w.time() + 0.5 * w.timeStep().dt - from_) / every_) + 1.0) * every_;
+}
+
+void SurfaceProbe::afterStep(const World& w, StepStatus) {
+  if (!due(w)) return;
+  const Particles& p = w.particles();
+  const std::size_t n = p.size();
+  x_.resize(n);
+  y_.resize(n);
+  r_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    x_[i] = p.px(i);
+    y_[i] = p.py(i);
+    r_[i] = p.rec[i].radius;
+  }
+  samples_.push_back({w.time(), fitSurface(x_, y_, r_, column_)});
+  skip(w);
+}
+
+double SurfaceProbe::meanDeg() const {
+  double s = 0.0;
+  int n = 0;
+  for (const SurfaceSample& q : samples_)
+    if (std::isfinite(q.line.angleDeg)) s += q.line.angleDeg, ++n;
+  return n ? s / n : kNaN;
+}
+
+double SurfaceProbe::spreadDeg() const {
+  const double mean = meanDeg();
+  double s = 0.0;
+  int n = 0;
+  for (const SurfaceSample& q : samples_)
+    if (std::isfinite(q.line.angleDeg)) s += (q.line.angleDeg - mean) * (q.line.angleDeg - mean), ++n;
+  return n > 1 ? std::sqrt(s / (n - 1)) : kNaN;
+}
+
+// The state: next (double), the sample count (uint64), then per sample time, angle (double)
+// and columns (int32), in native order.
+std::vector<std::byte> SurfaceProbe::saveState() const {
+  std::vector<std::byte> b(8 + 8 + samples_.size() * 20);
+  std::byte* at = b.data();
+  auto put = [&](const auto& v) {
+    std::memcpy(at, &v, sizeof v);
+    at += sizeof v;
+  };
+  put(next_);
+  put(static_cast<std::uint64_t>(samples_.size()));
+  for (const SurfaceSample& s : samples_) {
+    put(s.time);
+    put(s.line.angleDeg);
+    put(static_cast<std::int32_t>(s.line.columns));
+  }
+  return b;
+}
+
+void SurfaceProbe::restoreState(const std::vector<std::byte>& bytes) {
+  auto damaged = [](const std::string& what) {
+    throw Error(fmt::format("checkpoint is corrupt (the surface measure's state: {})", what));
+  };
+  if (bytes.size() < 16) damaged("cut short");
+  double next;
+  std::uint64_t count;
+  std::memcpy(&next, bytes.data(), 8);
+  std::memcpy(&count, bytes.data() + 8, 8);
+  if (!std::isfinite(next) || next < from_) damaged(fmt::format("next sample at {} s", next));
+  if (count != (bytes.size() - 16) / 20 || (bytes.size() - 16) % 20 != 0) damaged(fmt::format("{} samples", count));
+  std::vector<SurfaceSample> samples(count);
+  const std::byte* at = bytes.data() + 16;
+  for (SurfaceSample& s : samples) {
+    std::int32_t columns;
+    std::memcpy(&s.time, at, 8);
+    std::memcpy(&s.line.angleDeg, at + 8, 8);
+    std::memcpy(&columns, at + 16, 4);
+    at += 20;
+    if (!std::isfinite(s.time) || columns < 0) damaged(fmt::format("a sample at {} s of {} columns", s.time, columns));
+    s.line.columns = columns;
+  }
+  next_ = next;
+  samples_ = std::move(samples);
+}
+
+}  // namespace dem
