@@ -130,14 +130,7 @@ void run(const RunOptions& o) {
   // Everything is validated before the first byte is written.
   checkTimeOptions(o);
   // Split over processes (mpirun): rank 0 writes every file; the others step and reduce.
-  const int procs = processCount();
   const bool lead = leadProcess();
-  if (procs > 1) {
-    auto refuse = [&](const std::string& what) {
-      throw UsageError(fmt::format("{}: not on {} processes yet (mpirun); run it on one process", what, procs));
-    };
-    if (o.realtime) refuse("--realtime");
-  }
   std::optional<World> world;
   bool restarted = !o.restart.empty();
   double until = 0.0;
@@ -276,7 +269,8 @@ void run(const RunOptions& o) {
   // Paced from the loop's start and its simulated time (a restart's), the first frame included.
   std::optional<RealTimePacer> pacer;
   double waited = 0.0;  // s slept by the pacer
-  if (o.realtime) {
+  // Split over processes rank 0 alone keeps the clock: the others wait for its halo messages.
+  if (o.realtime && lead) {
     const double check = wantsPictures(frameOptions) && frameOptions.frameInterval > 0.0
                              ? std::min(kPaceCheck, frameOptions.frameInterval)
                              : kPaceCheck;

@@ -3,6 +3,7 @@
 // slab boundaries), the same files (VTK as one piece per process), restarts on another process count, and the refusals of
 // what a split world does not do yet. Skipped, with a message, where the build has no MPI.
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -224,16 +225,32 @@ TEST_CASE("mpi: the energy account of a turning drum is one process's", "[mpi][e
 #endif
 }
 
+TEST_CASE("mpi: --realtime paces a split run to the clock with one process's results", "[mpi][pacer]") {
+#ifndef DEM_MPIEXEC
+  WARN("skipped: this build has no MPI");
+#else
+  // Newton's cradle (10 grains) runs several times faster than real time: paced, 0.3 s of it
+  // takes at least 0.3 s; rank 0 keeps the clock, the other waits for its messages.
+  const std::string scene = std::string(DEM_SOURCE_DIR) + "/assets/scenes/demos/cradle.toml";
+  const std::string dir = scratchDir("mpi_realtime");
+  RunResult one = runDem("run " + scene + " --until 0.3 --out " + dir + "/one");
+  REQUIRE(one.exitCode == 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  RunResult paced = mpiDem(2, "run " + scene + " --until 0.3 --realtime --out " + dir + "/two");
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  INFO(paced.output);
+  REQUIRE(paced.exitCode == 0);
+  CHECK(wall >= 0.3);  // a lower bound only: not a timed test
+  CHECK(paced.output.find("waiting for the clock") != std::string::npos);
+  sameFiles(dir + "/one", dir + "/two", {"/series.csv"});
+#endif
+}
+
 TEST_CASE("mpi: dem run refuses, by name, what a split run does not do yet", "[mpi]") {
 #ifndef DEM_MPIEXEC
   WARN("skipped: this build has no MPI");
 #else
-  const std::string scene = std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer_small.toml";
   const std::string dir = scratchDir("mpi_refuse");
-  RunResult paced =
-      mpiDem(2, "run " + scene + " --set output.measures=false --until 0.01 --realtime --out " + dir + "/r");
-  CHECK(paced.exitCode != 0);
-  CHECK(paced.output.find("--realtime") != std::string::npos);
   // A periodic scene: its seam's partners would be ghosts of the process's own grains.
   const std::string periodic = std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer_periodic.toml";
   RunResult wrapped = mpiDem(2, "run " + periodic + " --set output.measures=false --until 0.01 --out " + dir + "/p");
