@@ -105,9 +105,11 @@ void printMeasures(const DischargeMeasures& m, const MixingProbe* mixing, const 
                 100.0 * m.fifo.outOfOrder);
   if (mixing && !mixing->samples().empty() && std::isfinite(mixing->samples().back().all.index))
     std::printf(", Lacey %.3f at the end", mixing->samples().back().all.index);
-  if (surface && std::isfinite(surface->meanDeg()))
-    std::printf(", surface at %.1f +- %.1f degrees (%zu samples)", surface->meanDeg(), surface->spreadDeg(),
-                surface->samples().size());
+  if (surface && std::isfinite(surface->meanDeg())) {
+    std::printf(", surface at %.1f", surface->meanDeg());
+    if (std::isfinite(surface->spreadDeg())) std::printf(" +- %.1f", surface->spreadDeg());
+    std::printf(" degrees (%zu samples)", surface->samples().size());
+  }
   std::printf("\n");
   if (mixingLost)
     std::printf(

@@ -27,7 +27,7 @@ struct FrameOptions {
   std::string figuresDir;           ///< Fig. 3/4 style PNGs; empty: none
   std::string preset = "veryfast";  ///< x264 preset
   int crf = 23;                     ///< x264 constant rate factor (lower: better, bigger)
-  std::string panel = "auto";       ///< plot panel: none|auto|histogram|discharge|speed
+  std::string panel = "auto";       ///< plot panel: none|auto|histogram|discharge|speed|surface
   std::string aa = "1";             ///< anti-aliasing: 1, 2, 4, 8 samples per pixel, or edge
 };
 

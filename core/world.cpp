@@ -128,6 +128,7 @@ void World::setup() {
     if (em.perBatch < 0) throw Error(fmt::format("{}.per_batch must be >= 0, got {}", f, em.perBatch));
     requireNonNegative(em.start, f + ".start");
     requireNonNegative(em.interval, f + ".interval");
+    requireNonNegative(em.randomSpeed, f + ".random_speed");
     if (!(em.spacing >= 1.0)) throw Error(fmt::format("{}.spacing must be >= 1 diameter, got {}", f, em.spacing));
     if (!(em.jitter >= 0.0 && em.jitter <= em.spacing - 1.0 + 1e-12))
       throw Error(

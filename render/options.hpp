@@ -77,7 +77,7 @@ struct ViewOptions {
   int aa = 1;
   /// Edge anti-aliasing (with aa 1): each sphere's shader works out how much of a pixel on its
   /// rim its disk covers, and the read-back blends that pixel with the neighbour outside it.
-  /// Walls and crossings of spheres stay as drawn. Costs a few percent.
+  /// Walls and crossings of spheres stay as drawn. Costs 1.2-1.5x the frame at 100k spheres.
   bool edgeAa = false;
 };
 
@@ -96,14 +96,15 @@ struct RecorderOptions {
 
 /// Parses "layers|halves|speed|age|size"; throws dem::Error naming `option` and the value.
 ColourScheme parseColourScheme(const std::string& value, const std::string& option = "--color");
-/// Parses "none|auto|histogram|discharge|speed"; throws dem::Error naming `option` and the value.
+/// Parses "none|auto|histogram|discharge|speed|surface"; throws dem::Error naming `option` and the value.
 PanelKind parsePanelKind(const std::string& value, const std::string& option = "--panel");
 /// Checks a sample count (1, 2, 4 or 8); throws dem::Error naming `option` and the value.
 int checkAa(int aa, const std::string& option = "--aa");
 /// The --aa option's help, shared by the commands that draw.
 inline constexpr const char* kAaHelp =
-    "Anti-aliasing: 1 (none, default), edge (sphere rims blended by their coverage: a few percent), or 2, 4, 8 "
-    "samples per pixel by GL multisampling (llvmpipe gives 4 for 2; about 3x the frame)";
+    "Anti-aliasing: 1 (none, default), edge (sphere rims blended by their coverage: 1.2-1.5x the frame at 100k "
+    "spheres, more at 10k), or 2, 4, 8 samples per pixel by GL multisampling (llvmpipe gives 4 for 2; "
+    "2.5-3.5x the frame; walls smoothed too)";
 /// Parses "1|2|4|8" (multisampling's samples per pixel) or "edge" (edge anti-aliasing) into
 /// view.aa and view.edgeAa; throws dem::Error naming `option` and the value.
 void parseAa(const std::string& value, ViewOptions& view, const std::string& option = "--aa");

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <functional>
 #include <limits>
 
 #include <fmt/format.h>
@@ -23,28 +22,41 @@ SurfaceLine fitSurface(std::span<const double> x, std::span<const double> y, std
   SurfaceLine line{kNaN, 0};
   const std::size_t n = std::min({x.size(), y.size(), radius.size()});
   if (n == 0 || !(column > 0.0)) return line;
-  const auto [lo, hi] = std::minmax_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(n));
-  const double x0 = *lo;
-  const std::size_t columns = static_cast<std::size_t>((*hi - x0) / column) + 1;
-  std::vector<std::vector<double>> tops(columns);
-  const double reach =
-      4.0 * static_cast<double>(*std::max_element(radius.begin(), radius.begin() + static_cast<std::ptrdiff_t>(n)));
+  double x0 = std::numeric_limits<double>::infinity(), largest = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(x[i]) || !std::isfinite(y[i])) return line;  // no surface to speak of
+    x0 = std::min(x0, x[i]);
+    largest = std::max(largest, static_cast<double>(radius[i]));
+  }
+  // (column, top) pairs sorted by column: a grain far from the bed costs a pair, not columns.
+  std::vector<std::pair<std::int64_t, double>> tops(n);
   for (std::size_t i = 0; i < n; ++i)
-    tops[std::min(columns - 1, static_cast<std::size_t>((x[i] - x0) / column))].push_back(y[i] + radius[i]);
-  std::vector<std::size_t> occupied;
-  for (std::size_t c = 0; c < columns; ++c)
-    if (tops[c].size() >= kMinGrains) occupied.push_back(c);
+    tops[i] = {static_cast<std::int64_t>(std::min((x[i] - x0) / column, 1e15)), y[i] + static_cast<double>(radius[i])};
+  std::sort(tops.begin(), tops.end(), [](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first < b.first : a.second > b.second;  // each column's highest first
+  });
+  struct Column {
+    std::int64_t index;
+    std::size_t begin, end;  // into tops
+  };
+  std::vector<Column> occupied;
+  for (std::size_t i = 0; i < n;) {
+    std::size_t j = i;
+    while (j < n && tops[j].first == tops[i].first) ++j;
+    if (j - i >= kMinGrains) occupied.push_back({tops[i].first, i, j});
+    i = j;
+  }
+  const double reach = 4.0 * largest;
   const std::size_t m = occupied.size();
   const std::size_t skip = static_cast<std::size_t>(std::floor(0.5 * (1.0 - middle) * static_cast<double>(m)));
   double sx = 0, sy = 0, sxx = 0, sxy = 0;
   int k = 0;
   for (std::size_t j = skip; j + skip < m; ++j) {
     // The highest top with two more within `reach` below it: the bed's, not a grain in flight's.
-    std::vector<double>& t = tops[occupied[j]];
-    std::sort(t.begin(), t.end(), std::greater<>());
-    std::size_t at = 0;
-    while (at + 2 < t.size() && t[at] - t[at + 2] > reach) ++at;
-    const double cx = x0 + (static_cast<double>(occupied[j]) + 0.5) * column, cy = t[at];
+    const Column& c = occupied[j];
+    std::size_t at = c.begin;
+    while (at + 2 < c.end && tops[at].second - tops[at + 2].second > reach) ++at;
+    const double cx = x0 + (static_cast<double>(c.index) + 0.5) * column, cy = tops[at].second;
     sx += cx;
     sy += cy;
     sxx += cx * cx;

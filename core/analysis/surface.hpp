@@ -24,7 +24,7 @@ struct SurfaceLine {
 /// grains has its top at the highest grain top (y + r) with two more within 4 of the largest
 /// radii below it, so grains in flight above the bed do not lift it. The line is fitted to the
 /// middle `middle` share of the occupied columns, so the bed's ends, which curl along the
-/// walls, are left out.
+/// walls, are left out. A non-finite coordinate gives no line (NaN).
 SurfaceLine fitSurface(std::span<const double> x, std::span<const double> y, std::span<const float> radius,
                        double column, double middle = 0.6);
 
