@@ -216,24 +216,22 @@ void run(const RunOptions& o) {
 
   // Split over processes the probe samples the world gathered to rank 0 when a sample is due
   // (in the step loop below); the others keep its schedule.
-  if (mixing && !w.distributed()) w.addProbe(*mixing);
-  if (surface && !w.distributed()) w.addProbe(*surface);
+  std::vector<SampledProbe*> sampled;
+  if (mixing) sampled.push_back(mixing.get());
+  if (surface) sampled.push_back(surface.get());
+  if (!w.distributed())
+    for (SampledProbe* s : sampled) w.addProbe(*s);
+  // One gather serves every probe due at this step.
   auto sampleSplit = [&](StepStatus st) {
-    if (!w.distributed()) return;
-    const bool mixingDue = mixing && mixing->due(w), surfaceDue = surface && surface->due(w);
-    if (!mixingDue && !surfaceDue) return;
+    if (!w.distributed() || std::none_of(sampled.begin(), sampled.end(), [&](SampledProbe* s) { return s->due(w); }))
+      return;
     const std::optional<World> whole = w.gathered();
-    if (mixingDue) {
+    for (SampledProbe* s : sampled) {
+      if (!s->due(w)) continue;
       if (whole)
-        mixing->afterStep(*whole, st);
+        s->afterStep(*whole, st);
       else
-        mixing->skip(w);
-    }
-    if (surfaceDue) {
-      if (whole)
-        surface->afterStep(*whole, st);
-      else
-        surface->skip(w);
+        s->skip(w);
     }
   };
   // Every process takes the rows' reductions; rank 0 writes them.
@@ -350,11 +348,9 @@ void run(const RunOptions& o) {
     // Split over processes: from the world gathered to rank 0 (the exits and the state at the end).
     const std::optional<World> whole = w.distributed() ? w.gathered() : std::nullopt;
     const World* m = w.distributed() ? (whole ? &*whole : nullptr) : &w;
-    if (mixing) {
-      if (m) mixing->finish(*m);
-      if (!w.distributed()) w.removeProbe(*mixing);
-    }
-    if (surface && !w.distributed()) w.removeProbe(*surface);
+    if (mixing && m) mixing->finish(*m);
+    if (!w.distributed())
+      for (SampledProbe* s : sampled) w.removeProbe(*s);
     if (m) {
       measures = measureDischarge(*m, os.jamWindow);
       writeMeasures(out, *m, *measures, mixing.get(), surface.get());

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/analysis/surface.hpp"
 #include "core/world.hpp"
 #include "render/frame_input.hpp"
 
@@ -43,8 +44,7 @@ class WorldFrame {
     panel_.histogramBins = out.histogramBins;
     panel_.outlet = w.spec().outlet.enabled;
     panel_.weightless = w.spec().simulation.gravity.isZero(0.0);
-    if (out.measures && out.surfaceEvery > 0.0)
-      panel_.surfaceColumn = out.surfaceColumn > 0.0 ? out.surfaceColumn : 4.0 * largestRadius(w.spec());
+    if (out.measures && out.surfaceEvery > 0.0) panel_.surfaceColumn = surfaceColumnOf(w.spec(), out.surfaceColumn);
     // A drum: a turning hollow cylinder's Froude number omega^2 R / g.
     const double g = w.spec().simulation.gravity.norm();
     for (const Wall& wall : w.walls())

@@ -68,13 +68,17 @@ void OcclusionCuller::cull(const std::vector<ScreenSphere>& spheres, int width, 
   for (int b = 0; b < bands; ++b) {
     const int rowLo = height * b / bands, rowHi = height * (b + 1) / bands - 1;
     std::uint8_t* flags = flags_.data() + static_cast<std::size_t>(b) * n;
+    // Sphere c in the frame of sample k's points, which sit at (i + 0.5, j + 0.5).
+    auto atSample = [&](ScreenSphere s, int k) {
+      s.sx -= offsets[2 * k];
+      s.sy -= offsets[2 * k + 1];
+      return s;
+    };
     for (std::size_t q = 0; q < n; ++q) {
       const ScreenSphere& c = spheres[order_[q]];
       bool visible = false;
       for (int k = 0; k < planes && !visible; ++k) {
-        ScreenSphere s = c;  // in the frame of sample k's points, which sit at (i + 0.5, j + 0.5)
-        s.sx -= offsets[2 * k];
-        s.sy -= offsets[2 * k + 1];
+        const ScreenSphere s = atSample(c, k);
         // Test: is some sample point of the disk not yet covered by a nearer surface?
         const float rt = s.rpx + kGrow + grow;
         const float front = s.depth + s.radius;
@@ -97,9 +101,7 @@ void OcclusionCuller::cull(const std::vector<ScreenSphere>& spheres, int width, 
       const float r = c.rocc - kShrink;
       if (r <= 0) continue;
       for (int k = 0; k < planes; ++k) {
-        ScreenSphere s = c;
-        s.sx -= offsets[2 * k];
-        s.sy -= offsets[2 * k + 1];
+        const ScreenSphere s = atSample(c, k);
         const int o0 = std::max(rowLo, static_cast<int>(std::ceil(s.sy - r - 0.5f)));
         const int o1 = std::min(rowHi, static_cast<int>(std::floor(s.sy + r - 0.5f)));
         for (int j = o0; j <= o1; ++j) {

@@ -42,8 +42,8 @@ void parseAa(const std::string& value, ViewOptions& view, const std::string& opt
     return;
   }
   view.edgeAa = false;
-  if (value == "1" || value == "2" || value == "4" || value == "8") {
-    view.aa = std::stoi(value);
+  if (value.size() == 1 && value[0] >= '1' && value[0] <= '9') {
+    view.aa = checkAa(value[0] - '0', option);
     return;
   }
   throw Error(option + ": '" + value + "' is not one of 1, 2, 4, 8 (samples per pixel) or edge");

@@ -154,7 +154,7 @@ void PlotPanel::draw(Image& image, const FrameInput& frame) {
   } else if (kind_ == PanelKind::Surface) {
     // The probe's own fit (surface.csv samples the same), drawn as 0 before there is a surface.
     const SphereView& g = frame.spheres;
-    const double column = frame.panel.surfaceColumn > 0.0 ? frame.panel.surfaceColumn : 0.0;
+    const double column = frame.panel.surfaceColumn;
     if (g.x && g.y && g.radius && g.count > 0 && column > 0.0) {
       const SurfaceLine line = fitSurface({g.x, g.count}, {g.y, g.count}, {g.radius, g.count}, column);
       if (std::isfinite(line.angleDeg)) v = std::abs(line.angleDeg);

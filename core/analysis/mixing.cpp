@@ -86,7 +86,7 @@ CellCounts countCells(const MixingGrid& g, const std::vector<double>& x, const s
 }
 
 MixingProbe::MixingProbe(const World& w, double every, double cell, OutputSpec::MixingLabel by)
-    : every_(every), by_(by) {
+    : SampledProbe(every, std::isfinite(w.releaseTime()) ? w.releaseTime() : 0.0), by_(by) {
   if (!(every > 0.0) || !std::isfinite(every))
     throw Error(fmt::format("output.mixing_every must be > 0 s, got {}", every));
   if (!(cell >= 0.0) || !std::isfinite(cell))
@@ -101,8 +101,6 @@ MixingProbe::MixingProbe(const World& w, double every, double cell, OutputSpec::
   grid_.halfColumns = std::max(1, static_cast<int>(std::floor(half / grid_.cell + 1e-9)));
   outletY_ = s.outlet.enabled ? s.outlet.y : -std::numeric_limits<double>::infinity();
   grid_.bottom = s.outlet.enabled ? s.outlet.y : (b.isEmpty() ? 0.0 : b.min().y());
-  start_ = std::isfinite(w.releaseTime()) ? w.releaseTime() : 0.0;
-  next_ = start_;
   if (by_ == OutputSpec::MixingLabel::Size) {
     const double small = smallestRadius(s), large = largestRadius(s);
     if (!(large > small))
@@ -110,16 +108,6 @@ MixingProbe::MixingProbe(const World& w, double every, double cell, OutputSpec::
           "output.mixing_by: 'size' needs grains of two sizes, but every grain of the scene has r = {} m", large));
     largeAbove_ = static_cast<float>(0.5 * (small + large));
   }
-}
-
-void MixingProbe::afterStep(const World& w, StepStatus) {
-  if (!due(w)) return;
-  sample(w);
-  skip(w);
-}
-
-void MixingProbe::skip(const World& w) {
-  next_ = start_ + (std::floor((w.time() + 0.5 * w.timeStep().dt - start_) / every_) + 1.0) * every_;
 }
 
 void MixingProbe::finish(const World& w) {

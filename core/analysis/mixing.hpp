@@ -67,17 +67,11 @@ struct MixingSample {
 /// the first sample at or after the release; grains placed later are left out. Size: label 1
 /// is a radius above the midpoint of the scene's smallest and largest, every grain present
 /// counts. Grains below the outlet plane are left out (they have left the dryer).
-class MixingProbe : public Probe {
+class MixingProbe : public SampledProbe {
  public:
   /// cell: m, 0 means 4 of the scene's largest grain diameters. Throws dem::Error for every <= 0,
   /// and for labels by size in a scene of one size.
   MixingProbe(const World& w, double every, double cell, OutputSpec::MixingLabel by = OutputSpec::MixingLabel::Halves);
-  void afterStep(const World& w, StepStatus status) override;
-  /// Whether a sample is due at w's time (the schedule depends on the time alone), and moving
-  /// past it without sampling: what the processes of a split run that do not sample keep
-  /// (rank 0 samples the gathered world).
-  bool due(const World& w) const { return w.time() + 0.5 * w.timeStep().dt >= next_; }
-  void skip(const World& w);
   /// Takes a last sample at the world's current time unless one was just taken.
   void finish(const World& w);
   const MixingGrid& grid() const { return grid_; }
@@ -92,9 +86,8 @@ class MixingProbe : public Probe {
   void restoreState(const std::vector<std::byte>& bytes) override;
 
  private:
-  void sample(const World& w);
+  void sample(const World& w) override;
   MixingGrid grid_;
-  double every_, start_, next_;
   double outletY_;
   OutputSpec::MixingLabel by_;
   float largeAbove_ = 0.0f;          // m, by size: label 1 above this radius

@@ -70,27 +70,22 @@ SurfaceLine fitSurface(std::span<const double> x, std::span<const double> y, std
   return line;
 }
 
+double surfaceColumnOf(const SceneSpec& scene, double column) {
+  return column > 0.0 ? column : 4.0 * largestRadius(scene);
+}
+
 SurfaceProbe::SurfaceProbe(const World& w, double every, double from, double column)
-    : every_(every), from_(from), column_(column) {
+    : SampledProbe(every, from), column_(surfaceColumnOf(w.spec(), column)) {
   if (!(every > 0.0) || !std::isfinite(every))
     throw Error(fmt::format("output.surface_every must be > 0 s, got {}", every));
   if (!(from >= 0.0) || !std::isfinite(from))
     throw Error(fmt::format("output.surface_from must be >= 0 s, got {}", from));
   if (!(column >= 0.0) || !std::isfinite(column))
     throw Error(fmt::format("output.surface_column must be >= 0 m, got {}", column));
-  if (column_ == 0.0) column_ = 4.0 * largestRadius(w.spec());
   if (!(column_ > 0.0)) throw Error("output.surface_column: the scene places no grains, so give the column width (m)");
-  next_ = from_;
 }
 
-bool SurfaceProbe::due(const World& w) const { return w.time() + 0.5 * w.timeStep().dt >= next_; }
-
-void SurfaceProbe::skip(const World& w) {
-  next_ = from_ + (std::floor((w.time() + 0.5 * w.timeStep().dt - from_) / every_) + 1.0) * every_;
-}
-
-void SurfaceProbe::afterStep(const World& w, StepStatus) {
-  if (!due(w)) return;
+void SurfaceProbe::sample(const World& w) {
   const Particles& p = w.particles();
   const std::size_t n = p.size();
   x_.resize(n);
@@ -102,7 +97,6 @@ void SurfaceProbe::afterStep(const World& w, StepStatus) {
     r_[i] = p.rec[i].radius;
   }
   samples_.push_back({w.time(), fitSurface(x_, y_, r_, column_)});
-  skip(w);
 }
 
 double SurfaceProbe::meanDeg() const {
@@ -150,7 +144,7 @@ void SurfaceProbe::restoreState(const std::vector<std::byte>& bytes) {
   std::uint64_t count;
   std::memcpy(&next, bytes.data(), 8);
   std::memcpy(&count, bytes.data() + 8, 8);
-  if (!std::isfinite(next) || next < from_) damaged(fmt::format("next sample at {} s", next));
+  if (!std::isfinite(next) || next < start_) damaged(fmt::format("next sample at {} s", next));
   if (count != (bytes.size() - 16) / 20 || (bytes.size() - 16) % 20 != 0) damaged(fmt::format("{} samples", count));
   std::vector<SurfaceSample> samples(count);
   const std::byte* at = bytes.data() + 16;

@@ -35,17 +35,18 @@ struct SurfaceSample {
 };
 
 class World;
+struct SceneSpec;
 
-/// Samples fitSurface every `every` seconds from `from` on, with columns `column` wide (0: two
-/// of the scene's largest grain diameters). Checkpoints keep the schedule and the samples.
-class SurfaceProbe : public Probe {
+/// The surface measure's column width: `column` (m), or for 0 two of the scene's largest grain
+/// diameters.
+double surfaceColumnOf(const SceneSpec& scene, double column);
+
+/// Samples fitSurface every `every` seconds from `from` on, with columns surfaceColumnOf(scene,
+/// column) wide. Checkpoints keep the schedule and the samples.
+class SurfaceProbe : public SampledProbe {
  public:
   /// Throws dem::Error naming output.surface_every, _from or _column for a bad value.
   SurfaceProbe(const World& w, double every, double from, double column);
-  void afterStep(const World& w, StepStatus status) override;
-  /// As MixingProbe: whether a sample is due at w's time, and moving past it without sampling.
-  bool due(const World& w) const;
-  void skip(const World& w);
   const std::vector<SurfaceSample>& samples() const { return samples_; }
   /// The mean and standard deviation of the sampled angles (NaN without samples).
   double meanDeg() const;
@@ -55,7 +56,8 @@ class SurfaceProbe : public Probe {
   void restoreState(const std::vector<std::byte>& bytes) override;
 
  private:
-  double every_, from_, column_, next_;
+  void sample(const World& w) override;
+  double column_;
   std::vector<double> x_, y_;
   std::vector<float> r_;
   std::vector<SurfaceSample> samples_;

@@ -27,4 +27,22 @@ class Probe {
   virtual void restoreState(const std::vector<std::byte>& bytes) { (void)bytes; }
 };
 
+/// A probe that samples every `every` seconds of simulated time from `start` on. The schedule
+/// depends on the time alone, so the processes of a split run that do not sample keep it with
+/// skip() while rank 0 samples the gathered world (apps/cmd_run.cpp).
+class SampledProbe : public Probe {
+ public:
+  /// Samples when one is due, then moves the schedule past w's time.
+  void afterStep(const World& w, StepStatus status) final;
+  /// Whether a sample is due at w's time (within half a step).
+  bool due(const World& w) const;
+  /// Moves the schedule past w's time without sampling.
+  void skip(const World& w);
+
+ protected:
+  SampledProbe(double every, double start) : every_(every), start_(start), next_(start) {}
+  virtual void sample(const World& w) = 0;
+  double every_, start_, next_;  // s
+};
+
 }  // namespace dem
