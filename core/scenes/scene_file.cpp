@@ -216,6 +216,18 @@ std::vector<Eigen::Vector2d> clipX(const std::vector<Eigen::Vector2d>& poly, dou
   return clip(clip(poly, x0, 1.0), x1, -1.0);
 }
 
+// Walls a scene may hold. A step tests each grain against the walls near it, and the arrays'
+// rows x columns from a slip of the keyboard (10^5 x 10^5) would build for hours before the run
+// began; the shipped scenes hold at most a few dozen.
+constexpr double kMaxWalls = 10000;
+
+// Refuses an array that would take the scene past kMaxWalls, naming `key` and the count.
+void checkWallCount(const Fields& f, std::string_view key, double adding, std::size_t have, const char* what) {
+  if (!(static_cast<double>(have) + adding <= kMaxWalls))
+    f.fail(key, fmt::format("makes {:.0f} {}, and a scene holds at most {:.0f} walls ({} already)", adding, what,
+                            kMaxWalls, have));
+}
+
 void parseWall(const Fields& f, const WallDefaults& defaults, std::vector<Wall>& walls) {
   std::string type = f.string("type", "");
   Wall w;
@@ -326,6 +338,9 @@ void parseWall(const Fields& f, const WallDefaults& defaults, std::vector<Wall>&
     int rows = f.integer("rows", 1), cols = f.integer("columns", 1);
     if (rows < 1) f.fail("rows", fmt::format("must be >= 1, got {}", rows));
     if (cols < 1) f.fail("columns", fmt::format("must be >= 1, got {}", cols));
+    // Even rows hold `columns` pipes, odd ones columns + 1 (a few may be clipped away below).
+    checkWallCount(f, "rows", (rows + 1) / 2 * static_cast<double>(cols) + rows / 2 * (cols + 1.0), walls.size(),
+                   "pipes");
     auto [z0, z1] = zRange(f);
     double pitch = 2.0 * a + std::numbers::sqrt2 * gap;
     // Pipes cut by the side walls become half lozenges (triangles), as in the paper's dryer.
@@ -364,6 +379,8 @@ void parseWall(const Fields& f, const WallDefaults& defaults, std::vector<Wall>&
     const int columns = f.has("columns") ? f.integer("columns", 1) : 0;
     if (f.has("columns") && (columns < 1 || columns > 1000))
       f.fail("columns", fmt::format("must be 1 .. 1000, got {}", columns));
+    checkWallCount(f, "rows", columns == 0 ? rows * (rows + 1.0) / 2.0 : rows * static_cast<double>(columns) + rows / 2,
+                   walls.size(), "pegs");
     if (!(2.0 * radius < pitch))
       f.fail("radius", fmt::format("= {} m: neighbouring pegs {} m apart would touch", radius, pitch));
     // Cylinders need finite ends: a board 1 m deep unless `z` says otherwise (2D ignores it).
@@ -387,6 +404,7 @@ void parseWall(const Fields& f, const WallDefaults& defaults, std::vector<Wall>&
     if (!(ys[1] > ys[0])) f.fail("y", fmt::format("must be [y0, y1] with y1 > y0, got [{}, {}]", ys[0], ys[1]));
     const int bins = f.integer("bins", 2);
     if (bins < 2 || bins > 1000) f.fail("bins", fmt::format("must be 2 .. 1000, got {}", bins));
+    checkWallCount(f, "bins", bins - 1.0, walls.size(), "plates");
     const double t = f.positive("thickness", 0.0), width = (xs[1] - xs[0]) / bins;
     if (!(t < width)) f.fail("thickness", fmt::format("= {} m is not less than the bins' width {} m", t, width));
     auto [z0, z1] = zRange(f);

@@ -111,6 +111,17 @@ TEST_CASE("scene: peg_array places a triangle or full staggered rows, divider_ar
       parseScene(head + "[[wall]]\ntype = \"divider_array\"\nx = [0, 0.1]\ny = [0, 1]\nbins = 10\nthickness = 0.02\n",
                  "s"),
       Catch::Contains("wall[0].thickness"));
+  // An array past the scene's 10,000 walls is refused by its count before any wall is built (a
+  // pipe array of 10^5 x 10^5 would otherwise build for hours).
+  CHECK_THROWS_WITH(parseScene(head + "[[wall]]\ntype = \"lozenge_array\"\norigin = [0, 0]\nhalf_diagonal = 0.025\n"
+                                      "gap = 0.04\nrows = 100000\ncolumns = 100000\n",
+                               "s"),
+                    Catch::Contains("wall[0].rows") && Catch::Contains("makes 10000050000 pipes") &&
+                        Catch::Contains("at most 10000 walls"));
+  CHECK_THROWS_WITH(
+      parseScene(head + "[[wall]]\ntype = \"peg_array\"\ntop = [0, 1]\npitch = 0.02\nrows = 200\nradius = 0.005\n",
+                 "s"),
+      Catch::Contains("wall[0].rows") && Catch::Contains("makes 20100 pegs"));
   CHECK_THROWS_WITH(parseScene(head + "[output]\nhistogram = [0, 1]\n", "s"),
                     Catch::Contains("output.histogram") && Catch::Contains("measures = true"));
 }
