@@ -149,6 +149,12 @@ void World::setup() {
           fmt::format("{}: its region holds {:.3g} lattice sites a batch, {:.3g} grains in all ({:.3g} with the "
                       "scene's other grains), more than {:g}: enlarge radius or spacing, or set per_batch",
                       f, sites, grains, plannedBound, kMaxGrains));
+    if (!(sites <= kMaxSites))
+      throw Error(
+          fmt::format("{}: its region holds {:.3g} lattice sites a batch, more than the {:g} that set-up "
+                      "tests against the walls: is a bound of min/max mistyped? (else enlarge radius or "
+                      "spacing)",
+                      f, sites, kMaxSites));
   }
   // The smallest (lightest) grain gives the shortest contact (the families' reference).
   const double rMin = smallestRadius(spec_), rMax = largestRadius(spec_);

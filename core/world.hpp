@@ -86,7 +86,11 @@ struct TimeStepInfo {
 /// Bounds beyond which a scene is refused before it runs (set-up would hang or the run never end).
 inline constexpr double kMaxCoordinate = 1e6;  ///< m, |x| of a grain or an emitter region
 inline constexpr double kMaxGrains = 1e9;      ///< grains the emitters and [[particle]] list may place
-inline constexpr double kMaxSteps = 1e12;      ///< until / dt
+/// Lattice sites of one emitter batch: each is tested against the walls even where per_batch
+/// caps the grains, so a region mistyped a million times too large (with per_batch) would set
+/// up for minutes placing nothing beyond the walls.
+inline constexpr double kMaxSites = 1e8;
+inline constexpr double kMaxSteps = 1e12;  ///< until / dt
 
 /// Bytes of a world's state by part (World::stateParts).
 struct StateBytes {

@@ -224,8 +224,8 @@ constexpr double kMaxWalls = 10000;
 // Refuses an array that would take the scene past kMaxWalls, naming `key` and the count.
 void checkWallCount(const Fields& f, std::string_view key, double adding, std::size_t have, const char* what) {
   if (!(static_cast<double>(have) + adding <= kMaxWalls))
-    f.fail(key, fmt::format("makes {:.0f} {}, and a scene holds at most {:.0f} walls ({} already)", adding, what,
-                            kMaxWalls, have));
+    f.fail(key, fmt::format("makes {:.0f} {}{}, and a scene holds at most {:.0f} walls", adding, what,
+                            have > 0 ? fmt::format(" after {} walls", have) : std::string(), kMaxWalls));
 }
 
 void parseWall(const Fields& f, const WallDefaults& defaults, std::vector<Wall>& walls) {

@@ -373,6 +373,10 @@ TEST_CASE("hard: extreme numbers are refused by field, never run as NaN or hang"
   CHECK_THROWS_WITH(
       make("[[emitter]]\nmin = [0, 0, 0]\nmax = [1, 1, 1]\nradius = 0.005\nbatches = 30000\n[simulation]\nuntil = 1\n"),
       Contains("more than 1e+09"));
+  // per_batch caps the grains, not the sites a batch tests: a region 3 km wide (a mistyped
+  // 3 m) holds 1.09e8 of them.
+  CHECK_THROWS_WITH(make("[[emitter]]\nmin = [0, 0, 0]\nmax = [3000, 1, 0.05]\nradius = 0.005\nper_batch = 10\n"),
+                    Contains("emitter[0]") && Contains("1.09e+08 lattice sites a batch") && Contains("mistyped"));
   World w = make(bed + "[[particle]]\nposition = [0.2, 0.2, 0.2]\nvelocity = [0, 1e30, 0]\nradius = 0.005\n");
   CHECK_THROWS_WITH(w.advanceTo(1e-4), Contains("grain id 0 ") && Contains("more than twice the skin"));
 }

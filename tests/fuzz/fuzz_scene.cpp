@@ -13,20 +13,25 @@
 
 namespace {
 
-// Grains a fuzzed World may place: set-up of a few thousand grains takes milliseconds; the
-// parser and World::setup refuse up to kMaxGrains, which is far too slow for a fuzz input.
+// Grains a fuzzed World may place, and lattice sites its emitters may test against the walls
+// (every site of a batch where walls exclude most of them, whatever per_batch caps): set-up of a
+// few thousand grains takes milliseconds; the parser and World::setup accept up to kMaxGrains
+// and kMaxSites, far too slow for a fuzz input.
 constexpr double kFuzzMaxGrains = 5000;
+constexpr double kFuzzMaxSites = 100000;
 
-// Upper bound on the grains the scene places, from the spec alone (before World places any).
-double plannedBound(const dem::SceneSpec& spec) {
+// Upper bounds on the grains the scene places and on the sites it tests, from the spec alone
+// (before World places any).
+bool smallEnough(const dem::SceneSpec& spec) {
   const bool planar = spec.simulation.dimension == dem::Dimension::Two;
-  double n = static_cast<double>(spec.particles.size());
+  double n = static_cast<double>(spec.particles.size()), tested = 0.0;
   for (const dem::EmitterSpec& em : spec.emitters) {
     if (dem::sizeProblem(em) || !(em.spacing >= 1.0) || em.batches < 1) continue;  // setup refuses these
     const double sites = dem::Emitters::latticeSites(em, planar);
     n += (em.perBatch > 0 ? std::min(sites, static_cast<double>(em.perBatch)) : sites) * em.batches;
+    tested += sites * em.batches;
   }
-  return n;
+  return n <= kFuzzMaxGrains && tested <= kFuzzMaxSites;
 }
 
 }  // namespace
@@ -35,7 +40,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
     dem::SceneSpec spec = dem::parseScene(text, "<fuzz>");
-    if (!(plannedBound(spec) <= kFuzzMaxGrains)) return 0;
+    if (!smallEnough(spec)) return 0;
     dem::World world(std::move(spec));
     dem::fuzz::stepBriefly(world);
   } catch (const dem::Error&) {
