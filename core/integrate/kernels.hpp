@@ -48,6 +48,9 @@
 
 namespace dem {
 
+/// Grains of a drift sub-chunk (its buffers live on the stack).
+inline constexpr std::ptrdiff_t kDriftSub = 256;
+
 /// a = f / m (+ g) in double: the one expression the drift, the fused kick and the repack share
 /// (the records' u must come out the same bits whichever of them computed it).
 template <EffectSet E>
@@ -136,8 +139,11 @@ inline std::ptrdiff_t loadOwnFields(const PairRecord* rec, std::ptrdiff_t count,
   return k;
 }
 
+/// kickDrift over its sub-chunks [s0, s1) of kSub grains: the largest step squared, +inf if any
+/// is NaN. A function of its own (not a lambda, whose captures kept the drift loop scalar: the
+/// settled 50k pack's step 1.5x slower), run by each thread on its share or by one on all.
 template <EffectSet E>
-double kickDrift(StepContext& c) {
+double driftSubChunks(StepContext& c, std::ptrdiff_t s0, std::ptrdiff_t s1) {
   Particles& p = *c.p;
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
   const double h = 0.5 * c.dt;
@@ -149,7 +155,6 @@ double kickDrift(StepContext& c) {
   // this order and count (a restart, grains just emitted) get it first; the drift then
   // overwrites it.
   PairRecord* rec = p.rec.data();
-  if (c.list && (!c.list->packed || c.list->packedN != p.size())) packRecords<E>(c);
   const double qsx = p.frame().scaleOn(0), qsy = p.frame().scaleOn(1), qsz = p.frame().scaleOn(2);
   // Raw restrict pointers, a sub-chunk buffer for the displacement and `omp simd`: with the
   // max/NaN test and the record stores inside it, GCC kept this loop scalar (22 % of a SIMD step
@@ -164,11 +169,9 @@ double kickDrift(StepContext& c) {
   const float* __restrict fx = p.fx.data();
   const float* __restrict fy = p.fy.data();
   const float* __restrict fz = p.fz.data();
-  constexpr std::ptrdiff_t kSub = 256;
+  constexpr std::ptrdiff_t kSub = kDriftSub;
   double maxD2 = 0.0;
-  const int threads = threadsFor(static_cast<std::size_t>(n), c.threads);
-#pragma omp parallel for schedule(static) num_threads(threads) reduction(max : maxD2) if (threads > 1)
-  for (std::ptrdiff_t c0 = 0; c0 < n; c0 += kSub) {
+  for (std::ptrdiff_t c0 = s0 * kSub; c0 < std::min(n, s1 * kSub); c0 += kSub) {
     const std::ptrdiff_t c1 = std::min(n, c0 + kSub);
     double d2buf[kSub];
     alignas(64) std::int32_t qxb[kSub], qyb[kSub], qzb[kSub];
@@ -229,6 +232,27 @@ double kickDrift(StepContext& c) {
     }
     maxD2 = nan ? std::numeric_limits<double>::infinity() : m;
     storeRecords(rec + c0, c1 - c0, qxb, qyb, qzb, rb, imb, uxb, uyb, uzb);
+  }
+  return maxD2;
+}
+
+template <EffectSet E>
+double kickDrift(StepContext& c) {
+  if (c.list && (!c.list->packed || c.list->packedN != c.p->size())) packRecords<E>(c);
+  const std::size_t n = c.p->size();
+  const auto subs = static_cast<std::ptrdiff_t>((n + kDriftSub - 1) / kDriftSub);
+  const int threads = threadsFor(n, c.threads);
+  double maxD2 = 0.0;
+  // A team only for two threads or more (see onThreads); each takes a contiguous share, as
+  // schedule(static) did. The steps do not depend on the share, nor their largest on the order.
+  if (threads > 1) {
+#pragma omp parallel num_threads(threads) reduction(max : maxD2)
+    {
+      const std::ptrdiff_t t = omp_get_thread_num(), nt = omp_get_num_threads();
+      maxD2 = std::max(maxD2, driftSubChunks<E>(c, subs * t / nt, subs * (t + 1) / nt));
+    }
+  } else {
+    maxD2 = driftSubChunks<E>(c, 0, subs);
   }
   return std::sqrt(maxD2);
 }
@@ -620,8 +644,7 @@ ForceTotals computeForcesOver(StepContext& c, const Off* off) {
   const SpinRecord* spin = p.spin.data();
   const int threads = threadsFor(n, c.threads);
   // One parallel region for the pass and the spins' kick after it (one wake-up a step, not two).
-#pragma omp parallel num_threads(threads) if (threads > 1)
-  {
+  onThreads(threads, [&] {
 #pragma omp for schedule(static)
     for (std::ptrdiff_t ch = 0; ch < static_cast<std::ptrdiff_t>(chunks); ++ch) {
       ForceTotals acc;
@@ -710,7 +733,7 @@ ForceTotals computeForcesOver(StepContext& c, const Off* off) {
     // The for's barrier has passed: every row has read its partners' w.
     if constexpr (E.has(Effect::Friction))
       if (c.kick) kickSpins(c);
-  }
+  });
   return reduceChunks(part, chunks);
 }
 
@@ -756,8 +779,7 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
   static_assert(kChunk % kBlock == 0 && kBlock % kLanes == 0);
   const int threads = threadsFor(n, c.threads);
   // One parallel region for the pass and the spins' kick after it (one wake-up a step, not two).
-#pragma omp parallel num_threads(threads) if (threads > 1)
-  {
+  onThreads(threads, [&] {
 #pragma omp for schedule(static)
     for (std::ptrdiff_t ch = 0; ch < static_cast<std::ptrdiff_t>(chunks); ++ch) {
       ForceTotals acc;
@@ -870,7 +892,7 @@ ForceTotals computeForcesSimdOver(StepContext& c, const Off* __restrict off) {
     // The for's barrier has passed: every row has read its partners' w.
     if constexpr (E.has(Effect::Friction))
       if (c.kick) kickSpins(c);
-  }
+  });
   return reduceChunks(part, chunks);
 }
 

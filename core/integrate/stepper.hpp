@@ -24,9 +24,8 @@ struct ExactSum {
   __extension__ typedef __int128 Fixed;  // GCC and Clang; __extension__: no -Wpedantic note
   Fixed fixed = 0;
   void add(double v) {
-    constexpr double kMost = 4.611686018427387904e18;                        // 2^62
-    const double t = std::clamp(v, -kMost, kMost) * 18446744073709551616.0;  // NaN stays NaN
-    accumulate(t == t ? static_cast<Fixed>(t) : 0);
+    constexpr double kMost = 4.611686018427387904e18;  // 2^62
+    accumulate(units(std::clamp(v, -kMost, kMost)));   // NaN stays NaN, then counts 0
   }
   void add(const ExactSum& o) { accumulate(o.fixed); }
   /// One term of a force pass's chunk partial (a wall contact's force or power: the hot path),
@@ -35,14 +34,25 @@ struct ExactSum {
   /// most 2^100 units, below 2^127. The check cost 11 % of the dryer's step (1 thread); the
   /// partials then meet in add(const ExactSum&), which saturates.
   void addChunkTerm(double v) {
-    constexpr double kMost = 68719476736.0;                                  // 2^36
-    const double t = std::clamp(v, -kMost, kMost) * 18446744073709551616.0;  // NaN stays NaN
-    fixed += t == t ? static_cast<Fixed>(t) : 0;
+    constexpr double kMost = 68719476736.0;        // 2^36
+    fixed += units(std::clamp(v, -kMost, kMost));  // NaN stays NaN, then counts 0
   }
   double value() const { return static_cast<double>(fixed) * 5.42101086242752217e-20; }  // 2^-64
 
  private:
   static constexpr Fixed kMax = static_cast<Fixed>(1) << 126;  // 2^62 N in units of 2^-64 N
+  /// v in whole units of 2^-64, truncated toward zero (what converting v * 2^64 to the 128-bit
+  /// integer gives), for |v| <= 2^62; NaN gives 0. Two 64-bit conversions, inline: the 128-bit
+  /// conversion is a libgcc call (__fixdfti), 5.6 % of the Galton board's step (4 a wall
+  /// contact). Both parts are exact: a - trunc(a) is a double, and so is it times 2^64 (< 2^64).
+  static Fixed units(double v) {
+    if (!(v == v)) return 0;
+    const double a = std::abs(v);
+    const auto whole = static_cast<std::uint64_t>(a);
+    const auto part = static_cast<std::uint64_t>((a - static_cast<double>(whole)) * 18446744073709551616.0);
+    const Fixed m = (static_cast<Fixed>(whole) << 64) | part;
+    return v < 0.0 ? -m : m;
+  }
   void accumulate(Fixed term) {
     Fixed sum = 0;
     if (__builtin_add_overflow(fixed, term, &sum)) sum = term > 0 ? kMax : -kMax;
@@ -104,6 +114,21 @@ inline int threadsFor(std::size_t n, int threads) {
   const std::size_t chunks = (n + kChunk - 1) / kChunk;
   const std::size_t most = std::max<std::size_t>(1, chunks / kChunksPerThread);
   return static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(std::max(1, threads)), most));
+}
+
+/// Runs body on a team of `threads`, or for one on the calling thread without a team; the
+/// body's `omp for` loops share their iterations among the team, or run whole. Not the `if`
+/// clause: libgomp forms a team of one for it and ends each region, that one's too, with a futex
+/// wake, a system call (about 2.5 us on the development VM, three a step: 10 % of the Galton
+/// board's 300-bead step, whose grains take one thread).
+template <class Body>
+void onThreads(int threads, Body&& body) {
+  if (threads > 1) {
+#pragma omp parallel num_threads(threads)
+    body();
+  } else {
+    body();
+  }
 }
 
 /// Which force kernel a world runs: the scalar reference or the SIMD one (same results).

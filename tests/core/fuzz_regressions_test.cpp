@@ -1,10 +1,14 @@
 // Damaged checkpoints and scenes that the fuzz targets (tests/fuzz) turned up: each is refused
 // with dem::Error, never a crash, another exception or an allocation of gigabytes.
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <string>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
@@ -140,6 +144,37 @@ TEST_CASE("fuzz regression: the exact wall-force sum saturates at 2^62 N instead
   small.add(1.5);
   small.add(-0.25);
   CHECK(small.value() == 1.25);
+}
+
+TEST_CASE("exact sum: a term counts v * 2^64 truncated toward zero as the 128-bit conversion does", "[fuzz]") {
+  // The term is split into two 64-bit conversions (ExactSum::units); the sums' bits, and so
+  // the wall-force totals in checkpoints, must be those of the one 128-bit conversion. Random
+  // magnitudes from 2^-80 to 2^62 of both signs, and the edges: zero, the unit 2^-64, half a
+  // unit, just below a whole newton, 2^62.
+  using Fixed = dem::ExactSum::Fixed;
+  auto expected = [](double v) { return static_cast<Fixed>(v * 18446744073709551616.0); };
+  std::vector<double> values = {
+      0.0, -0.0, 0x1p-64, -0x1p-64, 0x1p-65,       -0x1p-65,       1.0 - 0x1p-53, -(1.0 - 0x1p-53),
+      1.0, -1.0, 0x1p62,  -0x1p62,  3.0 * 0x1p-66, 12345.678901234};
+  std::uint64_t state = 0x9e3779b97f4a7c15ull;
+  for (int k = 0; k < 100000; ++k) {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    const double mantissa = 1.0 + static_cast<double>(state >> 12) * 0x1p-52;
+    const int exponent = static_cast<int>((state >> 4) % 143) - 80;  // -80 .. 62
+    values.push_back(std::ldexp(mantissa, exponent) * ((state & 1) != 0 ? -1.0 : 1.0) * 0.5);
+  }
+  std::size_t wrong = 0;
+  for (const double v : values) {
+    dem::ExactSum s;
+    s.add(v);
+    dem::ExactSum chunk;
+    chunk.addChunkTerm(std::clamp(v, -0x1p36, 0x1p36));
+    wrong += s.fixed != expected(v) || chunk.fixed != expected(std::clamp(v, -0x1p36, 0x1p36));
+  }
+  CHECK(wrong == 0);
+  dem::ExactSum nan;
+  nan.add(std::numeric_limits<double>::quiet_NaN());
+  CHECK(nan.fixed == 0);
 }
 
 TEST_CASE("fuzz regression: a world with no grains yet hashes, steps and checkpoints", "[fuzz]") {
