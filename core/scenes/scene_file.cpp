@@ -339,8 +339,9 @@ void parseWall(const Fields& f, const WallDefaults& defaults, std::vector<Wall>&
     if (rows < 1) f.fail("rows", fmt::format("must be >= 1, got {}", rows));
     if (cols < 1) f.fail("columns", fmt::format("must be >= 1, got {}", cols));
     // Even rows hold `columns` pipes, odd ones columns + 1 (a few may be clipped away below).
-    checkWallCount(f, "rows", (rows + 1) / 2 * static_cast<double>(cols) + rows / 2 * (cols + 1.0), walls.size(),
-                   "pipes");
+    // In doubles: rows + 1 overflows an int at its largest.
+    const double evenRows = std::ceil(rows / 2.0), oddRows = std::floor(rows / 2.0);
+    checkWallCount(f, "rows", evenRows * cols + oddRows * (cols + 1.0), walls.size(), "pipes");
     auto [z0, z1] = zRange(f);
     double pitch = 2.0 * a + std::numbers::sqrt2 * gap;
     // Pipes cut by the side walls become half lozenges (triangles), as in the paper's dryer.

@@ -118,6 +118,10 @@ TEST_CASE("scene: peg_array places a triangle or full staggered rows, divider_ar
                                "s"),
                     Catch::Contains("wall[0].rows") && Catch::Contains("makes 10000050000 pipes") &&
                         Catch::Contains("at most 10000 walls"));
+  CHECK_THROWS_WITH(parseScene(head + "[[wall]]\ntype = \"lozenge_array\"\norigin = [0, 0]\nhalf_diagonal = 0.025\n"
+                                      "gap = 0.04\nrows = 2147483647\n",
+                               "s"),
+                    Catch::Contains("makes 3221225470 pipes"));
   CHECK_THROWS_WITH(
       parseScene(head + "[[wall]]\ntype = \"peg_array\"\ntop = [0, 1]\npitch = 0.02\nrows = 200\nradius = 0.005\n",
                  "s"),
