@@ -119,8 +119,8 @@ inline int threadsFor(std::size_t n, int threads) {
 /// Runs body on a team of `threads`, or for one on the calling thread without a team; the
 /// body's `omp for` loops share their iterations among the team, or run whole. Not the `if`
 /// clause: libgomp forms a team of one for it and ends each region, that one's too, with a futex
-/// wake, a system call (about 2.5 us on the development VM, three a step: 10 % of the Galton
-/// board's 300-bead step, whose grains take one thread).
+/// wake, a system call (about 2.5 us on the development VM, three a step: with libgomp's own
+/// work, 16 % of a profile of the Galton board's 300-bead step, whose grains take one thread).
 template <class Body>
 void onThreads(int threads, Body&& body) {
   if (threads > 1) {

@@ -836,7 +836,12 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
   s.wallDefaults.rollingFriction = wd.nonNegative("rolling_friction", 0.0);
   s.wallDefaults.muS = wd.nonNegative("tangential_damping", 0.0);
 
-  for (const Fields& w : tablesOf(top, "wall")) parseWall(w, s.wallDefaults, s.walls);
+  for (const Fields& w : tablesOf(top, "wall")) {
+    parseWall(w, s.wallDefaults, s.walls);
+    // The arrays count theirs before building them; single walls count here.
+    if (static_cast<double>(s.walls.size()) > kMaxWalls)
+      w.fail("type", fmt::format("takes the scene past {:.0f} walls, the most a scene holds", kMaxWalls));
+  }
 
   int nextTag = 0;
   for (const Fields& e : tablesOf(top, "emitter")) {

@@ -122,6 +122,10 @@ TEST_CASE("scene: peg_array places a triangle or full staggered rows, divider_ar
                                       "gap = 0.04\nrows = 2147483647\n",
                                "s"),
                     Catch::Contains("makes 3221225470 pipes"));
+  std::string planes;  // single walls count too: 10,001 planes
+  for (int k = 0; k <= 10000; ++k) planes += "[[wall]]\ntype = \"plane\"\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\n";
+  CHECK_THROWS_WITH(parseScene(head + planes, "s"),
+                    Catch::Contains("wall[10000].type") && Catch::Contains("past 10000 walls"));
   CHECK_THROWS_WITH(
       parseScene(head + "[[wall]]\ntype = \"peg_array\"\ntop = [0, 1]\npitch = 0.02\nrows = 200\nradius = 0.005\n",
                  "s"),

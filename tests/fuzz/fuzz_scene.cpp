@@ -27,9 +27,8 @@ bool smallEnough(const dem::SceneSpec& spec) {
   double n = static_cast<double>(spec.particles.size()), tested = 0.0;
   for (const dem::EmitterSpec& em : spec.emitters) {
     if (dem::sizeProblem(em) || !(em.spacing >= 1.0) || em.batches < 1) continue;  // setup refuses these
-    const double sites = dem::Emitters::latticeSites(em, planar);
-    n += (em.perBatch > 0 ? std::min(sites, static_cast<double>(em.perBatch)) : sites) * em.batches;
-    tested += sites * em.batches;
+    n += dem::Emitters::grainBound(em, planar);
+    tested += dem::Emitters::latticeSites(em, planar) * em.batches;
   }
   return n <= kFuzzMaxGrains && tested <= kFuzzMaxSites;
 }
