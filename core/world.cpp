@@ -988,7 +988,18 @@ std::pair<double, double> World::grainEnergy(std::size_t i, double h) const {
 
 double World::leavingEnergy(std::size_t i) const { return total(grainEnergy(i, midStep_ ? 0.5 * timeStep_.dt : 0.0)); }
 
+std::pair<std::uint32_t, std::uint32_t> World::wallSlotsAscending(std::size_t i, std::size_t& g) const {
+  while (g < wallGrain_.size() && wallGrain_[g] < i) ++g;
+  if (g == wallGrain_.size() || wallGrain_[g] != i) return {0, 0};
+  return {wallStart_[g], wallStart_[g + 1]};
+}
+
 double World::grainElastic(std::size_t i) const {
+  const auto [s0, s1] = wallSlots(i);
+  return grainElastic(i, s0, s1);
+}
+
+double World::grainElastic(std::size_t i, std::uint32_t s0, std::uint32_t s1) const {
   const bool history = keepsHistory(effects_);
   const double xi = p_.px(i), yi = p_.py(i), zi = p_.pz(i);
   const double ri = p_.rec[i].radius, mi = 1.0 / static_cast<double>(p_.rec[i].invMass);
@@ -1008,13 +1019,30 @@ double World::grainElastic(std::size_t i) const {
     });
   };
   if (i < list_.size() && !list_.blockStart.empty()) {
+    const PositionFrame& f = p_.frame();
+    const PairRecord& me = p_.rec[i];
+    const double quantum2[3] = {f.quantumOn(0) * f.quantumOn(0), f.quantumOn(1) * f.quantumOn(1),
+                                f.quantumOn(2) * f.quantumOn(2)};
+    // Quanta apart by d (the wrapping int32 difference: a periodic axis's nearest image), a pair
+    // lies at least |d| - 1 quanta apart on that axis, the residuals being under half a quantum.
+    const auto gap2 = [&](std::int32_t qi, std::int32_t qj, int axis) {
+      const auto d = static_cast<std::int32_t>(static_cast<std::uint32_t>(qj) - static_cast<std::uint32_t>(qi));
+      const double g = std::max(0.0, std::abs(static_cast<double>(d)) - 1.0);
+      return g * g * quantum2[axis];
+    };
     for (std::size_t m = 0, d = list_.depth(i); m < d; ++m) {
       const std::size_t h = list_.historySlot(i, m);
       const std::ptrdiff_t off = list_.offset(h);
       if (off == 0) break;
       const auto j = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(i) + off);
-      const double rj = p_.rec[j].radius, mj = 1.0 / static_cast<double>(p_.rec[j].invMass);
-      const PositionFrame& f = p_.frame();
+      const PairRecord& o = p_.rec[j];
+      const double rj = o.radius;
+      // Most slots are a skin's neighbours, not touching: their bound from the whole quanta
+      // alone skips the exact distance (the residual columns, a square root and a branch that
+      // mispredicts), with a margin over the bound's rounding: the same pairs count.
+      const double reach = ri + rj;
+      if (gap2(me.qx, o.qx, 0) + gap2(me.qy, o.qy, 1) + gap2(me.qz, o.qz, 2) > reach * reach * (1.0 + 1e-9)) continue;
+      const double mj = 1.0 / static_cast<double>(o.invMass);
       const double dx = f.nearestImage(p_.px(j) - xi, 0), dy = f.nearestImage(p_.py(j) - yi, 1),
                    dz = f.nearestImage(p_.pz(j) - zi, 2);
       const double overlap = ri + rj - std::sqrt(dx * dx + dy * dy + dz * dz);
@@ -1023,7 +1051,6 @@ double World::grainElastic(std::size_t i) const {
       e += 0.5 * spring(pp_, mi * mj / (mi + mj), overlap, ri * rj / (ri + rj), history ? s : nullptr);
     }
   }
-  const auto [s0, s1] = wallSlots(i);
   for (std::uint32_t sl = s0; sl < s1; ++sl) {
     const WallKernel& w = wallKernels_[wallIndex_[sl]];
     if (!w.active) continue;
@@ -1041,11 +1068,13 @@ EnergyBudget World::energies() const {
   const double dt = timeStep_.dt;
   EnergyBudget b;
   if (!distributed()) {
+    std::size_t g = 0;  // the walk's place among the wall grains
     for (std::size_t i = i0; i < i1; ++i) {
       const auto [kinetic, potential] = grainEnergy(i);
       b.kinetic += kinetic;
       b.potential += potential;
-      b.elastic += grainElastic(i);
+      const auto [s0, s1] = wallSlotsAscending(i, g);
+      b.elastic += grainElastic(i, s0, s1);
     }
     b.wallWork = dt * wallPowerSum_.value();
     b.inserted = inserted_.value() + placedElastic_.value();

@@ -293,6 +293,9 @@ class World {
   double findWallCandidates(std::size_t begin, std::size_t end);
   /// Wall candidate slots [first, second) of particle i (empty without candidates).
   std::pair<std::uint32_t, std::uint32_t> wallSlots(std::size_t i) const;
+  /// wallSlots(i) for a walk over grains in ascending order, without its search: g is the
+  /// walk's place in the wall grains (0 at its start), moved on to i.
+  std::pair<std::uint32_t, std::uint32_t> wallSlotsAscending(std::size_t i, std::size_t& g) const;
   /// Views of the state for the step kernels (kick: the force pass ends with the second half kick).
   StepContext stepContext(bool kick);
   void computeForces(bool kick);
@@ -362,6 +365,8 @@ class World {
   bool midStep_ = false;  // inside step(), between the drift and the force pass
   /// Grain i's share of its contacts' springs: half of each pair's, all of each wall's, J.
   double grainElastic(std::size_t i) const;
+  /// The same with its wall slots [s0, s1) known (a walk over the grains in order).
+  double grainElastic(std::size_t i, std::uint32_t s0, std::uint32_t s1) const;
   int threads_ = 1;
   KernelKind kernel_ = KernelKind::Simd;
   bool needRebuild_ = true;
