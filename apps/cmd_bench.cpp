@@ -109,12 +109,11 @@ void writeLammpsData(const World& w, const std::string& path) {
 }
 
 /// The packing settled for o.settle s, from o.cache when it holds one (settling a tall column
-/// takes far longer than timing it).
+/// takes far longer than timing it). Split over processes, each reads the one file and keeps its
+/// share (the state any process count settles to is the same, bit for bit), and a packing
+/// settled split is written as one process's checkpoint.
 World settledPack(const BenchOptions& o, std::size_t n, double& settleWall) {
   std::string file;
-  if (!o.cache.empty() && processCount() > 1)
-    throw UsageError(fmt::format(
-        "--cache: a packing split over {} processes is not checkpointed yet; leave --cache out", processCount()));
   if (!o.cache.empty()) {
     std::filesystem::create_directories(o.cache);
     file = o.rollingFriction > 0.0
@@ -122,12 +121,17 @@ World settledPack(const BenchOptions& o, std::size_t n, double& settleWall) {
                : fmt::format("{}/pack_n{}_mu{}_t{}", o.cache, n, o.friction, o.settle);
     file += o.frictionHistory == "none" ? "_nohistory.ckpt" : ".ckpt";
     if (std::filesystem::exists(file)) {
+      std::optional<World> cached;
       try {
-        settleWall = 0;
-        return World::readCheckpoint(file);
+        cached.emplace(World::readCheckpoint(file));
       } catch (const std::exception& e) {  // dem::Error, or a corrupt file's bad_alloc
         // A cache written by another version: settle again and replace it.
         std::fprintf(stderr, "bench: %s; settling again\n", e.what());
+      }
+      if (cached) {
+        settleWall = 0;
+        cached->distribute(processComm());
+        return std::move(*cached);
       }
     }
   }

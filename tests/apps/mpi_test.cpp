@@ -1,7 +1,8 @@
 // Domain decomposition under mpirun: the same state hash on 1, 2 and 3 processes (slabs that
 // move at every build, grains that migrate with their friction history, contacts across the
-// slab boundaries), the same files (VTK as one piece per process), restarts on another process count, and the refusals of
-// what a split world does not do yet. Skipped, with a message, where the build has no MPI.
+// slab boundaries), the same files (VTK as one piece per process), restarts on another process
+// count, the bench cache on any process count, and the refusals of what a split world does not
+// do yet. Skipped, with a message, where the build has no MPI.
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
@@ -113,13 +114,30 @@ TEST_CASE("mpi: the bench pack gives one process's state hash on 2 and 3 process
 #endif
 }
 
-TEST_CASE("mpi: a split world refuses what it does not do yet, by name, on every process", "[mpi]") {
+TEST_CASE("mpi: the bench pack's cache serves any process count with the hash of a fresh settle", "[mpi]") {
 #ifndef DEM_MPIEXEC
   WARN("skipped: this build has no MPI");
 #else
-  RunResult r = mpiDem(2, "bench pack --n 2000 --settle 0.001 --steps 1 --repeat 1 --cache " + scratchDir("mpi_cache"));
-  CHECK(r.exitCode != 0);
-  CHECK(r.output.find("--cache") != std::string::npos);
+  const std::string cache = scratchDir("mpi_cache");
+  const std::string args = "bench pack --n 2000 --settle 0.005 --steps 10 --repeat 1 --json --friction 0.5";
+  RunResult fresh = runDem(args);
+  REQUIRE(fresh.exitCode == 0);
+  const std::string hash = field(fresh.output, "state_hash");
+  REQUIRE(hash.size() == 16);
+  // Settled on 2 processes and written as one process's checkpoint; then read on 1 and on 3.
+  RunResult settled = mpiDem(2, args + " --cache " + cache);
+  INFO(settled.output);
+  REQUIRE(settled.exitCode == 0);
+  CHECK(std::filesystem::exists(cache + "/pack_n2000_mu0.5_t0.005.ckpt"));
+  CHECK(field(settled.output, "state_hash") == hash);
+  for (int ranks : {1, 3}) {
+    RunResult cached = ranks == 1 ? runDem(args + " --cache " + cache) : mpiDem(ranks, args + " --cache " + cache);
+    INFO(cached.output);
+    REQUIRE(cached.exitCode == 0);
+    CHECK(std::stod(field(cached.output, "settle_wall_s")) == 0.0);  // read, not settled
+    CHECK(field(cached.output, "ranks") == std::to_string(ranks));
+    CHECK(field(cached.output, "state_hash") == hash);
+  }
 #endif
 }
 
