@@ -12,12 +12,28 @@
 #                                         each (default 1:1 1:16 2:8 4:4 8:2 16:1); prints JSON
 #                                         lines and writes them to ${OUT:-.}/ranks.txt; FRICTION
 #                                         picks the friction coefficients (default "0 0.5")
+#   DIR/device_ranks.sh exec COMMAND...   runs COMMAND in DIR with the staged OpenMPI's
+#                                         environment (scripts/device_lammps.sh's runs)
 #
 # The OpenMPI runtime is relocated with OPAL_PREFIX (Debian builds it prefix-relative), and
 # only its shared-memory transport is used (self, vader): one machine, no network. Each rank
 # is bound to T cores of its own (--map-by slot:PE=T), its OpenMP threads one to a core there.
 set -eu
 cmd=${1:-}
+
+# The staged OpenMPI runtime's environment, in a staged folder (the current one); DEM_LOADER
+# names the staged loader that runs the staged programs on their own libraries.
+mpi_env() {
+  here=$(pwd)
+  export OPAL_PREFIX="$here/ompi/usr" PMIX_INSTALL_PREFIX="$here/ompi/usr"
+  export PATH="$here/ompi/usr/bin:$PATH"
+  export LD_LIBRARY_PATH="$here/ompi/usr/lib/x86_64-linux-gnu:$here/ompi/usr/lib/x86_64-linux-gnu/openmpi/lib:$here/ompi/lib"
+  export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader OMPI_MCA_pml=ob1
+  export OMPI_MCA_mca_base_component_show_load_errors=0 OMPI_MCA_btl_vader_single_copy_mechanism=none
+  export PMIX_MCA_pcompress_base_silence_warning=1
+  DEM_LOADER="$here/$(ls lib/ld-linux-x86-64.so.* | head -n 1)"
+  export DEM_LOADER
+}
 case "$cmd" in
 stage)
   dir=${2:-build-device-mpi}
@@ -51,14 +67,8 @@ run)
   shift
   n=${1:-1000000}; [ $# -gt 0 ] && shift
   layouts=${*:-1:1 1:16 2:8 4:4 8:2 16:1}
-  here=$(pwd)
-  export OPAL_PREFIX="$here/ompi/usr" PMIX_INSTALL_PREFIX="$here/ompi/usr"
-  export PATH="$here/ompi/usr/bin:$PATH"
-  export LD_LIBRARY_PATH="$here/ompi/usr/lib/x86_64-linux-gnu:$here/ompi/usr/lib/x86_64-linux-gnu/openmpi/lib:$here/ompi/lib"
-  export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader OMPI_MCA_pml=ob1
-  export OMPI_MCA_mca_base_component_show_load_errors=0 OMPI_MCA_btl_vader_single_copy_mechanism=none
-  export PMIX_MCA_pcompress_base_silence_warning=1
-  loader=$(ls lib/ld-linux-x86-64.so.* | head -n 1)
+  mpi_env
+  here=$(pwd); loader=$DEM_LOADER
   out=${OUT:-.}/ranks.txt
   steps=$((25000000 / n)); [ "$steps" -lt 20 ] && steps=20
   {
@@ -76,6 +86,12 @@ run)
     done
   } 2>&1 | tee "$out"
   ;;
+exec)
+  # A command in the staged folder with OpenMPI's environment set (scripts/device_lammps.sh).
+  shift
+  mpi_env
+  exec "$@"
+  ;;
 *)
-  echo "usage: $0 stage [DIR] | run N [R:T...]" >&2; exit 2 ;;
+  echo "usage: $0 stage [DIR] | run N [R:T...] | exec COMMAND..." >&2; exit 2 ;;
 esac

@@ -3,6 +3,9 @@
 # both figures and their ratio. Needs the Debian `lammps` package (lmp) and a built `dem`.
 #
 #   scripts/lammps_compare.sh [N] [SETTLE_S] [STEPS]      (defaults: 50000 0.35 1000)
+#   scripts/lammps_compare.sh input MU DATA STEPS          prints the LAMMPS input for friction MU
+#                                                          on the data file DATA (what the timing
+#                                                          runs; scripts/device_lammps.sh uses it)
 #   env: DEM=path/to/dem (default build/apps/dem), CACHE=folder for settled states (out/bench-cache),
 #        KERNEL=simd|scalar, THREADS=1, RANKS=1 (LAMMPS MPI ranks, via mpirun when > 1),
 #        ROUNDS=3 (the two codes run alternately this many times; the best figure of each is
@@ -15,6 +18,49 @@
 # 0.5) with the same normal damping: gran/hooke's F_n = kn delta - m_eff gamma_n v_n is Eq. 3
 # with gamma_n = mu_n, so gamma_n = 2 zeta sqrt(kn / m_eff), zeta from the restitution.
 set -eu
+
+# Prints the LAMMPS input for friction $1 on data file $2 (an absolute path), timing $3 steps.
+# Damping coefficients from restitution 0.5 (docs/MODEL.md, "Damping as a restitution coefficient").
+lammps_input() {
+  mu=$1; data=$2; steps=$3
+  read GN_PP GN_W <<EOF2
+$(awk 'BEGIN { e = 0.5; pi = 3.14159265358979; l = log(e); z = -l / sqrt(pi * pi + l * l);
+  m = 1000 * 4 / 3 * pi * 0.005 ^ 3; printf "%.9g %.9g\n", 2 * z * sqrt(5.5e5 / (m / 2)), 2 * z * sqrt(3e6 / m) }')
+EOF2
+  W=$(awk '/xlo xhi/ { print $2 }' "$data")
+  D=$(awk '/zlo zhi/ { print $2 }' "$data")
+  if [ "$mu" = 0 ]; then
+    PAIR="gran/hooke 5.5e5 NULL $GN_PP 0 0.0 1"; WALL="hooke 3e6 NULL $GN_W 0 0.0 1"
+  else
+    PAIR="gran/hooke/history 5.5e5 5.5e5 $GN_PP 0 $mu 1"; WALL="hooke/history 3e6 3e6 $GN_W 0 $mu 1"
+  fi
+  cat <<EOF2
+units si
+atom_style sphere
+boundary f fm f
+newton off
+comm_modify vel yes
+read_data $data
+pair_style $PAIR
+pair_coeff * *
+neighbor 0.002 bin
+neigh_modify delay 0 every 1 check yes
+timestep 5e-6
+fix integrate all nve/sphere
+fix grav all gravity 9.81 vector 0 -1 0
+fix wx all wall/gran $WALL xplane 0 $W
+fix wy all wall/gran $WALL yplane 0 NULL
+fix wz all wall/gran $WALL zplane 0 $D
+thermo 1000
+run 100
+run $steps
+EOF2
+}
+if [ "${1:-}" = input ]; then
+  lammps_input "$2" "$3" "$4"
+  exit 0
+fi
+
 N=${1:-50000}
 SETTLE=${2:-0.35}
 STEPS=${3:-1000}
@@ -31,12 +77,6 @@ CACHE=$(cd "$CACHE" && pwd)  # LAMMPS runs in a scratch folder: the data file ne
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
 
-# Damping coefficients from restitution 0.5 (docs/MODEL.md, "Damping as a restitution coefficient").
-read GN_PP GN_W <<EOF2
-$(awk 'BEGIN { e = 0.5; pi = 3.14159265358979; l = log(e); z = -l / sqrt(pi * pi + l * l);
-  m = 1000 * 4 / 3 * pi * 0.005 ^ 3; printf "%.9g %.9g\n", 2 * z * sqrt(5.5e5 / (m / 2)), 2 * z * sqrt(3e6 / m) }')
-EOF2
-
 for MU in 0 0.5; do
   DATA="$CACHE/pack_n${N}_mu${MU}_t${SETTLE}.data"
   ours() {
@@ -46,34 +86,7 @@ for MU in 0 0.5; do
   OURS=$(ours)
   ARCH=$(echo "$OURS" | sed -n 's/.*"arch": "\([^"]*\)".*/\1/p')
   CPP=$(echo "$OURS" | sed -n 's/.*"contacts_per_particle": \([0-9.]*\).*/\1/p')
-  W=$(awk '/xlo xhi/ { print $2 }' "$DATA")
-  D=$(awk '/zlo zhi/ { print $2 }' "$DATA")
-  if [ "$MU" = 0 ]; then
-    PAIR="gran/hooke 5.5e5 NULL $GN_PP 0 0.0 1"; WALL="hooke 3e6 NULL $GN_W 0 0.0 1"; FIXH=""
-  else
-    PAIR="gran/hooke/history 5.5e5 5.5e5 $GN_PP 0 $MU 1"; WALL="hooke/history 3e6 3e6 $GN_W 0 $MU 1"
-  fi
-  cat > "$WORK/in.pack" <<EOF2
-units si
-atom_style sphere
-boundary f fm f
-newton off
-comm_modify vel yes
-read_data $DATA
-pair_style $PAIR
-pair_coeff * *
-neighbor 0.002 bin
-neigh_modify delay 0 every 1 check yes
-timestep 5e-6
-fix integrate all nve/sphere
-fix grav all gravity 9.81 vector 0 -1 0
-fix wx all wall/gran $WALL xplane 0 $W
-fix wy all wall/gran $WALL yplane 0 NULL
-fix wz all wall/gran $WALL zplane 0 $D
-thermo 1000
-run 100
-run $STEPS
-EOF2
+  lammps_input "$MU" "$DATA" "$STEPS" > "$WORK/in.pack"
   if [ "$RANKS" -gt 1 ]; then LMP="mpirun --allow-run-as-root -np $RANKS lmp"; else LMP="lmp"; fi
   OUR_PPS=0; LMP_PPS=0; ROUND_RATIOS=""
   r=0
