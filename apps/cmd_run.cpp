@@ -367,7 +367,9 @@ void run(const RunOptions& o) {
               steps / std::max(simWall, 1e-9), particleSteps / std::max(simWall, 1e-9), w.threads(), archName(),
               threadsNote(w, "final").c_str());
   if (w.distributed())
-    std::printf(" on each of %d processes (largest share %.3f of the mean)", w.ranks(), w.imbalance());
+    std::printf(" on each of %d processes (largest share %.3f of the mean; slabs chosen at %llu of %llu builds)",
+                w.ranks(), w.imbalance(), static_cast<unsigned long long>(w.slabSplits()),
+                static_cast<unsigned long long>(w.slabBuilds()));
   std::printf("\n");
   std::printf("wall time %.1f s: simulation %.0f %%", wall, 100.0 * simWall / std::max(wall, 1e-9));
   if (frames) frames->printShares(wall);

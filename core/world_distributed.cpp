@@ -149,22 +149,45 @@ void World::rebuildDistributed() {
     return geom.cell(b[axis], axis);
   };
 
-  // Slabs of about equal counts.
+  // Slabs of about equal counts. The last build's bounds stay (kept as coordinates: the grid
+  // moves with the bed) while they leave the largest process no more than rebalance_above over
+  // the mean; bounds that stay put move only the grains that crossed them. Every process takes
+  // the same counts and grid, so every process makes the same choice.
   std::vector<std::uint64_t> perPlane(static_cast<std::size_t>(geom.dims[axis]), 0);
   for (std::size_t i = 0; i < p_.size(); ++i)
     if (counted(i)) ++perPlane[static_cast<std::size_t>(planeOf(i))];
   comm_->sum(perPlane.data(), perPlane.size());
-  planes_ = splitPlanes(perPlane, ranks);
-  {
+  const auto imbalanceOf = [&](const std::vector<std::int32_t>& bounds) {
     std::uint64_t most = 0;
     for (int r = 0; r < ranks; ++r) {
       std::uint64_t held = 0;
-      for (std::int32_t k = planes_[static_cast<std::size_t>(r)]; k < planes_[static_cast<std::size_t>(r) + 1]; ++k)
+      for (std::int32_t k = bounds[static_cast<std::size_t>(r)]; k < bounds[static_cast<std::size_t>(r) + 1]; ++k)
         held += perPlane[static_cast<std::size_t>(k)];
       most = std::max(most, held);
     }
-    imbalance_ = total > 0 ? static_cast<double>(most) * ranks / static_cast<double>(total) : 1.0;
+    return total > 0 ? static_cast<double>(most) * ranks / static_cast<double>(total) : 1.0;
+  };
+  std::vector<std::int32_t> kept;
+  if (slabCutAxis_ == axis && slabCuts_.size() + 1 == R) {
+    kept.assign(R + 1, 0);
+    kept[R] = geom.dims[axis];
+    for (std::size_t r = 1; r < R; ++r) {
+      const auto at = static_cast<std::int32_t>(std::lround((slabCuts_[r - 1] - geom.origin[axis]) * geom.inv));
+      kept[r] = std::clamp(at, kept[r - 1], geom.dims[axis]);
+    }
   }
+  ++slabBuilds_;
+  const double above = spec_.simulation.rebalanceAbove;
+  if (!kept.empty() && above > 0.0 && imbalanceOf(kept) <= 1.0 + above) {
+    planes_ = std::move(kept);
+  } else {
+    planes_ = splitPlanes(perPlane, ranks);
+    ++slabSplits_;
+  }
+  imbalance_ = imbalanceOf(planes_);
+  slabCutAxis_ = axis;
+  slabCuts_.resize(R - 1);
+  for (std::size_t r = 1; r < R; ++r) slabCuts_[r - 1] = geom.origin[axis] + static_cast<float>(planes_[r]) / geom.inv;
 
   // Grains to the process that owns their plane, with their history and exit flag.
   {

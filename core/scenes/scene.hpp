@@ -38,6 +38,9 @@ struct SimulationSpec {
   Eigen::Vector3d gravity{0.0, -9.81, 0.0};  // m/s^2
   double skin = 0.0;                         // m, Verlet skin; 0 means 0.2 * the largest grain diameter
   int threads = 0;                           // 0: all hardware threads
+  /// Split over processes: a build chooses the slabs again when the last build's bounds would
+  /// leave the largest process more than this share over the mean (0: at every build).
+  double rebalanceAbove = 0.05;
   /// Every stiffness (k_n, k_s, Young's modulus) divided by this at the same restitution; an
   /// explicit dt grows with the contact time (same steps per contact). 1: as written.
   double softening = 1.0;

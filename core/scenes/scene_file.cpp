@@ -760,8 +760,8 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
 
   Fields sim = top.sub("simulation");
   sim.only({"dimension", "dt", "dt_safety", "until", "gravity", "skin", "threads", "softening", "clip", "impact_speed",
-            "fidelity", "precision", "seed", "thickness", "friction_history", "periodic_x", "periodic_y",
-            "periodic_z"});
+            "fidelity", "precision", "seed", "thickness", "friction_history", "periodic_x", "periodic_y", "periodic_z",
+            "rebalance_above"});
   int dim = sim.integer("dimension", 3);
   if (dim != 2 && dim != 3) sim.fail("dimension", fmt::format("must be 2 or 3, got {}", dim));
   s.simulation.dimension = dim == 2 ? Dimension::Two : Dimension::Three;
@@ -776,6 +776,10 @@ SceneSpec parseScene(const std::string& text, const std::string& origin) {
   s.simulation.gravity = sim.vec3("gravity", s.simulation.gravity);
   if (sim.has("skin")) s.simulation.skin = sim.positive("skin", 0.0);
   s.simulation.threads = sim.integer("threads", 0);
+  s.simulation.rebalanceAbove = sim.number("rebalance_above", s.simulation.rebalanceAbove);
+  if (!(s.simulation.rebalanceAbove >= 0.0 && std::isfinite(s.simulation.rebalanceAbove)))
+    sim.fail("rebalance_above",
+             fmt::format("must be a share >= 0 (0.05: 5 % over the mean), got {}", s.simulation.rebalanceAbove));
   s.simulation.softening = sim.number("softening", 1.0);
   if (!(s.simulation.softening >= 1.0))
     sim.fail("softening", fmt::format("must be >= 1, got {}", s.simulation.softening));

@@ -141,6 +141,42 @@ TEST_CASE("mpi: the bench pack's cache serves any process count with the hash of
 #endif
 }
 
+TEST_CASE("mpi: slabs kept while balanced and chosen at every build give the same state", "[mpi]") {
+#ifndef DEM_MPIEXEC
+  WARN("skipped: this build has no MPI");
+#else
+  // The small dryer filling, releasing and discharging: the bed moves down past the slab bounds.
+  const std::string scene = std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer_small.toml";
+  const std::string dir = scratchDir("mpi_rebalance");
+  const std::string args = " --set output.measures=false --set output.vtk_every=0 --until 0.8 --out ";
+  RunResult one = runDem("run " + scene + args + dir + "/one");
+  REQUIRE(one.exitCode == 0);
+  const std::string hash = field(readWholeFileForTest(dir + "/one/run.json"), "state_hash");
+  REQUIRE(hash.size() == 16);
+  // Chosen at every build, past 5 % over the mean (the default), and never again after the first.
+  std::vector<std::pair<unsigned long, unsigned long>> chosen;  // (builds chosen, builds)
+  for (const char* above : {"0", "0.05", "1e9"}) {
+    INFO(above);
+    const std::string out = dir + "/above" + above;
+    RunResult split = mpiDem(2, "run " + scene + args + out + " --set simulation.rebalance_above=" + above);
+    INFO(split.output);
+    REQUIRE(split.exitCode == 0);
+    CHECK(field(readWholeFileForTest(out + "/run.json"), "state_hash") == hash);
+    std::smatch m;
+    REQUIRE(std::regex_search(split.output, m,
+                              std::regex("largest share ([0-9.]+) of the mean; slabs chosen at "
+                                         "([0-9]+) of ([0-9]+) builds")));
+    chosen.emplace_back(std::stoul(m[2]), std::stoul(m[3]));
+    if (std::string(above) == "0.05") CHECK(std::stod(m[1]) <= 1.05 + 1e-9);
+  }
+  CHECK(chosen[0].first == chosen[0].second);  // 0: every build
+  CHECK(chosen[1].first < chosen[1].second);   // some builds kept the bounds
+  CHECK(chosen[1].first > 1);                  // and the discharge made it choose again
+  CHECK(chosen[2].first == 1);                 // only the first split build
+  CHECK(chosen[0].second == chosen[2].second);
+#endif
+}
+
 TEST_CASE("mpi: a process that cannot write its VTK piece stops every process, and no part stays", "[mpi]") {
 #ifndef DEM_MPIEXEC
   WARN("skipped: this build has no MPI");

@@ -128,6 +128,10 @@ TEST_CASE("scene override refusals name the option, the key, the value and the c
         "s.toml: emitter[0].radius: must be > 0, got -1 (from --set emitter.radius=-1)");
   CHECK(refusal({"simulation.dimension=4"}) ==
         "s.toml: simulation.dimension: must be 2 or 3, got 4 (from --set simulation.dimension=4)");
+  CHECK(refusal({"simulation.rebalance_above=-0.1"}) ==
+        "s.toml: simulation.rebalance_above: must be a share >= 0 (0.05: 5 % over the mean), got -0.1 (from --set "
+        "simulation.rebalance_above=-0.1)");
+  CHECK(with({"simulation.rebalance_above=0.2"}).simulation.rebalanceAbove == 0.2);
   auto bad = [](const std::string& arg) {
     try {
       dem::parseFieldOverride(arg);
