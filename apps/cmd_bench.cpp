@@ -120,20 +120,26 @@ World settledPack(const BenchOptions& o, std::size_t n, double& settleWall) {
                ? fmt::format("{}/pack_n{}_mu{}_mr{}_t{}", o.cache, n, o.friction, o.rollingFriction, o.settle)
                : fmt::format("{}/pack_n{}_mu{}_t{}", o.cache, n, o.friction, o.settle);
     file += o.frictionHistory == "none" ? "_nohistory.ckpt" : ".ckpt";
+    std::optional<World> cached;
+    std::string failure;
     if (std::filesystem::exists(file)) {
-      std::optional<World> cached;
       try {
         cached.emplace(World::readCheckpoint(file));
       } catch (const std::exception& e) {  // dem::Error, or a corrupt file's bad_alloc
-        // A cache written by another version: settle again and replace it.
-        std::fprintf(stderr, "bench: %s; settling again\n", e.what());
-      }
-      if (cached) {
-        settleWall = 0;
-        cached->distribute(processComm());
-        return std::move(*cached);
+        failure = e.what();
       }
     }
+    // Split over processes all read it or all settle: one that settled alone would wait in
+    // collectives the others never enter.
+    std::uint8_t missing = cached ? 0 : 1;
+    if (const Comm* comm = processComm()) comm->anyOf(&missing, 1);
+    if (missing == 0) {
+      settleWall = 0;
+      cached->distribute(processComm());
+      return std::move(*cached);
+    }
+    // A cache written by another version: settle again and replace it.
+    if (!failure.empty()) std::fprintf(stderr, "bench: %s; settling again\n", failure.c_str());
   }
   PackingOptions po;
   po.particles = n;

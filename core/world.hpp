@@ -196,9 +196,10 @@ class World {
   std::size_t ghostCount() const { return distributed() ? p_.size() - (ownEnd_ - ownBegin_) : 0; }
   /// The largest over the mean of the processes' own grains at the last build (1: balanced).
   double imbalance() const { return imbalance_; }
-  /// Split builds, and those of them that chose the slabs again (the rest kept the last
-  /// build's bounds: simulation.rebalance_above).
+  /// Builds split over processes.
   std::uint64_t slabBuilds() const { return slabBuilds_; }
+  /// Those of them that chose the slabs again; the rest kept the bounds chosen last
+  /// (simulation.rebalance_above).
   std::uint64_t slabSplits() const { return slabSplits_; }
   /// Grains the emitters will place in all, counting sites free of walls (an upper bound:
   /// later batches also skip sites still occupied by earlier grains).
@@ -382,8 +383,8 @@ class World {
   std::size_t builtCount_ = 0;             // grains here at the last build (later ones: a new batch)
   std::size_t globalGrains_ = 0;
   double imbalance_ = 1.0;
-  // The last split build's slab bounds as coordinates along slabCutAxis_ (ranks - 1 of them;
-  // none before the first): what the next build keeps while they stay balanced.
+  // The slab bounds chosen last, as build coordinates along slabCutAxis_ (m; ranks - 1 of them,
+  // none before the first split build): what later builds keep while they stay balanced.
   std::vector<float> slabCuts_;
   int slabCutAxis_ = -1;
   std::uint64_t slabBuilds_ = 0, slabSplits_ = 0;

@@ -1,8 +1,8 @@
 /// The World split over processes (domain decomposition), with the same bits as one process.
 ///
 /// Each process owns a slab of cell planes along the slowest axis of the cell keys (the one
-/// with the most cells: GridGeometry), chosen at every build from the grains per plane so that the slabs hold
-/// about equal counts. Every process lays the cells out on the same box and count (agreed by
+/// with the most cells: GridGeometry), chosen from the grains per plane so that the slabs hold
+/// about equal counts, and kept at later builds while they stay balanced (rebalance_above). Every process lays the cells out on the same box and count (agreed by
 /// reduction), so a cell, a frame and a key are the same everywhere; the storage is sorted by
 /// cell, then id, so a process's rows list their partners in the order one process's would,
 /// and every sum runs in the same order. Ghosts (the grains of the planes beside a slab) are
@@ -181,13 +181,16 @@ void World::rebuildDistributed() {
   if (!kept.empty() && above > 0.0 && imbalanceOf(kept) <= 1.0 + above) {
     planes_ = std::move(kept);
   } else {
+    // Chosen again: these bounds' coordinates are what later builds keep (not the planes they
+    // round to, which would follow the grid's origin cell by cell).
     planes_ = splitPlanes(perPlane, ranks);
     ++slabSplits_;
+    slabCutAxis_ = axis;
+    slabCuts_.resize(R - 1);
+    for (std::size_t r = 1; r < R; ++r)
+      slabCuts_[r - 1] = geom.origin[axis] + static_cast<float>(planes_[r]) / geom.inv;
   }
   imbalance_ = imbalanceOf(planes_);
-  slabCutAxis_ = axis;
-  slabCuts_.resize(R - 1);
-  for (std::size_t r = 1; r < R; ++r) slabCuts_[r - 1] = geom.origin[axis] + static_cast<float>(planes_[r]) / geom.inv;
 
   // Grains to the process that owns their plane, with their history and exit flag.
   {

@@ -34,7 +34,8 @@ stage)
   done
   mkdir -p "$dir/cache"
   for mu in 0 0.5; do cp "$cache/pack_n${n}_mu${mu}_t${settle}.ckpt" "$cache/pack_n${n}_mu${mu}_t${settle}.data" "$dir/cache/"; done
-  cp scripts/lammps_compare.sh "$0" "$dir/"
+  cp scripts/lammps_compare.sh "$dir/"
+  cp "$0" "$dir/device_lammps.sh"
   cat > "$dir/run.sh" <<RUN
 #!/bin/sh
 cd "\$(dirname "\$0")" && exec sh ./device_ranks.sh exec sh ./device_lammps.sh timed $n $settle "\$@"
@@ -52,39 +53,55 @@ timed)
   out=${OUT:-.}/lammps.txt
   work=$(mktemp -d)
   trap 'rm -rf "$work"' EXIT
+  # Each figure is checked where it is made: a failed run ends the table with its error and a
+  # non-zero status (dash has no pipefail; a failure inside $(...) would leave a 0 behind).
   run_dem() {  # processes threads mu: prints particle-steps/s
     OMP_WAIT_POLICY=ACTIVE OMP_PROC_BIND=close OMP_PLACES=cores \
       mpirun -np "$1" --map-by "slot:PE=$2" --bind-to core -x OMP_WAIT_POLICY -x OMP_PROC_BIND -x OMP_PLACES \
       -x LD_LIBRARY_PATH "$DEM_LOADER" --library-path "$here/lib:$LD_LIBRARY_PATH" ./dem-bench bench pack --n "$n" \
-      --settle "$settle" --friction "$3" --steps "$steps" --repeat 3 --threads "$2" --cache "$here/cache" --json |
-      sed -n 's/.*"particle_steps_per_s": \([0-9.e+]*\).*/\1/p'
+      --settle "$settle" --friction "$3" --steps "$steps" --repeat 3 --threads "$2" --cache "$here/cache" --json \
+      > "$work/dem.json" 2> "$work/dem.err" || { cat "$work/dem.err" >&2; return 1; }
+    sed -n 's/.*"particle_steps_per_s": \([0-9.e+]*\).*/\1/p' "$work/dem.json"
   }
   run_lammps() {  # ranks: prints particle-steps/s
     (cd "$work" && mpirun -np "$1" --map-by slot:PE=1 --bind-to core -x LD_LIBRARY_PATH \
       "$DEM_LOADER" --library-path "$here/lib:$LD_LIBRARY_PATH" "$here/lmp.bin" -in in.pack -log log.lammps -screen none) ||
-      { echo "device_lammps: lmp failed, see its log:" >&2; tail -20 "$work/log.lammps" >&2; exit 1; }
-    grep "^Loop time" "$work/log.lammps" | tail -1 |
-      awk -v s="$steps" '{ printf "%.4g\n", $(NF-1) * s / $4 }'
+      { tail -20 "$work/log.lammps" >&2; return 1; }
+    grep "^Loop time" "$work/log.lammps" | tail -1 | awk -v s="$steps" '{ printf "%.4g\n", $(NF-1) * s / $4 }'
+  }
+  figure() {  # command...: the figure it printed; fails where it failed or printed none
+    f=$("$@") || { echo "device_lammps: $* failed" >&2; return 1; }
+    [ -n "$f" ] || { echo "device_lammps: $* printed no figure" >&2; return 1; }
+    echo "$f"
   }
   best() { awk -v a="$1" -v b="$2" 'BEGIN { print (b > a ? b : a) }'; }
-  {
+  # The table; run where a failure is tested (so set -e is off in it), each step checked.
+  table() {
     lscpu | grep -E "Model name|^CPU\(s\)|Thread\(s\) per core|Core\(s\) per socket|Socket\(s\)|NUMA node\(s\)|L3" || true
     for mu in 0 0.5; do
-      sh ./lammps_compare.sh input "$mu" "$here/cache/pack_n${n}_mu${mu}_t${settle}.data" "$steps" > "$work/in.pack"
+      sh ./lammps_compare.sh input "$mu" "$here/cache/pack_n${n}_mu${mu}_t${settle}.data" "$steps" > "$work/in.pack" ||
+        return 1
       for r in $ranks; do
         procs=0; threads=0; lammps=0; k=0
         while [ "$k" -lt "$rounds" ]; do
           k=$((k + 1))
-          procs=$(best "$procs" "$(run_dem "$r" 1 "$mu")")
-          threads=$(best "$threads" "$(run_dem 1 "$r" "$mu")")
-          lammps=$(best "$lammps" "$(run_lammps "$r")")
+          v=$(figure run_dem "$r" 1 "$mu") || return 1
+          procs=$(best "$procs" "$v")
+          v=$(figure run_dem 1 "$r" "$mu") || return 1
+          threads=$(best "$threads" "$v")
+          v=$(figure run_lammps "$r") || return 1
+          lammps=$(best "$lammps" "$v")
         done
         awk -v mu="$mu" -v r="$r" -v n="$n" -v p="$procs" -v t="$threads" -v l="$lammps" -v k="$rounds" 'BEGIN {
           printf "friction %s, %d grains, %d cores: dem %d processes %.4g, dem %d threads %.4g, LAMMPS %d ranks %.4g particle-steps/s (best of %d); ratios %.2f, %.2f\n",
             mu, n, r, r, p, r, t, r, l, k, p / l, t / l }'
       done
     done
-  } 2>&1 | tee "$out"
+  }
+  status=0
+  table > "$out" 2>&1 || status=$?
+  cat "$out"
+  exit "$status"
   ;;
 *)
   echo "usage: $0 stage [DIR] [N] [SETTLE] | DIR/run.sh [R...]" >&2; exit 2 ;;

@@ -31,7 +31,8 @@ mpi_env() {
   export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader OMPI_MCA_pml=ob1
   export OMPI_MCA_mca_base_component_show_load_errors=0 OMPI_MCA_btl_vader_single_copy_mechanism=none
   export PMIX_MCA_pcompress_base_silence_warning=1
-  DEM_LOADER="$here/$(ls lib/ld-linux-x86-64.so.* | head -n 1)"
+  DEM_LOADER="$here/$(ls lib/ld-linux-x86-64.so.* 2>/dev/null | head -n 1)"
+  [ -f "$DEM_LOADER" ] || { echo "device_ranks: no staged loader in $here/lib (run the stage step)" >&2; exit 1; }
   export DEM_LOADER
 }
 case "$cmd" in
@@ -89,6 +90,8 @@ run)
 exec)
   # A command in the staged folder with OpenMPI's environment set (scripts/device_lammps.sh).
   shift
+  [ $# -gt 0 ] || { echo "usage: $0 exec COMMAND..." >&2; exit 2; }
+  cd "$(dirname "$0")"
   mpi_env
   exec "$@"
   ;;

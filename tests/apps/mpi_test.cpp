@@ -1,5 +1,5 @@
 // Domain decomposition under mpirun: the same state hash on 1, 2 and 3 processes (slabs that
-// move at every build, grains that migrate with their friction history, contacts across the
+// follow the bed, grains that migrate with their friction history, contacts across the
 // slab boundaries), the same files (VTK as one piece per process), restarts on another process
 // count, the bench cache on any process count, and the refusals of what a split world does not
 // do yet. Skipped, with a message, where the build has no MPI.
