@@ -657,10 +657,9 @@ double World::findWallCandidates(std::size_t begin, std::size_t end) {
 }
 
 std::pair<std::uint32_t, std::uint32_t> World::wallSlots(std::size_t i) const {
-  auto g = std::lower_bound(wallGrain_.begin(), wallGrain_.end(), static_cast<std::uint32_t>(i));
-  if (g == wallGrain_.end() || *g != i) return {0, 0};
-  const auto k = static_cast<std::size_t>(g - wallGrain_.begin());
-  return {wallStart_[k], wallStart_[k + 1]};
+  auto g = static_cast<std::size_t>(
+      std::lower_bound(wallGrain_.begin(), wallGrain_.end(), static_cast<std::uint32_t>(i)) - wallGrain_.begin());
+  return wallSlotsAscending(i, g);
 }
 
 StepContext World::stepContext(bool kick) {

@@ -2,10 +2,11 @@
 ///
 /// Each process owns a slab of cell planes along the slowest axis of the cell keys (the one
 /// with the most cells: GridGeometry), chosen from the grains per plane so that the slabs hold
-/// about equal counts, and kept at later builds while they stay balanced (rebalance_above). Every process lays the cells out on the same box and count (agreed by
-/// reduction), so a cell, a frame and a key are the same everywhere; the storage is sorted by
-/// cell, then id, so a process's rows list their partners in the order one process's would,
-/// and every sum runs in the same order. Ghosts (the grains of the planes beside a slab) are
+/// about equal counts, and kept at later builds while they stay balanced (rebalance_above).
+/// Every process lays the cells out on the same box and count (agreed by reduction), so a cell,
+/// a frame and a key are the same everywhere; the storage is sorted by cell, then id, so a
+/// process's rows list their partners in the order one process's would, and every sum runs in
+/// the same order. Ghosts (the grains of the planes beside a slab) are
 /// copied after every drift; they have no rows and no wall candidates (their forces are their
 /// owner's to compute). docs/SCALING.md has the design and the costs.
 #include <algorithm>
@@ -171,10 +172,7 @@ void World::rebuildDistributed() {
   if (slabCutAxis_ == axis && slabCuts_.size() + 1 == R) {
     kept.assign(R + 1, 0);
     kept[R] = geom.dims[axis];
-    for (std::size_t r = 1; r < R; ++r) {
-      const auto at = static_cast<std::int32_t>(std::lround((slabCuts_[r - 1] - geom.origin[axis]) * geom.inv));
-      kept[r] = std::clamp(at, kept[r - 1], geom.dims[axis]);
-    }
+    for (std::size_t r = 1; r < R; ++r) kept[r] = std::max(geom.nearestPlaneStart(slabCuts_[r - 1], axis), kept[r - 1]);
   }
   ++slabBuilds_;
   const double above = spec_.simulation.rebalanceAbove;
@@ -187,8 +185,7 @@ void World::rebuildDistributed() {
     ++slabSplits_;
     slabCutAxis_ = axis;
     slabCuts_.resize(R - 1);
-    for (std::size_t r = 1; r < R; ++r)
-      slabCuts_[r - 1] = geom.origin[axis] + static_cast<float>(planes_[r]) / geom.inv;
+    for (std::size_t r = 1; r < R; ++r) slabCuts_[r - 1] = geom.planeStart(planes_[r], axis);
   }
   imbalance_ = imbalanceOf(planes_);
 

@@ -2,6 +2,7 @@
 /// Sorted spatial hash: cell keys from positions, a counting sort that permutes every
 /// column, cell start/end tables, and the Verlet neighbour list built from them.
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -184,6 +185,12 @@ struct GridGeometry {
   std::int32_t cell(float v, int a) const {
     const auto c = static_cast<std::int32_t>((v - origin[a]) * inv);
     return std::clamp(c, 0, dims[a] - 1);
+  }
+  /// Where plane k of cells begins on axis a (k = dims[a]: where the grid ends), m.
+  float planeStart(std::int32_t k, int a) const { return origin[a] + static_cast<float>(k) / inv; }
+  /// The plane boundary nearest coordinate v on axis a, in [0, dims[a]].
+  std::int32_t nearestPlaneStart(float v, int a) const {
+    return std::clamp(static_cast<std::int32_t>(std::lround((v - origin[a]) * inv)), 0, dims[a]);
   }
 };
 
