@@ -238,7 +238,8 @@ class World {
   /// new ghosts, then the same sort, list and wall candidates as one process.
   void rebuildDistributed();
   /// The emitters' and the frame's collectives (distributed()).
-  /// Throws dem::Error naming the field where a periodic scene is split over processes.
+  /// Throws dem::Error naming the field where a scene periodic along every axis is split over
+  /// processes (the slabs cut a free axis; rebuildDistributed refuses a periodic cut).
   void refuseSplitPeriodic() const;
   void shareHooks();
   /// Sizes the ghost refresh's buffers for ghostSend_ and ghostRecv_.

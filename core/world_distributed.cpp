@@ -137,14 +137,31 @@ void World::rebuildDistributed() {
   comm_->sum(&total, 1);
   if (total == 0)
     for (int a = 0; a < 3; ++a) lo[a] = hi[a] = 0.0f;
+  // A periodic axis: the grid spans the period wherever the grains are, as one process lays
+  // it out (CellGrid::layout). The slabs cut another axis, so a seam's partners are the
+  // process's own grains or the ghosts of its neighbour planes.
+  const PositionFrame& frame = p_.frame();
+  float period[3] = {0.0f, 0.0f, 0.0f};
+  for (int a = 0; a < 3; ++a)
+    if (frame.periodic(a)) {
+      period[a] = static_cast<float>(frame.period[a]);
+      lo[a] = static_cast<float>(frame.periodCentre[a] - 0.5 * frame.period[a]);
+      hi[a] = static_cast<float>(frame.periodCentre[a] + 0.5 * frame.period[a]);
+    }
   for (int a = 0; a < 3; ++a) {
     layout_.lo[a] = lo[a];
     layout_.hi[a] = hi[a];
   }
   layout_.particles = total;
   globalGrains_ = total;
-  const GridGeometry geom = GridGeometry::fit(lo, hi, total, cellSize_, dim);
+  const GridGeometry geom = GridGeometry::fit(lo, hi, total, cellSize_, dim, period);
   const int axis = geom.slabAxis();
+  // Every process has the same grid, so every one throws here together.
+  if (frame.periodic(axis))
+    throw Error(fmt::format(
+        "simulation.periodic_{0}: the grains span the most cells along {0}, the axis a split run cuts, and a "
+        "periodic axis is not cut (its seam would join the first and last process): run on one process",
+        "xyz"[axis]));
   auto planeOf = [&](std::size_t i) {
     const float b[3] = {bx[i], by[i], bz[i]};
     return geom.cell(b[axis], axis);
@@ -306,7 +323,7 @@ void World::rebuildDistributed() {
   // Wall candidates of the own grains, as World::rebuild finds them.
   double rounding2 = findWallCandidates(ownBegin_, ownEnd_);
   comm_->max(&rounding2, 1);
-  moved_ = std::sqrt(rounding2);
+  moved_ = std::sqrt(rounding2) + periodSlack_;  // as World::rebuild
 
   // Storage index by id, for the history's partners and the ghost lists.
   std::vector<std::uint32_t> indexOf(p_.nextId(), std::numeric_limits<std::uint32_t>::max());
@@ -374,12 +391,16 @@ void World::rebuildDistributed() {
 
 void World::refuseSplitPeriodic() const {
   if (!distributed()) return;
-  for (int a = 0; a < 3; ++a)
-    if (spec_.simulation.periodic[a].on)
-      throw Error(
-          fmt::format("simulation.periodic_{}: periodic boundaries run on one process (run without mpirun, "
-                      "or -np 1)",
-                      "xyz"[a]));
+  const int axes = spec_.simulation.dimension == Dimension::Three ? 3 : 2;
+  std::string periodic;
+  for (int a = 0; a < axes; ++a) {
+    if (!spec_.simulation.periodic[a].on) return;  // the slabs can cut a free axis
+    periodic += fmt::format("{}{}", periodic.empty() ? "" : ", ", "xyz"[a]);
+  }
+  throw Error(fmt::format(
+      "simulation.periodic_{}: every axis is periodic ({}), and a split run cuts a free one: run on one process "
+      "(without mpirun, or -np 1)",
+      "xyz"[axes - 1], periodic));
 }
 
 void World::distribute(const Comm* comm) {

@@ -300,16 +300,56 @@ TEST_CASE("mpi: --realtime paces a split run to the clock with one process's res
 #endif
 }
 
-TEST_CASE("mpi: dem run refuses, by name, what a split run does not do yet", "[mpi]") {
+TEST_CASE("mpi: a periodic slice split over processes writes one process's files", "[mpi][periodic]") {
+#ifndef DEM_MPIEXEC
+  WARN("skipped: this build has no MPI");
+#else
+  // The dryer's periodic slice (z wrapped over 4 diameters) with friction: the slabs cut the
+  // height, so a seam's partners are own grains or ghosts, and their history crosses both.
+  const std::string scene = std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer_periodic.toml";
+  const std::string dir = scratchDir("mpi_periodic");
+  const std::string args =
+      " --set output.measures=false --set grain.friction=0.3 --set walls.friction=0.3 "
+      "--until 0.3 --out ";
+  RunResult one = runDem("run " + scene + args + dir + "/one");
+  REQUIRE(one.exitCode == 0);
+  RunResult split = mpiDem(2, "run " + scene + args + dir + "/two");
+  INFO(split.output);
+  REQUIRE(split.exitCode == 0);
+  sameFiles(dir + "/one", dir + "/two", {"/series.csv", "/checkpoint.bin"});
+  CHECK(field(readWholeFileForTest(dir + "/two/run.json"), "ranks") == "2");
+#endif
+}
+
+TEST_CASE("mpi: dem run refuses by name a periodic axis it would have to cut", "[mpi][periodic]") {
 #ifndef DEM_MPIEXEC
   WARN("skipped: this build has no MPI");
 #else
   const std::string dir = scratchDir("mpi_refuse");
-  // A periodic scene: its seam's partners would be ghosts of the process's own grains.
-  const std::string periodic = std::string(DEM_SOURCE_DIR) + "/assets/scenes/dryer_periodic.toml";
-  RunResult wrapped = mpiDem(2, "run " + periodic + " --set output.measures=false --until 0.01 --out " + dir + "/p");
+  // Periodic along every axis: no free axis to cut, refused before the run starts.
+  const std::string gas = std::string(DEM_SOURCE_DIR) + "/assets/scenes/demos/gas.toml";
+  RunResult wrapped = mpiDem(2, "run " + gas + " --until 0.01 --out " + dir + "/gas");
   CHECK(wrapped.exitCode != 0);
-  CHECK(wrapped.output.find("simulation.periodic_z: periodic boundaries run on one process") != std::string::npos);
+  CHECK(wrapped.output.find("simulation.periodic_z: every axis is periodic (x, y, z)") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir + "/gas"));
+  // Free along z but widest along the periodic x and y: the axis with the most cells is cut,
+  // and a periodic one is refused at the build.
+  std::string text = readWholeFileForTest(gas);
+  const std::size_t at = text.find("periodic_z");
+  REQUIRE(at != std::string::npos);
+  text.erase(at, text.find('\n', at) - at);
+  const std::string slab = dir + "/gas_xy.toml";
+  {
+    std::ofstream f(slab);
+    f << text;
+  }
+  RunResult cut = mpiDem(2, "run " + slab + " --until 0.01 --out " + dir + "/xy");
+  CHECK(cut.exitCode != 0);
+  CHECK(cut.output.find("simulation.periodic_y: the grains span the most cells along y, the axis a split run cuts") !=
+        std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir + "/xy"));
+  // On one process the same scene runs.
+  CHECK(runDem("run " + slab + " --until 0.01 --out " + dir + "/xy1").exitCode == 0);
 #endif
 }
 
