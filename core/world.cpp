@@ -36,6 +36,14 @@ struct StepLimits {
 // what a mesh's grid is sized for, so the build's queries read one cell.
 double listReach(float maxRadius, float skin) { return static_cast<double>(maxRadius) + static_cast<double>(skin); }
 
+// Of `count` grains placed in order, the range [first, last) a process keeps: R equal ranges in
+// rank order (all of them without a split).
+std::pair<std::size_t, std::size_t> processShare(const Comm* comm, std::size_t count) {
+  if (!comm || comm->size() <= 1) return {0, count};
+  const auto R = static_cast<std::size_t>(comm->size()), me = static_cast<std::size_t>(comm->rank());
+  return {me * count / R, (me + 1) * count / R};
+}
+
 }  // namespace
 
 World::World(SceneSpec spec, const Comm* comm) : World(std::move(spec), RestoreTag{}, comm) {
@@ -51,9 +59,16 @@ World::World(SceneSpec spec, const Comm* comm) : World(std::move(spec), RestoreT
                       "place it outside the solid",
                       k, q.x, q.y, q.z, walls_[in.wall].name, -in.dist));
   }
-  for (ParticleInit q : spec_.particles) {
+  // Split over processes: each keeps a share (the first build moves them to their slabs).
+  const std::size_t listed = spec_.particles.size();
+  const auto [first, last] = processShare(distributed() ? comm_ : nullptr, listed);
+  for (std::size_t k = 0; k < listed; ++k) {
+    ParticleInit q = spec_.particles[k];
     q.density = static_cast<float>(spec_.grain.density);
-    p_.add(q);
+    if (k >= first && k < last)
+      p_.add(q);
+    else
+      p_.skip(q);
   }
   // Place the batches due at t = 0, then the first neighbour list and forces.
   emitters_.emitDue(0.0, p_, wallKernels_, static_cast<double>(maxRadius_));
@@ -347,10 +362,12 @@ void World::setup() {
 
 void World::shareHooks() {
   {
-    // Every process places the same batches: the sites any process's grains occupy, and a
-    // new frame fitted to every process's grains. The hooks hold the Comm, not the World.
+    // Every process visits the same batches and keeps its share: the sites any process's
+    // grains occupy, and a new frame fitted to every process's grains. The hooks hold the
+    // Comm, not the World.
     const Comm* comm = comm_;
     emitters_.shareOccupancy = [comm](std::vector<std::uint8_t>& taken) { comm->anyOf(taken.data(), taken.size()); };
+    emitters_.shareOf = [comm](std::size_t placed) { return processShare(comm, placed); };
     p_.sharedBounds = [comm](double lo[3], double hi[3], bool any) {
       double v[6];
       for (int a = 0; a < 3; ++a) {
@@ -950,6 +967,7 @@ World::PassTotals World::passTotals() const {
   t.wallPowerSum = wallPowerSum_;
   t.placedElastic = placedElastic_;
   t.removed = removed_;
+  t.inserted = inserted_;
   return t;
 }
 
@@ -1096,7 +1114,7 @@ EnergyBudget World::energies() const {
   if (gathered) {
     const PassTotals& total = *gathered;
     b.wallWork = dt * total.wallPowerSum.value();
-    b.inserted = inserted_.value() + total.placedElastic.value();
+    b.inserted = total.inserted.value() + total.placedElastic.value();
     b.removed = total.removed.value();
     putBytes(out, b);
   }

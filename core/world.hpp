@@ -105,7 +105,8 @@ struct StateBytes {
 /// A simulation.
 class World {
  public:
-  /// Validates the scene (throws dem::Error naming the field) and places the first batches.
+  /// Validates the scene (throws dem::Error naming the field) and places the first batches (split
+  /// over processes: each keeps its share, and the first build moves them to their slabs).
   /// With `comm` of more than one process, the grains are split over them (domain
   /// decomposition: docs/SCALING.md); every process constructs and steps its World together,
   /// and the state is the same bits as one process's.
@@ -249,7 +250,7 @@ class World {
     double maxOverlap = 0.0;
     std::uint64_t pairSlots = 0, wallContacts = 0, exits = 0;
     ExactSum wallForce[3];
-    ExactSum wallPowerSum, placedElastic, removed;  // the energy account's own-grain sums
+    ExactSum wallPowerSum, placedElastic, removed, inserted;  // the energy account's own-grain sums
     void add(const PassTotals& o) {
       maxOverlap = std::max(maxOverlap, o.maxOverlap);
       pairSlots += o.pairSlots;
@@ -259,6 +260,7 @@ class World {
       wallPowerSum.add(o.wallPowerSum);
       placedElastic.add(o.placedElastic);
       removed.add(o.removed);
+      inserted.add(o.inserted);
     }
   };
   PassTotals passTotals() const;
@@ -355,7 +357,7 @@ class World {
   // The energy account's running sums, exact so that processes add them up to one process's
   // bits: the walls' power summed over the steps' force passes (times dt: their work), the
   // springs of the grains placed at the start (this process's own grains), the energy of the
-  // grains placed (every process places the same: not summed) and of those the outlet removed.
+  // grains placed (this process's share of each batch) and of those the outlet removed.
   ExactSum wallPowerSum_, placedElastic_, inserted_, removed_;
   /// Grain i's translational and rotational kinetic energy, J (rotation 0 without spins); with
   /// h != 0, of its velocities kicked on by h seconds of the last forces (leavingEnergy).
@@ -379,7 +381,6 @@ class World {
 
   // Domain decomposition (distributed()): slabs of cell planes along slabAxis.
   const Comm* comm_ = nullptr;
-  bool replicated_ = true;                 // every process holds every grain (until the first build)
   std::size_t ownBegin_ = 0, ownEnd_ = 0;  // this process's own grains, storage indices
   std::size_t builtCount_ = 0;             // grains here at the last build (later ones: a new batch)
   std::size_t globalGrains_ = 0;

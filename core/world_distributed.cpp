@@ -54,7 +54,7 @@ void World::rebuildDistributed() {
 
   // History of the own grains, by id (their storage indices change, and so may their process).
   std::vector<IdSlip> pairHist, wallHist;
-  if (history && !replicated_) {
+  if (history) {
     const std::size_t nb = std::min(list_.size(), p_.size());
     list_.forEachEntry(nb, [&](std::size_t i, std::size_t h, std::ptrdiff_t off) {
       if (off == 0 || i < ownBegin_ || i >= ownEnd_) return;
@@ -68,24 +68,20 @@ void World::rebuildDistributed() {
           wallHist.push_back({p_.id[wallGrain_[g]], wallIndex_[s], wsx_[s], wsy_[s], wsz_[s]});
   }
 
-  // The ghosts go (copies); a new batch (every process placed it) stays until its grains'
-  // planes are known.
-  std::size_t fresh = 0;  // grains here from index `fresh` on are a batch every process holds
+  // The ghosts go (copies). What stays is this process's alone: its slab's grains and its
+  // share of the batches placed since (each process keeps a share: Emitters::shareOf).
   {
     const std::size_t n = p_.size();
     std::vector<std::uint8_t> drop(n, 0);
     bool any = false;
-    if (!replicated_)
-      for (std::size_t i = 0; i < std::min(n, builtCount_); ++i)
-        if (i < ownBegin_ || i >= ownEnd_) {
-          drop[i] = 1;
-          any = true;
-        }
+    for (std::size_t i = 0; i < std::min(n, builtCount_); ++i)
+      if (i < ownBegin_ || i >= ownEnd_) {
+        drop[i] = 1;
+        any = true;
+      }
     if (any) p_.removeFlagged(drop);
-    fresh = replicated_ ? 0 : p_.size() - (n - std::min(n, builtCount_));
   }
-  // The outlet, as one process applies it (a grain a batch holds everywhere is recorded by
-  // rank 0 only).
+  // The outlet, as one process applies it.
   if (spec_.outlet.enabled) {
     const std::size_t n = p_.size();
     if (exited_.size() < p_.nextId()) exited_.resize(p_.nextId(), 0);
@@ -93,28 +89,18 @@ void World::rebuildDistributed() {
     bool any = false;
     for (std::size_t i = 0; i < n; ++i) {
       const double y = p_.py(i);
-      if (y < spec_.outlet.y && !exited_[p_.id[i]]) {
-        if (i < fresh || me == 0)
-          recordExit(i);
-        else
-          exited_[p_.id[i]] = 1;
-      }
+      if (y < spec_.outlet.y && !exited_[p_.id[i]]) recordExit(i);
       if (y < spec_.outlet.removeBelow) {
         removeFlags_[i] = 1;
         any = true;
-        if (i < fresh || me == 0) removed_.add(leavingEnergy(i));  // a batch's grain: once
+        removed_.add(leavingEnergy(i));
       }
     }
-    if (any) {
-      std::size_t freshLeft = 0;
-      for (std::size_t i = fresh; i < n; ++i) freshLeft += removeFlags_[i] == 0;
-      p_.removeFlagged(removeFlags_);
-      fresh = p_.size() - freshLeft;
-    }
+    if (any) p_.removeFlagged(removeFlags_);
   }
 
   // The box of every process's build positions and their count: the grid and the frame
-  // one process would lay out. A batch held everywhere is counted once (rank 0).
+  // one process would lay out.
   std::vector<float> bx(p_.size()), by(p_.size()), bz(p_.size());
   float lo[3] = {std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity(),
                  std::numeric_limits<float>::infinity()};
@@ -129,11 +115,8 @@ void World::rebuildDistributed() {
       hi[a] = std::max(hi[a], b[a]);
     }
   }
-  const auto counted = [&](std::size_t i) { return i < fresh || me == 0; };
-  std::uint64_t mine = 0;
-  for (std::size_t i = 0; i < p_.size(); ++i) mine += counted(i);
   comm_->minMax(lo, hi);
-  std::uint64_t total = mine;
+  std::uint64_t total = p_.size();
   comm_->sum(&total, 1);
   if (total == 0)
     for (int a = 0; a < 3; ++a) lo[a] = hi[a] = 0.0f;
@@ -172,8 +155,7 @@ void World::rebuildDistributed() {
   // the mean; bounds that stay put move only the grains that crossed them. Every process takes
   // the same counts and grid, so every process makes the same choice.
   std::vector<std::uint64_t> perPlane(static_cast<std::size_t>(geom.dims[axis]), 0);
-  for (std::size_t i = 0; i < p_.size(); ++i)
-    if (counted(i)) ++perPlane[static_cast<std::size_t>(planeOf(i))];
+  for (std::size_t i = 0; i < p_.size(); ++i) ++perPlane[static_cast<std::size_t>(planeOf(i))];
   comm_->sum(perPlane.data(), perPlane.size());
   const auto imbalanceOf = [&](const std::vector<std::int32_t>& bounds) {
     std::uint64_t most = 0;
@@ -226,7 +208,6 @@ void World::rebuildDistributed() {
       const int to = ownerOf(planes_, planeOf(i));
       if (to == me) continue;
       leave[i] = 1;
-      if (i >= fresh) continue;  // a batch every process holds: its owner keeps its own copy
       Bytes& b = out[static_cast<std::size_t>(to)];
       p_.pack(i, b);
       putBytes(b, exited_[p_.id[i]]);
@@ -285,7 +266,7 @@ void World::rebuildDistributed() {
       }
     }
   }
-  p_.shrinkToFit();  // the first build hands most of the grains every process placed away
+  p_.shrinkToFit();  // a build that hands many grains away (a batch's share to their slabs)
 
   // The sort and the list, on the shared layout over this slab and its ghost planes.
   layout_.first = planes_[static_cast<std::size_t>(me)] - 1;
@@ -383,7 +364,6 @@ void World::rebuildDistributed() {
     if (ghostFrom[i] >= 0) ghostRecv_[static_cast<std::size_t>(ghostFrom[i])].push_back(static_cast<std::uint32_t>(i));
   sizeGhostBuffers();
   builtCount_ = n;
-  replicated_ = false;
   watchOutlet();
   needRebuild_ = false;
   DEM_VALIDATE(layoutSound());
@@ -505,7 +485,6 @@ void World::distribute(const Comm* comm) {
   // The own rows were checked against every index above; rows of ghosts are empty.
   builtCount_ = p_.size();
   globalGrains_ = n;
-  replicated_ = false;
   imbalance_ = 1.0;
   // Every process read every exit: rank 0 keeps them. The last pass's totals are one
   // process's (the next pass makes them this process's own).
@@ -514,7 +493,7 @@ void World::distribute(const Comm* comm) {
     lastMaxOverlap_ = 0.0;
     lastContacts_ = lastWallContacts_ = 0;
     for (ExactSum& w : lastWallSum_) w = {};
-    wallPowerSum_ = placedElastic_ = removed_ = {};  // rank 0 carries the restored sums
+    wallPowerSum_ = placedElastic_ = removed_ = inserted_ = {};  // rank 0 carries the restored sums
   } else {
     for (int a = 0; a < 3; ++a) {
       lastWallSum_[a] = {};
@@ -626,7 +605,7 @@ std::optional<World> World::gathered() const {
   w.wallPowerSum_ = total.wallPowerSum;
   w.placedElastic_ = total.placedElastic;
   w.removed_ = total.removed;
-  w.inserted_ = inserted_;  // every process placed every grain
+  w.inserted_ = total.inserted;  // each process placed its share
   for (int a = 0; a < 3; ++a) {
     w.lastWallSum_[a] = total.wallForce[a];
     w.lastWallForce_[a] = total.wallForce[a].value();

@@ -244,10 +244,13 @@ void Emitters::emitBatch(std::size_t k, int batch, Particles& p, const std::vect
   // the set-up's peak), and the columns reserved once for the most this batch can place, so
   // they do not grow by doubling (old and new copies at once).
   // Growing by half at least: many small batches (the dryer's) do not copy every column each.
-  const std::size_t need = p.size() + sitesPerBatch(k, batch, walls);
-  if (need > p.capacity()) p.reserve(std::max(need, p.capacity() + p.capacity() / 2));
+  auto reserveFor = [&](std::size_t more) {
+    const std::size_t need = p.size() + more;
+    if (need > p.capacity()) p.reserve(std::max(need, p.capacity() + p.capacity() / 2));
+  };
   int placed = 0;
   if (!shareOccupancy) {
+    reserveFor(sitesPerBatch(k, batch, walls));
     forEachSite(k, batch, walls, [&](const ParticleInit& q, double r) {
       if (e.perBatch > 0 && placed >= e.perBatch) return false;
       if (freeOfGrains(q, r)) {
@@ -259,18 +262,28 @@ void Emitters::emitBatch(std::size_t k, int batch, Particles& p, const std::vect
     return;
   }
   // Split over processes: every site's test first, made global, then the same placement as
-  // above on every process (the test reads only the grains there before the batch).
+  // above on every process (the test reads only the grains there before the batch), each
+  // keeping its share: a batch of 1M grains is not held whole by every process.
   std::vector<std::uint8_t> taken;
   forEachSite(k, batch, walls, [&](const ParticleInit& q, double r) {
     taken.push_back(freeOfGrains(q, r) ? 0 : 1);
     return true;
   });
   shareOccupancy(taken);
+  std::size_t free = 0;
+  for (std::uint8_t t : taken) free += t == 0;
+  if (e.perBatch > 0) free = std::min(free, static_cast<std::size_t>(e.perBatch));
+  const auto [first, last] = shareOf ? shareOf(free) : std::pair<std::size_t, std::size_t>{0, free};
+  reserveFor(last - first);
   std::size_t site = 0;
   forEachSite(k, batch, walls, [&](const ParticleInit& q, double) {
     if (e.perBatch > 0 && placed >= e.perBatch) return false;
     if (!taken[site++]) {
-      p.add(q);
+      const auto at = static_cast<std::size_t>(placed);
+      if (at >= first && at < last)
+        p.add(q);
+      else
+        p.skip(q);
       ++placed;
     }
     return true;

@@ -35,9 +35,13 @@ class Emitters {
   int batchCount() const;
   /// Where the grains are split over processes: the sites of a batch that grains here occupy
   /// (1 per site clear of walls, in visiting order) made those of every process, in place. A
-  /// collective: every process places the same batch and keeps what falls in its domain at
-  /// the next build. Empty: one process, which sees every grain.
+  /// collective: every process visits the same batch and keeps its share of it (shareOf);
+  /// the next build moves each grain to the process that owns its plane. Empty: one process,
+  /// which sees every grain.
   std::function<void(std::vector<std::uint8_t>& taken)> shareOccupancy;
+  /// With shareOccupancy: of a batch that places `placed` grains, the range [first, last) of
+  /// them (in placing order) kept here; the others are skipped (Particles::skip).
+  std::function<std::pair<std::size_t, std::size_t>(std::size_t placed)> shareOf;
   /// Batches placed so far, per emitter (checkpoints write and restore it).
   std::vector<int>& done() { return done_; }
   const std::vector<int>& done() const { return done_; }

@@ -107,6 +107,13 @@ class Particles {
 
   /// Appends a particle with a fresh stable id; returns its index.
   ParticleIndex add(const ParticleInit& init);
+  /// A particle another process keeps (a split run places each batch's grains in shares):
+  /// its id is taken and the frame fitted to it as add() does, so every process makes the
+  /// same frame (and sharedBounds' collective), but nothing is stored here.
+  void skip(const ParticleInit& init) {
+    frameFor(init.x, init.y, init.z);
+    ++nextId_;
+  }
   /// Removes the particles whose flag is non-zero, keeping the order of the rest.
   void removeFlagged(std::span<const std::uint8_t> flags);
   /// Reorders every column so that new index k holds old index order[k], in place (cycles of

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -9,6 +10,7 @@
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
 
+#include "core/scenario/emitters.hpp"
 #include "core/scenes/scene_file.hpp"
 #include "core/world.hpp"
 
@@ -299,4 +301,50 @@ TEST_CASE("size fields: bad values are refused naming the field", "[emitters][si
   s.emitters[0].radii = {0.002, 0.003};
   s.emitters[0].fractions = {0.5, 0.6};
   CHECK_THROWS_WITH(World(s), Contains("emitter[0].fractions: sum to 1.1"));
+}
+
+TEST_CASE("split placement: each process keeps a share and together they place one batch", "[emitters][mpi]") {
+  // Three emitters as three processes would run them (no other grains: the occupancy shared
+  // is each one's own), with a per_batch cap below the box's free sites.
+  const SceneSpec spec = parseScene(fillScene("", "radius = 0.005\nper_batch = 500\nvelocity = [0.1, 0, 0]"), "fill");
+  const std::vector<WallKernel> walls;
+  auto place = [&](std::function<std::pair<std::size_t, std::size_t>(std::size_t)> share) {
+    Emitters e(spec.emitters, spec.grain.density, false, spec.simulation.seed);
+    if (share) {
+      e.shareOccupancy = [](std::vector<std::uint8_t>&) {};
+      e.shareOf = std::move(share);
+    }
+    Particles p;
+    REQUIRE(e.emitDue(0.0, p, walls, 0.005));
+    return p;
+  };
+  const Particles one = place(nullptr);
+  REQUIRE(one.size() == 500);
+  std::vector<std::uint8_t> seen(one.size(), 0);
+  std::size_t held = 0;
+  for (std::size_t r = 0; r < 3; ++r) {
+    const Particles part = place([r](std::size_t placed) {
+      return std::pair<std::size_t, std::size_t>{r * placed / 3, (r + 1) * placed / 3};
+    });
+    // Every id is handed out on every process (the next batch's ids agree); a process
+    // stores only its share, each grain as one process places it. (The position frames agree
+    // only where the processes share their bounds, World's hook: here each fits its own, so
+    // positions agree to its quantum, 1e-10 m; the mpi tests check the bits.)
+    CHECK(part.nextId() == one.nextId());
+    held += part.size();
+    for (std::size_t i = 0; i < part.size(); ++i) {
+      const std::uint32_t id = part.id[i];
+      REQUIRE(id < one.size());
+      CHECK(id >= r * 500 / 3);
+      CHECK(id < (r + 1) * 500 / 3);
+      CHECK(seen[id] == 0);
+      seen[id] = 1;
+      CHECK(part.px(i) == Approx(one.px(id)).margin(1e-9));
+      CHECK(part.py(i) == Approx(one.py(id)).margin(1e-9));
+      CHECK(part.pz(i) == Approx(one.pz(id)).margin(1e-9));
+      CHECK(part.vx[i] == one.vx[id]);
+      CHECK(part.rec[i].radius == one.rec[id].radius);
+    }
+  }
+  CHECK(held == one.size());
 }
