@@ -2,26 +2,31 @@
 # This engine against LAMMPS on the same packing at 1 to 16 ranks, measured on another (bare)
 # machine with more cores (scripts/lammps_compare.sh is the same comparison on this one).
 #
-#   scripts/device_lammps.sh stage [DIR] [N] [SETTLE]
+#   scripts/device_lammps.sh stage [DIR] [N] [SETTLE] [here|there]
 #       stages device_ranks.sh's portable dem-bench and OpenMPI runtime into DIR (default
 #       build-device-lammps), then Debian's lmp with its libraries, the settled packings of N
 #       grains (default 50000, settled SETTLE = 0.35 s: dem's cache and the LAMMPS data files,
-#       made here by lammps_compare.sh when missing) and run.sh
+#       made here by lammps_compare.sh when missing) and run.sh. `there` stages no packings:
+#       the other machine settles them on all its cores at its first run.sh (a large bed's
+#       files are larger than what travels; the settle's bits do not depend on the threads)
 #   DIR/run.sh [R...]
 #       on the other machine, for friction 0 and 0.5 and each R (default 1 2 4 8 16): dem on R
 #       processes of one thread, dem on one process of R threads, and LAMMPS on R ranks, the
-#       three alternating ROUNDS (default 2) times; prints the best of each and the ratios, and
-#       writes them to ${OUT:-.}/lammps.txt
+#       three alternating ROUNDS (default 2) times, each timing STEPS steps (default 1000);
+#       prints the best of each and the ratios, and writes them to ${OUT:-.}/lammps.txt
+#   DIR/run.sh settle
+#       only settles the packings missing from DIR/cache (as the first run.sh would)
 #
 # Each process is bound to a core of its own, threads one to a core (as device_ranks.sh does).
 set -eu
 cmd=${1:-}
 case "$cmd" in
 stage)
-  dir=${2:-build-device-lammps}; n=${3:-50000}; settle=${4:-0.35}
+  dir=${2:-build-device-lammps}; n=${3:-50000}; settle=${4:-0.35}; where=${5:-here}
+  case "$where" in here|there) ;; *) echo "device_lammps: where the packings settle: here or there, got '$where'" >&2; exit 2 ;; esac
   command -v lmp >/dev/null 2>&1 || { echo "device_lammps: 'lmp' not found (apt-get install -y lammps)" >&2; exit 1; }
   cache=out/bench-cache
-  for mu in 0 0.5; do
+  [ "$where" = there ] || for mu in 0 0.5; do
     if [ ! -f "$cache/pack_n${n}_mu${mu}_t${settle}.data" ] || [ ! -f "$cache/pack_n${n}_mu${mu}_t${settle}.ckpt" ]; then
       ROUNDS=1 CACHE=$cache sh scripts/lammps_compare.sh "$n" "$settle" 100
       break
@@ -33,7 +38,9 @@ stage)
     [ -e "$dir/lib/$(basename "$lib")" ] || cp -L "$lib" "$dir/lib/"
   done
   mkdir -p "$dir/cache"
-  for mu in 0 0.5; do cp "$cache/pack_n${n}_mu${mu}_t${settle}.ckpt" "$cache/pack_n${n}_mu${mu}_t${settle}.data" "$dir/cache/"; done
+  [ "$where" = there ] || for mu in 0 0.5; do
+    cp "$cache/pack_n${n}_mu${mu}_t${settle}.ckpt" "$cache/pack_n${n}_mu${mu}_t${settle}.data" "$dir/cache/"
+  done
   cp scripts/lammps_compare.sh "$dir/"
   cp "$0" "$dir/device_lammps.sh"
   cat > "$dir/run.sh" <<RUN
@@ -48,8 +55,23 @@ timed)
   n=$1; settle=$2; shift 2
   ranks=${*:-1 2 4 8 16}
   rounds=${ROUNDS:-2}
-  steps=1000
+  steps=${STEPS:-1000}
   here=$(pwd)
+  # The packings missing from the cache, settled here by one process on every core, with
+  # the LAMMPS data files written from the same state. OMP_WAIT_POLICY is set: unset, dem
+  # re-executes itself to set it (/proc/self/exe, here the staged loader, not dem-bench).
+  for mu in 0 0.5; do
+    base="$here/cache/pack_n${n}_mu${mu}_t${settle}"
+    [ -f "$base.ckpt" ] && [ -f "$base.data" ] && continue
+    rm -f "$base.ckpt" "$base.data"
+    echo "device_lammps: settling $n grains, friction $mu, for $settle s on $(nproc) threads" >&2
+    s0=$(date +%s)
+    OMP_WAIT_POLICY=ACTIVE OMP_PROC_BIND=close OMP_PLACES=cores "$DEM_LOADER" --library-path "$here/lib:$LD_LIBRARY_PATH" ./dem-bench bench \
+      pack --n "$n" --settle "$settle" --friction "$mu" --steps 10 --repeat 1 --threads "$(nproc)" \
+      --cache "$here/cache" --lammps-data "$base.data" --json > /dev/null || exit 1
+    echo "device_lammps: settled in $(( $(date +%s) - s0 )) s" >&2
+  done
+  [ "$ranks" = settle ] && exit 0
   out=${OUT:-.}/lammps.txt
   work=$(mktemp -d)
   trap 'rm -rf "$work"' EXIT
@@ -104,5 +126,5 @@ timed)
   exit "$status"
   ;;
 *)
-  echo "usage: $0 stage [DIR] [N] [SETTLE] | DIR/run.sh [R...]" >&2; exit 2 ;;
+  echo "usage: $0 stage [DIR] [N] [SETTLE] [here|there] | DIR/run.sh [R...|settle]" >&2; exit 2 ;;
 esac
