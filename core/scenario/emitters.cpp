@@ -273,7 +273,10 @@ void Emitters::emitBatch(std::size_t k, int batch, Particles& p, const std::vect
   std::size_t free = 0;
   for (std::uint8_t t : taken) free += t == 0;
   if (e.perBatch > 0) free = std::min(free, static_cast<std::size_t>(e.perBatch));
-  const auto [first, last] = shareOf ? shareOf(free) : std::pair<std::size_t, std::size_t>{0, free};
+  // Not a structured binding: the lambda below captures them (clang before 16 refuses that).
+  const std::pair<std::size_t, std::size_t> share =
+      shareOf ? shareOf(free) : std::pair<std::size_t, std::size_t>{0, free};
+  const std::size_t first = share.first, last = share.second;
   reserveFor(last - first);
   std::size_t site = 0;
   forEachSite(k, batch, walls, [&](const ParticleInit& q, double) {
