@@ -225,8 +225,12 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
   const std::size_t w = (dims_[2] > 1 ? plane * (wraps[2] ? dims_[2] - 1 : 1) : 0) +
                         (dims_[1] > 1 ? static_cast<std::size_t>(dims_[0]) * (wraps[1] ? dims_[1] - 1 : 1) : 0) +
                         (wraps[0] ? dims_[0] - 1 : 1);
-  // Split over processes, the span of the own cells (their windows lie in the own and ghost
-  // planes held here), the widest over every process: the width one process would choose.
+  // The window is clamped to the planes beside the cell's (where keyAxis[2] does not wrap, its
+  // stencil's reach): w's row and cell would reach a plane further (a periodic keyAxis[1]'s
+  // row term, most of one), which a split process does not hold. Split over processes, the
+  // span of the own cells (their clamped windows lie in the own and ghost planes held here),
+  // the widest over every process: the width one process chooses.
+  const bool clampPlanes = !wraps[2] && dims_[2] > 1;
   std::size_t span = 0, c0 = 0, c1 = cells;
   if (shared_) {
     c0 = static_cast<std::size_t>(std::clamp(shared_->ownFirst - firstPlane_, 0, dims_[2])) * plane;
@@ -234,7 +238,13 @@ void CellGrid::buildNeighbors(const Particles& p, float cellSize, float skin, Di
   }
   for (std::size_t c = c0; c < c1; ++c) {
     if (cellStart_[c] == cellStart_[c + 1]) continue;
-    std::size_t lo = cellStart_[c >= w ? c - w : 0], hi = cellStart_[std::min(cells, c + w + 1)];
+    std::size_t a = c >= w ? c - w : 0, b = std::min(cells, c + w + 1);
+    if (clampPlanes) {
+      const std::size_t pc = c / plane;
+      a = std::max(a, pc > 0 ? (pc - 1) * plane : 0);
+      b = std::min(b, (pc + 2) * plane);
+    }
+    const std::size_t lo = cellStart_[a], hi = cellStart_[b];
     span = std::max(span, hi - 1 - lo);
   }
   if (shared_ && shared_->widest) span = shared_->widest(span);

@@ -146,7 +146,7 @@ class Particles {
   void bounds(double lo[3], double hi[3]) const;
   /// What a new frame for an added grain is fitted to instead of bounds() where the grains are
   /// split over processes: a collective that gives every process the same box (every process
-  /// adds the same grains, so all of them call it together). Empty: bounds().
+  /// adds or skips the same grains, so all of them call it together). Empty: bounds().
   std::function<void(double lo[3], double hi[3], bool any)> sharedBounds;
   /// Bytes of one grain in pack() (every column).
   std::size_t packedBytes() const;
