@@ -81,23 +81,8 @@ void World::rebuildDistributed() {
       }
     if (any) p_.removeFlagged(drop);
   }
-  // The outlet, as one process applies it.
-  if (spec_.outlet.enabled) {
-    const std::size_t n = p_.size();
-    if (exited_.size() < p_.nextId()) exited_.resize(p_.nextId(), 0);
-    removeFlags_.assign(n, 0);
-    bool any = false;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double y = p_.py(i);
-      if (y < spec_.outlet.y && !exited_[p_.id[i]]) recordExit(i);
-      if (y < spec_.outlet.removeBelow) {
-        removeFlags_[i] = 1;
-        any = true;
-        removed_.add(leavingEnergy(i));
-      }
-    }
-    if (any) p_.removeFlagged(removeFlags_);
-  }
+  // The outlet, as one process applies it: every grain here is this process's own.
+  applyOutlet();
 
   // The box of every process's build positions and their count: the grid and the frame
   // one process would lay out.
@@ -120,17 +105,12 @@ void World::rebuildDistributed() {
   comm_->sum(&total, 1);
   if (total == 0)
     for (int a = 0; a < 3; ++a) lo[a] = hi[a] = 0.0f;
-  // A periodic axis: the grid spans the period wherever the grains are, as one process lays
-  // it out (CellGrid::layout). The slabs cut another axis, so a seam's partners are the
-  // process's own grains or the ghosts of its neighbour planes.
+  // A periodic axis: the grid spans the period, as one process lays it out. The slabs cut
+  // another axis, so a seam's partners are the process's own grains or the ghosts of its
+  // neighbour planes.
   const PositionFrame& frame = p_.frame();
-  float period[3] = {0.0f, 0.0f, 0.0f};
-  for (int a = 0; a < 3; ++a)
-    if (frame.periodic(a)) {
-      period[a] = static_cast<float>(frame.period[a]);
-      lo[a] = static_cast<float>(frame.periodCentre[a] - 0.5 * frame.period[a]);
-      hi[a] = static_cast<float>(frame.periodCentre[a] + 0.5 * frame.period[a]);
-    }
+  float period[3];
+  spanPeriods(frame, lo, hi, period);
   for (int a = 0; a < 3; ++a) {
     layout_.lo[a] = lo[a];
     layout_.hi[a] = hi[a];

@@ -46,6 +46,16 @@ std::string NeighborList::layoutError(std::size_t n) {
   return "";
 }
 
+void spanPeriods(const PositionFrame& frame, float lo[3], float hi[3], float period[3]) {
+  for (int a = 0; a < 3; ++a) {
+    period[a] = frame.periodic(a) ? static_cast<float>(frame.period[a]) : 0.0f;
+    if (frame.periodic(a)) {
+      lo[a] = static_cast<float>(frame.periodCentre[a] - 0.5 * frame.period[a]);
+      hi[a] = static_cast<float>(frame.periodCentre[a] + 0.5 * frame.period[a]);
+    }
+  }
+}
+
 GridGeometry GridGeometry::fit(const float lo[3], const float hi[3], std::size_t n, float cellSize, Dimension dim,
                                const float period[3]) {
   DEM_ASSERT(cellSize > 0.0f);
@@ -113,15 +123,7 @@ void CellGrid::layout(const Particles& p, float cellSize, Dimension dim) {
       hi[2] = std::max(hi[2], bz_[i]);
     }
   }
-  // A periodic axis: the grid spans the period, wherever the grains are in it.
-  const PositionFrame& frame = p.frame();
-  for (int a = 0; a < 3; ++a) {
-    period_[a] = frame.periodic(a) ? static_cast<float>(frame.period[a]) : 0.0f;
-    if (frame.periodic(a)) {
-      lo[a] = static_cast<float>(frame.periodCentre[a] - 0.5 * frame.period[a]);
-      hi[a] = static_cast<float>(frame.periodCentre[a] + 0.5 * frame.period[a]);
-    }
-  }
+  spanPeriods(p.frame(), lo, hi, period_);
   std::size_t count = n;
   if (shared_) {
     for (int a = 0; a < 3; ++a) {

@@ -169,6 +169,11 @@ inline float buildPosition(double v) { return static_cast<float>(v); }
 /// cells (z on ties, then y; in 2D x or y, z being one cell deep): a domain is split along it
 /// (slabs of planes: a process's cells are one range of keys, so its grains are one range of
 /// the sorted storage), and the int16 offsets' window, two planes of cells, is the smallest.
+/// A periodic axis: the grid spans the period wherever the grains are in it. Sets lo and hi
+/// of each periodic axis of `frame` to its period and period[a] to its length (0: free), in
+/// fp32 as the grid holds them; a free axis's lo and hi are left as they are.
+void spanPeriods(const PositionFrame& frame, float lo[3], float hi[3], float period[3]);
+
 struct GridGeometry {
   float origin[3] = {0, 0, 0};
   float inv = 1.0f;
